@@ -1,0 +1,73 @@
+"""Exception hierarchy of pfcmc.
+
+Every error raised for bad user input is a :class:`ConfigError` whose message
+names the field, the offending value and what is allowed. Library code never
+uses ``assert`` or bare ``Exception`` for user input.
+
+    PfcmcError
+    +-- ConfigError       bad parameter / study file value (field, value, allowed)
+    +-- GeometryError     invalid or degenerate geometry (polygons, windows)
+    +-- DepositionError   the rigid-body stage could not produce the window asked for
+    +-- MeshError         geometry could not be meshed / nothing connects top to bottom
+    +-- SolverError       singular or non-finite FEM system
+    +-- StudyError        study runner / store problems
+"""
+from __future__ import annotations
+
+from typing import Any
+
+
+class PfcmcError(Exception):
+    """Base class of every error pfcmc raises on purpose."""
+
+
+class ConfigError(PfcmcError, ValueError):
+    """A parameter value is not allowed.
+
+    Parameters
+    ----------
+    field : str
+        Dotted name of the parameter (``"gradation.passing"``).
+    value : Any
+        The value received.
+    allowed : str
+        Human description of what is allowed (``"> 0"``, ``"one of {...}"``).
+    hint : str, optional
+        Extra advice.
+    """
+
+    def __init__(self, field: str, value: Any, allowed: str, hint: str | None = None):
+        self.field = field
+        self.value = value
+        self.allowed = allowed
+        self.hint = hint
+        msg = f"{field} = {value!r} is not allowed: expected {allowed}"
+        if hint:
+            msg += f" ({hint})"
+        super().__init__(msg)
+
+
+class GeometryError(PfcmcError, ValueError):
+    """Invalid, empty or degenerate geometry."""
+
+
+class DepositionError(PfcmcError, RuntimeError):
+    """The deposition stage could not deliver (e.g. pile too short for the window)."""
+
+
+class MeshError(PfcmcError, RuntimeError):
+    """Meshing failed or the mesh carries no load path."""
+
+
+class SolverError(PfcmcError, RuntimeError):
+    """The FEM system is singular, ill-conditioned beyond repair or non-finite."""
+
+
+class StudyError(PfcmcError, RuntimeError):
+    """Study runner or result store problem."""
+
+
+def check(condition: bool, field: str, value: Any, allowed: str, hint: str | None = None) -> None:
+    """Raise :class:`ConfigError` unless ``condition`` holds (validation helper)."""
+    if not condition:
+        raise ConfigError(field, value, allowed, hint)

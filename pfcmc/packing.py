@@ -1,0 +1,105 @@
+"""`Packing`: the output of the deposition stage (plain frozen dataclass).
+
+Units: mm, s. ``polygons`` are the settled stone outlines (cores, without the
+mortar film) of the whole pile; ``window`` is the sawn microstructure window.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import shapely
+
+from . import geometry as geo
+from .errors import GeometryError
+
+
+@dataclass(frozen=True)
+class DepositionDiagnostics:
+    """What the rigid-body run did. ``settled`` is False when the time cap was hit."""
+
+    steps: int
+    simulated_time: float  # s
+    dt: float  # s
+    max_overlap: float  # mm, largest core-core penetration at the end
+    residual_speed: float  # mm/s, windowed mean speed at the end
+    settled: bool
+    wall_time: float = float("nan")  # s
+    n_attempts: int = 1
+
+
+@dataclass(frozen=True, eq=False)
+class Packing:
+    """A settled pile and the window sawn from it.
+
+    Attributes
+    ----------
+    polygons : tuple of (n_i, 2) arrays
+        Final stone outlines of every particle of the pile, mm, CCW.
+    particle_ids : (n,) int array
+        Index of each polygon in the generating AggregateSet.
+    window : (xmin, ymin, xmax, ymax)
+        Sawn microstructure window, mm.
+    film : float
+        Mortar film thickness t used as contact radius in the engine, mm
+        (0 when the stones were deposited bare).
+    box_width : float
+        Width of the deposition box, mm.
+    diagnostics : DepositionDiagnostics
+    size, AI, FI : (n,) arrays
+        Carried over from the AggregateSet (per polygon).
+    """
+
+    polygons: tuple
+    particle_ids: np.ndarray
+    window: tuple[float, float, float, float]
+    film: float
+    box_width: float
+    diagnostics: DepositionDiagnostics
+    size: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    AI: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    FI: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def __post_init__(self):
+        object.__setattr__(self, "polygons", tuple(geo.as_vertices(p) for p in self.polygons))
+        object.__setattr__(self, "particle_ids", np.asarray(self.particle_ids, dtype=np.int64))
+        w = tuple(float(x) for x in self.window)
+        if len(w) != 4 or not (w[2] > w[0] and w[3] > w[1]):
+            raise GeometryError(f"window must be (xmin, ymin, xmax, ymax) with positive size, got {w}")
+        object.__setattr__(self, "window", w)
+
+    @property
+    def n(self) -> int:
+        return len(self.polygons)
+
+    def window_polygon(self) -> shapely.Polygon:
+        return shapely.box(*self.window)
+
+    def window_polygons(self) -> tuple[np.ndarray, list]:
+        """Stones clipped to the window.
+
+        Returns ``(ids, polys)``: for each piece inside the window, the index of
+        its particle in ``polygons`` and a shapely Polygon. A concave stone cut
+        by the window edge into several parts yields several pieces (as in a
+        sawn slice, where the parts are separate).
+        """
+        win = self.window_polygon()
+        polys = geo.to_shapely(self.polygons)
+        hit = shapely.intersects(polys, win)
+        ids, out = [], []
+        for i in np.flatnonzero(hit):
+            g = shapely.intersection(polys[i], win)
+            for part in getattr(g, "geoms", [g]):
+                if isinstance(part, shapely.Polygon) and part.area > 0:
+                    ids.append(int(i))
+                    out.append(part)
+        return np.array(ids, dtype=np.int64), out
+
+    def translated(self, dx: float, dy: float) -> "Packing":
+        d = np.array([dx, dy], float)
+        w = self.window
+        return replace(
+            self,
+            polygons=tuple(p + d for p in self.polygons),
+            window=(w[0] + dx, w[1] + dy, w[2] + dx, w[3] + dy),
+        )
