@@ -1,0 +1,609 @@
+"""FEM dynamic-modulus test of a meshed microstructure (frequency domain, scikit-fem).
+
+The test (paper.md, "FEM dynamic-modulus test")
+-----------------------------------------------
+* Domain: the :class:`pfcmc.mesh.Mesh` (stones phase 0, mortar phase 1; air
+  voids are holes). Units mm, N, MPa, s.
+* Bottom edge ``y = ymin``: displacement fully fixed (``support="fixed"``,
+  the paper) or vertical rollers plus one horizontal pin at the bottom-left
+  node (``support="rollers"``, verification).
+* Top edge ``y = ymax``: uniform compressive traction of amplitude
+  ``amplitude`` [MPa] on the material part of the edge (``top="traction"``,
+  the paper's cyclic compression), or a rigid platen carrying the same total
+  force (``top="platen"``: every top vertical DOF tied to one master DOF).
+* Sides: free (``sides="free"``, the paper) or rollers ``u_x = 0``.
+* Steady-state harmonic response: all fields ``x(t) = Re(x^ exp(i w t))``,
+  ``w = 2 pi f``. Quasi-static (inertia neglected: the 150 mm specimen's first
+  resonance is far above 16 Hz).
+
+Definition of |E*| (exactly what is computed)
+---------------------------------------------
+``F = amplitude * L_top * thickness`` is the force amplitude [N], ``L_top`` the
+length of material on the top edge [mm]. The nominal mean top stress is
+``sigma = -F / (W * thickness)`` with ``W`` the window width (voids included,
+as a laboratory load cell divides by the specimen section). The mean axial
+strain is ``eps = u_top / H`` with ``u_top`` the complex amplitude of the
+vertical displacement averaged over the material part of the top edge
+(traction) or of the platen (platen) and ``H`` the window height. Then
+``E* = sigma / eps`` (complex, MPa), ``|E*|`` its modulus and the phase angle
+``arg(E*)`` in degrees (strain lags stress: positive).
+
+Efficiency
+----------
+Assumption (constant Poisson ratio, :mod:`pfcmc.materials`): every mortar
+elastic constant is ``G*(w)`` times a real number, so the stiffness is
+``K(w) = K_agg + G*(w) K_mortar`` with ``K_mortar`` assembled once for a unit
+shear modulus; then one complex sparse factorisation per frequency
+(``solver="direct"``), or one factorisation reused as the preconditioner of
+GMRES at the other frequencies (``solver="reuse"``).
+
+Safety: before solving, the element graph (elements sharing an edge: a shared
+vertex is a hinge and transmits no moment) is split into connected components
+and every component must be supported, otherwise :class:`SolverError`;
+degenerate elements raise too; after solving the relative residual and the
+finiteness of every output are checked. The solver never returns NaN.
+"""
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.csgraph as csgraph
+import scipy.sparse.linalg as spla
+
+from .errors import ConfigError, SolverError
+from .materials import Elastic, Prony, lame_over_shear, paper_aggregate, paper_mortar
+from .mesh import PHASE_AGGREGATE, PHASE_MORTAR, Mesh
+
+log = logging.getLogger(__name__)
+
+#: paper.md: cyclic force 1,190 N on a 100 mm diameter specimen -> 0.1515 MPa
+PAPER_STRESS_AMPLITUDE = 1190.0 / (np.pi * 50.0**2)
+
+
+@dataclass(frozen=True)
+class FemParams:
+    """Parameters of the FEM dynamic-modulus test.
+
+    Attributes
+    ----------
+    order : 1 or 2
+        Lagrange triangle order (P1: 3-node, P2: 6-node; straight sides).
+    plane : "strain" | "stress"
+        2D idealisation. Plane strain is the default (the paper's Abaqus
+        elements were CPE3R/CPE4R); plane stress uses ``thickness``.
+    thickness : float
+        Out-of-plane thickness, mm (scales forces and stiffness alike; |E*|
+        does not depend on it).
+    amplitude : float
+        Compressive traction amplitude on the top edge, MPa (the problem is
+        linear: only field magnitudes depend on it).
+    support : "fixed" | "rollers"
+        Bottom edge condition (see module docstring).
+    top : "traction" | "platen"
+    sides : "free" | "rollers"
+    solver : "direct" | "reuse"
+        One factorisation per frequency, or one reused as preconditioner.
+    rtol : float
+        GMRES relative tolerance for ``solver="reuse"``.
+    residual_tol : float
+        Largest accepted relative residual ``|K u - f| / |f|`` of the solve.
+    edge_tol : float
+        Tolerance, relative to the window height, for nodes on an edge.
+    """
+
+    order: int = 1
+    plane: str = "strain"
+    thickness: float = 100.0
+    amplitude: float = PAPER_STRESS_AMPLITUDE
+    support: str = "fixed"
+    top: str = "traction"
+    sides: str = "free"
+    solver: str = "direct"
+    rtol: float = 1e-10
+    residual_tol: float = 1e-6
+    edge_tol: float = 1e-7
+
+    def __post_init__(self):
+        if self.order not in (1, 2):
+            raise ConfigError("fem.order", self.order, "1 or 2")
+        if self.plane not in ("strain", "stress"):
+            raise ConfigError("fem.plane", self.plane, "'strain' or 'stress'")
+        for name in ("thickness", "amplitude"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
+                raise ConfigError(f"fem.{name}", v, "a finite number > 0")
+        if self.support not in ("fixed", "rollers"):
+            raise ConfigError("fem.support", self.support, "'fixed' or 'rollers'")
+        if self.top not in ("traction", "platen"):
+            raise ConfigError("fem.top", self.top, "'traction' or 'platen'")
+        if self.sides not in ("free", "rollers"):
+            raise ConfigError("fem.sides", self.sides, "'free' or 'rollers'")
+        if self.solver not in ("direct", "reuse"):
+            raise ConfigError("fem.solver", self.solver, "'direct' or 'reuse'")
+        for name in ("rtol", "residual_tol", "edge_tol"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and 0 < v < 1):
+                raise ConfigError(f"fem.{name}", v, "0 < value < 1")
+
+
+@dataclass(frozen=True, eq=False)
+class Modulus:
+    """Result of the dynamic-modulus test.
+
+    Attributes
+    ----------
+    frequency : (nf,) Hz
+    E_star : (nf,) complex, MPa
+    E_abs : (nf,) MPa, |E*|
+    phase_angle : (nf,) degree, arg(E*)
+    von_mises : (nf, n_elements) MPa or None
+        Peak over the load cycle of the von Mises stress, per element
+        (element-mean stress; plane strain includes sigma_zz).
+    stress : (nf, n_elements, 3) complex MPa or None
+        Element-mean complex stress amplitudes (sxx, syy, sxy).
+    particle_ids : (n_p,) int
+        Stone ids (``Mesh.particle``) present in the mesh.
+    particle_stress : (nf, n_p, 3) complex MPa or None
+        Area-mean complex stress amplitude (sxx, syy, sxy) of each stone.
+    particle_von_mises : (nf, n_p) MPa or None
+        Area-mean of the element peak von Mises stress of each stone.
+    timings : dict of str -> s
+    info : dict (ndof, order, plane, solver iterations, ...)
+    """
+
+    frequency: np.ndarray
+    E_star: np.ndarray
+    von_mises: np.ndarray | None = None
+    stress: np.ndarray | None = None
+    particle_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    particle_stress: np.ndarray | None = None
+    particle_von_mises: np.ndarray | None = None
+    timings: dict = field(default_factory=dict)
+    info: dict = field(default_factory=dict)
+
+    @property
+    def E_abs(self) -> np.ndarray:
+        return np.abs(self.E_star)
+
+    @property
+    def phase_angle(self) -> np.ndarray:
+        return np.degrees(np.angle(self.E_star))
+
+    def to_frame(self):
+        """One row per frequency: frequency_Hz, E_abs_MPa, phase_angle_degree."""
+        import pandas as pd
+
+        return pd.DataFrame(
+            {
+                "frequency_Hz": self.frequency,
+                "E_abs_MPa": self.E_abs,
+                "phase_angle_degree": self.phase_angle,
+            }
+        )
+
+    def scalars(self) -> dict:
+        """``{name: (values (nf,), units, long_name)}`` for the result store."""
+        return {
+            "E_abs": (self.E_abs, "MPa", "dynamic modulus |E*|"),
+            "phase_angle": (self.phase_angle, "degree", "phase angle of E*"),
+        }
+
+
+# ----------------------------------------------------------------------------
+# mesh checks
+# ----------------------------------------------------------------------------
+def _edges(tri: np.ndarray):
+    """Unique edges of a triangulation and, per element, its 3 edge ids."""
+    e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+    e.sort(axis=1)
+    uniq, inv = np.unique(e, axis=0, return_inverse=True)
+    return uniq, inv.reshape(3, -1).T
+
+
+def edge_components(triangles: np.ndarray) -> tuple[int, np.ndarray]:
+    """Connected components of the element graph through shared edges.
+
+    Two triangles that share only a vertex are in different components (a
+    hinge transmits no moment, so such a link is a mechanism).
+    Returns ``(n_components, labels (n_elements,))``.
+    """
+    tri = np.asarray(triangles)
+    ne = len(tri)
+    _, eid = _edges(tri)
+    flat = eid.ravel()
+    elem = np.repeat(np.arange(ne), 3)
+    inc = sp.csr_matrix((np.ones(len(flat)), (elem, flat)))
+    adj = inc @ inc.T
+    return csgraph.connected_components(adj, directed=False)
+
+
+def _clean_mesh(mesh: Mesh, params: FemParams):
+    """Validate and compact the mesh; returns (points, triangles, keep_node_index)."""
+    p = np.asarray(mesh.points, dtype=float)
+    t = np.asarray(mesh.triangles, dtype=np.int64)
+    if t.ndim != 2 or t.shape[1] != 3 or len(t) == 0:
+        raise SolverError(f"mesh has no triangles (triangles shape {t.shape})")
+    if p.ndim != 2 or p.shape[1] != 2 or not np.all(np.isfinite(p)):
+        raise SolverError("mesh points must be a finite (n, 2) array")
+    if t.min() < 0 or t.max() >= len(p):
+        raise SolverError("mesh triangles index points out of range")
+    if len(mesh.phase) != len(t) or not np.all(np.isin(mesh.phase, (PHASE_AGGREGATE, PHASE_MORTAR))):
+        raise SolverError("mesh.phase must give 0 (stone) or 1 (mortar) for every triangle")
+    used = np.unique(t)
+    remap = -np.ones(len(p), np.int64)
+    remap[used] = np.arange(len(used))
+    p, t = p[used], remap[t]
+    q = p[t]
+    area = 0.5 * (
+        (q[:, 1, 0] - q[:, 0, 0]) * (q[:, 2, 1] - q[:, 0, 1])
+        - (q[:, 2, 0] - q[:, 0, 0]) * (q[:, 1, 1] - q[:, 0, 1])
+    )
+    xmin, ymin, xmax, ymax = mesh.window
+    ref = (xmax - xmin) * (ymax - ymin)
+    bad = np.abs(area) <= 1e-12 * ref
+    if bad.any():
+        raise SolverError(f"{int(bad.sum())} degenerate (zero-area) triangles in the mesh")
+    neg = area < 0
+    if neg.any():  # orientation does not matter to the physics; make it CCW
+        t = t.copy()
+        t[neg] = t[neg][:, [0, 2, 1]]
+    return p, t
+
+
+def _check_support(p, t, mesh: Mesh, params: FemParams, pin_node: int | None):
+    """Raise SolverError unless every edge-connected component is held."""
+    xmin, ymin, xmax, ymax = mesh.window
+    tol = params.edge_tol * (ymax - ymin)
+    ncomp, lab = edge_components(t)
+    edges, eid = _edges(t)
+    # boundary edges: used by exactly one element
+    cnt = np.bincount(eid.ravel(), minlength=len(edges))
+    bnd = cnt == 1
+    owner = np.zeros(len(edges), np.int64)
+    owner[eid.ravel()] = np.repeat(np.arange(len(t)), 3)
+    y = p[:, 1]
+    x = p[:, 0]
+    on_bottom = bnd & (np.abs(y[edges[:, 0]] - ymin) < tol) & (np.abs(y[edges[:, 1]] - ymin) < tol)
+    held_v = np.zeros(ncomp, bool)
+    held_v[lab[owner[on_bottom]]] = True
+    if params.support == "fixed":
+        held = held_v
+    else:
+        held_h = np.zeros(ncomp, bool)
+        if params.sides == "rollers":
+            tolx = params.edge_tol * (xmax - xmin)
+            for xs in (xmin, xmax):
+                on = bnd & (np.abs(x[edges[:, 0]] - xs) < tolx) & (np.abs(x[edges[:, 1]] - xs) < tolx)
+                held_h[lab[owner[on]]] = True
+        if pin_node is not None:
+            el = np.flatnonzero((t == pin_node).any(axis=1))
+            held_h[lab[el]] = True
+        held = held_v & held_h
+    if not held.all():
+        nfree = int((~held).sum())
+        area = mesh.element_areas()
+        raise SolverError(
+            f"{nfree} of {ncomp} edge-connected mesh components are not supported "
+            f"(bottom support '{params.support}', sides '{params.sides}'): floating islands or "
+            "hinge-only links make the stiffness matrix singular; remove them in the mesh stage"
+        )
+    return ncomp
+
+
+# ----------------------------------------------------------------------------
+# assembly
+# ----------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class System:
+    """The assembled, reduced linear system of one mesh (no frequency yet).
+
+    ``K(G) = Ka + G * Km`` in reduced coordinates ``u = P @ u_red``;
+    ``f`` the reduced load [N]; ``m`` the functional giving the mean top
+    vertical displacement [mm] from ``u_red``; ``sigma`` the nominal mean
+    top stress [MPa] (negative: compression); ``H`` the window height [mm].
+    """
+
+    basis: object
+    P: sp.csr_matrix
+    Ka: sp.csr_matrix
+    Km: sp.csr_matrix
+    f: np.ndarray
+    m: np.ndarray
+    sigma: float
+    H: float
+    points: np.ndarray
+    triangles: np.ndarray
+    phase: np.ndarray
+    particle: np.ndarray
+    lam_a: float
+    mu_a: float
+    lam_m_unit: float
+    plane: str
+    info: dict
+
+    def strain(self, u_red: np.ndarray) -> np.ndarray:
+        """Mean axial strain eps = u_top / H (complex for complex u)."""
+        return (self.m @ u_red) / self.H
+
+    def modulus(self, u_red: np.ndarray):
+        return self.sigma / self.strain(u_red)
+
+
+def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elastic | None = None,
+             aggregate: Elastic | None = None) -> System:
+    """Assemble ``K_agg``, the unit-shear-modulus ``K_mortar`` and the load once."""
+    from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, FacetBasis, LinearForm, MeshTri, asm
+    from skfem.helpers import ddot, eye, sym_grad, trace
+
+    mortar = paper_mortar() if mortar is None else mortar
+    aggregate = paper_aggregate() if aggregate is None else aggregate
+    t0 = time.perf_counter()
+    p, t = _clean_mesh(mesh, params)
+    phase = np.asarray(mesh.phase)
+    particle = np.asarray(mesh.particle)
+    xmin, ymin, xmax, ymax = mesh.window
+    W, H = xmax - xmin, ymax - ymin
+    tol = params.edge_tol * H
+
+    pin = None
+    if params.support == "rollers":
+        bottom_nodes = np.flatnonzero(np.abs(p[:, 1] - ymin) < tol)
+        if len(bottom_nodes) == 0:
+            raise SolverError("no mesh node on the bottom edge: nothing is supported")
+        pin = int(bottom_nodes[np.argmin(p[bottom_nodes, 0])])
+    ncomp = _check_support(p, t, mesh, params, pin)
+
+    m = MeshTri(p.T.copy(), t.T.copy(), sort_t=False)
+    elem = ElementVector(ElementTriP1() if params.order == 1 else ElementTriP2())
+    intorder = 2 * (params.order - 1) if params.order > 1 else 1
+    basis = Basis(m, elem, intorder=max(intorder, 1))
+    ndof = basis.N
+
+    def elasticity(lam, mu):
+        @BilinearForm
+        def form(u, v, w):
+            e = sym_grad(u)
+            return ddot(2.0 * mu * e + lam * eye(trace(e), 2), sym_grad(v))
+
+        return form
+
+    lam_a = aggregate.G * lame_over_shear(aggregate.nu, params.plane)
+    mu_a = aggregate.G
+    lam_m1 = lame_over_shear(mortar.nu, params.plane)
+    ia = np.flatnonzero(phase == PHASE_AGGREGATE)
+    im = np.flatnonzero(phase == PHASE_MORTAR)
+    zero = sp.csr_matrix((ndof, ndof))
+    Ka = asm(elasticity(lam_a, mu_a), basis.with_elements(ia)) * params.thickness if len(ia) else zero
+    Km = asm(elasticity(lam_m1, 1.0), basis.with_elements(im)) * params.thickness if len(im) else zero
+
+    top = m.facets_satisfying(lambda x: np.abs(x[1] - ymax) < tol, boundaries_only=True)
+    if len(top) == 0:
+        raise SolverError("no material on the top edge: nothing is loaded")
+    fn = m.facets[:, top]
+    L_top = float(np.sum(np.linalg.norm(p[fn[0]] - p[fn[1]], axis=1)))
+    fb = FacetBasis(m, elem, facets=top)
+    lvec = asm(LinearForm(lambda v, w: v[1]), fb) * params.thickness  # int_top v_y ds * t
+    F = params.amplitude * L_top * params.thickness  # N
+
+    # constraints -> reduction matrix P (u = P u_red)
+    fixed = []
+    bottom = m.facets_satisfying(lambda x: np.abs(x[1] - ymin) < tol, boundaries_only=True)
+    bd = basis.get_dofs(bottom)
+    if params.support == "fixed":
+        fixed.append(bd.all())
+    else:
+        fixed.append(bd.all("u^2"))
+        fixed.append(np.array([2 * pin]))  # interleaved nodal DOFs: node k -> (2k, 2k+1)
+    if params.sides == "rollers":
+        sides = m.facets_satisfying(
+            lambda x: (np.abs(x[0] - xmin) < params.edge_tol * W) | (np.abs(x[0] - xmax) < params.edge_tol * W),
+            boundaries_only=True,
+        )
+        fixed.append(basis.get_dofs(sides).all("u^1"))
+    fixed = np.unique(np.concatenate(fixed).astype(np.int64))
+    top_uy = np.unique(basis.get_dofs(top).all("u^2").astype(np.int64))
+    if np.intersect1d(fixed, top_uy).size:
+        raise SolverError("a top-edge DOF is also constrained: the window height is zero somewhere")
+
+    free = np.setdiff1d(np.arange(ndof), fixed)
+    if params.top == "platen":
+        slaves = top_uy
+        indep = np.setdiff1d(free, slaves)
+        col = -np.ones(ndof, np.int64)
+        col[indep] = np.arange(len(indep))
+        master = len(indep)
+        col[slaves] = master
+        rows = np.flatnonzero(col >= 0)
+        P = sp.csr_matrix((np.ones(len(rows)), (rows, col[rows])), shape=(ndof, master + 1))
+        f = np.zeros(master + 1)
+        f[master] = -F
+        mfun = np.zeros(master + 1)
+        mfun[master] = 1.0
+    else:
+        P = sp.csr_matrix((np.ones(len(free)), (free, np.arange(len(free)))), shape=(ndof, len(free)))
+        f = -params.amplitude * (P.T @ lvec)
+        mfun = (P.T @ lvec) / (L_top * params.thickness)
+    Ka_r = (P.T @ Ka @ P).tocsr()
+    Km_r = (P.T @ Km @ P).tocsr()
+    sigma = -F / (W * params.thickness)
+    info = {
+        "ndof": int(P.shape[1]),
+        "n_nodes": int(len(p)),
+        "n_elements": int(len(t)),
+        "n_components": int(ncomp),
+        "order": params.order,
+        "plane": params.plane,
+        "L_top_mm": L_top,
+        "force_N": F,
+    }
+    log.debug("assembled %d reduced DOFs in %.3f s", P.shape[1], time.perf_counter() - t0)
+    return System(
+        basis=basis, P=P, Ka=Ka_r, Km=Km_r, f=np.asarray(f, float), m=np.asarray(mfun, float),
+        sigma=sigma, H=H, points=p, triangles=t, phase=phase, particle=particle,
+        lam_a=lam_a, mu_a=mu_a, lam_m_unit=lam_m1, plane=params.plane, info=info,
+    )
+
+
+# ----------------------------------------------------------------------------
+# solve
+# ----------------------------------------------------------------------------
+def _check_solution(K, u, f, tol, what):
+    if not np.all(np.isfinite(u)):
+        raise SolverError(f"non-finite displacement at {what}: the system is singular")
+    r = np.linalg.norm(K @ u - f) / max(np.linalg.norm(f), 1e-300)
+    if not np.isfinite(r) or r > tol:
+        raise SolverError(f"relative residual {r:.3g} > {tol:g} at {what}: ill-conditioned or singular system")
+    return r
+
+
+def _factor(K):
+    try:
+        return spla.splu(K.tocsc())
+    except RuntimeError as exc:  # "Factor is exactly singular"
+        raise SolverError(f"sparse factorisation failed: {exc}") from None
+
+
+def solve_system(system: System, G: Sequence[complex], params: FemParams = FemParams()):
+    """Solve ``(Ka + G_k Km) u = f`` for each mortar shear modulus ``G_k`` [MPa].
+
+    Returns ``(u_red (nf, ndof) complex, info dict)``.
+    """
+    G = np.asarray(G, dtype=complex)
+    out = np.zeros((len(G), system.Ka.shape[0]), complex)
+    iters, res = [], []
+    lu = None
+    f = system.f.astype(complex)
+    for k, g in enumerate(G):
+        K = (system.Ka + g * system.Km).astype(complex)
+        if lu is None or params.solver == "direct":
+            lu = _factor(K)
+            u = lu.solve(f)
+            iters.append(0)
+        else:
+            M = spla.LinearOperator(K.shape, matvec=lu.solve, dtype=complex)
+            count = [0]
+
+            def cb(_):
+                count[0] += 1
+
+            u, status = spla.gmres(K, f, x0=lu.solve(f), M=M, rtol=params.rtol, atol=0.0, restart=50,
+                                   maxiter=20, callback=cb, callback_type="pr_norm")
+            if status != 0:
+                log.info("GMRES with reused factorisation did not converge; refactorising")
+                lu = _factor(K)
+                u = lu.solve(f)
+            iters.append(count[0])
+        res.append(_check_solution(K, u, f, params.residual_tol, f"G* = {g:.4g} MPa"))
+        out[k] = u
+    return out, {"gmres_iterations": iters, "relative_residual": res}
+
+
+def _element_stress(system: System, u_full: np.ndarray, G: complex):
+    """Element-mean complex stress (sxx, syy, sxy, szz), MPa."""
+    b = system.basis
+    dx = b.dx  # (ne, nqp)
+    grads = []
+    for part in (u_full.real, u_full.imag):
+        gr = b.interpolate(part).grad  # (2, 2, ne, nqp)
+        grads.append(np.sum(gr * dx, axis=-1) / dx.sum(axis=-1))
+    g = grads[0] + 1j * grads[1]
+    exx, eyy, exy = g[0, 0], g[1, 1], 0.5 * (g[0, 1] + g[1, 0])
+    agg = system.phase == PHASE_AGGREGATE
+    mu = np.where(agg, system.mu_a, G)
+    lam = np.where(agg, system.lam_a, G * system.lam_m_unit)
+    tr = exx + eyy
+    sxx = lam * tr + 2 * mu * exx
+    syy = lam * tr + 2 * mu * eyy
+    sxy = 2 * mu * exy
+    szz = lam * tr if system.plane == "strain" else np.zeros_like(tr)
+    return np.stack([sxx, syy, sxy, szz], axis=-1)
+
+
+def peak_von_mises(s: np.ndarray) -> np.ndarray:
+    """Peak over a cycle of the von Mises stress of a harmonic stress ``Re(s^ e^{iwt})``.
+
+    ``s`` (..., 4) complex amplitudes (sxx, syy, sxy, szz). With the deviator
+    ``d``, ``d(t):d(t) = (d^:conj(d^) + Re(d^:d^ e^{2iwt})) / 2``, whose maximum
+    over t is ``(d^:conj(d^) + |d^:d^|) / 2``; von Mises = sqrt(3/2 d:d).
+    """
+    p = (s[..., 0] + s[..., 1] + s[..., 3]) / 3.0
+    d = np.stack([s[..., 0] - p, s[..., 1] - p, s[..., 3] - p], axis=-1)
+    herm = np.sum(np.abs(d) ** 2, axis=-1) + 2 * np.abs(s[..., 2]) ** 2
+    sq = np.sum(d * d, axis=-1) + 2 * s[..., 2] ** 2
+    return np.sqrt(1.5 * 0.5 * (herm + np.abs(sq)))
+
+
+def solve(mesh: Mesh, frequencies: Sequence[float], params: FemParams = FemParams(),
+          mortar: Prony | Elastic | None = None, aggregate: Elastic | None = None,
+          fields: bool = False) -> Modulus:
+    """Dynamic modulus |E*| and phase angle of a meshed microstructure.
+
+    Parameters
+    ----------
+    mesh : pfcmc.mesh.Mesh
+    frequencies : sequence of float, Hz (>= 0)
+    params : FemParams
+    mortar : Prony (default :func:`paper_mortar`) or Elastic
+    aggregate : Elastic (default :func:`paper_aggregate`)
+    fields : bool
+        Also compute per-element stresses, peak von Mises and per-stone means.
+
+    Raises
+    ------
+    SolverError for unsupported components, degenerate elements, failed or
+    non-finite solves. ConfigError for bad frequencies.
+    """
+    mortar = paper_mortar() if mortar is None else mortar
+    aggregate = paper_aggregate() if aggregate is None else aggregate
+    freq = np.atleast_1d(np.asarray(frequencies, dtype=float))
+    if freq.ndim != 1 or len(freq) == 0:
+        raise ConfigError("frequencies", frequencies, "a non-empty sequence of frequencies in Hz")
+    G = np.atleast_1d(mortar.G_star(freq))  # raises ConfigError on bad values
+    timings = {}
+    t0 = time.perf_counter()
+    system = assemble(mesh, params, mortar, aggregate)
+    timings["assemble_s"] = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    u, sinfo = solve_system(system, G, params)
+    timings["solve_s"] = time.perf_counter() - t1
+    E = np.array([system.modulus(uk) for uk in u])
+    if not np.all(np.isfinite(E)) or np.any(np.abs(E) <= 0):
+        raise SolverError(f"non-finite or zero modulus {E}")
+    out = dict(frequency=freq, E_star=E)
+    if fields:
+        t2 = time.perf_counter()
+        stresses, vms, pstress, pvm = [], [], [], []
+        pids = np.unique(system.particle[(system.phase == PHASE_AGGREGATE) & (system.particle >= 0)])
+        area = np.abs(system.basis.dx.sum(axis=-1))
+        sel = (system.phase == PHASE_AGGREGATE) & (system.particle >= 0)
+        idx = np.searchsorted(pids, system.particle[sel])
+        wsum = np.bincount(idx, weights=area[sel], minlength=len(pids))
+        for k, g in enumerate(G):
+            s = _element_stress(system, system.P @ u[k], g)
+            vm = peak_von_mises(s)
+            ps = np.zeros((len(pids), 3), complex)
+            for c in range(3):
+                ps[:, c] = (np.bincount(idx, weights=(s[sel, c] * area[sel]).real, minlength=len(pids))
+                            + 1j * np.bincount(idx, weights=(s[sel, c] * area[sel]).imag, minlength=len(pids))) / wsum
+            pvm.append(np.bincount(idx, weights=vm[sel] * area[sel], minlength=len(pids)) / wsum)
+            stresses.append(s[:, :3])
+            vms.append(vm)
+            pstress.append(ps)
+        out.update(
+            stress=np.array(stresses), von_mises=np.array(vms), particle_ids=pids,
+            particle_stress=np.array(pstress), particle_von_mises=np.array(pvm),
+        )
+        for name in ("stress", "von_mises", "particle_stress", "particle_von_mises"):
+            if not np.all(np.isfinite(out[name])):
+                raise SolverError(f"non-finite {name}")
+        timings["fields_s"] = time.perf_counter() - t2
+    timings["total_s"] = time.perf_counter() - t0
+    info = dict(system.info)
+    info.update(sinfo)
+    info["solver"] = params.solver
+    return Modulus(timings=timings, info=info, **out)
