@@ -31,11 +31,22 @@ def films(stones: Sequence[shapely.Polygon], t: float) -> list:
     return list(shapely.buffer(list(stones), t, quad_segs=QUAD_SEGS, join_style="round"))
 
 
-def coated_union(stones: Sequence[shapely.Polygon], t: float, window: shapely.Polygon | None = None):
-    """Union of all films (stones included), clipped to ``window`` when given."""
+def coated_union(
+    stones: Sequence[shapely.Polygon],
+    t: float,
+    window: shapely.Polygon | None = None,
+    quad_segs: int = QUAD_SEGS,
+):
+    """Union of all films (stones included), clipped to ``window`` when given.
+
+    Computed as the buffer of the stones' collection (GEOS buffers all offset
+    curves at once: the same region as the union of the single films, several
+    times faster than ``union_all`` of the films).
+    """
     if len(stones) == 0:
         raise GeometryError("no stones to coat")
-    u = shapely.union_all(films(stones, t))
+    t = check_film(t)
+    u = shapely.buffer(shapely.geometrycollections(list(stones)), t, quad_segs=quad_segs, join_style="round")
     return u.intersection(window) if window is not None else u
 
 

@@ -1,0 +1,78 @@
+"""Benchmark of the metrics stage: time to measure an n-aggregate window.
+
+Synthetic windows (no generator or deposition needed, so the benchmark
+measures this stage alone): the cells of a Voronoi tessellation of n random
+points in the window (convex, angular polygons of about 6 vertices, a stand-in
+for crushed stone), each shrunk by a random inward offset so that neighbour
+gaps spread around the contact threshold 2 t; a ``shrink`` factor keeps part
+of the area void. Times are the best of ``repeats`` runs of
+:func:`pfcmc.metrics.measure_polygons` (wall clock, one process).
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pandas as pd
+import shapely
+
+from ..errors import ConfigError
+
+
+def voronoi_stones(n: int, window, film: float, rng: np.random.Generator, gap_max: float | None = None,
+                   void: float = 0.0) -> list:
+    """n convex stones (shapely Polygons, mm) tiling ``window`` with gaps.
+
+    A random fraction ``void`` of the cells is left empty (air voids; the
+    stones are then n (1 - void)); each kept cell is offset inward by a uniform random distance in [0, gap_max / 2]
+    (default gap_max = 3 t), so two neighbours are at gap about
+    ``off_1 + off_2``: some below 2 t (contacts), some above.
+    """
+    xmin, ymin, xmax, ymax = window
+    pts = np.column_stack([rng.uniform(xmin, xmax, n), rng.uniform(ymin, ymax, n)])
+    cells = shapely.get_parts(shapely.voronoi_polygons(shapely.multipoints(pts), extend_to=shapely.box(*window)))
+    cells = shapely.intersection(cells, shapely.box(*window))
+    if void > 0:
+        cells = cells[rng.random(len(cells)) >= void]
+    gm = 3.0 * film if gap_max is None else gap_max
+    off = rng.uniform(0.0, gm / 2.0, len(cells))
+    out = shapely.buffer(cells, -off, join_style="mitre")
+    return [g for g in out if g.geom_type == "Polygon" and not g.is_empty]
+
+
+def run(config: dict) -> pd.DataFrame:
+    """Rows: one per (n_aggregates, void) case; columns wall_s (best), mean_s, counts."""
+    from ..metrics import MetricsParams, measure_polygons
+
+    sizes = config.get("n_aggregates", [500])
+    voids = config.get("void", [0.0])
+    repeats = int(config.get("repeats", 5))
+    seed = int(config.get("seed", 0))
+    window = tuple(float(x) for x in config.get("window", (0.0, 0.0, 100.0, 150.0)))
+    params = MetricsParams(film=float(config.get("film", 0.06)), contact_tol=float(config.get("contact_tol", 0.0)))
+    if repeats < 1:
+        raise ConfigError("repeats", repeats, ">= 1")
+    rows = []
+    for n in sizes:
+        for vd in voids:
+            rng = np.random.default_rng([seed, int(n)])
+            stones = voronoi_stones(int(round(n / (1.0 - vd))), window, params.film, rng, void=float(vd))
+            times = []
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                m = measure_polygons(stones, window, params)
+                times.append(time.perf_counter() - t0)
+            rows.append(
+                {
+                    "n_aggregates": m.values["n_aggregates"],
+                    "void": float(vd),
+                    "n_contacts": m.values["n_contacts"],
+                    "AV_pct": round(m.values["AV"], 2),
+                    "CN": round(m.values["CN"], 3),
+                    "FA_pct": round(m.values["FA"], 2),
+                    "wall_s": round(min(times), 4),
+                    "mean_s": round(float(np.mean(times)), 4),
+                    
+                }
+            )
+    return pd.DataFrame(rows)
