@@ -1,0 +1,396 @@
+"""Study runner: parameter sets x replicates, in parallel, resumable.
+
+``run(study, out_dir)`` expands the study into samples (set, replicate), skips
+those already stored in ``<out>/samples/``, runs the others through the stage
+table (joblib/loky across the cores, or a dask.distributed cluster), writes
+each finished sample atomically as it arrives and assembles ``<out>/<name>.nc``
+in canonical order.
+
+Only what the outputs call for runs: generation and deposition always (the
+geometry is stored), metrics when ``outputs.metrics``, mesh and solve when
+``outputs.modulus`` and only for frequencies not already in the stage cache.
+
+Workers compute and write stage cache entries; the parent process alone
+writes sample files and the Dataset. With ``backend="dask"`` on a remote
+cluster the output folder must be on a filesystem the workers share, or the
+stage cache is simply not reused (sample files are written by the parent).
+"""
+from __future__ import annotations
+
+import logging
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError, StudyError
+from . import identity as ident
+from .cache import StageCache, atomic_write_bytes
+from .sampling import coord_names, parameter_sets, varied_paths
+from .schema import Study, load_study, parse_study
+from .stages import StageTable, default_stages
+from .store import assemble, open_dataset, read_records, write_dataset, write_record
+
+log = logging.getLogger(__name__)
+
+BACKENDS = ("loky", "dask")
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One unit of work (picklable)."""
+
+    sample_id: str
+    set_index: int
+    replicate: int
+    seed: int
+    inputs: dict
+    keys: dict
+    frequencies: tuple
+    outputs: dict
+    label: str
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A study expanded into samples."""
+
+    study: Study
+    sets: list
+    samples: list  # canonical order, set-major
+    coord_names: dict
+
+    @property
+    def ids(self) -> list[str]:
+        return [s.sample_id for s in self.samples]
+
+    def unique(self) -> list[Sample]:
+        seen, out = set(), []
+        for s in self.samples:
+            if s.sample_id not in seen:
+                seen.add(s.sample_id)
+                out.append(s)
+        return out
+
+
+def as_study(study) -> Study:
+    """A Study from a Study, a path to a YAML file, or a mapping."""
+    if isinstance(study, Study):
+        return study
+    if isinstance(study, dict):
+        return parse_study(study)
+    if isinstance(study, (str, os.PathLike)):
+        return load_study(study)
+    raise ConfigError("study", type(study).__name__, "a Study, a YAML file path or a mapping")
+
+
+def plan(study) -> Plan:
+    """Expand a study into its samples (no computation)."""
+    study = as_study(study)
+    sets = parameter_sets(study)
+    outputs = study.outputs.model_dump(mode="json")
+    freqs = tuple(float(f) for f in study.fem.frequencies)
+    samples = []
+    for s in sets:
+        for r in range(study.replicates):
+            inputs = ident.stage_inputs(s.resolved, outputs, r)
+            samples.append(Sample(
+                sample_id=ident.sample_id(s.resolved, outputs, r),
+                set_index=s.index, replicate=r, seed=int(study.seed), inputs=inputs,
+                keys=ident.stage_keys(study.seed, inputs, freqs), frequencies=freqs,
+                outputs=outputs, label=f"set{s.index:03d}_r{r:03d}"))
+    return Plan(study=study, sets=sets, samples=samples, coord_names=coord_names(varied_paths(sets)))
+
+
+# =========================================================================== one sample
+class _Cached:
+    """Cache-through helper bound to one sample (records the compute times)."""
+
+    def __init__(self, cache: StageCache, stage, key: str, seed_base: int):
+        self.cache, self.stage, self.key, self.seed_base = cache, stage, key, seed_base
+        self.time = np.nan
+
+    def seed(self) -> np.random.SeedSequence:
+        return ident.seed_sequence(self.seed_base, self.key)
+
+    def get(self, compute):
+        st = self.stage
+        if st.encode is not None:
+            hit = self.cache.load(st.name, self.key)
+            if hit is not None:
+                arrays, meta = hit
+                self.time = float(meta.get("__time__", np.nan))
+                return st.decode(arrays, meta)
+        t0 = time.perf_counter()
+        obj = compute()
+        self.time = time.perf_counter() - t0
+        if st.encode is not None:
+            arrays, meta = st.encode(obj)
+            self.cache.save(st.name, self.key, arrays, {**meta, "__time__": self.time})
+        return obj
+
+    def cached_time(self) -> float:
+        """Original compute time from the cache entry (without loading its arrays)."""
+        if self.stage.encode is None:
+            return np.nan
+        hit = self.cache.load(self.stage.name, self.key, meta_only=True)
+        return np.nan if hit is None else float(hit[1].get("__time__", np.nan))
+
+
+def run_sample(sample: Sample, stages: StageTable, cache_root, pictures_dir=None) -> dict:
+    """Compute one sample; never raises for a stage failure (recorded as 'failed')."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1):
+        return _run_sample(sample, stages, StageCache(cache_root), pictures_dir)
+
+
+def _run_sample(sample: Sample, stages: StageTable, cache: StageCache, pictures_dir) -> dict:
+    meta = {"sample_id": sample.sample_id, "replicate": sample.replicate, "seed": sample.seed,
+            "status": "done", "reason": "", "scalars": {}, "times": {}, "frequency": [], "E_abs": [],
+            "phase_angle": [], "FA_mech": np.nan, "window": None, "film": np.nan,
+            "keys": {k: v for k, v in sample.keys.items() if k != "solve"}}
+    arrays: dict = {}
+    k, inp, out = sample.keys, sample.inputs, sample.outputs
+    c_gen = _Cached(cache, stages.generate, k["generate"], sample.seed)
+    c_dep = _Cached(cache, stages.deposit, k["deposit"], sample.seed)
+    c_meas = _Cached(cache, stages.measure, k["measure"], sample.seed)
+    c_mesh = _Cached(cache, stages.mesh, k["mesh"], sample.seed)
+    current = "generate"
+    try:
+        def aggregates():
+            nonlocal current
+            current = "generate"
+            a = c_gen.get(lambda: stages.generate.compute(inp["generate"], c_gen.seed()))
+            current = "deposit"
+            return a
+
+        current = "deposit"
+        packing = c_dep.get(lambda: stages.deposit.compute(aggregates(), inp["deposit"], c_dep.seed()))
+        if np.isnan(c_gen.time):
+            c_gen.time = c_gen.cached_time()
+        geo = stages.geometry(packing)
+        meta["window"] = [float(x) for x in geo["window"]]
+        meta["film"] = float(geo["film"])
+        for name in ("coords", "offsets", "particle_ids", "size", "AI", "FI"):
+            arrays[name] = np.asarray(geo[name])
+        if out.get("pictures") and pictures_dir is not None and stages.picture is not None:
+            current = "picture"
+            p = Path(pictures_dir) / f"{sample.label}.png"
+            p.parent.mkdir(parents=True, exist_ok=True)
+            stages.picture(packing, p)
+        metrics = None
+        if out.get("metrics"):
+            current = "measure"
+            metrics = c_meas.get(lambda: stages.measure.compute(packing, inp["measure"]))
+            meta["scalars"] = {n: [None if v is None else float(v), str(u), str(ln)]
+                               for n, (v, u, ln) in stages.scalars(metrics).items()}
+        if out.get("modulus"):
+            current = "solve"
+            results, t_solve = _solve(sample, stages, cache, c_mesh, packing)
+            meta["times"]["solve"] = t_solve
+            freqs = list(sample.frequencies)
+            meta["frequency"] = freqs
+            meta["E_abs"] = [results[f]["E_abs"] for f in freqs]
+            meta["phase_angle"] = [results[f]["phase_angle"] for f in freqs]
+            if out.get("fields"):
+                ps = results[freqs[0]].get("particle_stress")
+                if ps is not None:
+                    arrays["particle_stress"] = np.asarray(ps, float)
+                    if metrics is not None and stages.mechanical_floating is not None:
+                        current = "mechanical_floating"
+                        meta["FA_mech"] = float(stages.mechanical_floating(metrics, np.asarray(ps, float)))
+    except Exception as exc:  # noqa: BLE001 - any failure is recorded and the sweep goes on
+        meta["status"] = "failed"
+        meta["reason"] = f"{current}: {type(exc).__name__}: {exc}"
+        log.warning("sample %s (%s) failed: %s", sample.label, sample.sample_id[:12], meta["reason"])
+    meta["times"].update({"generate": c_gen.time, "deposit": c_dep.time, "measure": c_meas.time,
+                          "mesh": c_mesh.time})
+    meta["times"].setdefault("solve", np.nan)
+    return {"meta": meta, "arrays": arrays}
+
+
+def _solve(sample: Sample, stages: StageTable, cache: StageCache, c_mesh: _Cached, packing):
+    """Per-frequency results, solving only frequencies missing from the cache."""
+    st = stages.solve
+    results, t_total, missing = {}, 0.0, []
+    for f in sample.frequencies:
+        hit = cache.load(st.name, sample.keys["solve"][f]) if st.encode is not None else None
+        if hit is None:
+            missing.append(f)
+        else:
+            results[f] = st.decode(*hit)
+            t_total += float(hit[1].get("__time__", np.nan))
+    if missing:
+        mesh = c_mesh.get(lambda: stages.mesh.compute(packing, sample.inputs["mesh"]))
+        t0 = time.perf_counter()
+        recs = st.compute(mesh, list(missing), sample.inputs["solve"])
+        dt = time.perf_counter() - t0
+        if len(recs) != len(missing):
+            raise StudyError(f"solve returned {len(recs)} results for {len(missing)} frequencies")
+        for f, rec in zip(missing, recs):
+            results[f] = rec
+            if st.encode is not None:
+                arrays, meta = st.encode(rec)
+                cache.save(st.name, sample.keys["solve"][f], arrays, {**meta, "__time__": dt / len(missing)})
+        t_total += dt
+    elif np.isnan(c_mesh.time):
+        c_mesh.time = c_mesh.cached_time()
+    return results, t_total
+
+
+# =========================================================================== parallel map
+def _executor(fn, items, jobs: int, backend: str, scheduler):
+    """Yield fn(item) for every item, in completion order."""
+    if backend not in BACKENDS:
+        raise ConfigError("backend", backend, f"one of {BACKENDS}")
+    if not items:
+        return
+    if backend == "loky" and jobs == 1:
+        for it in items:
+            yield fn(it)
+        return
+    from joblib import Parallel, delayed, parallel_config
+
+    if backend == "loky":
+        with parallel_config(backend="loky", inner_max_num_threads=1):
+            yield from Parallel(n_jobs=jobs, return_as="generator_unordered")(delayed(fn)(it) for it in items)
+        return
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:  # pragma: no cover
+        raise StudyError("backend 'dask' needs dask.distributed (pip install 'pfcmc[dask]')") from None
+    own = []
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, host="127.0.0.1", dashboard_address=None)
+        own.append(cluster)
+        client = Client(cluster, set_as_default=False)
+    elif isinstance(scheduler, Client):
+        client = scheduler
+    else:
+        address = getattr(scheduler, "scheduler_address", scheduler)
+        client = Client(address, set_as_default=False)
+    if client is not scheduler:
+        own.insert(0, client)
+    try:
+        with parallel_config(backend="dask", client=client):
+            yield from Parallel(n_jobs=-1, return_as="generator_unordered")(delayed(fn)(it) for it in items)
+    finally:
+        for o in own:
+            o.close()
+
+
+class _Task:
+    """Picklable callable: one sample through the stage table."""
+
+    def __init__(self, stages, cache_root, pictures_dir):
+        self.stages, self.cache_root, self.pictures_dir = stages, cache_root, pictures_dir
+
+    def __call__(self, sample: Sample) -> dict:
+        return run_sample(sample, self.stages, self.cache_root, self.pictures_dir)
+
+
+# =========================================================================== run
+def default_out_dir(study: Study) -> Path:
+    return Path("results") / study.name
+
+
+def dataset_path(out_dir, study: Study) -> Path:
+    return Path(out_dir) / f"{study.name}.nc"
+
+
+def run(study, out_dir=None, jobs: int | None = None, backend: str = "loky", scheduler=None,
+        stages: StageTable | None = None, progress: bool = False, retry_failed: bool = False,
+        cache: bool = True):
+    """Run a study; returns the assembled :class:`xarray.Dataset`.
+
+    Parameters
+    ----------
+    study : Study, path to a YAML file, or mapping
+    out_dir : folder of results (default ``results/<name>/``)
+    jobs : worker processes (default: all cores; dask: workers of a local cluster)
+    backend : 'loky' (joblib processes) or 'dask' (dask.distributed)
+    scheduler : dask scheduler address, ``Client`` or ``LocalCluster`` (None: a local cluster)
+    stages : stage table (default: the real pipeline)
+    progress : show a tqdm progress bar with ETA (stderr)
+    retry_failed : recompute samples stored as failed
+    cache : reuse/write stage results under ``<out>/cache/``
+
+    A finished study run again computes nothing and returns the stored Dataset.
+    """
+    p = plan(study)
+    st = p.study
+    if jobs is None:
+        jobs = os.cpu_count() or 1
+    if not (isinstance(jobs, int) and jobs >= 1):
+        raise ConfigError("jobs", jobs, "an integer >= 1")
+    if backend not in BACKENDS:
+        raise ConfigError("backend", backend, f"one of {BACKENDS}")
+    out = Path(out_dir) if out_dir is not None else default_out_dir(st)
+    out.mkdir(parents=True, exist_ok=True)
+    stages = stages or default_stages()
+    atomic_write_bytes(out / "study.yaml", st.source.encode())
+
+    records = read_records(out, p.ids, seed=st.seed)
+    todo = [s for s in p.unique()
+            if s.sample_id not in records or (retry_failed and records[s.sample_id]["meta"]["status"] == "failed")]
+    nc = dataset_path(out, st)
+    if not todo and nc.exists():
+        try:
+            ds = open_dataset(nc)
+            from .store import _digest_ids
+
+            grid = [[s.sample_id for s in p.samples if s.set_index == i] for i in range(len(p.sets))]
+            if ds.attrs.get("samples_digest") == _digest_ids(grid) and ds.attrs.get("study") == st.source:
+                log.info("study %s: all %d samples done; nothing to do", st.name, len(p.samples))
+                return ds
+        except Exception as exc:  # noqa: BLE001 - a corrupt dataset is re-assembled
+            log.warning("re-assembling %s (%s)", nc, exc)
+    log.info("study %s: %d samples, %d stored, %d to run (jobs=%d, backend=%s)",
+             st.name, len(p.unique()), len(records), len(todo), jobs, backend)
+    task = _Task(stages, str(out / "cache") if cache else None,
+                 str(out / "pictures") if st.outputs.pictures else None)
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(todo), unit="sample", desc=st.name, smoothing=0.1)
+    n_failed = 0
+    try:
+        for rec in _executor(task, todo, jobs, backend, scheduler):
+            write_record(out, rec)
+            records[rec["meta"]["sample_id"]] = rec
+            n_failed += rec["meta"]["status"] == "failed"
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(failed=n_failed)
+    finally:
+        if bar is not None:
+            bar.close()
+    ds = assemble(st, p.sets, records, p.coord_names)
+    write_dataset(ds, nc)
+    return open_dataset(nc)
+
+
+def status(out_dir) -> dict:
+    """Counts of done / failed / pending samples of the study stored in ``out_dir``."""
+    out = Path(out_dir)
+    y = out / "study.yaml"
+    if not y.exists():
+        raise StudyError(f"{out} holds no study (no study.yaml): run `pfcmc run STUDY.yaml --out {out}` first")
+    p = plan(load_study(y))
+    records = read_records(out, p.ids, seed=p.study.seed)
+    counts = {"done": 0, "failed": 0, "pending": 0}
+    reasons: dict[str, int] = {}
+    for s in p.samples:
+        rec = records.get(s.sample_id)
+        if rec is None:
+            counts["pending"] += 1
+        else:
+            counts[rec["meta"]["status"]] = counts.get(rec["meta"]["status"], 0) + 1
+            if rec["meta"]["status"] == "failed":
+                reasons[rec["meta"]["reason"]] = reasons.get(rec["meta"]["reason"], 0) + 1
+    return {"study": p.study.name, "total": len(p.samples), **counts, "reasons": reasons,
+            "dataset": str(dataset_path(out, p.study)) if dataset_path(out, p.study).exists() else None}

@@ -1,0 +1,327 @@
+"""Study file schema (pydantic v2): what a ``studies/*.yaml`` file may contain.
+
+Every field documents its unit in its description (mm, N, MPa, s, Hz, degree,
+kg/m^3 for the user-facing density). Unknown keys are rejected
+(``extra="forbid"``); a :class:`pydantic.ValidationError` is turned into a
+:class:`pfcmc.errors.ConfigError` naming the dotted field path, the value and
+what is allowed (for unknown keys: the list of valid keys).
+
+A study file::
+
+    name: quick                 # results/<name>/ and <name>.nc
+    seed: 2026                  # study seed (int >= 0)
+    replicates: 2               # random microstructures per parameter set
+    mixture: {...}              # gradation, cut-off, shape controls (generator)
+    deposition: {...}           # Phi, DH, restitution, density, box, window, film
+    coating: {thickness: 0.06}  # mortar film, mm
+    fem: {preset: draft, plane: stress, thickness: 100, frequencies: [10]}
+    outputs: {metrics: true, modulus: true, fields: false, pictures: false}
+    parameters:                 # parameter sets (default: one set, the base values)
+      method: grid              # grid | list | lhs | sobol
+      values: {deposition.friction: [0.0, 0.4], deposition.drop_height: [0, 10]}
+"""
+from __future__ import annotations
+
+import typing
+from pathlib import Path
+from typing import Annotated, Any, Literal, Union
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
+
+from ..errors import ConfigError
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+# --------------------------------------------------------------------------- mixture
+class GradationTable(_Model):
+    """A sieve table (cumulative % passing)."""
+
+    sieves: list[float] = Field(description="sieve openings, mm, strictly descending, > 0")
+    passing: list[float] = Field(description="cumulative passing at each sieve, %, in [0, 100], non-increasing")
+    name: str = Field("", description="label of the gradation (no unit)")
+
+    @model_validator(mode="after")
+    def _table(self):
+        s, p = self.sieves, self.passing
+        if len(s) < 2:
+            raise ValueError("at least two sieves are needed")
+        if len(p) != len(s):
+            raise ValueError(f"one passing value per sieve ({len(s)} sieves, {len(p)} values)")
+        if min(s) <= 0 or any(a <= b for a, b in zip(s, s[1:])):
+            raise ValueError("sieves must be > 0 mm and strictly descending")
+        if min(p) < 0 or max(p) > 100 or any(a < b for a, b in zip(p, p[1:])):
+            raise ValueError("passing must lie in [0, 100] % and not increase as the sieve gets smaller")
+        return self
+
+
+class ShapeSpec(_Model):
+    """Shape controls of the microstructure generator (paper.md, MG)."""
+
+    kind: Literal["polygon", "disk"] = Field("polygon", description="'polygon' (MG aggregates) or 'disk' (circles)")
+    v_min: int = Field(7, ge=3, description="fewest vertices per polygon (count)")
+    v_max: int = Field(15, ge=3, description="most vertices per polygon (count)")
+    r_min: float = Field(0.38, gt=0, description="smallest vertex radius of the unit shape (1, scaled by sieve size)")
+    r_max: float = Field(0.6, gt=0, description="largest vertex radius of the unit shape (1, scaled by sieve size)")
+    elong: float = Field(2.6, ge=0, description="elongation: x scaled by f in [1, 1 + elong] (1)")
+
+    @model_validator(mode="after")
+    def _ranges(self):
+        if self.v_min > self.v_max:
+            raise ValueError(f"v_min = {self.v_min} must be <= v_max = {self.v_max}")
+        if self.r_min >= self.r_max:
+            raise ValueError(f"r_min = {self.r_min} must be < r_max = {self.r_max}")
+        return self
+
+
+class ShapeTargets(_Model):
+    """Target morphology pdfs (paper.md: AI normal, FI log-normal); used by ``pfcmc calibrate``, not by ``run``."""
+
+    AI_mean: float | None = Field(None, gt=0, description="mean angularity index AI (rad)")
+    AI_std: float | None = Field(None, gt=0, description="standard deviation of AI (rad)")
+    FI_logmean: float | None = Field(None, description="mean of ln(FI) (ln of 1)")
+    FI_logstd: float | None = Field(None, gt=0, description="standard deviation of ln(FI) (1)")
+
+
+class Mixture(_Model):
+    """Coarse-aggregate mixture: what the generator draws."""
+
+    gradation: Literal["fdot"] | GradationTable = Field(
+        "fdot", description="'fdot' (FDOT 2018 table of paper.md) or a sieve table {sieves [mm], passing [%]}"
+    )
+    cutoff: float = Field(1.18, gt=0, description="coarse/fine cut-off sieve, mm (particles retained on it are stones)")
+    shape: ShapeSpec = Field(default_factory=ShapeSpec, description="shape controls of the generator")
+    targets: ShapeTargets | None = Field(None, description="shape targets for calibration (ignored by run)")
+    clearance: float | None = Field(
+        None, ge=0, description="minimum gap between particles when placed in the box, mm (None: generator default)"
+    )
+
+
+# --------------------------------------------------------------------------- deposition
+class Deposition(_Model):
+    """Gravity deposition (DEM) inputs (paper.md)."""
+
+    friction: float = Field(0.4, ge=0, le=5, description="inter-particle friction coefficient Phi (1)")
+    drop_height: float = Field(0.0, ge=0, description="drop height DH, mm")
+    restitution: float = Field(0.3, ge=0, le=1, description="restitution coefficient (1)")
+    density: float = Field(1000.0, gt=0, description="aggregate density, kg/m^3")
+    box: tuple[float, float] = Field((100.0, 300.0), description="generation/deposition box (width, height), mm")
+    window: tuple[float, float] = Field((100.0, 150.0), description="sawn microstructure window (width, height), mm")
+    film: float = Field(0.06, ge=0, description="contact radius of the stones in the engine (mortar film), mm")
+
+    @field_validator("box", "window")
+    @classmethod
+    def _positive(cls, v):
+        if not (v[0] > 0 and v[1] > 0):
+            raise ValueError("width and height must be > 0 mm")
+        return v
+
+    @model_validator(mode="after")
+    def _fits(self):
+        if self.window[0] > self.box[0]:
+            raise ValueError(f"window width {self.window[0]} mm exceeds the box width {self.box[0]} mm")
+        return self
+
+
+class Coating(_Model):
+    """Mortar film around every stone."""
+
+    thickness: float = Field(0.06, gt=0, lt=10, description="mortar film thickness t, mm (paper: 0.060)")
+
+
+class Fem(_Model):
+    """FEM dynamic-modulus test."""
+
+    preset: Literal["draft", "standard", "reference"] = Field(
+        "standard", description="mesh/solver fidelity preset (pfcmc.presets.PRESETS)"
+    )
+    plane: Literal["strain", "stress"] = Field("stress", description="2D condition: plane 'stress' or 'strain'")
+    thickness: float = Field(100.0, gt=0, description="out-of-plane thickness, mm (plane stress)")
+    frequencies: list[float] = Field([10.0], min_length=1, description="loading frequencies, Hz (> 0, distinct)")
+
+    @field_validator("frequencies")
+    @classmethod
+    def _freqs(cls, v):
+        if any(not (f > 0) for f in v):
+            raise ValueError("frequencies must be > 0 Hz")
+        if len(set(v)) != len(v):
+            raise ValueError("frequencies must be distinct")
+        return sorted(v)
+
+
+class Outputs(_Model):
+    """What to compute and keep: only these stages run."""
+
+    metrics: bool = Field(True, description="microstructure metrics (AV, CN, FA, ACL, theta_N, fabric)")
+    modulus: bool = Field(True, description="|E*| and phase angle at every frequency (meshes and solves)")
+    fields: bool = Field(False, description="per-particle mean stress (MPa) and FA_mech (%) (needs modulus)")
+    pictures: bool = Field(False, description="a PNG of every microstructure in <out>/pictures/")
+
+    @model_validator(mode="after")
+    def _needs(self):
+        if self.fields and not self.modulus:
+            raise ValueError("fields: true needs modulus: true (stresses come from the FEM solve)")
+        if not (self.metrics or self.modulus or self.pictures):
+            raise ValueError("nothing to compute: enable at least one of metrics, modulus, pictures")
+        return self
+
+
+# --------------------------------------------------------------------------- parameter sets
+#: sections whose leaf fields may be varied across parameter sets
+VARIABLE_SECTIONS = ("mixture", "deposition", "coating", "fem")
+
+
+class GridSets(_Model):
+    """Full factorial grid: the Cartesian product of the listed values (first key varies slowest)."""
+
+    method: Literal["grid"]
+    values: dict[str, list[Any]] = Field(
+        min_length=1, description="dotted parameter path (e.g. 'deposition.friction') -> list of values (its units)"
+    )
+
+    @field_validator("values")
+    @classmethod
+    def _non_empty(cls, v):
+        for k, vals in v.items():
+            if len(vals) == 0:
+                raise ValueError(f"grid for {k!r} is empty: give at least one value")
+        return v
+
+
+class ListSets(_Model):
+    """Explicit list of parameter sets (each a mapping dotted path -> value)."""
+
+    method: Literal["list"]
+    sets: list[dict[str, Any]] = Field(min_length=1, description="list of {dotted path: value (its units)}")
+
+
+class QmcSets(_Model):
+    """Latin hypercube ('lhs') or scrambled Sobol ('sobol') design over ranges (scipy.stats.qmc)."""
+
+    method: Literal["lhs", "sobol"]
+    n: int = Field(ge=1, description="number of parameter sets (count; Sobol is balanced for powers of 2)")
+    seed: int = Field(0, ge=0, description="seed of the design (int)")
+    ranges: dict[str, tuple[float, float]] = Field(
+        min_length=1, description="dotted parameter path -> [low, high] (its units), low < high"
+    )
+
+    @field_validator("ranges")
+    @classmethod
+    def _ordered(cls, v):
+        for k, (lo, hi) in v.items():
+            if not lo < hi:
+                raise ValueError(f"range of {k!r} must have low < high, got [{lo}, {hi}]")
+        return v
+
+
+ParameterSets = Annotated[Union[GridSets, ListSets, QmcSets], Field(discriminator="method")]
+
+
+# --------------------------------------------------------------------------- study
+class Study(_Model):
+    """A study: parameter sets x replicates of random microstructures."""
+
+    name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$", description="study name: results/<name>/<name>.nc")
+    description: str = Field("", description="free text")
+    seed: int = Field(ge=0, description="study seed (int): every random draw derives from it")
+    replicates: int = Field(ge=1, description="random microstructures per parameter set (count)")
+    mixture: Mixture = Field(default_factory=Mixture, description="mixture / generator")
+    deposition: Deposition = Field(default_factory=Deposition, description="gravity deposition")
+    coating: Coating = Field(default_factory=Coating, description="mortar coating")
+    fem: Fem = Field(default_factory=Fem, description="FEM dynamic-modulus test")
+    outputs: Outputs = Field(default_factory=Outputs, description="outputs wanted")
+    parameters: ParameterSets | None = Field(None, description="parameter sets (default: one set of base values)")
+
+    _source: str | None = PrivateAttr(None)
+
+    @property
+    def source(self) -> str:
+        """The study file text (YAML); a canonical dump when built in code."""
+        if self._source is not None:
+            return self._source
+        return yaml.safe_dump(self.model_dump(mode="json", exclude_none=True), sort_keys=False)
+
+
+# --------------------------------------------------------------------------- errors
+def _models_in(tp) -> list[type[BaseModel]]:
+    """BaseModel classes inside an annotation (unwrapping Optional, Union, Annotated, list, dict)."""
+    if isinstance(tp, type) and issubclass(tp, BaseModel):
+        return [tp]
+    out = []
+    for a in typing.get_args(tp):
+        out += _models_in(a)
+    return out
+
+
+def _valid_keys(root: type[BaseModel], loc: tuple) -> list[str] | None:
+    """Field names of the model found at ``loc`` (None if not a model)."""
+    cands = [root]
+    for part in loc:
+        nxt = []
+        for m in cands:
+            if part in m.model_fields:
+                nxt += _models_in(m.model_fields[part].annotation)
+            elif "method" in m.model_fields and part in typing.get_args(m.model_fields["method"].annotation):
+                nxt.append(m)  # discriminated-union tag in the location
+        if not nxt:
+            return None
+        cands = nxt
+    return sorted(cands[0].model_fields) if cands else None
+
+
+def to_config_error(exc: ValidationError, root: type[BaseModel] = Study, prefix: str = "") -> ConfigError:
+    """Turn a pydantic ValidationError into a ConfigError naming the first field (others in the hint)."""
+    errs = exc.errors()
+    items = []
+    for e in errs:
+        loc = tuple(e["loc"])
+        path = prefix + ".".join(str(p) for p in loc if not (isinstance(p, str) and p in ("grid", "list", "lhs", "sobol")))
+        if e["type"] == "extra_forbidden":
+            keys = _valid_keys(root, loc[:-1])
+            allowed = f"a known key (unknown key {loc[-1]!r}); valid keys: {', '.join(keys) if keys else '?'}"
+        elif e["type"] == "missing":
+            allowed = "a value (required field)"
+        else:
+            allowed = e["msg"]
+        items.append((path or "<study>", e.get("input"), allowed))
+    field, value, allowed = items[0]
+    hint = None
+    if len(items) > 1:
+        hint = f"{len(items) - 1} more problem(s): " + "; ".join(f"{p}: {a}" for p, _, a in items[1:])
+    err = ConfigError(field, value, allowed, hint)
+    err.problems = items
+    return err
+
+
+def parse_study(data: Any, source: str | None = None) -> Study:
+    """Validate a mapping (parsed YAML) into a :class:`Study` or raise ConfigError."""
+    if not isinstance(data, dict):
+        raise ConfigError("<study>", type(data).__name__, "a YAML mapping with keys " + ", ".join(sorted(Study.model_fields)))
+    try:
+        st = Study.model_validate(data)
+    except ValidationError as exc:
+        raise to_config_error(exc) from None
+    st._source = source
+    return st
+
+
+def load_study(path) -> Study:
+    """Read and validate a study YAML file (its text is kept as ``Study.source``)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except (FileNotFoundError, IsADirectoryError):
+        raise ConfigError("study file", str(path), "an existing YAML file") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError("study file", str(path), f"valid YAML ({exc})") from None
+    return parse_study(data, source=text)
+
+
+def json_schema() -> dict:
+    """JSON Schema of a study file."""
+    return Study.model_json_schema()

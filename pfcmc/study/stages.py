@@ -1,0 +1,291 @@
+"""The stage table: the one place where the runner meets the physics.
+
+The runner only calls what a :class:`StageTable` holds; :func:`default_stages`
+wires in the real stages (generator, deposition, metrics, mesh, FEM), imported
+lazily inside each function so that importing the runner stays cheap and a
+worker imports only what its sample needs. Tests inject fast fake stages (and
+failing ones) through the same table.
+
+Stage signatures (``params`` are the plain dicts of
+:func:`pfcmc.study.identity.stage_inputs`; everything a stage reads is in its
+params, so its cache key is complete):
+
+* ``generate.compute(params, seed: SeedSequence) -> AggregateSet``
+* ``deposit.compute(aggregates, params, seed: SeedSequence) -> Packing``
+* ``measure.compute(packing, params) -> Metrics``
+* ``mesh.compute(packing, params) -> Mesh``
+* ``solve.compute(mesh, frequencies: list[float], params) -> list[dict]``:
+  one dict per frequency, ``{"E_abs": MPa, "phase_angle": degree,
+  "particle_stress": (n_polygons,) MPa or None}``
+
+``encode(obj) -> (arrays, meta)`` and ``decode(arrays, meta) -> obj`` make a
+result cacheable; a stage with ``encode=None`` is never cached.
+Extractors turn results into plain store data: ``geometry(packing)``,
+``scalars(metrics)`` and ``mechanical_floating(metrics, particle_stress)``.
+"""
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, fields, replace
+from typing import Any
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One stage: how to compute its result and (optionally) how to cache it."""
+
+    name: str
+    compute: Callable
+    encode: Callable[[Any], tuple[dict, dict]] | None = None
+    decode: Callable[[dict, dict], Any] | None = None
+
+
+@dataclass(frozen=True)
+class StageTable:
+    """Everything the runner calls. All callables must be picklable (module-level)."""
+
+    generate: Stage
+    deposit: Stage
+    measure: Stage
+    mesh: Stage
+    solve: Stage
+    #: packing -> {"coords" (N,2) mm, "offsets" (n+1,), "particle_ids" (n,), "size" (n,) mm,
+    #:             "AI" (n,), "FI" (n,), "window" (4,) mm, "film" mm}
+    geometry: Callable[[Any], dict]
+    #: metrics -> {name: (value, units, long_name)}
+    scalars: Callable[[Any], dict]
+    #: (metrics, particle_stress (n,) MPa) -> FA_mech in %
+    mechanical_floating: Callable[[Any, np.ndarray], float] | None = None
+    #: (packing, path) -> None: write a picture of the microstructure
+    picture: Callable[[Any, Any], None] | None = None
+
+    def replaced(self, **changes) -> "StageTable":
+        """A new table with some entries replaced (``stages.replaced(deposit=Stage(...))``)."""
+        return replace(self, **changes)
+
+
+# =========================================================================== real stages
+def _gradation(spec):
+    from ..gradation import Gradation
+
+    if spec == "fdot":
+        return Gradation.fdot()
+    return Gradation(tuple(spec["sieves"]), tuple(spec["passing"]), name=spec.get("name", ""))
+
+
+def _shape(spec: dict):
+    from ..shapes import ShapeParams
+
+    names = {f.name for f in fields(ShapeParams)}
+    return ShapeParams(**{k: v for k, v in spec.items() if k in names})
+
+
+def _generator_params(params: dict):
+    from ..generator import GeneratorParams
+
+    mix = params["mixture"]
+    kw = dict(gradation=_gradation(mix["gradation"]), cutoff=mix["cutoff"], shape=_shape(mix["shape"]),
+              box=tuple(params["box"]))
+    if mix.get("clearance") is not None:
+        kw["clearance"] = mix["clearance"]
+    return kw
+
+
+def _deposit_params(params: dict):
+    from ..deposit import DepositParams
+
+    names = {f.name for f in fields(DepositParams)}
+    kw = {
+        "friction": params["friction"],
+        "restitution": params["restitution"],
+        "density": params["density"],
+        "drop_height": params["drop_height"],
+        "box_width": params["box"][0],
+        "window": tuple(params["window"]),
+        "film": params["film"],
+    }
+    return DepositParams(**{k: v for k, v in kw.items() if k in names})
+
+
+def generate_real(params: dict, seed: np.random.SeedSequence):
+    """Draw the aggregate set of one replicate, sized for the window.
+
+    Assumption: the set is sized by the deposition stage's own rule
+    (``pfcmc.deposit.target_area`` when present) so that the pile covers the
+    window; otherwise the stone area of a full window at the generator's
+    default packing is asked for.
+    """
+    from .. import deposit as dep_mod
+    from ..generator import GeneratorParams, generate
+
+    kw = _generator_params(params)
+    sizing = getattr(dep_mod, "target_area", None)
+    if sizing is not None:
+        target = sizing(GeneratorParams(**kw, target_area=1.0), tuple(params["window"]))
+    else:
+        w, h = params["window"]
+        target = w * h
+    return generate(GeneratorParams(**kw, target_area=float(target)), seed)
+
+
+def deposit_real(aggregates, params: dict, seed: np.random.SeedSequence):
+    from ..deposit import deposit
+
+    return deposit(aggregates, _deposit_params(params))
+
+
+def measure_real(packing, params: dict):
+    from ..metrics import MetricsParams, measure
+
+    return measure(packing, MetricsParams(film=params["film"]))
+
+
+def mesh_real(packing, params: dict):
+    from ..mesh import mesh
+    from ..presets import PRESETS
+
+    mp, _ = PRESETS[params["preset"]]
+    mp = replace(mp, film=params["film"])
+    return mesh(packing, mp)
+
+
+def solve_real(mesh, frequencies, params: dict) -> list[dict]:
+    from ..fem import solve
+    from ..presets import PRESETS
+
+    _, fp = PRESETS[params["preset"]]
+    fp = replace(fp, plane=params["plane"], thickness=params["thickness"])
+    m = solve(mesh, list(frequencies), fp, fields=bool(params.get("fields", False)))
+    out = []
+    ps = getattr(m, "particle_stress", None)
+    for i, f in enumerate(frequencies):
+        rec = {"E_abs": float(np.asarray(m.E_abs)[i]), "phase_angle": float(np.asarray(m.phase_angle)[i]),
+               "particle_stress": None}
+        if ps is not None:
+            ps_arr = np.asarray(ps, float)
+            rec["particle_stress"] = ps_arr[i] if ps_arr.ndim == 2 else ps_arr
+        out.append(rec)
+    return out
+
+
+def mechanical_floating_real(metrics, particle_stress) -> float:
+    from ..metrics import mechanical_floating
+
+    r = mechanical_floating(metrics, particle_stress)
+    if isinstance(r, dict):
+        return float(r["FA_mech"])
+    return float(getattr(r, "FA_mech", r))
+
+
+# ---- codecs ---------------------------------------------------------------
+def encode_aggregates(a):
+    return a.to_arrays(), {"meta": {k: v for k, v in a.meta.items() if isinstance(v, (str, int, float, bool))}}
+
+
+def decode_aggregates(arrays, meta):
+    from ..aggregates import AggregateSet
+
+    a = AggregateSet.from_arrays(arrays)
+    return replace(a, meta=dict(meta.get("meta", {})))
+
+
+def encode_packing(p):
+    from .. import geometry as geo
+
+    coords, offsets = geo.to_ragged(p.polygons)
+    arrays = {"coords": coords, "offsets": offsets, "particle_ids": p.particle_ids,
+              "size": p.size, "AI": p.AI, "FI": p.FI}
+    return arrays, {"window": list(p.window), "film": p.film, "box_width": p.box_width,
+                    "diagnostics": asdict(p.diagnostics)}
+
+
+def decode_packing(arrays, meta):
+    from .. import geometry as geo
+    from ..packing import DepositionDiagnostics, Packing
+
+    return Packing(
+        polygons=geo.from_ragged(arrays["coords"], arrays["offsets"]),
+        particle_ids=arrays["particle_ids"],
+        window=tuple(meta["window"]),
+        film=float(meta["film"]),
+        box_width=float(meta["box_width"]),
+        diagnostics=DepositionDiagnostics(**meta["diagnostics"]),
+        size=arrays["size"], AI=arrays["AI"], FI=arrays["FI"],
+    )
+
+
+def encode_mesh(m):
+    arrays = {"points": m.points, "triangles": m.triangles, "phase": m.phase, "particle": m.particle,
+              "dropped_particles": np.asarray(m.dropped_particles, np.int64)}
+    info = {k: v for k, v in m.info.items() if isinstance(v, (str, int, float, bool))}
+    return arrays, {"window": list(m.window), "dropped_area": float(m.dropped_area), "info": info}
+
+
+def decode_mesh(arrays, meta):
+    from ..mesh import Mesh
+
+    return Mesh(points=arrays["points"], triangles=arrays["triangles"], phase=arrays["phase"],
+                particle=arrays["particle"], window=tuple(meta["window"]),
+                dropped_particles=arrays["dropped_particles"], dropped_area=meta["dropped_area"],
+                info=dict(meta["info"]))
+
+
+def encode_solve(rec: dict):
+    arrays = {} if rec.get("particle_stress") is None else {"particle_stress": np.asarray(rec["particle_stress"], float)}
+    return arrays, {"E_abs": rec["E_abs"], "phase_angle": rec["phase_angle"]}
+
+
+def decode_solve(arrays, meta) -> dict:
+    return {"E_abs": float(meta["E_abs"]), "phase_angle": float(meta["phase_angle"]),
+            "particle_stress": arrays.get("particle_stress")}
+
+
+def geometry_real(p) -> dict:
+    arrays, meta = encode_packing(p)
+    return {**arrays, "window": np.asarray(meta["window"], float), "film": float(meta["film"])}
+
+
+def scalars_real(metrics) -> dict:
+    return dict(metrics.scalars())
+
+
+def picture_real(packing, path) -> None:
+    """PNG of the stones of the pile with the window outline (matplotlib, Agg)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import PolyCollection
+
+    fig, ax = plt.subplots(figsize=(4, 6), dpi=100)
+    ax.add_collection(PolyCollection(list(packing.polygons), facecolor="0.55", edgecolor="k", linewidth=0.3))
+    x0, y0, x1, y1 = packing.window
+    ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], "r-", lw=1)
+    ax.set_xlim(x0 - 5, x1 + 5)
+    ax.set_ylim(y0 - 5, y1 + 5)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def default_stages() -> StageTable:
+    """The real pipeline (generator A, deposition B, metrics C, mesh D1, FEM D2)."""
+    return StageTable(
+        generate=Stage("generate", generate_real, encode_aggregates, decode_aggregates),
+        deposit=Stage("deposit", deposit_real, encode_packing, decode_packing),
+        measure=Stage("measure", measure_real),
+        mesh=Stage("mesh", mesh_real, encode_mesh, decode_mesh),
+        solve=Stage("solve", solve_real, encode_solve, decode_solve),
+        geometry=geometry_real,
+        scalars=scalars_real,
+        mechanical_floating=mechanical_floating_real,
+        picture=picture_real,
+    )
