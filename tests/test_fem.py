@@ -211,7 +211,7 @@ def test_low_frequency_thin_bridges_finite_and_bounded():
         assert np.all(r.E_abs >= np.abs(1 / ((1 - fm) / Ea + fm / Em)))
         assert np.all(r.E_abs <= np.abs((1 - fm) * Ma + fm * Mm))
         # softer and lossy at the low frequency, never stiffer than the stone skeleton
-        assert r.E_abs[0] < r.E_abs[1] < STONE.E / (1 - STONE.nu**2) * (1 + 1e-9)
+        assert r.E_abs[0] < r.E_abs[1] < uniaxial_strain_modulus(STONE.G, STONE.nu, "strain")
         assert np.all(r.phase_angle > 0)
 
 
