@@ -5,6 +5,7 @@ bottom-left corner of the generation box, y up). Transforms return new objects.
 """
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -12,6 +13,20 @@ import numpy as np
 
 from . import geometry as geo
 from .errors import GeometryError
+
+
+def _vertices(v, i: int) -> np.ndarray:
+    """Same contract as :func:`geometry.as_vertices` (float (n, 2), n >= 3, finite,
+    closing duplicate dropped), with a cheap closing-vertex test: this runs for
+    every particle of every transform."""
+    a = np.asarray(v, dtype=float)
+    if a.ndim != 2 or a.shape[1] != 2 or a.shape[0] < 3 or not np.isfinite(a).all():
+        return geo.as_vertices(a, f"vertices[{i}]")  # raises with the message
+    if a.shape[0] > 3:
+        d = np.abs(a[0] - a[-1])
+        if d[0] <= 1e-8 + 1e-5 * abs(a[-1, 0]) and d[1] <= 1e-8 + 1e-5 * abs(a[-1, 1]):
+            a = a[:-1]
+    return a
 
 
 @dataclass(frozen=True, eq=False)
@@ -30,7 +45,12 @@ class AggregateSet:
     box : (width, height)
         Generation box, mm.
     AI, FI : (n,) arrays
-        Angularity and form index of each particle (paper.md definitions).
+        Angularity and form index of each particle (paper.md definitions, see
+        :func:`pfcmc.shapes.angularity_index`, :func:`pfcmc.shapes.form_index`).
+    meta : dict
+        JSON-serialisable provenance written by the generator: ``kind``
+        ("polygon" or "disk"; for disks ``size`` is the diameter, mm), class
+        shares target/achieved, fill, seed, timings. Saved with the set.
     """
 
     vertices: tuple
@@ -43,7 +63,7 @@ class AggregateSet:
 
     def __post_init__(self):
         n = len(self.vertices)
-        verts = tuple(geo.as_vertices(v, f"vertices[{i}]") for i, v in enumerate(self.vertices))
+        verts = tuple(_vertices(v, i) for i, v in enumerate(self.vertices))
         object.__setattr__(self, "vertices", verts)
         for name in ("size", "size_class", "AI", "FI"):
             arr = np.asarray(getattr(self, name))
@@ -77,10 +97,40 @@ class AggregateSet:
         """Shapely polygons of the particles."""
         return geo.to_shapely(self.vertices)
 
+    @property
+    def kind(self) -> str:
+        """"polygon" or "disk" (``meta["kind"]``; "polygon" when absent)."""
+        return str(self.meta.get("kind", "polygon"))
+
+    def total_area(self) -> float:
+        """Total stone area, mm^2."""
+        return float(self.areas().sum())
+
+    def class_area_shares(self, n_classes: int | None = None) -> np.ndarray:
+        """Fraction of the stone area in each size class (index 0 = coarsest)."""
+        k = int(self.size_class.max()) + 1 if n_classes is None else int(n_classes)
+        a = self.areas()
+        return np.bincount(self.size_class.astype(np.int64), weights=a, minlength=k)[:k] / a.sum()
+
+    def summary(self) -> dict:
+        """Scalars of the set: n, total area [mm^2], AI/FI mean and std [1], size range [mm]."""
+        return {
+            "n": self.n,
+            "area_mm2": self.total_area(),
+            "AI_mean": float(np.mean(self.AI)), "AI_std": float(np.std(self.AI)),
+            "FI_mean": float(np.mean(self.FI)), "FI_std": float(np.std(self.FI)),
+            "size_min_mm": float(np.min(self.size)), "size_max_mm": float(np.max(self.size)),
+            "kind": self.kind,
+        }
+
     # ---- transforms (return new objects) -----------------------------
     def translated(self, dx: float, dy: float) -> "AggregateSet":
         d = np.array([dx, dy], float)
         return replace(self, vertices=tuple(v + d for v in self.vertices))
+
+    def with_box(self, box: tuple[float, float]) -> "AggregateSet":
+        """Same particles, another nominal box (mm); no geometry changes."""
+        return replace(self, box=box)
 
     def subset(self, idx) -> "AggregateSet":
         idx = np.asarray(idx, dtype=np.int64)
@@ -104,6 +154,7 @@ class AggregateSet:
             "box": np.array(self.box),
             "AI": self.AI,
             "FI": self.FI,
+            "meta_json": np.array(json.dumps(self.meta, sort_keys=True, default=_json_default)),
         }
 
     @classmethod
@@ -115,6 +166,7 @@ class AggregateSet:
             box=tuple(np.asarray(d["box"]).tolist()),
             AI=np.asarray(d["AI"]),
             FI=np.asarray(d["FI"]),
+            meta=json.loads(str(d["meta_json"])) if "meta_json" in d else {},
         )
 
     def save(self, path) -> Path:
@@ -134,3 +186,11 @@ class AggregateSet:
         return a.keys() == b.keys() and all(
             a[k].shape == b[k].shape and np.array_equal(a[k], b[k]) for k in a
         )
+
+
+def _json_default(x):
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    raise TypeError(f"meta value {x!r} is not JSON-serialisable")

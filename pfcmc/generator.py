@@ -34,7 +34,7 @@ from .aggregates import AggregateSet
 from .errors import ConfigError, check
 from .gradation import Gradation, achieved_shares
 from .placement import MAX_FILL, place
-from .shapes import ShapeParams, angularity_index, draw_uniforms, form_index, unit_shapes
+from .shapes import ShapeParams, angularity_index, draw_uniforms, form_index, polygon_areas, unit_shapes
 
 log = logging.getLogger(__name__)
 
@@ -155,7 +155,7 @@ def sample_particles(params: GeneratorParams, rng: np.random.Generator):
                 need = goal - acc
                 m = int(np.ceil(1.2 * need / (coef * c.mean_size_sq()))) + 2
                 d, v = draw(c.index, m)
-                a = np.array([geo.area(x) for x in v])
+                a = polygon_areas(v)
                 coef = float(np.mean(a / d ** 2))
                 cum = acc + np.cumsum(a)
                 j = int(np.searchsorted(cum, goal))  # first index with cum >= goal
@@ -203,7 +203,7 @@ def generate(params: GeneratorParams, seed) -> AggregateSet:
     size, size_class = size[order], size_class[order]
     verts = [verts[i] for i in order]
     t1 = time.perf_counter()
-    fill = float(sum(geo.area(v) for v in verts) / (params.box[0] * params.box[1]))
+    fill = float(polygon_areas(verts).sum() / (params.box[0] * params.box[1]))
     attempts = 0
     if params.place:
         res = place(verts, params.box, rng, params.clearance, params.max_attempts, params.max_fill)
@@ -212,7 +212,7 @@ def generate(params: GeneratorParams, seed) -> AggregateSet:
     t2 = time.perf_counter()
     AI = angularity_index(verts)
     FI = form_index(verts)
-    areas = np.array([geo.area(v) for v in verts])
+    areas = polygon_areas(verts)
     n_cls = len(params.gradation.classes(params.cutoff))
     meta = {
         "kind": params.shape.kind,

@@ -4,8 +4,13 @@ Units: mm. The box is ``[0, width] x [0, height]`` (origin at the bottom-left
 corner, y up). Particles are placed largest first (by area), each at a random
 position drawn uniformly over the positions that keep it inside the box with
 the clearance to the walls; a candidate is accepted when its gap to every
-placed particle exceeds ``clearance``, tested exactly with shapely on the
-neighbours that a uniform-grid spatial index returns. Rotation is not changed
+placed particle exceeds ``clearance``. Candidates are tested in batches
+(1, 2, 4, ... 64 positions; the first free one in draw order is taken, so the
+result is a deterministic function of the generator state). Spatial index:
+a bounding-box broad phase, vectorised over all placed particles and the
+batch (at a few hundred particles one numpy sweep is cheaper than a
+Python-level grid or tree walk; shapely's STRtree cannot grow), then an exact
+narrow phase with GEOS ``dwithin`` on the prepared placed geometries. Rotation is not changed
 (it belongs to the shape recipe).
 
 Assumption: random sequential addition (RSA) is what MG does ("random
@@ -19,7 +24,6 @@ needed and the fill reached.
 from __future__ import annotations
 
 import logging
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -27,6 +31,7 @@ import numpy as np
 import shapely
 
 from . import geometry as geo
+from .shapes import _vertices, polygon_areas
 from .errors import ConfigError, check
 
 log = logging.getLogger(__name__)
@@ -43,39 +48,6 @@ class PlacementResult:
     offsets: np.ndarray  # (n, 2) mm, added to each input shape
     fill: float  # stone area / box area
     attempts: int  # total candidate positions tried
-
-
-class _Grid:
-    """Uniform-grid spatial index of bounding boxes (cell size ``h`` mm)."""
-
-    def __init__(self, width: float, height: float, h: float):
-        self.h = h
-        self.nx = max(1, int(math.ceil(width / h)))
-        self.ny = max(1, int(math.ceil(height / h)))
-        self.cells: list[list[int]] = [[] for _ in range(self.nx * self.ny)]
-
-    def _range(self, b):
-        i0 = min(max(int(b[0] // self.h), 0), self.nx - 1)
-        i1 = min(max(int(b[2] // self.h), 0), self.nx - 1)
-        j0 = min(max(int(b[1] // self.h), 0), self.ny - 1)
-        j1 = min(max(int(b[3] // self.h), 0), self.ny - 1)
-        return i0, i1, j0, j1
-
-    def insert(self, k: int, b) -> None:
-        i0, i1, j0, j1 = self._range(b)
-        for j in range(j0, j1 + 1):
-            row = j * self.nx
-            for i in range(i0, i1 + 1):
-                self.cells[row + i].append(k)
-
-    def query(self, b) -> set[int]:
-        i0, i1, j0, j1 = self._range(b)
-        out: set[int] = set()
-        for j in range(j0, j1 + 1):
-            row = j * self.nx
-            for i in range(i0, i1 + 1):
-                out.update(self.cells[row + i])
-        return out
 
 
 def place(
@@ -111,9 +83,9 @@ def place(
     check(np.isfinite(W) and np.isfinite(H) and W > 0 and H > 0, "box", box, "(width, height) > 0 mm")
     check(np.isfinite(clearance) and clearance >= 0, "clearance", clearance, ">= 0 mm")
     check(int(max_attempts) == max_attempts and max_attempts >= 1, "max_attempts", max_attempts, "an integer >= 1")
-    shapes = [geo.as_vertices(s) for s in shapes]
+    shapes = [_vertices(s) for s in shapes]
     n = len(shapes)
-    areas = np.array([geo.area(s) for s in shapes])
+    areas = polygon_areas(shapes)
     need = float(areas.sum() / (W * H))
     if need > max_fill:
         raise ConfigError(
@@ -130,47 +102,53 @@ def place(
             raise ConfigError("box", box, f"a box larger than particle {i} ({ext[i, 0]:.2f} x {ext[i, 1]:.2f} mm "
                                           f"plus {clearance:g} mm clearance each side)")
     order = np.argsort(-areas, kind="stable")
-    h = max(float(np.median(ext.max(axis=1))) if n else 1.0, 1.0) * 2.0
-    grid = _Grid(W, H, h)
-    placed_geom: list = [None] * n
+    # placed particles in placement order: geometry and bounding box
+    placed_geom = np.empty(n, dtype=object)
     placed_bbox = np.zeros((n, 4))
     offsets = np.zeros((n, 2))
     attempts = 0
     placed_area = 0.0
-    batch = 16
     for rank, i in enumerate(order):
         xlo, xhi = clearance - lo[i, 0], W - clearance - hi[i, 0]
         ylo, yhi = clearance - lo[i, 1], H - clearance - hi[i, 1]
+        ring = np.vstack([shapes[i], shapes[i][:1]])
+        bb0 = np.array([lo[i, 0] - clearance, lo[i, 1] - clearance, hi[i, 0] + clearance, hi[i, 1] + clearance])
         done = False
         tried = 0
+        batch = 1
         while tried < max_attempts and not done:
+            # a batch of candidate positions, tested together; the first free one is taken
             k = min(batch, max_attempts - tried)
-            cx = xlo + (xhi - xlo) * rng.random(k)
-            cy = ylo + (yhi - ylo) * rng.random(k)
-            for x, y in zip(cx, cy):
-                tried += 1
-                b = (lo[i, 0] + x - clearance, lo[i, 1] + y - clearance,
-                     hi[i, 0] + x + clearance, hi[i, 1] + y + clearance)
-                cand = [j for j in grid.query(b)
-                        if placed_bbox[j, 0] <= b[2] and placed_bbox[j, 2] >= b[0]
-                        and placed_bbox[j, 1] <= b[3] and placed_bbox[j, 3] >= b[1]]
-                g = shapely.Polygon(shapes[i] + (x, y))
-                if cand:
-                    others = [placed_geom[j] for j in cand]
+            batch = min(2 * batch, 64)
+            xy = np.column_stack([xlo + (xhi - xlo) * rng.random(k), ylo + (yhi - ylo) * rng.random(k)])
+            cb = bb0[None, :] + np.concatenate([xy, xy], axis=1)  # (k, 4) candidate boxes incl. clearance
+            free = np.ones(k, dtype=bool)
+            geoms = shapely.polygons(ring[None, :, :] + xy[:, None, :])
+            if rank:
+                # broad phase: bounding boxes (with clearance) of all placed particles
+                pb = placed_bbox[:rank]
+                ov = ((pb[:, None, 0] <= cb[None, :, 2]) & (pb[:, None, 2] >= cb[None, :, 0])
+                      & (pb[:, None, 1] <= cb[None, :, 3]) & (pb[:, None, 3] >= cb[None, :, 1]))
+                a_idx, c_idx = np.nonzero(ov)
+                if a_idx.size:  # narrow phase: exact gap test (GEOS, prepared placed geometries)
                     if clearance > 0:
-                        hit = shapely.dwithin(others, g, clearance).any()
+                        hit = shapely.dwithin(placed_geom[a_idx], geoms[c_idx], clearance)
                     else:
-                        hit = shapely.intersects(others, g).any()
-                    if hit:
-                        continue
-                shapely.prepare(g)
-                placed_geom[i] = g
-                placed_bbox[i] = (lo[i, 0] + x, lo[i, 1] + y, hi[i, 0] + x, hi[i, 1] + y)
-                grid.insert(i, placed_bbox[i])
-                offsets[i] = (x, y)
-                placed_area += areas[i]
-                done = True
-                break
+                        hit = shapely.intersects(placed_geom[a_idx], geoms[c_idx])
+                    free[c_idx[hit]] = False
+            ok = np.flatnonzero(free)
+            if ok.size == 0:
+                tried += k
+                continue
+            c = int(ok[0])
+            tried += c + 1
+            g = geoms[c]
+            shapely.prepare(g)
+            placed_geom[rank] = g
+            placed_bbox[rank] = cb[c] + (clearance, clearance, -clearance, -clearance)
+            offsets[i] = xy[c]
+            placed_area += areas[i]
+            done = True
         attempts += tried
         if not done:
             reached = placed_area / (W * H)

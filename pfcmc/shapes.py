@@ -186,7 +186,7 @@ def min_feret(vertices):
 
 def _pad(polys) -> np.ndarray:
     """(m, W, 2) array; shorter polygons repeat their last vertex (no area, no extent)."""
-    polys = [geo.as_vertices(p) for p in polys]
+    polys = [_vertices(p) for p in polys]
     if not polys:
         return np.zeros((0, 3, 2))
     W = max(len(p) for p in polys)
@@ -195,6 +195,21 @@ def _pad(polys) -> np.ndarray:
         out[i, : len(p)] = p
         out[i, len(p):] = p[-1]
     return out
+
+
+def _vertices(p) -> np.ndarray:
+    """Cheap validation of an (n, 2) vertex array (hot path; see geometry.as_vertices)."""
+    a = np.asarray(p, dtype=float)
+    if a.ndim != 2 or a.shape[1] != 2 or a.shape[0] < 3 or not np.isfinite(a).all():
+        return geo.as_vertices(a)  # raises GeometryError with the message
+    return a
+
+
+def polygon_areas(polys) -> np.ndarray:
+    """Areas of a sequence of polygons (vectorised shoelace), squared input unit."""
+    v = _pad(polys)
+    x, y = v[..., 0], v[..., 1]
+    return 0.5 * np.abs((x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y).sum(axis=1))
 
 
 def _centroids(v: np.ndarray) -> np.ndarray:
