@@ -3,11 +3,17 @@
 Geometry only; units mm. The film of a stone is its outward offset by t
 (round joins: the Minkowski sum with a disk of radius t), so two stones whose
 gap is below 2t share a mortar bridge where their films overlap.
+
+:func:`film_thickness_from_binder` gives t from binder content and gradation
+(Hveem / Asphalt Institute surface-area method; formula, source and the
+paper's OBC 6.5 % worked example in its docstring).
 """
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
+import numpy as np
 import shapely
 
 from .errors import ConfigError, GeometryError
@@ -54,3 +60,154 @@ def mortar(stones: Sequence[shapely.Polygon], t: float, window: shapely.Polygon 
     """Mortar region = union of films minus the stones (clipped to ``window``)."""
     u = coated_union(stones, t, window)
     return u.difference(shapely.union_all(list(stones)))
+
+
+# ---------------------------------------------------------------------------
+# Film thickness from binder content and gradation (surface-area method)
+# ---------------------------------------------------------------------------
+
+#: Hveem surface-area factors, m^2/kg, applied to the fraction passing each sieve
+#: (Asphalt Institute, MS-2 "Mix Design Methods", surface area factors table;
+#: 2, 4, 8, 14, 30, 60, 160 ft^2/lb). Sieve sizes in mm.
+SURFACE_AREA_FACTORS_M2_PER_KG = (
+    (4.75, 0.41),
+    (2.36, 0.82),
+    (1.18, 1.64),
+    (0.60, 2.87),
+    (0.30, 6.14),
+    (0.15, 12.29),
+    (0.075, 32.77),
+)
+#: factor applied to all material passing the maximum sieve (100 %), m^2/kg
+MAX_SIZE_FACTOR_M2_PER_KG = 0.41
+#: density of water, kg/m^3 (specific gravity -> density)
+WATER_KG_M3 = 1000.0
+
+
+def _passing_at(gradation, size: float) -> float:
+    """% passing ``size`` (mm): the table value, or semi-log interpolation
+    (passing linear in log sieve size, the usual gradation-chart reading)
+    between the neighbouring sieves; 100 above the largest, the finest value
+    below the smallest."""
+    s = np.asarray(gradation.sieves, float)[::-1]  # ascending
+    p = np.asarray(gradation.passing, float)[::-1]
+    if size >= s[-1]:
+        return 100.0 if size > s[-1] else float(p[-1])
+    return float(np.interp(np.log(size), np.log(s), p, left=p[0]))
+
+
+def surface_area(gradation=None, cutoff: float | None = None) -> float:
+    """Specific surface area of an aggregate gradation, m^2 per kg of aggregate.
+
+    Hveem surface-area method (Asphalt Institute MS-2):
+    ``SA = F_max + sum_k F_k P_k / 100`` with P_k the % passing sieve k and F_k
+    the factors of :data:`SURFACE_AREA_FACTORS_M2_PER_KG` (F_max for all
+    material passing the maximum sieve).
+
+    With ``cutoff`` (mm): the surface of the coarse part only (retained on
+    ``cutoff``), per kg of the *whole* aggregate: the same sum over the coarse
+    mass passing each sieve, ``F_max (1 - P_c / 100) + sum_k F_k max(P_k - P_c, 0) / 100``.
+    """
+    g = _default_gradation(gradation)
+    pc = 0.0 if cutoff is None else _passing_at(g, float(cutoff))
+    sa = MAX_SIZE_FACTOR_M2_PER_KG * (1.0 - pc / 100.0)
+    for size, f in SURFACE_AREA_FACTORS_M2_PER_KG:
+        sa += f * max(_passing_at(g, size) - pc, 0.0) / 100.0
+    return float(sa)
+
+
+def _default_gradation(gradation):
+    if gradation is None:
+        from .gradation import Gradation
+
+        return Gradation.fdot()
+    if not (hasattr(gradation, "sieves") and hasattr(gradation, "passing")):
+        raise ConfigError("gradation", type(gradation).__name__, "a Gradation (sieves mm, % passing)")
+    return gradation
+
+
+@dataclass(frozen=True)
+class BinderFilmParams:
+    """Inputs of :func:`film_thickness_from_binder`.
+
+    binder_content : % of binder by mass of total mix (paper: OBC 6.5)
+    binder_sg : binder specific gravity [1] (Assumption: 1.03, typical of a
+        60-70 penetration-grade bitumen; the paper gives none)
+    absorbed_binder : binder absorbed into the aggregate pores, % by mass of
+        aggregate (P_ba; default 0: the paper gives none)
+    basis : "binder" | "mortar"
+        "binder": the Asphalt Institute film of effective binder over the
+        surface of all the aggregate. "mortar": the paper's mortar film
+        (mortar = binder + aggregate passing ``cutoff``) over the surface of
+        the coarse aggregate retained on ``cutoff``.
+    cutoff : mm, coarse/fine cut for basis "mortar" (paper: 1.18)
+    aggregate_sg : bulk specific gravity of the fine aggregate in the mortar
+        [1], basis "mortar" only (Assumption: 2.65, quartz sandstone)
+    """
+
+    binder_content: float = 6.5
+    binder_sg: float = 1.03
+    absorbed_binder: float = 0.0
+    basis: str = "binder"
+    cutoff: float = 1.18
+    aggregate_sg: float = 2.65
+
+    def __post_init__(self):
+        if not (0 < self.binder_content < 100):
+            raise ConfigError("binder_content", self.binder_content, "% by mass of mix, 0 < Pb < 100")
+        if not (0.5 < self.binder_sg < 2.0):
+            raise ConfigError("binder_sg", self.binder_sg, "a specific gravity in (0.5, 2)")
+        if not (0 <= self.absorbed_binder < 100):
+            raise ConfigError("absorbed_binder", self.absorbed_binder, "% by mass of aggregate, 0 <= Pba < 100")
+        if self.basis not in ("binder", "mortar"):
+            raise ConfigError("basis", self.basis, "one of {'binder', 'mortar'}")
+        if not (self.cutoff > 0):
+            raise ConfigError("cutoff", self.cutoff, "a sieve size > 0 mm")
+        if not (1.0 < self.aggregate_sg < 5.0):
+            raise ConfigError("aggregate_sg", self.aggregate_sg, "a specific gravity in (1, 5)")
+
+
+def film_thickness_from_binder(gradation=None, params: BinderFilmParams = BinderFilmParams()) -> float:
+    """Mortar/binder film thickness from binder content and gradation, mm.
+
+    Surface-area method (Asphalt Institute MS-2; film-thickness formula as in
+    Kandhal & Chakraborty 1996, "Effect of asphalt film thickness on short-
+    and long-term aging of asphalt paving mixtures", TRR 1535)::
+
+        T = V_be / (SA x W_s)
+
+    per kg of mix: aggregate mass W_s = 1 - Pb/100 [kg]; effective binder
+    mass P_be = Pb/100 - (Pba/100) W_s [kg], volume V_be = P_be / (G_b 1000)
+    [m^3]; SA the specific surface (:func:`surface_area`, m^2/kg). T in m is
+    returned in mm.
+
+    Basis "mortar": the film the paper's FEM sees is mortar (binder + fines
+    passing ``cutoff``) around the coarse stones only:
+    ``T = (V_be + W_s P_c/100 / (G_agg 1000)) / (SA_coarse W_s)``.
+
+    Worked example (paper.md: FDOT gradation, OBC 6.5 %, G_b 1.03, P_ba 0):
+    SA = 1.973 m^2/kg, W_s = 0.935 kg, V_be = 6.311e-5 m^3, so
+    T = 6.311e-5 / (1.973 x 0.935) = 3.42e-5 m = **34 um** (basis "binder");
+    the mortar basis gives SA_coarse = 0.478 m^2/kg and **186 um**. The paper
+    states 60 um "computed from gradation and OBC" without its formula; neither
+    reading reproduces it, and no constant here is tuned to do so. The
+    default film of the pipeline stays the paper's 60 um
+    (:data:`DEFAULT_FILM_MM`).
+    """
+    g = _default_gradation(gradation)
+    p = params
+    ws = 1.0 - p.binder_content / 100.0
+    pbe = p.binder_content / 100.0 - p.absorbed_binder / 100.0 * ws
+    if pbe <= 0:
+        raise ConfigError("absorbed_binder", p.absorbed_binder, "less than the binder content (no effective binder left)")
+    vbe = pbe / (p.binder_sg * WATER_KG_M3)
+    if p.basis == "binder":
+        t_m = vbe / (surface_area(g) * ws)
+    else:
+        pc = _passing_at(g, p.cutoff)
+        v_fines = ws * pc / 100.0 / (p.aggregate_sg * WATER_KG_M3)
+        sa_c = surface_area(g, cutoff=p.cutoff)
+        if sa_c <= 0:
+            raise ConfigError("cutoff", p.cutoff, "a sieve that retains some coarse aggregate")
+        t_m = (vbe + v_fines) / (sa_c * ws)
+    return float(t_m * 1e3)
