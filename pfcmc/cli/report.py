@@ -1,0 +1,45 @@
+"""``pfcmc report results/<study>``: figures and a Markdown summary of a study."""
+from __future__ import annotations
+
+
+def register(sub):
+    p = sub.add_parser("report", help="write figures and a Markdown summary of a finished study (results/<study>)")
+    p.add_argument("result", help="results folder of the study (results/<name>) or its .nc file")
+    p.add_argument("--out", default=None, help="output folder (default: <result>/report)")
+    p.add_argument("--e-required", type=float, default=None,
+                   help="required |E*| in MPa for P_f (default: laboratory mean - std at each frequency)")
+    p.add_argument("--frequency", type=float, default=10.0, help="frequency [Hz] of the single-frequency sections (default 10)")
+    p.add_argument("--conf", type=float, default=0.95, help="confidence level of the intervals (default 0.95)")
+    p.add_argument("--target-cov", type=float, default=0.1, help="target CoV of P_f for the samples-needed column")
+    p.add_argument("--n-boot", type=int, default=200, help="bootstrap resamples of the calibration (default 200)")
+    p.add_argument("--n-boot-gof", type=int, default=0, help="parametric-bootstrap resamples for KS/AD p-values (default 0)")
+    p.add_argument("--no-delta", action="store_true", help="skip SALib's delta method (slow on large studies)")
+    p.add_argument("--lab", default=None, help="YAML file {frequency: [...], mean: [...], std: [...]} in Hz / MPa "
+                   "(default: the paper's laboratory table)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the bootstraps")
+    p.set_defaults(func=_main)
+
+
+def _main(args) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import yaml
+
+    from ..analysis.lab import LabTable, paper_lab
+    from ..errors import ConfigError
+    from ..report import ReportParams, build_report
+
+    lab = paper_lab()
+    if args.lab:
+        try:
+            with open(args.lab) as fh:
+                lab = LabTable.from_mapping(yaml.safe_load(fh))
+        except FileNotFoundError:
+            raise ConfigError("--lab", args.lab, "an existing YAML file") from None
+    params = ReportParams(lab=lab, e_required=args.e_required, frequency=args.frequency, conf=args.conf,
+                          target_cov=args.target_cov, n_boot=args.n_boot, n_boot_gof=args.n_boot_gof,
+                          delta=not args.no_delta, seed=args.seed)
+    md = build_report(args.result, args.out, params)
+    print(f"wrote {md}")
+    return 0

@@ -1,0 +1,231 @@
+"""Figures of the study report (seaborn / matplotlib, Agg-safe).
+
+Every function takes the study Dataset (and analysis tables) and returns a
+:class:`matplotlib.figure.Figure`; axis labels are built from the variables'
+``long_name`` and ``units`` attrs (:func:`pfcmc.analysis.data.label`). Nothing
+is shown or saved here; :mod:`pfcmc.report` saves.
+"""
+from __future__ import annotations
+
+import logging
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import seaborn as sns
+from matplotlib.collections import PolyCollection
+
+from ..analysis import data
+from ..analysis.distributions import fit_all
+
+log = logging.getLogger(__name__)
+
+
+def _grid(n: int, width: float = 4.0, height: float = 3.3):
+    cols = min(n, 4)
+    rows = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(width * cols, height * rows), squeeze=False, layout="constrained")
+    for ax in axes.ravel()[n:]:
+        ax.set_visible(False)
+    return fig, axes.ravel()[:n]
+
+
+def modulus_vs_metrics(ds, regressions: pd.DataFrame, predictors=("AV", "CN", "ACL", "theta_N")):
+    """|E*| against each metric, one colour per frequency, with the OLS lines
+    and their slope / R^2 (the paper's Figure 11 analogue)."""
+    preds = [p for p in predictors if data.has(ds, p)]
+    fig, axes = _grid(len(preds))
+    fr = data.frequencies(ds)
+    pal = sns.color_palette("viridis", len(fr))
+    for ax, p in zip(axes, preds):
+        for c, f in zip(pal, fr):
+            tab = data.sample_table(ds, frequency=f)
+            sns.scatterplot(x=tab[p], y=tab["E_abs"], ax=ax, color=c, s=18, label=f"{f:g} Hz")
+            row = regressions[(regressions.response == "E_abs") & (regressions.predictor == p) & (regressions.frequency == f)]
+            if len(row):
+                r = row.iloc[0]
+                xs = np.linspace(np.nanmin(tab[p]), np.nanmax(tab[p]), 20)
+                ax.plot(xs, r.intercept + r.slope * xs, color=c, lw=1.2,
+                        label=f"slope {r.slope:.3g}, R$^2$ {r.r2:.2f}")
+        ax.set_xlabel(data.label(ds, p))
+        ax.set_ylabel(data.label(ds, "E_abs"))
+        ax.legend(fontsize=6)
+    fig.suptitle("|E*| against microstructure metrics (OLS per frequency)")
+    return fig
+
+
+def cn_vs_av(ds, regressions: pd.DataFrame):
+    """CN against AV with its OLS line."""
+    fig, ax = plt.subplots(figsize=(4.5, 3.5), layout="constrained")
+    tab = data.sample_table(ds)
+    hue = data.varied_parameters(ds)[0] if data.varied_parameters(ds) else None
+    sns.scatterplot(data=tab, x="AV", y="CN", hue=hue, ax=ax, s=20, palette="viridis")
+    row = regressions[(regressions.response == "CN") & (regressions.predictor == "AV")] if len(regressions) else []
+    if len(row):
+        r = row.iloc[0]
+        xs = np.linspace(tab.AV.min(), tab.AV.max(), 20)
+        ax.plot(xs, r.intercept + r.slope * xs, "k-", lw=1, label=f"slope {r.slope:.3g} [{r.slope_units}], R$^2$ {r.r2:.2f}")
+        ax.legend(fontsize=6)
+    ax.set_xlabel(data.label(ds, "AV"))
+    ax.set_ylabel(data.label(ds, "CN"))
+    return fig
+
+
+def modulus_by_set(ds, lab=None):
+    """|E*| of every sample per parameter set and frequency, with the laboratory
+    mean +- std band."""
+    fr = data.frequencies(ds)
+    fig, axes = _grid(len(fr), width=5.0)
+    params = data.varied_parameters(ds)
+    for ax, f in zip(axes, fr):
+        tab = data.sample_table(ds, frequency=f)
+        x = params[0] if params else "set"
+        hue = params[1] if len(params) > 1 else None
+        sns.stripplot(data=tab, x=x, y="E_abs", hue=hue, dodge=hue is not None, ax=ax, size=4, palette="viridis")
+        if lab is not None and min(lab.frequency) <= f <= max(lab.frequency):
+            m, s = float(lab.mean_at(f)), float(lab.std_at(f))
+            ax.axhspan(m - s, m + s, color="0.8", alpha=0.5, zorder=0, label="lab mean $\\pm$ std")
+            ax.axhline(m, color="0.4", lw=1)
+        ax.set_title(f"{f:g} Hz")
+        ax.set_xlabel(data.label(ds, x))
+        ax.set_ylabel(data.label(ds, "E_abs"))
+        if ax.get_legend() is not None:
+            ax.legend(fontsize=6, title=data.label(ds, hue) if hue else None, title_fontsize=6)
+    return fig
+
+
+def fitted_pdfs(x, xlabel: str, title: str = "", targets=None):
+    """Histogram of ``x`` with every fitted family's pdf (AIC in the legend);
+    ``targets``: optional list of (label, scipy frozen distribution) drawn dashed."""
+    fig, ax = plt.subplots(figsize=(5, 3.5), layout="constrained")
+    x = np.asarray(x, float)
+    x = x[np.isfinite(x)]
+    sns.histplot(x, stat="density", ax=ax, color="0.75", bins="auto")
+    xs = np.linspace(x.min() - 0.1 * np.ptp(x), x.max() + 0.1 * np.ptp(x), 300)
+    for fit in fit_all(x):
+        ax.plot(xs, fit.pdf(xs), lw=1.3, label=f"{fit.family} (AIC {fit.aic:.1f})")
+    for lab_, dist in targets or []:
+        ax.plot(xs, dist.pdf(xs), "k--", lw=1.3, label=f"target: {lab_}")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(f"probability density [1/({xlabel.split('[')[-1].rstrip(']')})]" if "[" in xlabel else "probability density")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    return fig
+
+
+def reliability(rel: pd.DataFrame, ds):
+    """P_f per parameter set with Clopper-Pearson intervals, one panel per frequency."""
+    fr = sorted(rel.frequency.unique())
+    fig, axes = _grid(len(fr), width=5.0)
+    for ax, f in zip(axes, fr):
+        r = rel[(rel.frequency == f)].reset_index(drop=True)
+        xs = np.arange(len(r))
+        ax.errorbar(xs, r.pf, yerr=[r.pf - r.pf_lo, r.pf_hi - r.pf], fmt="o", ms=4, capsize=2, label="empirical (Clopper-Pearson)")
+        ax.plot(xs, r.pf_fit, "x", color="C3", label="best-fit law")
+        ax.set_xticks(xs, r.set.astype(str), fontsize=6, rotation=90)
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_xlabel("parameter set")
+        ax.set_ylabel("P_f = P(|E*| < E_req) [1]")
+        ax.set_title(f"{f:g} Hz, E_req = {r.e_required.iloc[0]:.0f} MPa")
+        ax.legend(fontsize=6)
+    return fig
+
+
+def convergence(conv: pd.DataFrame, e_required: float, title: str = ""):
+    """Running mean |E*| and running P_f with their intervals against n."""
+    fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.5), layout="constrained")
+    a.plot(conv.n, conv["mean"], "k-")
+    a.fill_between(conv.n, conv.mean_lo, conv.mean_hi, color="C0", alpha=0.3, label="t interval")
+    a.set_xlabel("samples n [1]")
+    a.set_ylabel("running mean |E*| [MPa]")
+    a.legend(fontsize=7)
+    b.plot(conv.n, conv.pf, "k-")
+    b.fill_between(conv.n, conv.pf_lo, conv.pf_hi, color="C1", alpha=0.3, label="Clopper-Pearson")
+    b.set_xlabel("samples n [1]")
+    b.set_ylabel(f"running P(|E*| < {e_required:.0f} MPa) [1]")
+    b.legend(fontsize=7)
+    fig.suptitle(title)
+    return fig
+
+
+def calibration(cal, agreement: pd.DataFrame, ds):
+    """Surrogate misfit over the two calibrated parameters, the sets (filled when
+    inside lab mean +- std at every frequency), the best pair and the bootstrap
+    minimisers."""
+    fig, ax = plt.subplots(figsize=(5.5, 4.2), layout="constrained")
+    p = cal.parameters
+    if len(p) == 1:
+        xs = np.linspace(cal.surfaces[0].lo[0], cal.surfaces[0].hi[0], 200)
+        ax.plot(xs, cal.misfit_at(xs[:, None]), "k-")
+        ax.axvline(cal.best[p[0]], color="C3")
+        ax.set_xlabel(data.label(ds, p[0]))
+        ax.set_ylabel("misfit mean z$^2$ [1]")
+        return fig
+    lo, hi = cal.surfaces[0].lo, cal.surfaces[0].hi
+    gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 80), np.linspace(lo[1], hi[1], 80))
+    G = np.column_stack([gx.ravel(), gy.ravel()] + [np.full(gx.size, cal.best[q]) for q in p[2:]])
+    M = cal.misfit_at(G).reshape(gx.shape)
+    cs = ax.contourf(gx, gy, np.log10(M + 1e-3), levels=20, cmap="viridis_r")
+    fig.colorbar(cs, ax=ax, label="log10 surrogate misfit (mean z$^2$) [1]")
+    ax.contour(gx, gy, M, levels=[1.0], colors="w", linewidths=1.2)
+    ins = agreement.inside_all.to_numpy(bool)
+    ax.scatter(agreement[p[0]][ins], agreement[p[1]][ins], c="w", edgecolors="k", s=40, label="set inside lab band")
+    ax.scatter(agreement[p[0]][~ins], agreement[p[1]][~ins], facecolors="none", edgecolors="k", s=40, label="set outside")
+    if cal.boot.size:
+        ax.scatter(cal.boot[:, 0], cal.boot[:, 1], c="C1", s=6, alpha=0.5, label="bootstrap minimisers")
+    ax.plot(cal.best[p[0]], cal.best[p[1]], "r*", ms=14, label="best (surrogate)")
+    ax.set_xlabel(data.label(ds, p[0]))
+    ax.set_ylabel(data.label(ds, p[1]))
+    ax.legend(fontsize=6, loc="best")
+    ax.set_title("calibration to laboratory |E*| (white line: misfit = 1)")
+    return fig
+
+
+def _draw_outlines(ax, polys, window, values=None, cmap="magma", norm=None):
+    coll = PolyCollection(polys, edgecolor="k", linewidth=0.25,
+                          facecolor="0.6" if values is None else None, cmap=cmap if values is not None else None,
+                          norm=norm)
+    if values is not None:
+        coll.set_array(np.asarray(values, float))
+    ax.add_collection(coll)
+    if window is not None:
+        xmin, ymin, xmax, ymax = window
+        ax.set_xlim(xmin, xmax)
+        ax.set_ylim(ymin, ymax)
+    else:
+        ax.autoscale()
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    return coll
+
+
+def gallery(ds, samples):
+    """Microstructures of the given (set, replicate) pairs, cropped to their windows."""
+    fig, axes = _grid(len(samples), width=3.0, height=4.0)
+    params = data.varied_parameters(ds)
+    for ax, (s, r) in zip(axes, samples):
+        polys, _ = data.sample_outlines(ds, s, r)
+        _draw_outlines(ax, polys, data.sample_window(ds, s, r))
+        lab = ", ".join(f"{p}={ds[p].values[s]:g}" for p in params if ds[p].dtype.kind in "fiu")
+        ax.set_title(f"set {s} rep {r}\n{lab}", fontsize=7)
+    return fig
+
+
+def stress_map(ds, s: int, r: int):
+    """Stones of one sample coloured by their mean stress (``particle_stress``)."""
+    fig, ax = plt.subplots(figsize=(4, 5), layout="constrained")
+    polys, idx = data.sample_outlines(ds, s, r)
+    vals = np.asarray(ds["particle_stress"].values, float)[idx]
+    coll = _draw_outlines(ax, polys, data.sample_window(ds, s, r), values=np.where(np.isfinite(vals), vals, 0.0))
+    fig.colorbar(coll, ax=ax, label=data.label(ds, "particle_stress"))
+    ax.set_title(f"particle mean stress, set {s} rep {r}", fontsize=8)
+    return fig
+
+
+def close(fig) -> None:
+    plt.close(fig)
+
+
+__all__ = ["modulus_vs_metrics", "cn_vs_av", "modulus_by_set", "fitted_pdfs", "reliability", "convergence",
+           "calibration", "gallery", "stress_map", "close"]

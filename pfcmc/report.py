@@ -1,0 +1,269 @@
+"""Study report: figures and a Markdown summary of a finished study.
+
+``build_report(results/<study>)`` reads ``results/<study>/<study>.nc`` (or the
+single ``*.nc`` there, or a ``.nc`` path) and writes into ``<out>`` (default
+``results/<study>/report/``):
+
+* ``report.md``: laboratory table, regressions, multivariate fit, fitted
+  distributions, reliability, sensitivity, calibration tables, with links to
+* ``fig_*.png``: |E*| against each metric with fits (Figure 11 analogue), CN
+  against AV, |E*| per set with the lab band, fitted pdfs of |E*|, AI and FI,
+  reliability and convergence curves, calibration surface, a microstructure
+  gallery and a stress map.
+
+Sections whose inputs are missing (a metrics-only study has no E_abs; a study
+without ``outputs.fields`` has no particle stress) are skipped with a note.
+"""
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from .analysis import calibration as cal_mod
+from .analysis import data, distributions, regression, reliability, sensitivity
+from .analysis.lab import LabTable, paper_lab
+from .errors import ConfigError, StudyError
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class ReportParams:
+    """Report options.
+
+    lab : laboratory table (default: the paper's)
+    e_required : required |E*| [MPa]: number, {frequency: value} or None
+        (lab mean - std per frequency, see
+        :func:`pfcmc.analysis.reliability.default_requirement`)
+    frequency : Hz, the frequency of the single-frequency sections
+        (pdfs, convergence, sensitivity); nearest study frequency is used
+    conf : confidence level of every interval
+    target_cov : CoV of P_f for the "samples needed" column
+    n_boot : bootstrap resamples (calibration; goodness of fit uses n_boot_gof)
+    n_boot_gof : parametric-bootstrap resamples for the KS / AD p-values
+    delta : run SALib's delta method (slow: ~seconds per output)
+    seed : seed of every bootstrap
+    targets : {"particle_AI"|"particle_FI": (family, params)} target laws
+    """
+
+    lab: LabTable = field(default_factory=paper_lab)
+    e_required: object = None
+    frequency: float = 10.0
+    conf: float = 0.95
+    target_cov: float = 0.1
+    n_boot: int = 200
+    n_boot_gof: int = 0
+    delta: bool = True
+    seed: int = 0
+    targets: dict = field(default_factory=dict)
+    gallery_size: int = 4
+
+    def __post_init__(self):
+        if not (0 < self.conf < 1):
+            raise ConfigError("report.conf", self.conf, "0 < conf < 1")
+        if not self.target_cov > 0:
+            raise ConfigError("report.target_cov", self.target_cov, "> 0")
+        if self.n_boot < 0 or self.n_boot_gof < 0:
+            raise ConfigError("report.n_boot", (self.n_boot, self.n_boot_gof), ">= 0")
+        if not self.frequency > 0:
+            raise ConfigError("report.frequency", self.frequency, "> 0 [Hz]")
+        for k, v in self.targets.items():
+            if k not in ("particle_AI", "particle_FI") or v[0] not in distributions.FAMILIES:
+                raise ConfigError(f"report.targets.{k}", v, f"(family in {sorted(distributions.FAMILIES)}, params) "
+                                  "for particle_AI / particle_FI")
+
+
+def find_dataset(path) -> Path:
+    """The study netCDF for a results folder (``<dir>/<dir name>.nc`` or its
+    only ``*.nc``) or a ``.nc`` path."""
+    p = Path(path)
+    if p.is_file():
+        return p
+    if not p.is_dir():
+        raise StudyError(f"no study result at {p} (expected a results folder or a .nc file)")
+    named = p / f"{p.name}.nc"
+    if named.exists():
+        return named
+    ncs = sorted(p.glob("*.nc"))
+    if len(ncs) == 1:
+        return ncs[0]
+    raise StudyError(f"{p}: expected {named.name} or exactly one *.nc, found {[n.name for n in ncs]}")
+
+
+def _md(df: pd.DataFrame, floatfmt=".4g") -> str:
+    if df is None or len(df) == 0:
+        return "_(empty)_"
+    return df.to_markdown(index=False, floatfmt=floatfmt)
+
+
+def _save(fig, out: Path, name: str, lines: list, caption: str):
+    from .plots import report as plots
+
+    p = out / f"{name}.png"
+    fig.savefig(p, dpi=110)
+    plots.close(fig)
+    lines += [f"![{caption}]({p.name})", ""]
+    return p
+
+
+def build_report(path, out=None, params: ReportParams | None = None) -> Path:
+    """Write the report of the study at ``path``; returns the Markdown path."""
+    params = ReportParams() if params is None else params
+    nc = find_dataset(path)
+    ds = xr.load_dataset(nc)
+    out = Path(out) if out is not None else nc.parent / "report"
+    out.mkdir(parents=True, exist_ok=True)
+    return write_report(ds, out, params, source=nc)
+
+
+def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source=None) -> Path:
+    """Report of an in-memory study Dataset into folder ``out``."""
+    from .plots import report as plots
+
+    params = ReportParams() if params is None else params
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    name = ds.attrs.get("study_name", Path(str(source)).stem if source else "study")
+    L: list[str] = [f"# Report: {name}", ""]
+    mask = data.done_mask(ds).values
+    L += [f"Source: `{source}`; pfcmc {ds.attrs.get('pfcmc_version', '?')}, seed {ds.attrs.get('seed', '?')}.",
+          f"Samples done: {int(mask.sum())} of {mask.size} ({ds.sizes.get('set', 0)} sets x "
+          f"{ds.sizes.get('replicate', 0)} replicates). Only done samples enter the analyses.", ""]
+    params_v = data.varied_parameters(ds)
+    have_E = data.has(ds, "E_abs")
+    f_main = data.nearest_frequency(ds, params.frequency) if data.frequencies(ds).size else None
+    figs: list[Path] = []
+
+    # ---- sets and laboratory
+    L += ["## Parameter sets", "", _md(data.set_table(ds)), ""]
+    L += ["## Laboratory |E*| (calibration target)", "", _md(params.lab.to_frame()), ""]
+
+    # ---- regressions
+    L += ["## Regressions (OLS, per frequency)", ""]
+    reg = regression.paper_regressions(ds, params.conf)
+    if not have_E:
+        L += ["_No |E*| in this study (metrics only): |E*| regressions, distributions, reliability and "
+              "calibration are skipped._", ""]
+    if len(reg):
+        cols = ["frequency", "response", "predictor", "slope", "slope_lo", "slope_hi", "slope_units",
+                "intercept", "r2", "p_value", "n"]
+        L += [f"Intervals: {100 * params.conf:g} % (t quantiles).", "", _md(reg[cols]), ""]
+        if have_E:
+            figs.append(_save(plots.modulus_vs_metrics(ds, reg), out, "fig_modulus_vs_metrics", L,
+                              "|E*| against metrics"))
+        if data.has(ds, "AV") and data.has(ds, "CN"):
+            figs.append(_save(plots.cn_vs_av(ds, reg), out, "fig_cn_vs_av", L, "CN against AV"))
+    else:
+        L += ["_Not enough samples with varying metrics for a regression._", ""]
+    if have_E:
+        mv = regression.multivariate_table(ds, conf=params.conf)
+        if len(mv):
+            L += ["### Multivariate fit of |E*| on all metrics", "", _md(mv), ""]
+
+    # ---- distributions
+    L += ["## Fitted distributions", "",
+          "AIC ranks the families (smaller is better). KS / AD p-values with fitted parameters are optimistic; "
+          "`*_p_boot` are parametric-bootstrap p-values when computed.", ""]
+    if have_E:
+        mf = distributions.modulus_fits(ds, f_main, n_boot=params.n_boot_gof, seed=params.seed)
+        L += [f"### |E*| at {f_main:g} Hz (per set with >= 5 samples, and all sets pooled)", "", _md(mf), ""]
+        allx = np.concatenate(list(data.modulus_samples(ds, f_main).values()))
+        if allx.size >= 3 and np.ptp(allx) > 0:
+            figs.append(_save(plots.fitted_pdfs(allx, data.label(ds, "E_abs"), f"|E*| at {f_main:g} Hz, all sets"),
+                              out, "fig_modulus_pdf", L, "fitted pdfs of |E*|"))
+        figs.append(_save(plots.modulus_by_set(ds, params.lab), out, "fig_modulus_by_set", L, "|E*| per set"))
+    sf = distributions.shape_fits(ds, n_boot=params.n_boot_gof, seed=params.seed)
+    if len(sf):
+        L += ["### Generated aggregates: AI and FI", "", _md(sf), ""]
+        for v in ("particle_AI", "particle_FI"):
+            x = data.particle_values(ds, v)
+            if x.size >= 3 and np.ptp(x) > 0:
+                tg = []
+                if v in params.targets:
+                    fam, pr = params.targets[v]
+                    tg = [(f"{fam}{tuple(pr)}", distributions.FAMILIES[fam][0](*pr))]
+                figs.append(_save(plots.fitted_pdfs(x, data.label(ds, v), v, targets=tg), out, f"fig_{v}", L, v))
+        if not params.targets:
+            L += ["_No target AI/FI laws given (the paper prints them only in a figure): pass targets to draw them._", ""]
+    else:
+        L += ["_No per-particle AI / FI in this study._", ""]
+
+    # ---- reliability
+    if have_E:
+        L += ["## Reliability", ""]
+        rel = reliability.reliability_table(ds, params.e_required, params.conf, params.target_cov)
+        L += ["P_f = P(|E*| < E_req) per set (empirical, Clopper-Pearson interval) and from the AIC-best law; "
+              "beta = -Phi^-1(P_f); `n_needed` = samples for a CoV of P_f of "
+              f"{params.target_cov:g}. E_req default: laboratory mean - std per frequency.", "",
+              _md(rel), ""]
+        figs.append(_save(plots.reliability(rel, ds), out, "fig_reliability", L, "P_f per set"))
+        samples = data.sample_table(ds, frequency=f_main)
+        e_req = float(rel[(rel.frequency == f_main)].e_required.iloc[0])
+        conv = reliability.convergence(samples["E_abs"].to_numpy(float), e_req, params.conf)
+        figs.append(_save(plots.convergence(conv, e_req, f"all done samples in set-major order, {f_main:g} Hz"),
+                          out, "fig_convergence", L, "Monte Carlo convergence"))
+
+    # ---- sensitivity
+    if params_v:
+        L += ["## Sensitivity to the study parameters (given data)", "",
+              "S: grouped first-order variance index Var(E[Y|X])/Var(Y); epsilon2: its noise-corrected ANOVA "
+              "version; delta / S1_delta: SALib delta method (NaN with a note on small samples).", ""]
+        if not params.delta:
+            L += ["_SALib delta method not run (delta=False)._", ""]
+        sens = sensitivity.sensitivity_table(ds, frequency=f_main, seed=params.seed) if params.delta else \
+            _sens_nodelta(ds, f_main)
+        L += [_md(sens), ""]
+
+    # ---- calibration
+    if have_E:
+        L += ["## Calibration to the laboratory |E*|", ""]
+        try:
+            ag = cal_mod.agreement_table(ds, params.lab, primary=params.frequency)
+            L += ["Sets ranked by agreement: inside lab mean +- std at every frequency first, then mean z^2.", "",
+                  _md(ag), ""]
+            if params_v:
+                c = cal_mod.calibrate(ds, params.lab, n_boot=params.n_boot, seed=params.seed)
+                L += [f"Quadratic response surface per frequency; best parameters minimise the surrogate misfit; "
+                      f"{100 * c.conf:g} % replicate-bootstrap interval ({len(c.boot)} resamples).", "",
+                      _md(c.table()), "",
+                      f"Surrogate |E*| at the best pair: " + ", ".join(f"{k:g} Hz: {v:.0f} MPa" for k, v in c.predicted.items())
+                      + f"; misfit {c.misfit:.3g}; inside the lab band at every frequency: {c.inside_all}.", ""]
+                figs.append(_save(plots.calibration(c, ag, ds), out, "fig_calibration", L, "calibration"))
+        except ConfigError as exc:
+            L += [f"_Calibration skipped: {exc}_", ""]
+
+    # ---- pictures
+    L += ["## Microstructures", ""]
+    done = list(zip(*np.nonzero(mask)))
+    if done and data.sample_outlines(ds, int(done[0][0]), int(done[0][1]))[0]:
+        pick = [done[i] for i in np.unique(np.linspace(0, len(done) - 1, min(params.gallery_size, len(done))).astype(int))]
+        pick = [(int(s), int(r)) for s, r in pick]
+        figs.append(_save(plots.gallery(ds, pick), out, "fig_gallery", L, "microstructure gallery"))
+        if data.has(ds, "particle_stress"):
+            s, r = pick[0]
+            figs.append(_save(plots.stress_map(ds, s, r), out, "fig_stress_map", L, "stress map"))
+        else:
+            L += ["_No particle stress in this study (outputs.fields false): no stress map._", ""]
+    else:
+        L += ["_No particle outlines in this study: no gallery._", ""]
+
+    md = out / "report.md"
+    md.write_text("\n".join(L))
+    log.info("report: %s (%d figures)", md, len(figs))
+    return md
+
+
+def _sens_nodelta(ds, f):
+    rows = []
+    tab = data.sample_table(ds, frequency=f if data.has(ds, "E_abs") else None)
+    for outv in ("E_abs", "AV", "CN"):
+        if outv not in tab or not np.isfinite(tab[outv].to_numpy(float)).any():
+            continue
+        for p in data.varied_parameters(ds):
+            rows.append({"output": outv, "parameter": p, **sensitivity.first_order_index(tab[p].to_numpy(), tab[outv].to_numpy(float))})
+    return pd.DataFrame(rows)
