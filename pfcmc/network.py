@@ -10,8 +10,11 @@ Definitions (paper.md, "Microstructure metrics"; issue 4):
 
 * **topological floating aggregates** (FA): aggregates with fewer than two
   contacts, removed repeatedly (a 2-core pruning: removing one may leave a
-  neighbour with fewer than two), plus every aggregate left outside the cluster
-  that links the bottom platen to the top platen. FA in % of all aggregates.
+  neighbour with fewer than two), plus every aggregate left outside the
+  clusters that link the bottom platen to the top platen (a cluster holding
+  both a bottom- and a top-touching aggregate; a cluster resting on the
+  bottom platen alone carries none of the load applied on top). FA in % of
+  all aggregates.
 * **CN** = 2 x (contacts between non-floating aggregates) / (non-floating
   aggregates). Platen contacts are not aggregate-aggregate contacts and are
   not counted in CN.
@@ -148,16 +151,17 @@ def network_metrics(
     extra = (tb.astype(np.int64) + tt.astype(np.int64)) if count_boundary else np.zeros(n, np.int64)
     pruned = prune_2core(n, p, extra)
     alive = ~pruned
-    # clusters of the surviving aggregates plus the two platens (nodes n, n + 1)
+    # clusters of the surviving aggregates; the load-path clusters are those
+    # holding both a bottom- and a top-touching aggregate (a cluster resting on
+    # the bottom platen only carries no load from the top)
     keep = alive[p[:, 0]] & alive[p[:, 1]] if len(p) else np.zeros(0, bool)
-    bi = np.flatnonzero(alive & tb)
-    ti = np.flatnonzero(alive & tt)
-    rows = np.concatenate([p[keep, 0], bi, ti])
-    cols = np.concatenate([p[keep, 1], np.full(len(bi), n), np.full(len(ti), n + 1)])
-    g = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n + 2, n + 2))
+    g = coo_matrix((np.ones(int(keep.sum())), (p[keep, 0], p[keep, 1])), shape=(n, n))
     _, label = connected_components(g, directed=False)
-    percolates = bool(label[n] == label[n + 1])
-    backbone = alive & (label[:n] == label[n + 1]) & percolates
+    nl = int(label.max()) + 1
+    has_b = np.bincount(label, weights=(alive & tb), minlength=nl) > 0
+    has_t = np.bincount(label, weights=(alive & tt), minlength=nl) > 0
+    backbone = alive & has_b[label] & has_t[label]
+    percolates = bool(backbone.any())
     floating = ~backbone
     bpairs = backbone[p[:, 0]] & backbone[p[:, 1]] if len(p) else np.zeros(0, bool)
     nb = int(backbone.sum())
