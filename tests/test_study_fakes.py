@@ -132,7 +132,7 @@ def study_dict(**over):
                                                     "deposition.drop_height": [0.0, 10.0]}},
     }
     for k, v in over.items():
-        if isinstance(v, dict) and isinstance(d.get(k), dict):
+        if isinstance(v, dict) and isinstance(d.get(k), dict) and k != "parameters":
             d[k] = {**d[k], **v}
         else:
             d[k] = v

@@ -51,16 +51,20 @@ def _unjson(obj):
     return obj
 
 
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (temp file in the same folder + os.replace)."""
+def atomic_write_bytes(path: Path, data: bytes, fsync: bool = True) -> None:
+    """Write ``data`` to ``path`` atomically (temp file in the same folder + os.replace).
+
+    ``fsync`` also makes it durable against power loss (a killed process needs
+    only the os.replace)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
+            if fsync:
+                f.flush()
+                os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -115,6 +119,6 @@ class StageCache:
         if self.root is None:
             return
         try:
-            atomic_write_bytes(self.path(stage, key), pack(arrays, meta))
+            atomic_write_bytes(self.path(stage, key), pack(arrays, meta), fsync=False)
         except OSError as exc:  # a read-only or full disk must not fail the sample
             log.warning("could not write cache entry %s/%s (%s)", stage, key, exc)

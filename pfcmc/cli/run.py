@@ -1,0 +1,44 @@
+"""``pfcmc run STUDY.yaml``: run (or resume) a study, write its Dataset and a figure."""
+from __future__ import annotations
+
+
+def register(sub):
+    p = sub.add_parser("run", help="run or resume a study file (parameter sets x replicates) into results/<name>/")
+    p.add_argument("study", help="study file (YAML), see `pfcmc schema`")
+    p.add_argument("--out", default=None, help="output folder (default: results/<study name>/)")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--backend", choices=("loky", "dask"), default="loky", help="joblib backend (default: loky)")
+    p.add_argument("--scheduler", default=None, help="dask scheduler address (tcp://host:port); default: local cluster")
+    p.add_argument("--retry-failed", action="store_true", help="recompute samples stored as failed")
+    p.add_argument("--no-cache", action="store_true", help="do not reuse or write stage results under <out>/cache/")
+    p.add_argument("--no-figure", action="store_true", help="skip the summary figure")
+    p.set_defaults(func=_main)
+
+
+def _main(args) -> int:
+    import sys
+    from pathlib import Path
+
+    from ..study.figure import summary_figure
+    from ..study.runner import dataset_path, default_out_dir, plan, run
+
+    p = plan(args.study)
+    out = Path(args.out) if args.out else default_out_dir(p.study)
+    nc = dataset_path(out, p.study)
+    before = nc.stat().st_mtime_ns if nc.exists() else None
+    ds = run(p.study, out, jobs=args.jobs, backend=args.backend, scheduler=args.scheduler,
+             progress=True, retry_failed=args.retry_failed, cache=not args.no_cache)
+    st = ds["status"].values.ravel().tolist()
+    n_done, n_failed = st.count("done"), st.count("failed")
+    changed = before is None or nc.stat().st_mtime_ns != before
+    fig = out / f"{p.study.name}.png"
+    if not args.no_figure and (changed or not fig.exists()):
+        summary_figure(ds, fig)
+    print(f"{p.study.name}: {n_done} done, {n_failed} failed of {len(st)} samples"
+          + ("" if changed else " (nothing to do)"))
+    print(f"dataset: {nc}")
+    if not args.no_figure:
+        print(f"figure:  {fig}")
+    if n_failed:
+        print(f"see `pfcmc status {out}` for the failure reasons", file=sys.stderr)
+    return 0

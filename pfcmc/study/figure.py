@@ -1,0 +1,67 @@
+"""Summary figure of a study Dataset: CN vs AV and |E*| vs AV, one colour per parameter set."""
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+
+def _set_labels(ds) -> list[str]:
+    names = [c for c in ds.coords if c != "set" and ds[c].dims == ("set",)]
+    out = []
+    for i in range(ds.sizes["set"]):
+        parts = []
+        for c in names:
+            v = ds[c].values[i]
+            parts.append(f"{c}={v:g}" if isinstance(v, (float, np.floating, int, np.integer)) else f"{c}={v}")
+        out.append(", ".join(parts) if parts else f"set {i}")
+    return out
+
+
+def _label(ds, name):
+    a = ds[name].attrs
+    return f"{a.get('long_name', name)} [{a.get('units', '')}]"
+
+
+def summary_figure(ds, path) -> Path:
+    """Write a PNG: CN vs AV (left) and |E*| vs AV per frequency (right); done samples only."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    done = ds["status"].values == "done"
+    has_e = bool(np.isfinite(ds["E_abs"].values[done]).any()) if done.any() else False
+    ncols = 2 if has_e else 1
+    fig, axes = plt.subplots(1, ncols, figsize=(5.5 * ncols, 4.2), squeeze=False)
+    labels = _set_labels(ds)
+    cmap = plt.get_cmap("viridis", max(ds.sizes["set"], 2))
+    av = ds["AV"].values
+    for i, lab in enumerate(labels):
+        m = done[i]
+        axes[0, 0].plot(av[i][m], ds["CN"].values[i][m], "o", color=cmap(i), label=lab, ms=5)
+    axes[0, 0].set_xlabel(_label(ds, "AV"))
+    axes[0, 0].set_ylabel(_label(ds, "CN"))
+    if has_e:
+        markers = "o^sDv<>"
+        for i in range(ds.sizes["set"]):
+            m = done[i]
+            for k, f in enumerate(ds["frequency"].values):
+                axes[0, 1].plot(av[i][m], ds["E_abs"].values[i, :, k][m], markers[k % len(markers)],
+                                color=cmap(i), ms=5, label=f"{f:g} Hz" if i == 0 else None)
+        axes[0, 1].set_xlabel(_label(ds, "AV"))
+        axes[0, 1].set_ylabel(_label(ds, "E_abs"))
+        axes[0, 1].legend(fontsize=7, title="frequency")
+    if len(labels) <= 12:
+        axes[0, 0].legend(fontsize=7)
+    n = int(done.sum())
+    fig.suptitle(f"{ds.attrs.get('study_name', '')}: {n} done of {done.size} samples", fontsize=10)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
