@@ -181,8 +181,9 @@ class AggregateSet:
             return cls.from_arrays(d)
 
     def equals(self, other: "AggregateSet") -> bool:
-        """Exact equality of every array (bit for bit)."""
+        """Exact equality of every data array (bit for bit); ``meta`` (provenance) is not compared."""
         a, b = self.to_arrays(), other.to_arrays()
+        a.pop("meta_json"), b.pop("meta_json")
         return a.keys() == b.keys() and all(
             a[k].shape == b[k].shape and np.array_equal(a[k], b[k]) for k in a
         )

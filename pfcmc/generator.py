@@ -24,7 +24,6 @@ cannot take raises :class:`~pfcmc.errors.ConfigError`.
 from __future__ import annotations
 
 import logging
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -192,9 +191,9 @@ def generate(params: GeneratorParams, seed) -> AggregateSet:
     -------
     AggregateSet
         Particles sorted largest first (by size), vertices in box coordinates
-        (mm), ``meta`` with kind, class shares target/achieved, fill, timings.
+        (mm), ``meta`` with kind, class shares target/achieved, fill, seed
+        (deterministic: no timings, so equal seeds give identical files).
     """
-    t0 = time.perf_counter()
     rng = _rng(seed)
     size, size_class, verts = sample_particles(params, rng)
     if len(verts) == 0:
@@ -202,14 +201,12 @@ def generate(params: GeneratorParams, seed) -> AggregateSet:
     order = np.argsort(-size, kind="stable")
     size, size_class = size[order], size_class[order]
     verts = [verts[i] for i in order]
-    t1 = time.perf_counter()
     fill = float(polygon_areas(verts).sum() / (params.box[0] * params.box[1]))
     attempts = 0
     if params.place:
         res = place(verts, params.box, rng, params.clearance, params.max_attempts, params.max_fill)
         verts = list(res.vertices)
         attempts = res.attempts
-    t2 = time.perf_counter()
     AI = angularity_index(verts)
     FI = form_index(verts)
     areas = polygon_areas(verts)
@@ -224,13 +221,11 @@ def generate(params: GeneratorParams, seed) -> AggregateSet:
         "fill": fill,
         "placed": bool(params.place),
         "placement_attempts": int(attempts),
-        "time_sample_s": t1 - t0,
-        "time_place_s": t2 - t1,
         "size_definition": "minimum Feret width (mm)" if params.shape.kind == "polygon" else "diameter (mm)",
     }
     if isinstance(seed, (int, np.integer)):
         meta["seed"] = int(seed)
-    log.info("generated %d particles, %.0f mm^2, fill %.3f in %.3f s", len(verts), areas.sum(), fill, t2 - t0)
+    log.info("generated %d particles, %.0f mm^2, fill %.3f", len(verts), areas.sum(), fill)
     return AggregateSet(
         vertices=tuple(verts), size=size, size_class=size_class, box=params.box,
         AI=np.asarray(AI, float), FI=np.asarray(FI, float), meta=meta,

@@ -224,8 +224,23 @@ def _centroids(v: np.ndarray) -> np.ndarray:
 
 
 def _min_ferets(v: np.ndarray) -> np.ndarray:
-    """Min Feret widths of padded polygons (m, W, 2) -> (m,), in chunks of bounded memory."""
+    """Min Feret widths of padded polygons (m, W, 2) -> (m,), in chunks of bounded memory.
+
+    Up to 24 vertices: normals of all vertex pairs, vectorised over the set;
+    more: normals of the convex-hull edges (scipy's Qhull), polygon by polygon.
+    """
     m, W = v.shape[:2]
+    if W > 24:
+        from scipy.spatial import ConvexHull
+
+        out = np.empty(m)
+        for i in range(m):
+            h = v[i][ConvexHull(v[i]).vertices]
+            e = np.roll(h, -1, axis=0) - h
+            nrm = np.column_stack([-e[:, 1], e[:, 0]]) / np.hypot(e[:, 0], e[:, 1])[:, None]
+            p = h @ nrm.T
+            out[i] = (p.max(axis=0) - p.min(axis=0)).min()
+        return out
     step = max(1, int(2_000_000 // (W ** 3)))
     out = np.empty(m)
     for a in range(0, m, step):
@@ -352,5 +367,6 @@ def _radial(v: np.ndarray, dtheta: float) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         tt = (px * ey - py * ex) / den
         ss = (px * dy - py * dx) / den
-    ok = np.isfinite(tt) & (ss >= 0) & (ss < 1) & (tt > 0)
+    # a ray through a vertex hits both adjacent edges at s = 0 and s = 1: keep both (max)
+    ok = np.isfinite(tt) & (ss >= -1e-9) & (ss <= 1 + 1e-9) & (tt > 0)
     return np.where(ok, tt, 0.0).max(axis=2)

@@ -29,17 +29,21 @@ def _main(args) -> int:
         shape=ShapeParams(kind=args.kind),
         box=tuple(args.box),
     )
+    import time
+
+    t0 = time.perf_counter()
     aggs = generate(params, args.seed)
+    dt = time.perf_counter() - t0
     m = aggs.meta
     s = aggs.summary()
     print(f"{s['n']} {s['kind']} particles, stone area {s['area_mm2']:.0f} mm^2, fill {m['fill']:.1%} of the "
           f"{aggs.box[0]:g} x {aggs.box[1]:g} mm box, sizes {s['size_min_mm']:.2f}-{s['size_max_mm']:.2f} mm")
     print(f"AI mean {s['AI_mean']:.4f} (sd {s['AI_std']:.4f}), FI mean {s['FI_mean']:.3f} (sd {s['FI_std']:.3f})")
+    print(f"generated and placed in {dt:.3f} s")
     cl = params.gradation.classes(params.cutoff)
     print("class        target share  achieved")
     for c, t, a in zip(cl, m["class_shares_target"], m["class_shares_achieved"]):
         print(f"{c.upper:6.2f}-{c.lower:<6.2f} {100 * t:10.2f} %  {100 * a:7.2f} %")
-    print(f"time: sample {m['time_sample_s']:.3f} s, place {m['time_place_s']:.3f} s")
     if args.out:
         path = aggs.save(args.out)
         print(f"wrote {path}")
