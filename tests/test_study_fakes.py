@@ -46,6 +46,7 @@ def fake_generate(params, seed, log=None, sleep=0.0):
 
 
 def fake_deposit(aggs, params, seed, log=None, sleep=0.0, fail_friction=None):
+    params = params["deposition"]
     _log(log, f"deposit {params['friction']} {params['drop_height']}")
     if sleep:
         time.sleep(sleep)

@@ -65,15 +65,16 @@ def seed_sequence(study_seed: int, key: str) -> np.random.SeedSequence:
 def stage_inputs(resolved: dict, outputs: dict, replicate: int) -> dict:
     """Exactly what each stage reads (its cache key covers this and its input's key).
 
-    generate: mixture, box, window, replicate; deposit: the deposition section;
+    generate: mixture, box, window, replicate; deposit: the deposition section
+    and the generate inputs (to draw a bigger set when the pile is short);
     measure: film thickness; mesh: film thickness and preset; solve: the fem
     section without frequencies, plus whether stress fields are wanted.
     """
     mix, dep, coat, fem = resolved["mixture"], resolved["deposition"], resolved["coating"], resolved["fem"]
+    gen = {"mixture": mix, "box": list(dep["box"]), "window": list(dep["window"]), "replicate": int(replicate)}
     return {
-        "generate": {"mixture": mix, "box": list(dep["box"]), "window": list(dep["window"]),
-                     "replicate": int(replicate)},
-        "deposit": dict(dep),
+        "generate": gen,
+        "deposit": {"deposition": dict(dep), "generate": gen},
         "measure": {"film": coat["thickness"]},
         "mesh": {"film": coat["thickness"], "preset": fem["preset"]},
         "solve": {**{k: fem[k] for k in sorted(fem) if k != "frequencies"},

@@ -198,10 +198,11 @@ def _run_sample(sample: Sample, stages: StageTable, cache: StageCache, pictures_
             if out.get("fields"):
                 ps = results[freqs[0]].get("particle_stress")
                 if ps is not None:
-                    arrays["particle_stress"] = np.asarray(ps, float)
+                    ps = _per_polygon(np.asarray(ps, float), len(arrays["offsets"]) - 1)
+                    arrays["particle_stress"] = ps
                     if metrics is not None and stages.mechanical_floating is not None:
                         current = "mechanical_floating"
-                        meta["FA_mech"] = float(stages.mechanical_floating(metrics, np.asarray(ps, float)))
+                        meta["FA_mech"] = float(stages.mechanical_floating(metrics, ps))
     except Exception as exc:  # noqa: BLE001 - any failure is recorded and the sweep goes on
         meta["status"] = "failed"
         meta["reason"] = f"{current}: {type(exc).__name__}: {exc}"
@@ -210,6 +211,13 @@ def _run_sample(sample: Sample, stages: StageTable, cache: StageCache, pictures_
                           "mesh": c_mesh.time})
     meta["times"].setdefault("solve", np.nan)
     return {"meta": meta, "arrays": arrays}
+
+
+def _per_polygon(ps: np.ndarray, n: int) -> np.ndarray:
+    """Stress per packing polygon (NaN-padded: stones absent from the mesh carry none)."""
+    if len(ps) > n:
+        raise StudyError(f"particle_stress has {len(ps)} entries for {n} polygons")
+    return np.concatenate([ps, np.full(n - len(ps), np.nan)])
 
 
 def _solve(sample: Sample, stages: StageTable, cache: StageCache, c_mesh: _Cached, packing):

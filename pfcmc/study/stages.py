@@ -97,6 +97,7 @@ def _generator_params(params: dict):
 
 
 def _deposit_params(params: dict):
+    """DepositParams from the deposition section (other fields: the stage's defaults)."""
     from ..deposit import DepositParams
 
     names = {f.name for f in fields(DepositParams)}
@@ -112,31 +113,57 @@ def _deposit_params(params: dict):
     return DepositParams(**{k: v for k, v in kw.items() if k in names})
 
 
-def generate_real(params: dict, seed: np.random.SeedSequence):
-    """Draw the aggregate set of one replicate, sized for the window.
+def _first_area(params: dict) -> float:
+    """Stone area of the first set drawn for a window, mm^2: the deposition
+    stage's own sizing rule (:func:`pfcmc.deposit.make_packing`): box width x
+    (floor margin + window height + surface margin + height allowance) x
+    packing estimate. It depends on box and window only, never on friction or
+    drop height, so replicate r is the same set in every (Phi, DH)."""
+    from ..deposit import DepositParams
 
-    Assumption: the set is sized by the deposition stage's own rule
-    (``pfcmc.deposit.target_area`` when present) so that the pile covers the
-    window; otherwise the stone area of a full window at the generator's
-    default packing is asked for.
-    """
-    from .. import deposit as dep_mod
+    d = DepositParams(box_width=params["box"][0], window=tuple(params["window"]))
+    return d.box_width * (d.floor_margin + d.window[1] + d.surface_margin + d.height_allowance) * d.packing_estimate
+
+
+def generate_real(params: dict, seed: np.random.SeedSequence):
+    """Draw the aggregate set of one replicate, sized for the window (see :func:`_first_area`)."""
     from ..generator import GeneratorParams, generate
 
-    kw = _generator_params(params)
-    sizing = getattr(dep_mod, "target_area", None)
-    if sizing is not None:
-        target = sizing(GeneratorParams(**kw, target_area=1.0), tuple(params["window"]))
-    else:
-        w, h = params["window"]
-        target = w * h
-    return generate(GeneratorParams(**kw, target_area=float(target)), seed)
+    return generate(GeneratorParams(**_generator_params(params), target_area=_first_area(params)), seed)
 
 
 def deposit_real(aggregates, params: dict, seed: np.random.SeedSequence):
-    from ..deposit import deposit
+    """Deposit the set; when the pile is short, draw bigger sets and retry.
 
-    return deposit(aggregates, _deposit_params(params))
+    The retry rule is :func:`pfcmc.deposit.make_packing`'s (next area = area x
+    needed / reached surface height x 1.05, at most ``max_attempts`` sets).
+    Assumption: a retried set is drawn with this stage's seed (derived from the
+    deposit key), so it is reproducible; it is no longer common to every
+    parameter set, which only happens for piles that came out short.
+    """
+    from ..deposit import PileTooShort, deposit
+    from ..generator import GeneratorParams, generate
+
+    dp = _deposit_params(params["deposition"])
+    try:
+        return deposit(aggregates, dp)
+    except PileTooShort as exc:
+        last = exc
+    area = _first_area(params["generate"])
+    gkw = _generator_params(params["generate"])
+    for attempt in range(2, dp.max_attempts + 1):
+        area *= last.needed / max(last.surface, 1e-9) * 1.05
+        log.info("pile short by %.2f mm: attempt %d with %.0f mm^2 of stone", last.shortfall, attempt, area)
+        aggs = generate(GeneratorParams(**gkw, target_area=float(area)), seed)
+        try:
+            p = deposit(aggs, dp)
+        except PileTooShort as exc:
+            last = exc
+            continue
+        return replace(p, diagnostics=replace(p.diagnostics, n_attempts=attempt))
+    from ..errors import DepositionError
+
+    raise DepositionError(f"pile still short after {dp.max_attempts} sets ({last})")
 
 
 def measure_real(packing, params: dict):
@@ -145,30 +172,37 @@ def measure_real(packing, params: dict):
     return measure(packing, MetricsParams(film=params["film"]))
 
 
+def _presets(name: str):
+    from .. import presets
+
+    return presets.PRESETS[name]
+
+
 def mesh_real(packing, params: dict):
     from ..mesh import mesh
-    from ..presets import PRESETS
 
-    mp, _ = PRESETS[params["preset"]]
-    mp = replace(mp, film=params["film"])
-    return mesh(packing, mp)
+    mp, _ = _presets(params["preset"])
+    return mesh(packing, replace(mp, film=params["film"]))
 
 
 def solve_real(mesh, frequencies, params: dict) -> list[dict]:
+    """|E*| and phase per frequency; with fields, the area-mean von Mises stress of
+    each stone (MPa, indexed by particle id, NaN for stones not in the mesh)."""
     from ..fem import solve
-    from ..presets import PRESETS
 
-    _, fp = PRESETS[params["preset"]]
+    _, fp = _presets(params["preset"])
     fp = replace(fp, plane=params["plane"], thickness=params["thickness"])
-    m = solve(mesh, list(frequencies), fp, fields=bool(params.get("fields", False)))
+    fields_ = bool(params.get("fields", False))
+    m = solve(mesh, list(frequencies), fp, fields=fields_)
     out = []
-    ps = getattr(m, "particle_stress", None)
-    for i, f in enumerate(frequencies):
-        rec = {"E_abs": float(np.asarray(m.E_abs)[i]), "phase_angle": float(np.asarray(m.phase_angle)[i]),
-               "particle_stress": None}
-        if ps is not None:
-            ps_arr = np.asarray(ps, float)
-            rec["particle_stress"] = ps_arr[i] if ps_arr.ndim == 2 else ps_arr
+    for i in range(len(frequencies)):
+        rec = {"E_abs": float(m.E_abs[i]), "phase_angle": float(m.phase_angle[i]), "particle_stress": None}
+        if fields_ and m.particle_von_mises is not None:
+            ids = np.asarray(m.particle_ids, np.int64)
+            n = int(max(ids.max() + 1 if ids.size else 0, np.max(mesh.particle, initial=-1) + 1))
+            ps = np.full(n, np.nan)
+            ps[ids] = m.particle_von_mises[i]
+            rec["particle_stress"] = ps
         out.append(rec)
     return out
 
