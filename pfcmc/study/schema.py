@@ -177,7 +177,7 @@ VARIABLE_SECTIONS = ("mixture", "deposition", "coating", "fem")
 class GridSets(_Model):
     """Full factorial grid: the Cartesian product of the listed values (first key varies slowest)."""
 
-    method: Literal["grid"]
+    method: Literal["grid"] = Field(description="'grid': full factorial over 'values'")
     values: dict[str, list[Any]] = Field(
         min_length=1, description="dotted parameter path (e.g. 'deposition.friction') -> list of values (its units)"
     )
@@ -194,14 +194,14 @@ class GridSets(_Model):
 class ListSets(_Model):
     """Explicit list of parameter sets (each a mapping dotted path -> value)."""
 
-    method: Literal["list"]
+    method: Literal["list"] = Field(description="'list': the parameter sets given in 'sets'")
     sets: list[dict[str, Any]] = Field(min_length=1, description="list of {dotted path: value (its units)}")
 
 
 class QmcSets(_Model):
     """Latin hypercube ('lhs') or scrambled Sobol ('sobol') design over ranges (scipy.stats.qmc)."""
 
-    method: Literal["lhs", "sobol"]
+    method: Literal["lhs", "sobol"] = Field(description="'lhs' (Latin hypercube) or 'sobol' (scrambled Sobol)")
     n: int = Field(ge=1, description="number of parameter sets (count; Sobol is balanced for powers of 2)")
     seed: int = Field(0, ge=0, description="seed of the design (int)")
     ranges: dict[str, tuple[float, float]] = Field(

@@ -1,0 +1,214 @@
+"""Study file validation: messages name the field; parameter-set designs."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from pfcmc.errors import ConfigError
+from pfcmc.study.sampling import coord_names, parameter_sets
+from pfcmc.study.schema import Study, json_schema, load_study, parse_study
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def base(**over):
+    d = {"name": "t", "seed": 1, "replicates": 2}
+    d.update(over)
+    return d
+
+
+def err(d) -> ConfigError:
+    with pytest.raises(ConfigError) as e:
+        st = parse_study(d)
+        parameter_sets(st)
+    return e.value
+
+
+def test_unknown_top_level_key_lists_valid_keys():
+    e = err(base(replicats=3))
+    assert e.field == "replicats"
+    for k in ("replicates", "mixture", "deposition", "parameters", "outputs"):
+        assert k in e.allowed
+
+
+def test_unknown_nested_key_names_path_and_lists_section_keys():
+    e = err(base(deposition={"fricton": 0.4}))
+    assert e.field == "deposition.fricton"
+    assert "friction" in e.allowed and "drop_height" in e.allowed and "window" in e.allowed
+    e = err(base(mixture={"shape": {"vmin": 3}}))
+    assert e.field == "mixture.shape.vmin" and "v_min" in e.allowed
+    e = err(base(parameters={"method": "grid", "values": {"deposition.friction": [0.1]}, "extra": 1}))
+    assert e.field == "parameters.extra" and "values" in e.allowed
+
+
+def test_wrong_types_name_the_field():
+    e = err(base(replicates="three"))
+    assert e.field == "replicates" and e.value == "three"
+    e = err(base(fem={"frequencies": "ten"}))
+    assert e.field == "fem.frequencies"
+    e = err(base(deposition={"window": [100]}))
+    assert e.field.startswith("deposition.window")
+
+
+def test_out_of_range_values_name_the_field():
+    e = err(base(deposition={"restitution": 1.5}))
+    assert e.field == "deposition.restitution" and e.value == 1.5 and "1" in e.allowed
+    e = err(base(replicates=0))
+    assert e.field == "replicates"
+    e = err(base(fem={"frequencies": [10, -4]}))
+    assert e.field == "fem.frequencies"
+    e = err(base(mixture={"shape": {"v_min": 12, "v_max": 8}}))
+    assert e.field == "mixture.shape" and "v_min" in e.allowed
+    e = err(base(deposition={"box": [50, 300], "window": [100, 150]}))
+    assert e.field == "deposition" and "window width" in e.allowed
+    e = err(base(fem={"preset": "fast"}))
+    assert e.field == "fem.preset" and "draft" in e.allowed
+
+
+def test_missing_required_field():
+    e = err({"name": "t", "seed": 1})
+    assert e.field == "replicates" and "required" in e.allowed
+
+
+def test_several_problems_are_all_reported():
+    e = err(base(replicates=-1, deposition={"friction": -2}))
+    assert "more problem" in str(e) and "deposition.friction" in str(e)
+
+
+def test_empty_grid_names_the_parameter():
+    e = err(base(parameters={"method": "grid", "values": {"deposition.friction": []}}))
+    assert e.field == "parameters.values" and "deposition.friction" in e.allowed
+    e = err(base(parameters={"method": "grid", "values": {}}))
+    assert e.field == "parameters.values"
+    e = err(base(parameters={"method": "list", "sets": []}))
+    assert e.field == "parameters.sets"
+
+
+def test_grid_value_out_of_range_names_path_and_index():
+    e = err(base(parameters={"method": "grid", "values": {"deposition.friction": [0.0, -0.4]}}))
+    assert e.field == "parameters.values.deposition.friction[1]" and e.value == -0.4
+    e = err(base(parameters={"method": "list", "sets": [{"deposition.drop_height": 1}, {"deposition.drop_height": "x"}]}))
+    assert e.field == "parameters.sets[1].deposition.drop_height"
+
+
+def test_unknown_parameter_path_lists_valid_paths():
+    e = err(base(parameters={"method": "grid", "values": {"deposition.phi": [0.1]}}))
+    assert e.field == "parameters.values.deposition.phi"
+    assert "deposition.friction" in e.allowed and "mixture.shape.elong" in e.allowed
+    e = err(base(parameters={"method": "grid", "values": {"fem.frequencies": [[4]]}}))
+    assert "fem.frequencies" not in e.allowed  # frequency is a dimension, not a set parameter
+    e = err(base(parameters={"method": "sobol", "n": 4, "ranges": {"seed": [0, 1]}}))
+    assert e.field == "parameters.ranges.seed"
+
+
+def test_unknown_method():
+    e = err(base(parameters={"method": "random", "n": 3}))
+    assert e.field.startswith("parameters")
+
+
+def test_grid_is_the_cartesian_product_first_key_slowest():
+    st = parse_study(base(parameters={"method": "grid", "values": {
+        "deposition.friction": [0, 0.35, 0.4, 0.7], "deposition.drop_height": [0, 10, 15]}}))
+    sets = parameter_sets(st)
+    assert len(sets) == 12
+    pairs = [(s.overrides["deposition.friction"], s.overrides["deposition.drop_height"]) for s in sets]
+    assert pairs == [(f, h) for f in (0.0, 0.35, 0.4, 0.7) for h in (0.0, 10.0, 15.0)]
+    # ints are canonicalised to floats (identity must not depend on 0 vs 0.0)
+    assert all(isinstance(v, float) for p in pairs for v in p)
+    assert sets[5].resolved["deposition"]["friction"] == 0.35
+    assert sets[5].resolved["deposition"]["restitution"] == 0.3  # base value kept
+    assert [s.index for s in sets] == list(range(12))
+
+
+def test_default_is_one_set_of_base_values():
+    sets = parameter_sets(parse_study(base(deposition={"friction": 0.7})))
+    assert len(sets) == 1 and sets[0].overrides == {} and sets[0].resolved["deposition"]["friction"] == 0.7
+
+
+@pytest.mark.parametrize("method", ["lhs", "sobol"])
+def test_qmc_designs_cover_ranges_and_are_seeded(method):
+    d = base(parameters={"method": method, "n": 8, "seed": 3,
+                         "ranges": {"deposition.friction": [0.0, 0.7], "deposition.drop_height": [0.0, 15.0]}})
+    sets = parameter_sets(parse_study(d))
+    x = np.array([[s.overrides["deposition.friction"], s.overrides["deposition.drop_height"]] for s in sets])
+    assert x.shape == (8, 2)
+    assert (x[:, 0] >= 0).all() and (x[:, 0] <= 0.7).all() and (x[:, 1] >= 0).all() and (x[:, 1] <= 15).all()
+    # stratification: each of the 8 equal bins of each dimension holds exactly one point
+    for c, hi in enumerate((0.7, 15.0)):
+        bins = np.floor(x[:, c] / hi * 8).astype(int)
+        assert sorted(bins) == list(range(8))
+    again = parameter_sets(parse_study(d))
+    assert [s.overrides for s in again] == [s.overrides for s in sets]
+    d["parameters"]["seed"] = 4
+    other = parameter_sets(parse_study(d))
+    assert [s.overrides for s in other] != [s.overrides for s in sets]
+
+
+def test_qmc_rounds_integer_fields():
+    d = base(parameters={"method": "lhs", "n": 5, "seed": 0, "ranges": {"mixture.shape.v_max": [10, 20]}})
+    vals = [s.overrides["mixture.shape.v_max"] for s in parameter_sets(parse_study(d))]
+    assert all(isinstance(v, int) and 10 <= v <= 20 for v in vals)
+
+
+def test_coordinate_names_use_last_component_unless_they_clash():
+    assert coord_names(["deposition.friction", "deposition.drop_height"]) == {
+        "deposition.friction": "friction", "deposition.drop_height": "drop_height"}
+    assert coord_names(["coating.thickness", "fem.thickness"]) == {
+        "coating.thickness": "coating_thickness", "fem.thickness": "fem_thickness"}
+
+
+def test_every_schema_field_has_a_description():
+    schema = json_schema()
+    missing = []
+
+    def walk(name, node):
+        for k, v in node.get("properties", {}).items():
+            if not v.get("description"):
+                missing.append(f"{name}.{k}")
+    walk("Study", schema)
+    for name, node in schema.get("$defs", {}).items():
+        walk(name, node)
+    assert not missing, missing
+    json.dumps(schema)
+
+
+def test_schema_cli_prints_json(capsys):
+    from pfcmc.cli import main
+
+    assert main(["schema"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert "deposition" in s["properties"] and "replicates" in s["required"]
+
+
+@pytest.mark.parametrize("name", ["quick", "paper_calibration", "paper_validation", "monte_carlo"])
+def test_shipped_studies_are_valid(name):
+    st = load_study(ROOT / "studies" / f"{name}.yaml")
+    assert st.name == name
+    assert st.source == (ROOT / "studies" / f"{name}.yaml").read_text()
+    sets = parameter_sets(st)
+    if name == "paper_calibration":
+        assert len(sets) == 12 and st.replicates == 3 and st.fem.frequencies == [10.0]
+        assert sorted({s.overrides["deposition.friction"] for s in sets}) == [0.0, 0.35, 0.4, 0.7]
+        assert sorted({s.overrides["deposition.drop_height"] for s in sets}) == [0.0, 10.0, 15.0]
+    if name == "paper_validation":
+        assert st.fem.frequencies == [4.0, 10.0, 16.0]
+    if name == "monte_carlo":
+        assert st.replicates >= 100
+
+
+def test_load_study_errors():
+    with pytest.raises(ConfigError, match="study file"):
+        load_study("/nonexistent/study.yaml")
+    with pytest.raises(ConfigError, match="<study>"):
+        parse_study(["not", "a", "mapping"])
+
+
+def test_source_of_a_study_built_in_code_round_trips():
+    st = parse_study(base(deposition={"friction": 0.35}))
+    again = parse_study(yaml.safe_load(st.source))
+    assert again == st
+    assert isinstance(st, Study)
