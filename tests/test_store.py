@@ -1,0 +1,148 @@
+"""Store: netCDF round trip, atomic sample files, stage cache, identities and seeds."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from pfcmc.study import identity as ident
+from pfcmc.study.cache import StageCache, pack, unpack
+from pfcmc.study.runner import plan, run, status
+from pfcmc.study.store import assemble, open_dataset, read_records, sample_path, write_dataset, write_record
+from test_study_fakes import fake_table, read_log, strip, study_dict
+
+
+def test_netcdf_round_trip_is_identical(tmp_path):
+    run(study_dict(), tmp_path / "a", jobs=1, stages=fake_table(fail_friction=0.7))
+    p = plan(study_dict())
+    recs = read_records(tmp_path / "a", p.ids)
+    ds = assemble(p.study, p.sets, recs, p.coord_names)
+    write_dataset(ds, tmp_path / "x.nc")
+    back = open_dataset(tmp_path / "x.nc")
+    xr.testing.assert_identical(ds, back)
+    # every variable and coordinate carries units and long_name
+    for name, v in back.variables.items():
+        assert "units" in v.attrs and "long_name" in v.attrs, name
+    assert back.attrs["study"] == p.study.source and back.attrs["seed"] == 7
+    assert "numpy" in back.attrs["versions"] and back.attrs["pfcmc_version"]
+    assert back["friction"].attrs["units"] == "1" and back["drop_height"].attrs["units"] == "mm"
+    assert back["E_abs"].dims == ("set", "replicate", "frequency")
+    assert back["E_abs"].attrs["units"] == "MPa"
+
+
+def test_partial_store_reports_pending_samples(tmp_path):
+    p = plan(study_dict())
+    ds = assemble(p.study, p.sets, {}, p.coord_names)
+    assert (ds["status"].values == "pending").all() and ds.sizes["particle"] == 0
+    write_dataset(ds, tmp_path / "e.nc")
+    xr.testing.assert_identical(ds, open_dataset(tmp_path / "e.nc"))
+
+
+def test_pack_round_trip_and_non_finite_meta(tmp_path):
+    arrays = {"a": np.arange(5.0), "b": np.array([[1, 2], [3, 4]], np.int64)}
+    meta = {"x": float("nan"), "y": [1.5, float("inf")], "s": "text", "n": np.int64(3)}
+    (tmp_path / "f.npz").write_bytes(pack(arrays, meta))
+    a, m = unpack(tmp_path / "f.npz")
+    assert np.isnan(m["x"]) and m["y"][1] == float("inf") and m["s"] == "text" and m["n"] == 3
+    assert all(np.array_equal(a[k], arrays[k]) and a[k].dtype == arrays[k].dtype for k in arrays)
+    with pytest.raises(TypeError):
+        pack({"o": np.array([object()])}, {})
+
+
+def test_corrupt_sample_file_is_recomputed(tmp_path):
+    out = tmp_path / "c"
+    ref = run(study_dict(), out, jobs=1, stages=fake_table())
+    p = plan(study_dict())
+    victim = sample_path(out, p.ids[3])
+    victim.write_bytes(b"garbage")
+    (out / "fake.nc").unlink()
+    log = tmp_path / "log"
+    again = run(study_dict(), out, jobs=1, stages=fake_table(log=log))
+    assert sum(c == "measure" for c in read_log(log)) == 1  # only the corrupt one
+    xr.testing.assert_identical(strip(ref), strip(again))
+
+
+def test_records_of_another_seed_are_not_reused(tmp_path):
+    out = tmp_path / "s"
+    run(study_dict(), out, jobs=1, stages=fake_table())
+    p8 = plan(study_dict(seed=8))
+    assert read_records(out, p8.ids, seed=8) == {}
+    assert status(out)["done"] == 12
+
+
+def test_retry_failed_recomputes_only_failed(tmp_path):
+    out = tmp_path / "rf"
+    ds = run(study_dict(), out, jobs=1, stages=fake_table(fail_friction=0.4))
+    assert (ds["status"].values == "failed").sum() == 4
+    log = tmp_path / "log"
+    ds2 = run(study_dict(), out, jobs=1, stages=fake_table(log=log), retry_failed=True)
+    assert sum(c.startswith("deposit") for c in read_log(log)) == 4
+    assert (ds2["status"].values == "done").all()
+
+
+def test_stage_cache_atomic_and_ignores_corrupt_entries(tmp_path):
+    c = StageCache(tmp_path)
+    c.save("deposit", "k1", {"x": np.ones(3)}, {"t": 1.0})
+    arr, meta = c.load("deposit", "k1")
+    assert meta["t"] == 1.0 and np.array_equal(arr["x"], np.ones(3))
+    assert not list(tmp_path.rglob("*.tmp"))
+    c.path("deposit", "k2").write_bytes(b"\x00" * 10)
+    assert c.load("deposit", "k2") is None
+    assert StageCache(None).load("deposit", "k1") is None
+
+
+def test_sample_identity_and_stage_keys():
+    st = plan(study_dict())
+    s = st.samples
+    # 6 sets x 2 replicates, all distinct
+    assert len(set(st.ids)) == 12
+    # common random numbers: generate key depends on replicate only (same mixture/box/window)
+    gen = {(x.set_index, x.replicate): x.keys["generate"] for x in s}
+    assert all(gen[(i, r)] == gen[(0, r)] for i in range(6) for r in range(2))
+    assert gen[(0, 0)] != gen[(0, 1)]
+    # deposit keys differ across sets, meshes and solves chain on them
+    assert len({x.keys["deposit"] for x in s}) == 12
+    # the identity is the hash of the canonical parameters + replicate: recomputable independently
+    import hashlib
+    import json
+
+    x = s[5]
+    canon = json.dumps({"outputs": x.outputs, "params": st.sets[x.set_index].resolved, "replicate": x.replicate},
+                       sort_keys=True, separators=(",", ":"))
+    assert x.sample_id == hashlib.sha256(canon.encode()).hexdigest()
+    # a frequency added changes the sample id, but not the deposit or mesh keys
+    st2 = plan(study_dict(fem={"preset": "draft", "frequencies": [4.0, 10.0, 16.0]}))
+    y = st2.samples[5]
+    assert y.sample_id != x.sample_id
+    assert y.keys["deposit"] == x.keys["deposit"] and y.keys["mesh"] == x.keys["mesh"]
+    assert y.keys["solve"][10.0] == x.keys["solve"][10.0]
+    # another preset changes the mesh key but not the deposit key
+    st3 = plan(study_dict(fem={"preset": "standard", "frequencies": [4.0, 10.0]}))
+    assert st3.samples[5].keys["mesh"] != x.keys["mesh"] and st3.samples[5].keys["deposit"] == x.keys["deposit"]
+
+
+def test_seed_sequences_depend_on_study_seed_and_key():
+    k = ident.digest({"a": 1})
+    a = np.random.default_rng(ident.seed_sequence(1, k)).random(4)
+    b = np.random.default_rng(ident.seed_sequence(1, k)).random(4)
+    c = np.random.default_rng(ident.seed_sequence(2, k)).random(4)
+    d = np.random.default_rng(ident.seed_sequence(1, ident.digest({"a": 2}))).random(4)
+    assert np.array_equal(a, b) and not np.array_equal(a, c) and not np.array_equal(a, d)
+
+
+def test_canonical_json_is_order_and_type_stable():
+    assert ident.canonical_json({"b": 1, "a": [np.float64(0.1), np.int64(2)]}) == '{"a":[0.1,2],"b":1}'
+    assert ident.digest({"x": 1, "y": 2}) == ident.digest({"y": 2, "x": 1})
+    with pytest.raises(ValueError):
+        ident.canonical_json({"x": float("nan")})
+
+
+def test_status_cli_and_run_cli(tmp_path, capsys, monkeypatch):
+    from pfcmc.cli import main
+
+    out = tmp_path / "cli"
+    run(study_dict(), out, jobs=1, stages=fake_table(fail_friction=0.0))
+    assert main(["status", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "8 done, 4 failed, 0 pending of 12" in text and "DepositionError" in text
+    assert main(["status", str(tmp_path / "nothing")]) == 2
