@@ -131,7 +131,7 @@ def find_contacts(
     window: tuple[float, float, float, float],
     film: float,
     tol: float = 0.0,
-    quad_segs: int = 8,
+    quad_segs: int = 4,
 ) -> Contacts:
     """All stone-stone and stone-platen contacts (see module docstring).
 

@@ -43,7 +43,7 @@ import numpy as np
 import shapely
 
 from . import geometry as geo
-from .coating import DEFAULT_FILM_MM, check_film, coated_union
+from .coating import DEFAULT_FILM_MM, QUAD_SEGS, check_film, coated_union
 from .contacts import EDGE_BOTTOM, EDGE_TOP, Contacts, find_contacts
 from .errors import ConfigError, GeometryError
 from .network import network_metrics
@@ -87,15 +87,18 @@ class MetricsParams:
         Stone pieces inside the window smaller than this are not aggregates
         (they still carry mortar for AV). Default 0: every piece counts.
     quad_segs : int >= 1
-        Segments per quarter circle of the films' round joins (geometric
-        accuracy of bridges and AV: relative area error ~ (pi / 4 / quad_segs)^2 / 2).
+        Segments per quarter circle of the films' round joins. Default
+        :data:`pfcmc.coating.QUAD_SEGS` (4), the film geometry the mesh stage
+        uses; the arcs are inscribed, so a film corner lacks
+        1 - sin(x)/x (x = pi / (2 quad_segs); 2.6 % at 4) of its pi t^2 area
+        and bridge ends fall short by up to t (1 - cos(x / 2)) (1.9 % of t).
     """
 
     film: float = DEFAULT_FILM_MM
     contact_tol: float = 0.0
     count_boundary: bool = True
     min_area: float = 0.0
-    quad_segs: int = 8
+    quad_segs: int = QUAD_SEGS
 
     def __post_init__(self):
         check_film(self.film, "metrics.film")

@@ -40,9 +40,30 @@ def voronoi_stones(n: int, window, film: float, rng: np.random.Generator, gap_ma
     return [g for g in out if g.geom_type == "Polygon" and not g.is_empty]
 
 
+def _best(f, repeats: int) -> float:
+    ts = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        f()
+        ts.append(time.perf_counter() - t0)
+    return min(ts)
+
+
 def run(config: dict) -> pd.DataFrame:
-    """Rows: one per (n_aggregates, void) case; columns wall_s (best), mean_s, counts."""
+    """One row per (n_aggregates, void) case.
+
+    Columns: counts and metrics of the window; ``wall_s`` best and ``mean_s``
+    mean of ``repeats`` full measurements; ``av_s``, ``contacts_s``,
+    ``network_s`` best times of the three parts (coated union for AV, contact
+    geometry, graph); ``load_1min`` the machine's load average when the case
+    ran (other processes share the cores: read the times with it).
+    """
+    import os
+
+    from ..coating import coated_union
+    from ..contacts import EDGE_BOTTOM, EDGE_TOP, find_contacts
     from ..metrics import MetricsParams, measure_polygons
+    from ..network import network_metrics
 
     sizes = config.get("n_aggregates", [500])
     voids = config.get("void", [0.0])
@@ -57,11 +78,18 @@ def run(config: dict) -> pd.DataFrame:
         for vd in voids:
             rng = np.random.default_rng([seed, int(n)])
             stones = voronoi_stones(int(round(n / (1.0 - vd))), window, params.film, rng, void=float(vd))
+            arr = np.array(stones, dtype=object)
             times = []
             for _ in range(repeats):
                 t0 = time.perf_counter()
                 m = measure_polygons(stones, window, params)
                 times.append(time.perf_counter() - t0)
+            t_av = _best(lambda: coated_union(arr, params.film, shapely.box(*window), params.quad_segs), repeats)
+            t_c = _best(lambda: find_contacts(arr, window, params.film, params.contact_tol, params.quad_segs), repeats)
+            c = find_contacts(arr, window, params.film, params.contact_tol, params.quad_segs)
+            k = len(arr)
+            t_n = _best(lambda: network_metrics(k, c.pairs, c.touches(k, EDGE_BOTTOM), c.touches(k, EDGE_TOP)),
+                        repeats)
             rows.append(
                 {
                     "n_aggregates": m.values["n_aggregates"],
@@ -72,7 +100,10 @@ def run(config: dict) -> pd.DataFrame:
                     "FA_pct": round(m.values["FA"], 2),
                     "wall_s": round(min(times), 4),
                     "mean_s": round(float(np.mean(times)), 4),
-                    
+                    "av_s": round(t_av, 4),
+                    "contacts_s": round(t_c, 4),
+                    "network_s": round(t_n, 4),
+                    "load_1min": round(os.getloadavg()[0], 2),
                 }
             )
     return pd.DataFrame(rows)
