@@ -196,6 +196,19 @@ def test_overlapping_stones_normal_from_bridge_and_union_area():
     assert m.values["stone_fraction"] == pytest.approx(100 * 72 / (8 * 14))
 
 
+@pytest.mark.parametrize("angle", [0.0, 37.0, 90.0, 151.0])
+def test_overlapping_disks_normal_along_the_centre_line(angle):
+    # gap 0 (penetration 0.01 mm): no shortest line, normal = minor axis of the lens-shaped bridge
+    r, d = 3.0, 5.99
+    u = np.array([math.cos(math.radians(angle)), math.sin(math.radians(angle))])
+    a, b = disk(0, 0, r, 256), disk(*(d * u), r, 256)
+    m = measure_polygons([a, b], (-5, -5, 10, 10), MetricsParams(film=T))
+    assert m.contacts.gap[0] == 0.0
+    assert angdiff(m.contacts.normal[0], angle) < 0.2
+    # bridge point at the middle of the centre line
+    assert np.allclose(m.contacts.point[0], d * u / 2, atol=1e-3)
+
+
 def test_edge_contacts_gap_and_length():
     L, g = 6.0, 0.05
     s = shapely.box(2, 10 - g - L, 2 + L, 10 - g)  # top face at gap g below the top edge
