@@ -1,0 +1,72 @@
+"""Benchmark: samples per hour of a study (default ``studies/monte_carlo.yaml``).
+
+Config keys (``studies/bench_runner.yaml``):
+
+* ``study``: study file to time (its parameter sets, mixture, window, outputs)
+* ``preset``: fidelity preset to run it at (overrides ``fem.preset``)
+* ``replicates``: replicates per set actually run (the study's hundreds would
+  take hours; the rate per sample does not depend on how many are queued)
+* ``jobs``: list of worker counts to time (each case in a fresh folder, so no
+  stage cache is reused)
+
+Columns: ``jobs``, ``samples``, ``done``, ``failed``, ``wall_s`` (whole run:
+worker start, all samples, store), ``samples_per_hour`` (samples / wall),
+and the mean per-sample wall time of each stage (``<stage>_s``, done samples).
+"""
+from __future__ import annotations
+
+import logging
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from ..errors import ConfigError
+
+log = logging.getLogger(__name__)
+
+
+def run(config: dict) -> pd.DataFrame:
+    from ..study.runner import run as run_study
+    from ..study.schema import parse_study
+
+    path = Path(config.get("study", "studies/monte_carlo.yaml"))
+    if not path.exists():
+        raise ConfigError("study", str(path), "an existing study file")
+    data = yaml.safe_load(path.read_text())
+    preset = config.get("preset", "standard")
+    reps = int(config.get("replicates", 2))
+    if reps < 1:
+        raise ConfigError("replicates", reps, "an integer >= 1")
+    data.setdefault("fem", {})["preset"] = preset
+    data["replicates"] = reps
+    study = parse_study(data)
+    rows = []
+    for jobs in config.get("jobs", [2]):
+        with tempfile.TemporaryDirectory(prefix="pfcmc-bench-") as tmp:
+            t0 = time.perf_counter()
+            ds = run_study(study, Path(tmp) / study.name, jobs=int(jobs))
+            wall = time.perf_counter() - t0
+        st = ds["status"].values
+        done = st == "done"
+        row = {
+            "study": path.as_posix(),
+            "preset": preset,
+            "jobs": int(jobs),
+            "samples": int(st.size),
+            "done": int(done.sum()),
+            "failed": int((st == "failed").sum()),
+            "wall_s": round(wall, 1),
+            "samples_per_hour": round(3600.0 * st.size / wall, 1),
+        }
+        for s in ("generate", "deposit", "measure", "mesh", "solve"):
+            v = ds[f"time_{s}"].values[done]
+            row[f"{s}_s"] = round(float(np.nanmean(v)), 2) if np.isfinite(v).any() else float("nan")
+        reasons = sorted(set(ds["reason"].values[st == "failed"].tolist()))
+        row["failure_reasons"] = "; ".join(reasons)[:200]
+        log.info("bench runner: %s", row)
+        rows.append(row)
+    return pd.DataFrame(rows)
