@@ -229,6 +229,25 @@ class Metrics:
         """name -> (value, units, long_name) for every scalar in :data:`SCALARS`."""
         return {k: (self.values[k], u, ln) for k, (u, ln) in SCALARS.items()}
 
+    def aggregate_table(self):
+        """pandas DataFrame, one row per aggregate (units in column names)."""
+        import pandas as pd
+
+        cen = shapely.get_coordinates(shapely.centroid(self.stones))
+        return pd.DataFrame(
+            {
+                "particle": self.particle,
+                "area_mm2": self.area,
+                "x_mm": cen[:, 0],
+                "y_mm": cen[:, 1],
+                "degree": self.degree,
+                "touches_bottom": self.touches_bottom,
+                "touches_top": self.touches_top,
+                "floating": self.floating,
+                "floating_mech": self.floating_mech if self.floating_mech is not None else np.nan,
+            }
+        )
+
     def contact_table(self):
         """pandas DataFrame of the aggregate-aggregate contacts (units in column names)."""
         import pandas as pd
@@ -393,16 +412,20 @@ def mechanical_floating(
     metrics: Metrics,
     particle_stress,
     threshold: float = 0.1,
+    frequency_index: int = 0,
 ) -> Metrics:
     """Add the mechanical FA layer: aggregates that carry almost no stress.
 
     Parameters
     ----------
     metrics : Metrics
-    particle_stress : (n_particles,) array indexed by particle id, or dict
-        {particle id: stress}; the mean (e.g. von Mises) stress of each stone
-        in the FEM solution, MPa. Particles missing (dict), nan or absent from
-        the mesh (dropped by its connectivity filter) carry no stress: 0.
+    particle_stress : array, dict or :class:`pfcmc.fem.Modulus`
+        Mean (e.g. von Mises) stress of each stone in the FEM solution, MPa:
+        an array indexed by particle id, a dict {particle id: stress}, or a
+        Modulus solved with ``fields=True`` (its ``particle_von_mises`` at
+        ``frequency_index``). Particles missing, beyond the array, or nan
+        (absent from the mesh, e.g. dropped by its connectivity filter) carry
+        no stress: 0.
     threshold : float in (0, 1)
         An aggregate is mechanically floating when its stress is below
         ``threshold`` x the area-weighted mean stress of all aggregates of the
@@ -416,15 +439,19 @@ def mechanical_floating(
     if not (isinstance(threshold, (int, float)) and 0 < threshold < 1):
         raise ConfigError("threshold", threshold, "a fraction of the mean stress in (0, 1)")
     pid = metrics.particle
+    if hasattr(particle_stress, "particle_von_mises"):
+        pvm = particle_stress.particle_von_mises
+        if pvm is None:
+            raise ConfigError("particle_stress", "a Modulus without fields", "a Modulus solved with fields=True")
+        particle_stress = dict(zip(np.asarray(particle_stress.particle_ids).tolist(),
+                                   np.asarray(pvm)[frequency_index].tolist()))
     if isinstance(particle_stress, dict):
         s = np.array([float(particle_stress.get(int(p), 0.0)) for p in pid])
     else:
         arr = np.asarray(particle_stress, float).ravel()
-        if pid.size and pid.max() >= len(arr):
-            raise ConfigError(
-                "particle_stress", f"array of length {len(arr)}", f"one stress per particle id (> {pid.max()})"
-            )
-        s = arr[pid]
+        s = np.zeros(len(pid))
+        inside = pid < len(arr)
+        s[inside] = arr[pid[inside]]
     s = np.where(np.isfinite(s), s, 0.0)
     if np.any(s < 0):
         raise ConfigError("particle_stress", "negative values", "stress magnitudes >= 0 (MPa)")

@@ -354,8 +354,14 @@ def test_mechanical_floating_layer():
         mechanical_floating(m, -stress)
     with pytest.raises(ConfigError):
         mechanical_floating(m, stress, threshold=1.5)
-    with pytest.raises(ConfigError):
-        mechanical_floating(m, np.ones(3))
+    # an array shorter than the particle ids: the stones beyond are not in the mesh
+    assert list(np.flatnonzero(mechanical_floating(m, np.ones(7)).floating_mech)) == [7, 8]
+    # a FEM result (duck-typed Modulus): per-particle von Mises at one frequency
+    from types import SimpleNamespace
+
+    mod = SimpleNamespace(particle_ids=np.arange(1, 9), particle_von_mises=np.array([np.ones(8), np.zeros(8)]))
+    assert list(np.flatnonzero(mechanical_floating(m, mod).floating_mech)) == [0]
+    assert mechanical_floating(m, mod, frequency_index=1).values["FA_mech"] == 100.0
 
 
 def test_scalars_carry_units_and_metrics_pickle():
@@ -370,6 +376,9 @@ def test_scalars_carry_units_and_metrics_pickle():
     assert same(m2.values, m.values) and m2.CN == m.CN
     df = m.contact_table()
     assert len(df) == m.values["n_contacts"] and "length_mm" in df
+    ag = m.aggregate_table()
+    assert len(ag) == 9 and ag["degree"].sum() == 2 * m.values["n_contacts"]
+    assert ag["area_mm2"].sum() == pytest.approx(9 * 25.0)
 
 
 # ---------------------------------------------------------------- bad input

@@ -53,7 +53,8 @@ def run(config: dict) -> pd.DataFrame:
     """One row per (n_aggregates, void) case.
 
     Columns: counts and metrics of the window; ``wall_s`` best and ``mean_s``
-    mean of ``repeats`` full measurements; ``av_s``, ``contacts_s``,
+    mean of ``repeats`` full measurements, ``cpu_s`` best process CPU time
+    (close to the wall time of an idle core); ``av_s``, ``contacts_s``,
     ``network_s`` best times of the three parts (coated union for AV, contact
     geometry, graph); ``load_1min`` the machine's load average when the case
     ran (other processes share the cores: read the times with it).
@@ -79,11 +80,12 @@ def run(config: dict) -> pd.DataFrame:
             rng = np.random.default_rng([seed, int(n)])
             stones = voronoi_stones(int(round(n / (1.0 - vd))), window, params.film, rng, void=float(vd))
             arr = np.array(stones, dtype=object)
-            times = []
+            times, cpu = [], []
             for _ in range(repeats):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 m = measure_polygons(stones, window, params)
                 times.append(time.perf_counter() - t0)
+                cpu.append(time.process_time() - c0)
             t_av = _best(lambda: coated_union(arr, params.film, shapely.box(*window), params.quad_segs), repeats)
             t_c = _best(lambda: find_contacts(arr, window, params.film, params.contact_tol, params.quad_segs), repeats)
             c = find_contacts(arr, window, params.film, params.contact_tol, params.quad_segs)
@@ -100,6 +102,7 @@ def run(config: dict) -> pd.DataFrame:
                     "FA_pct": round(m.values["FA"], 2),
                     "wall_s": round(min(times), 4),
                     "mean_s": round(float(np.mean(times)), 4),
+                    "cpu_s": round(min(cpu), 4),
                     "av_s": round(t_av, 4),
                     "contacts_s": round(t_c, 4),
                     "network_s": round(t_n, 4),
