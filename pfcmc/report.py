@@ -105,7 +105,7 @@ def _save(fig, out: Path, name: str, lines: list, caption: str):
     from .plots import report as plots
 
     p = out / f"{name}.png"
-    fig.savefig(p, dpi=110)
+    fig.savefig(p, dpi=100)
     plots.close(fig)
     lines += [f"![{caption}]({p.name})", ""]
     return p
@@ -215,8 +215,7 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
               "version; delta / S1_delta: SALib delta method (NaN with a note on small samples).", ""]
         if not params.delta:
             L += ["_SALib delta method not run (delta=False)._", ""]
-        sens = sensitivity.sensitivity_table(ds, frequency=f_main, seed=params.seed) if params.delta else \
-            _sens_nodelta(ds, f_main)
+        sens = sensitivity.sensitivity_table(ds, frequency=f_main, seed=params.seed, delta=params.delta)
         L += [_md(sens), ""]
 
     # ---- calibration
@@ -256,14 +255,3 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
     md.write_text("\n".join(L))
     log.info("report: %s (%d figures)", md, len(figs))
     return md
-
-
-def _sens_nodelta(ds, f):
-    rows = []
-    tab = data.sample_table(ds, frequency=f if data.has(ds, "E_abs") else None)
-    for outv in ("E_abs", "AV", "CN"):
-        if outv not in tab or not np.isfinite(tab[outv].to_numpy(float)).any():
-            continue
-        for p in data.varied_parameters(ds):
-            rows.append({"output": outv, "parameter": p, **sensitivity.first_order_index(tab[p].to_numpy(), tab[outv].to_numpy(float))})
-    return pd.DataFrame(rows)

@@ -28,7 +28,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
-from scipy import optimize
 
 from ..errors import ConfigError
 from . import data
@@ -188,15 +187,22 @@ def _misfit(surfaces, P, m, s) -> np.ndarray:
     return np.mean(Z ** 2, axis=1)
 
 
-def _minimise(surfaces, lo, hi, m, s, n_grid: int = 41) -> np.ndarray:
+def _minimise(surfaces, lo, hi, m, s, n_grid: int = 21, levels: int = 4) -> np.ndarray:
+    """Grid minimisation with zoom: ``levels`` passes of an ``n_grid``^k grid,
+    each centred on the previous best and shrunk to 4 grid spacings, clipped to
+    the design box (vectorised; the surrogate is cheap and may have several
+    local minima, so a global grid beats a gradient start)."""
     k = lo.size
-    axes = [np.linspace(lo[i], hi[i], n_grid) if hi[i] > lo[i] else np.array([lo[i]]) for i in range(k)]
-    G = np.array(list(itertools.product(*axes)))
-    M = _misfit(surfaces, G, m, s)
-    x0 = G[int(np.argmin(M))]
-    r = optimize.minimize(lambda p: float(_misfit(surfaces, p[None, :], m, s)[0]), x0,
-                          method="L-BFGS-B", bounds=list(zip(lo, hi)))
-    return r.x if r.fun <= M.min() else x0
+    a, b = lo.astype(float).copy(), hi.astype(float).copy()
+    best = None
+    for _ in range(levels):
+        axes = [np.linspace(a[i], b[i], n_grid) if b[i] > a[i] else np.array([a[i]]) for i in range(k)]
+        G = np.array(list(itertools.product(*axes)))
+        M = _misfit(surfaces, G, m, s)
+        best = G[int(np.argmin(M))]
+        half = 2.0 * (b - a) / max(n_grid - 1, 1)
+        a, b = np.maximum(lo, best - half), np.minimum(hi, best + half)
+    return best
 
 
 def _surfaces(P, E, use_idx, params, lo, hi):
@@ -238,7 +244,7 @@ def calibrate(ds, lab: LabTable | None = None, parameters=None, n_boot: int = 20
             sb = _surfaces(P, E[:, idx, :], use_idx, params, lo, hi)
         except ConfigError:
             continue
-        boots.append(_minimise(sb, lo, hi, m, s, n_grid=21))
+        boots.append(_minimise(sb, lo, hi, m, s))
     boot = np.array(boots).reshape(-1, len(params))
     a = (1 - conf) / 2
     if len(boot):

@@ -2,6 +2,13 @@
 
 Default: the paper's table (paper.md, "Laboratory |E*| of the reference PFC"):
 4 gyratory specimens, each tested on both sides, at 4, 10 and 16 Hz, MPa.
+
+Note: the printed means equal the means of the four specimen rows (to the
+MPa), but the printed standard deviations (118 / 148 / 176 MPa) are larger
+than the sample std of those rows (84 / 103 / 103 MPa, ddof = 1). Presumably
+they are over the eight single-side tests, which the paper does not list.
+The default uses the printed values (the band the paper calibrated against);
+:meth:`LabTable.from_specimens` gives the row-based alternative.
 """
 from __future__ import annotations
 

@@ -63,12 +63,15 @@ def samples_needed(pf, target_cov: float = 0.1) -> np.ndarray:
         return np.ceil((1.0 - pf) / (pf * target_cov ** 2))
 
 
-def failure_probability(samples, e_required: float, conf: float = 0.95, target_cov: float = 0.1, fit: bool = True) -> dict:
+def failure_probability(samples, e_required: float, conf: float = 0.95, target_cov: float = 0.1, fit: bool = True,
+                        min_fit_samples: int = 5) -> dict:
     """Summary of P(|E*| < e_required) from ``samples`` [MPa].
 
     Returns dict with n, k, pf, pf_lo, pf_hi, beta, beta_lo, beta_hi (beta_lo
     from pf_hi), cov, n_needed (for ``target_cov``), and from the AIC-best law
-    (when ``fit`` and >= 3 samples): best_family, pf_fit, beta_fit.
+    (when ``fit`` and >= ``min_fit_samples`` samples, default 5: a law fitted
+    to fewer replicates says nothing about its tail): best_family, pf_fit,
+    beta_fit.
     """
     x = np.asarray(samples, float)
     x = x[np.isfinite(x)]
@@ -82,7 +85,7 @@ def failure_probability(samples, e_required: float, conf: float = 0.95, target_c
            "beta": float(reliability_index(pf)), "beta_lo": float(reliability_index(hi)),
            "beta_hi": float(reliability_index(lo)), "cov": float(cov_pf(pf, n)),
            "n_needed": float(samples_needed(pf, target_cov)), "best_family": "", "pf_fit": np.nan, "beta_fit": np.nan}
-    if fit and n >= 3 and np.ptp(x) > 0:
+    if fit and n >= max(3, min_fit_samples) and np.ptp(x) > 0:
         try:
             best = fit_all(x)[0]
             pf_fit = float(best.cdf(e_required))

@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import io
 import logging
+import warnings
 
 import numpy as np
 import pandas as pd
@@ -67,14 +68,20 @@ def delta_indices(X, y, names, seed=None, num_resamples: int = 100, conf_level: 
     buf = io.StringIO()
     seed_int = int(np.random.default_rng(seed).integers(2**31 - 1))
     try:
-        with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(buf):
+        # SALib sets warnings.simplefilter("once") and a global formatwarning inside
+        # analyze(): record its warnings (into the notes) and restore the formatter
+        fmt = warnings.formatwarning
+        with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(buf), \
+                warnings.catch_warnings(record=True):
             r = delta.analyze(problem, X, y, num_resamples=num_resamples, conf_level=conf_level,
                               print_to_console=False, seed=seed_int)
     except Exception as exc:  # SALib raises plain exceptions on small / degenerate data
+        warnings.formatwarning = fmt
         log.info("SALib delta failed: %s", exc)
         for n in names:
             out[n]["note"] = f"delta method failed: {exc}"
         return pd.DataFrame([{"parameter": n, **v} for n, v in out.items()])
+    warnings.formatwarning = fmt
     dkey = "delta" if "delta" in r else "delta_raw"
     notes = [str(x) for x in r.get("notes", []) if x] if hasattr(r, "get") else []
     for j, n in enumerate(names):
@@ -84,8 +91,11 @@ def delta_indices(X, y, names, seed=None, num_resamples: int = 100, conf_level: 
     return pd.DataFrame([{"parameter": n, **v} for n, v in out.items()])
 
 
-def sensitivity_table(ds, outputs=("E_abs", "AV", "CN"), frequency: float | None = 10.0, seed=0) -> pd.DataFrame:
-    """First-order indices (grouped and delta) of each output on each varied parameter.
+def sensitivity_table(ds, outputs=("E_abs", "AV", "CN"), frequency: float | None = 10.0, seed=0,
+                      delta: bool = True, num_resamples: int = 10) -> pd.DataFrame:
+    """First-order indices (grouped, and with ``delta`` SALib's delta method
+    with ``num_resamples`` bootstrap resamples) of each output on each varied
+    parameter.
 
     ``E_abs`` is taken at the study frequency nearest ``frequency`` [Hz].
     Outputs missing from the Dataset are skipped.
@@ -100,10 +110,11 @@ def sensitivity_table(ds, outputs=("E_abs", "AV", "CN"), frequency: float | None
         if out not in tab or not np.isfinite(tab[out].to_numpy(float)).any():
             continue
         y = tab[out].to_numpy(float)
-        d = delta_indices(tab[params].to_numpy(float), y, params, seed=seed)
+        d = delta_indices(tab[params].to_numpy(float), y, params, seed=seed, num_resamples=num_resamples) if delta else None
         for p in params:
             fo = first_order_index(tab[p].to_numpy(), y)
             row = {"output": out, "frequency": f if out == "E_abs" else np.nan, "parameter": p, **fo}
-            row.update(d.set_index("parameter").loc[p].to_dict())
+            if d is not None:
+                row.update(d.set_index("parameter").loc[p].to_dict())
             rows.append(row)
     return pd.DataFrame(rows)

@@ -151,7 +151,7 @@ def synthetic_study(
         lab_mean = lab.mean_at(F)
         g = curvature * (((phi - best[0]) / scales[0]) ** 2 + ((dh - best[1]) / scales[1]) ** 2)
         surf = lab_mean[None, :] * (1.0 + g[:, None])  # (S, F)
-        lin = sum(slopes[k] * (m[k] - means[k]) for k in slopes)  # (S, R)
+        lin = np.zeros(shape) + sum(slopes[k] * (m[k] - means[k]) for k in slopes)  # (S, R)
         E = surf[:, None, :] + lin[:, :, None] + rng.normal(0.0, noise, (S, R, F.size))
         E[status != "done"] = np.nan
         data_vars["E_abs"] = (("set", "replicate", "frequency"), E)
