@@ -1,0 +1,93 @@
+"""End-to-end: tiny real studies through the real stages (generator, deposit, metrics, mesh, FEM)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from pfcmc.study import run, sample_polygons
+from test_study_fakes import strip
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def tiny(**over):
+    d = {
+        "name": "tiny",
+        "seed": 11,
+        "replicates": 1,
+        "mixture": {"cutoff": 2.36},
+        "deposition": {"box": [40.0, 120.0], "window": [40.0, 30.0]},
+        "fem": {"preset": "draft", "frequencies": [10.0]},
+        "outputs": {"metrics": True, "modulus": False},
+        "parameters": {"method": "grid", "values": {"deposition.friction": [0.0, 0.4]}},
+    }
+    d.update(over)
+    return d
+
+
+@pytest.mark.slow
+def test_real_metrics_study_stores_geometry_that_remeasures_to_the_same_metrics(tmp_path):
+    from pfcmc.metrics import MetricsParams, measure_polygons
+    import shapely
+
+    ds = run(tiny(), tmp_path / "t", jobs=1)
+    st = ds["status"].values
+    assert set(st.ravel()) <= {"done", "failed"}
+    assert (st == "done").any(), ds["reason"].values
+    for i in range(ds.sizes["set"]):
+        if st[i, 0] != "done":
+            assert ds["reason"].values[i, 0]  # a failure says why
+            continue
+        polys = [shapely.Polygon(p) for p in sample_polygons(ds, i, 0)]
+        win = tuple(float(ds[f"window_{k}"].values[i, 0]) for k in ("xmin", "ymin", "xmax", "ymax"))
+        m = measure_polygons(polys, win, MetricsParams(film=0.06))
+        assert m.values["AV"] == pytest.approx(float(ds["AV"].values[i, 0]), rel=1e-9)
+        assert m.values["CN"] == pytest.approx(float(ds["CN"].values[i, 0]), rel=1e-9)
+        assert 0 <= ds["AV"].values[i, 0] <= 100
+    # metrics-only: nothing meshed or solved
+    assert np.isnan(ds["time_mesh"].values).all() and np.isnan(ds["E_abs"].values).all()
+    # common random numbers: the same aggregate set dropped in both sets (sizes as a multiset)
+    if (st == "done").all():
+        s0 = np.sort(ds["particle_size"].values[ds["particle_set"].values == 0])
+        s1 = np.sort(ds["particle_size"].values[ds["particle_set"].values == 1])
+        if ds["particle_n_vertices"].size and len(s0) == len(s1):
+            np.testing.assert_array_equal(s0, s1)
+    # re-running does nothing and gives the same dataset
+    again = run(tiny(), tmp_path / "t", jobs=1)
+    xr.testing.assert_identical(ds, again)
+
+
+@pytest.mark.slow
+def test_real_modulus_study_jobs1_equals_jobs2(tmp_path):
+    pytest.importorskip("pfcmc.presets")
+    d = tiny(outputs={"metrics": True, "modulus": True},
+             parameters={"method": "list", "sets": [{"deposition.friction": 0.0}]}, replicates=2)
+    a = run(d, tmp_path / "a", jobs=1)
+    b = run(d, tmp_path / "b", jobs=2)
+    xr.testing.assert_identical(strip(a), strip(b))
+    done = a["status"].values == "done"
+    assert done.any(), a["reason"].values
+    E = a["E_abs"].values[done]
+    # bounds: the skeleton is softer than solid stone (10,000 MPa) and stiffer than zero
+    assert np.all((E > 0) & (E < 10_000.0))
+    # adding a frequency reuses deposits and meshes: the 10 Hz values are unchanged
+    d2 = dict(d, fem={"preset": "draft", "frequencies": [4.0, 10.0]})
+    c = run(d2, tmp_path / "a", jobs=1)
+    np.testing.assert_array_equal(c["E_abs"].sel(frequency=10.0).values, a["E_abs"].sel(frequency=10.0).values)
+    assert np.all(c["time_deposit"].values[done] == a["time_deposit"].values[done])
+
+
+@pytest.mark.slow
+def test_quick_study_cli_writes_dataset_and_figure(tmp_path):
+    pytest.importorskip("pfcmc.presets")
+    from pfcmc.cli import main
+
+    out = tmp_path / "quick"
+    assert main(["run", str(ROOT / "studies" / "quick.yaml"), "--out", str(out), "--jobs", "2"]) == 0
+    assert (out / "quick.nc").exists() and (out / "quick.png").stat().st_size > 1000
+    ds = xr.load_dataset(out / "quick.nc")
+    assert (ds["status"].values == "done").any()
+    assert main(["run", str(ROOT / "studies" / "quick.yaml"), "--out", str(out)]) == 0  # nothing to do
