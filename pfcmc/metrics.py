@@ -46,7 +46,7 @@ from . import geometry as geo
 from .coating import DEFAULT_FILM_MM, QUAD_SEGS, check_film, coated_union
 from .contacts import EDGE_BOTTOM, EDGE_TOP, Contacts, find_contacts
 from .errors import ConfigError, GeometryError
-from .network import network_metrics
+from .network import network_metrics, unique_pairs
 from .units import ANGLE, AREA, DIMENSIONLESS, LENGTH, PERCENT
 
 log = logging.getLogger(__name__)
@@ -353,7 +353,8 @@ def measure_polygons(polygons, window, params: MetricsParams = MetricsParams(), 
     # pieces below min_area are not aggregates but are stone (overlaps of such slivers ignored)
     stone_a = _union_area(stones, c.pairs, c.gap) + float(part_area[is_poly & ~ok].sum())
     net = network_metrics(n, c.pairs, tb, tt, count_boundary=params.count_boundary)
-    bb = net["backbone_pairs"]  # find_contacts pairs are unique and sorted: rows align
+    _, row = unique_pairs(c.pairs)  # contact k is row[k] of the network's unique pairs
+    bb = net["backbone_pairs"][row] if c.m else np.zeros(0, bool)
     nb = n - net["n_floating"]
     acl = float(c.length[bb].sum() / nb) if nb else float("nan")
     theta, _ = axial_mean(c.normal[bb])

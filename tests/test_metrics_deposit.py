@@ -1,0 +1,51 @@
+"""Metrics of a real deposited window (generator + deposition stages): slow."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+
+from pfcmc.metrics import MetricsParams, contact_tolerance_sensitivity, measure
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def packing():
+    from dataclasses import replace
+
+    from pfcmc.deposit import DepositParams, make_packing
+    from pfcmc.generator import GeneratorParams
+
+    gen = GeneratorParams()
+    gen = replace(gen, box=(50.0, gen.box[1]))
+    return make_packing(gen, DepositParams(box_width=50.0, window=(50.0, 50.0)), 3)
+
+
+def test_deposited_window_is_consistent(packing):
+    p = MetricsParams(film=packing.film or 0.06)
+    m = measure(packing, p)
+    v = m.values
+    assert v["n_aggregates"] > 30 and v["n_contacts"] > v["n_aggregates"]
+    assert v["AV"] + v["stone_fraction"] + v["mortar_fraction"] == pytest.approx(100.0)
+    assert 0 <= v["FA"] <= 100 and 0 <= v["theta_N"] < 180
+    # the definition of FA holds: every non-floating stone has two contacts or more
+    total = m.degree + (m.touches_bottom + m.touches_top) * p.count_boundary
+    assert np.all(total[~m.floating] >= 2)
+    # contacts are exactly the pairs within 2 t + tol
+    s = np.asarray(m.stones, dtype=object)
+    i, j = np.triu_indices(len(s), 1)
+    d = shapely.distance(s[i], s[j])
+    assert {(int(a), int(b)) for a, b in m.contacts.pairs} == {
+        (int(a), int(b)) for a, b, dd in zip(i, j, d) if dd <= 2 * p.film + p.contact_tol
+    }
+    # gravity: contact normals lean towards the vertical
+    assert m.fabric[1, 1] > m.fabric[0, 0]
+    m2 = measure(packing.translated(-7.5, 3.25), p)
+    for k in ("CN", "FA", "AV", "n_contacts", "theta_N"):
+        assert m2.values[k] == pytest.approx(v[k], rel=1e-9), k
+
+
+def test_deposited_window_tolerance_sensitivity(packing):
+    df = contact_tolerance_sensitivity(packing, [0.0, 0.01, 0.05, 0.2], MetricsParams(film=packing.film or 0.06))
+    assert np.all(np.diff(df["n_contacts"]) >= 0) and np.all(np.diff(df["FA_pct"]) <= 0)
