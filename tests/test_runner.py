@@ -55,6 +55,15 @@ def test_failed_sample_is_recorded_and_the_sweep_goes_on(tmp_path):
     assert (s["done"], s["failed"], s["pending"]) == (8, 4, 0)
 
 
+def test_mesh_failure_keeps_metrics_and_names_the_stage(tmp_path):
+    ds = _run(tmp_path, "mf", fail_mesh=True)
+    assert (ds["status"].values == "failed").all()
+    assert all(r == "mesh: MeshError: fake: nothing connects top to bottom" for r in ds["reason"].values.ravel())
+    # the microstructure and its metrics are still stored (only the FEM part is missing)
+    assert np.isfinite(ds["AV"].values).all() and np.isnan(ds["E_abs"].values).all()
+    assert ds.sizes["particle"] > 0
+
+
 def test_finished_study_run_again_computes_nothing(tmp_path):
     log = tmp_path / "calls.log"
     a = _run(tmp_path, "r", log=log)

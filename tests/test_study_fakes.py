@@ -80,8 +80,12 @@ def fake_measure(packing, params, log=None):
     return FakeMetrics(AV=100.0 * (1 - a / win), n=len(polys))
 
 
-def fake_mesh(packing, params, log=None):
+def fake_mesh(packing, params, log=None, fail=False):
     _log(log, "mesh")
+    if fail:
+        from pfcmc.errors import MeshError
+
+        raise MeshError("fake: nothing connects top to bottom")
     x0, y0, x1, y1 = packing.window
     pts = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
     n = packing.n
@@ -106,14 +110,14 @@ def fake_floating(metrics, particle_stress):
     return 100.0 * float(np.mean(np.asarray(particle_stress) < 0.05))
 
 
-def fake_table(log=None, sleep=0.0, fail_friction=None, picture=False) -> real.StageTable:
+def fake_table(log=None, sleep=0.0, fail_friction=None, picture=False, fail_mesh=False) -> real.StageTable:
     P = functools.partial
     return real.StageTable(
         generate=real.Stage("generate", P(fake_generate, log=log), real.encode_aggregates, real.decode_aggregates),
         deposit=real.Stage("deposit", P(fake_deposit, log=log, sleep=sleep, fail_friction=fail_friction),
                            real.encode_packing, real.decode_packing),
         measure=real.Stage("measure", P(fake_measure, log=log)),
-        mesh=real.Stage("mesh", P(fake_mesh, log=log), real.encode_mesh, real.decode_mesh),
+        mesh=real.Stage("mesh", P(fake_mesh, log=log, fail=fail_mesh), real.encode_mesh, real.decode_mesh),
         solve=real.Stage("solve", P(fake_solve, log=log), real.encode_solve, real.decode_solve),
         geometry=real.geometry_real,
         scalars=real.scalars_real,

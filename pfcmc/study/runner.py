@@ -205,6 +205,7 @@ def _run_sample(sample: Sample, stages: StageTable, cache: StageCache, pictures_
                         meta["FA_mech"] = float(stages.mechanical_floating(metrics, ps))
     except Exception as exc:  # noqa: BLE001 - any failure is recorded and the sweep goes on
         meta["status"] = "failed"
+        current = getattr(exc, "pfcmc_stage", current)
         meta["reason"] = f"{current}: {type(exc).__name__}: {exc}"
         log.warning("sample %s (%s) failed: %s", sample.label, sample.sample_id[:12], meta["reason"])
     meta["times"].update({"generate": c_gen.time, "deposit": c_dep.time, "measure": c_meas.time,
@@ -232,7 +233,11 @@ def _solve(sample: Sample, stages: StageTable, cache: StageCache, c_mesh: _Cache
             results[f] = st.decode(*hit)
             t_total += float(hit[1].get("__time__", np.nan))
     if missing:
-        mesh = c_mesh.get(lambda: stages.mesh.compute(packing, sample.inputs["mesh"]))
+        try:
+            mesh = c_mesh.get(lambda: stages.mesh.compute(packing, sample.inputs["mesh"]))
+        except Exception as exc:
+            exc.pfcmc_stage = "mesh"  # the failure reason names the stage
+            raise
         t0 = time.perf_counter()
         recs = st.compute(mesh, list(missing), sample.inputs["solve"])
         dt = time.perf_counter() - t0
