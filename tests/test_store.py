@@ -146,3 +146,23 @@ def test_status_cli_and_run_cli(tmp_path, capsys, monkeypatch):
     text = capsys.readouterr().out
     assert "8 done, 4 failed, 0 pending of 12" in text and "DepositionError" in text
     assert main(["status", str(tmp_path / "nothing")]) == 2
+
+
+def test_run_cli_writes_dataset_and_figure_then_does_nothing(tmp_path, capsys):
+    import yaml
+
+    from pfcmc.cli import main
+
+    f = tmp_path / "fake.yaml"
+    f.write_text(yaml.safe_dump(study_dict()))
+    out = tmp_path / "out"
+    args = ["run", str(f), "--out", str(out), "--jobs", "1", "--stages", "test_study_fakes:fake_table"]
+    assert main(args) == 0
+    assert (out / "fake.nc").exists() and (out / "fake.png").stat().st_size > 1000
+    assert "12 done, 0 failed of 12" in capsys.readouterr().out
+    mtime = (out / "fake.nc").stat().st_mtime_ns
+    assert main(args) == 0
+    assert "nothing to do" in capsys.readouterr().out
+    assert (out / "fake.nc").stat().st_mtime_ns == mtime
+    assert main(["run", str(f), "--stages", "nope:nothing"]) == 2
+    assert main(["run", str(f), "--out", str(out), "--scheduler", "tcp://x:1"]) == 2

@@ -12,6 +12,8 @@ def register(sub):
     p.add_argument("--retry-failed", action="store_true", help="recompute samples stored as failed")
     p.add_argument("--no-cache", action="store_true", help="do not reuse or write stage results under <out>/cache/")
     p.add_argument("--no-figure", action="store_true", help="skip the summary figure")
+    p.add_argument("--stages", default=None, metavar="MODULE:FUNCTION",
+                   help="advanced: a function returning a pfcmc.study.StageTable (default: the real pipeline)")
     p.set_defaults(func=_main)
 
 
@@ -22,12 +24,14 @@ def _main(args) -> int:
     from ..study.figure import summary_figure
     from ..study.runner import dataset_path, default_out_dir, plan, run
 
+    stages = _load_stages(args.stages) if args.stages else None
     p = plan(args.study)
     out = Path(args.out) if args.out else default_out_dir(p.study)
     nc = dataset_path(out, p.study)
     before = nc.stat().st_mtime_ns if nc.exists() else None
     ds = run(p.study, out, jobs=args.jobs, backend=args.backend, scheduler=args.scheduler,
-             progress=True, retry_failed=args.retry_failed, cache=not args.no_cache)
+             progress=True, retry_failed=args.retry_failed, cache=not args.no_cache,
+             stages=stages)
     st = ds["status"].values.ravel().tolist()
     n_done, n_failed = st.count("done"), st.count("failed")
     changed = before is None or nc.stat().st_mtime_ns != before
@@ -42,3 +46,19 @@ def _main(args) -> int:
     if n_failed:
         print(f"see `pfcmc status {out}` for the failure reasons", file=sys.stderr)
     return 0
+
+
+def _load_stages(spec: str):
+    import importlib
+
+    from ..errors import ConfigError
+    from ..study.stages import StageTable
+
+    mod, _, fn = spec.partition(":")
+    try:
+        table = getattr(importlib.import_module(mod), fn)()
+    except (ImportError, AttributeError, ValueError) as exc:
+        raise ConfigError("--stages", spec, f"MODULE:FUNCTION importable here ({exc})") from None
+    if not isinstance(table, StageTable):
+        raise ConfigError("--stages", spec, "a function returning a pfcmc.study.StageTable")
+    return table

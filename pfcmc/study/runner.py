@@ -341,6 +341,8 @@ def run(study, out_dir=None, jobs: int | None = None, backend: str = "loky", sch
         raise ConfigError("jobs", jobs, "an integer >= 1")
     if backend not in BACKENDS:
         raise ConfigError("backend", backend, f"one of {BACKENDS}")
+    if scheduler is not None and backend != "dask":
+        raise ConfigError("scheduler", str(scheduler), "no scheduler unless backend is 'dask'")
     out = Path(out_dir) if out_dir is not None else default_out_dir(st)
     out.mkdir(parents=True, exist_ok=True)
     stages = stages or default_stages()
