@@ -132,8 +132,12 @@ def draw_uniforms(rng: np.random.Generator, m: int, width: int) -> ShapeDraws:
     )
 
 
-def unit_shapes(draws: ShapeDraws, params: ShapeParams) -> list[np.ndarray]:
-    """Unit shapes (centroid at the origin, min Feret width 1, CCW) from draws."""
+def unit_shapes(draws: ShapeDraws, params: ShapeParams, normalise: bool = True) -> list[np.ndarray]:
+    """Unit shapes (centroid at the origin, min Feret width 1, CCW) from draws.
+
+    ``normalise=False`` skips the scaling to unit min Feret width (AI and FI are
+    scale invariant, so a calibration loop does not need it).
+    """
     m = draws.m
     if params.kind == "disk":
         k = params.disk_vertices
@@ -159,7 +163,8 @@ def unit_shapes(draws: ShapeDraws, params: ShapeParams) -> list[np.ndarray]:
     c, s = np.cos(rot)[:, None], np.sin(rot)[:, None]
     v = np.stack([c * x - s * y, s * x + c * y], axis=-1)  # (m, W, 2), CCW (det > 0 maps)
     v = v - _centroids(v)[:, None, :]
-    v = v / _min_ferets(v)[:, None, None]
+    if normalise:
+        v = v / _min_ferets(v)[:, None, None]
     return [v[i, : nv[i]].copy() for i in range(m)]
 
 

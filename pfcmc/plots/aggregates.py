@@ -66,7 +66,8 @@ def save_set_png(aggs, path, title: str | None = None, color_by: str = "size_cla
 def plot_shape_pdfs(AI, FI, targets=None, axes=None, label: str = "generated"):
     """Histograms (densities) of AI and FI over the target pdfs (paper's Figure 5).
 
-    ``targets``: a :class:`pfcmc.calibration.ShapeTargets` or None.
+    ``targets``: :class:`pfcmc.calibration.ShapeTargets` (pdf curves),
+    :class:`pfcmc.calibration.EmpiricalTargets` (step histograms) or None.
     Returns the two Axes.
     """
     import matplotlib.pyplot as plt
@@ -76,7 +77,10 @@ def plot_shape_pdfs(AI, FI, targets=None, axes=None, label: str = "generated"):
     for ax, x, name in zip(axes, (AI, FI), ("AI", "FI")):
         x = np.asarray(x, float)
         ax.hist(x, bins=30, density=True, alpha=0.5, color="C0", label=label)
-        if targets is not None:
+        if targets is not None and not hasattr(targets, "ai_dist"):  # empirical targets
+            ref = targets.AI if name == "AI" else targets.FI
+            ax.hist(ref, bins=30, density=True, histtype="step", color="k", lw=1.5, label="target sample")
+        elif targets is not None:
             dist = targets.ai_dist() if name == "AI" else targets.fi_dist()
             lo, hi = dist.ppf(0.001), dist.ppf(0.999)
             lo, hi = min(lo, x.min()), max(hi, x.max())

@@ -1,0 +1,83 @@
+"""Calibration: recovers known shape parameters from synthetic targets (KS p > 0.05)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from pfcmc.calibration import (
+    DEFAULT_TARGETS,
+    EmpiricalTargets,
+    ShapeTargets,
+    calibrate,
+    objective,
+)
+from pfcmc.errors import ConfigError
+from pfcmc.shapes import ShapeParams, angularity_index, draw_uniforms, form_index, unit_shapes
+
+
+def synthetic_targets(params: ShapeParams, n=1500, seed=123) -> EmpiricalTargets:
+    shapes = unit_shapes(draw_uniforms(np.random.default_rng(seed), n, params.v_max), params)
+    return EmpiricalTargets(angularity_index(shapes), form_index(shapes))
+
+
+def test_recovers_two_known_parameters():
+    true = ShapeParams(r_a=2.0, r_b=2.0, f_a=1.0, f_b=4.0)
+    targets = synthetic_targets(true)
+    start = ShapeParams(r_a=2.0, r_b=0.8, f_a=1.0, f_b=10.0)
+    res = calibrate(targets, base=start, free=("r_b", "f_b"), n=400, n_check=800, max_evaluations=80, seed=5)
+    assert res.params.r_b == pytest.approx(true.r_b, rel=0.15)
+    assert res.params.f_b == pytest.approx(true.f_b, rel=0.15)
+    assert res.ks_ai.pvalue > 0.05 and res.ks_fi.pvalue > 0.05
+    # parameters not freed are untouched
+    assert res.params.r_a == start.r_a and res.params.v_max == start.v_max
+    # and the start point was clearly off: its check-sample KS rejects
+    bad = unit_shapes(draw_uniforms(np.random.default_rng(9), 800, 15), start)
+    assert stats.ks_2samp(form_index(bad), targets.FI).pvalue < 1e-3
+
+
+@pytest.mark.slow
+def test_recovers_distributions_with_four_free_parameters():
+    true = ShapeParams(r_a=3.0, r_b=1.5, f_a=1.5, f_b=6.0)
+    targets = synthetic_targets(true, n=2000)
+    res = calibrate(targets, base=ShapeParams(), n=800, n_check=1000, max_evaluations=300, seed=1)
+    assert res.ks_ai.pvalue > 0.05 and res.ks_fi.pvalue > 0.05
+
+
+def test_objective_is_zero_scale_free_and_smallest_at_truth():
+    true = ShapeParams(r_a=2.0, r_b=2.0, f_a=1.0, f_b=4.0)
+    d = draw_uniforms(np.random.default_rng(0), 300, 15)
+    shapes = unit_shapes(d, true)
+    same = EmpiricalTargets(angularity_index(shapes), form_index(shapes))
+    assert objective(true, d, same) < 0.05  # quantile interpolation only
+    assert objective(ShapeParams(r_a=2.0, r_b=2.0, f_a=1.0, f_b=1.0), d, same) > 5 * objective(true, d, same)
+
+
+def test_parametric_fit_round_trip():
+    rng = np.random.default_rng(0)
+    ai = rng.normal(0.07, 0.01, 5000)
+    fi = rng.lognormal(np.log(1.6), 0.2, 5000)
+    t = ShapeTargets.fit(ai, fi)
+    assert t.ai_mean == pytest.approx(0.07, rel=0.01) and t.ai_std == pytest.approx(0.01, rel=0.05)
+    assert t.fi_median == pytest.approx(1.6, rel=0.01) and t.fi_sigma == pytest.approx(0.2, rel=0.05)
+    ka, kf = t.ks(ai, fi)
+    assert ka.pvalue > 0.01 and kf.pvalue > 0.01
+    assert t.fi_dist().median() == pytest.approx(t.fi_median)
+
+
+def test_default_targets_are_documented_values():
+    # paper examples: AI 0.085 central (scaled to our convex floor 2 pi/128 over paper's 0.056), FI 1.56
+    assert DEFAULT_TARGETS.fi_median == 1.56
+    assert DEFAULT_TARGETS.ai_mean == pytest.approx(0.085 * (2 * np.pi / 128) / 0.056)
+
+
+def test_bad_calibration_inputs():
+    with pytest.raises(ConfigError) as e:
+        calibrate(free=("nonsense",))
+    assert e.value.field == "free"
+    with pytest.raises(ConfigError) as e:
+        ShapeTargets(0.07, -0.01, 1.5, 0.2)
+    assert e.value.field == "targets.ai_std"
+    with pytest.raises(ConfigError) as e:
+        calibrate(base=ShapeParams(kind="disk"))
+    assert e.value.field == "base.kind"
