@@ -26,6 +26,22 @@ class DepositionDiagnostics:
     settled: bool
     wall_time: float = float("nan")  # s
     n_attempts: int = 1
+    iterations: int = 0  # solver iterations per step
+    collision_slop: float = float("nan")  # mm, allowed shell overlap in the engine
+    overlap_tol: float = float("nan")  # mm, core-overlap tolerance of the run
+    settle_speed: float = float("nan")  # mm/s, settling threshold on the windowed mean speed
+    max_shell_penetration: float = float("nan")  # mm, deepest engine contact at the end
+    max_shell_penetration_run: float = float("nan")  # mm, deepest sampled engine contact during the run
+    max_speed_run: float = float("nan")  # mm/s, fastest sampled point speed during the run
+    kinetic_energy: float = float("nan")  # J, at the end
+    surface: float = float("nan")  # mm, free surface (lowest column top) of the pile
+    n_pieces: int = 0  # convex pieces in the engine (concave stones count several)
+    min_width: float = float("nan")  # mm, smallest stone width of the set
+    cpu_time: float = float("nan")  # s, process CPU time of the run (one thread)
+
+    def as_dict(self) -> dict:
+        """Field name -> value (for tables and stores)."""
+        return {f: getattr(self, f) for f in self.__dataclass_fields__}
 
 
 @dataclass(frozen=True, eq=False)

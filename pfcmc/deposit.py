@@ -1,0 +1,594 @@
+"""Gravimetric deposition of an aggregate set in a 2D rigid-body engine (pymunk).
+
+The second stage of the paper's pipeline (paper.md, "DEM gravimetric
+deposition"): the generated set is dropped under gravity into a box with thick
+static walls and floor, the pile is left to settle, and the microstructure
+window is sawn out of it.
+
+Unit system inside the engine: mm-kg-s. Gravity is 9810 mm/s^2
+(:data:`pfcmc.units.GRAVITY_MM_S2`); density is given in kg/m^3 and converted to
+kg/mm^3; lengths (film, collision slop, drop height) are mm. Only geometry
+leaves this stage, so the mass unit does not leak.
+
+Definitions
+-----------
+Drop height DH
+    Gap between the floor and the lowest point of the set's contact shells
+    (stone + film) when the simulation starts: the set's lowest stone point is
+    at ``y = DH + film``. DH = 0 means the lowest stone rests on the floor at
+    t = 0. The rest of the set keeps the relative placement of the generation
+    box (the paper dropped the 100 x 300 mm generation box as a whole).
+Coated contact (default)
+    The mortar film thickness t is the engine's ``Poly`` radius: every shape is
+    its stone grown by t (rounded corners), so stones settle about 2t apart and
+    every contact carries a mortar bridge of real thickness. Walls and floor
+    have no film: a stone rests t from them. ``film=0`` deposits bare stones.
+Core overlap
+    Penetration depth of two stones (not their films) at the end; the engine's
+    shells may overlap by about the collision slop, which is a small fraction
+    of t, so cores stay apart in a settled coated pile.
+Settled
+    The mean body speed (centroid speed plus |omega| times circumradius, the
+    bound on the fastest point), averaged over the last ``settle_time``, is
+    below ``settle_speed`` and no body exceeded ``10 * settle_speed`` in that
+    window. Default ``settle_speed = film / settle_time``: at that speed a
+    stone moves less than one film thickness during the settling window, so
+    the contact network (defined to within about t) is frozen. Frictionless
+    piles creep: the run stops at ``max_time`` with ``settled = False``.
+
+Assumptions
+-----------
+- Out-of-plane thickness ``thickness`` (default 1 mm, a unit-depth slab):
+  mass = density * thickness * area and moment = density * thickness * J of the
+  true (possibly concave) outline. In a gravity-driven rigid-body pile every
+  force is proportional to mass, so the thickness does not change the
+  kinematics; it only fixes the units of impulses.
+- Friction Phi and restitution e are pair properties. Chipmunk combines the two
+  shapes' values by multiplication, so every shape (walls included) gets
+  sqrt(Phi) and sqrt(e): each pair has exactly Phi and e.
+- Chipmunk's Coulomb friction has one coefficient for sticking and sliding.
+"""
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections import deque
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pymunk
+import shapely
+
+from . import geometry as geo
+from .aggregates import AggregateSet
+from .decompose import convex_pieces
+from .errors import ConfigError, DepositionError, GeometryError, check
+from .packing import DepositionDiagnostics, Packing
+from .units import GRAVITY_MM_S2, KG_PER_M3_IN_KG_PER_MM3
+
+log = logging.getLogger(__name__)
+
+
+class PileTooShort(DepositionError):
+    """The settled pile's free surface is below the top of the window.
+
+    ``shortfall`` (mm) is how much higher the free surface must be.
+    """
+
+    def __init__(self, shortfall: float, surface: float, needed: float, packing_fraction: float):
+        self.shortfall = float(shortfall)
+        self.surface = float(surface)
+        self.needed = float(needed)
+        self.packing_fraction = float(packing_fraction)
+        super().__init__(
+            f"pile too short for the window: free surface at y = {surface:.2f} mm, the window top "
+            f"needs y = {needed:.2f} mm (short by {shortfall:.2f} mm); deposit more particles"
+        )
+
+
+@dataclass(frozen=True)
+class DepositParams:
+    """Parameters of the deposition stage (units in brackets).
+
+    friction : inter-particle (and wall) friction coefficient Phi [1], >= 0
+    restitution : restitution coefficient e [1], 0 <= e < 1 (paper: 0.3)
+    density : aggregate density [kg/m^3] (paper: 1000)
+    drop_height : DH [mm], gap between floor and the set's lowest shell at t = 0
+    box_width : inner width of the deposition box [mm]
+    window : (width, height) of the sawn microstructure window [mm]
+    floor_margin : height above the floor excluded from the window [mm].
+        Assumption: the ordered layer a flat floor imposes extends about one
+        coarse stone (the 9.5 mm sieve) up; 10 mm excludes it.
+    surface_margin : distance the window top keeps below the free surface [mm]
+    film : mortar film thickness t used as contact radius [mm] (0: bare stones)
+    thickness : out-of-plane thickness for mass and moment [mm]
+    courant : largest displacement per step at the impact speed, as a fraction
+        of the smallest particle width [1]
+    dt : time step [s]; None chooses it from the scene (see :func:`time_step`)
+    iterations : solver iterations per step; None chooses it from the scene
+    settle_time : duration of the settling window [s]
+    settle_speed : settling threshold on the windowed mean speed [mm/s];
+        None means film / settle_time (or 1 % of the smallest width per
+        settle_time for bare stones)
+    max_time : cap on the simulated time [s]
+    sample_every : period of the speed samples [s]
+    overlap_every : period of the engine-penetration samples [s]
+    overlap_tol : core-overlap tolerance [mm]; None means film / 2 (bare: 1 % of
+        the smallest width)
+    wall_thickness : thickness of the static walls and floor [mm]
+    packing_estimate : area fraction of stones in the pile used by
+        :func:`make_packing` to size the first set [1]
+    height_allowance : extra pile height asked of :func:`make_packing` above
+        the window top, for the rough free surface [mm]
+    max_attempts : attempts of :func:`make_packing` [1]
+    """
+
+    friction: float = 0.4
+    restitution: float = 0.3
+    density: float = 1000.0
+    drop_height: float = 0.0
+    box_width: float = 100.0
+    window: tuple[float, float] = (100.0, 150.0)
+    floor_margin: float = 10.0
+    surface_margin: float = 0.0
+    film: float = 0.06
+    thickness: float = 1.0
+    courant: float = 0.5
+    dt: float | None = None
+    iterations: int | None = None
+    settle_time: float = 0.05
+    settle_speed: float | None = None
+    max_time: float = 2.0
+    sample_every: float = 0.005
+    overlap_every: float = 0.05
+    overlap_tol: float | None = None
+    wall_thickness: float = 40.0
+    packing_estimate: float = 0.75
+    height_allowance: float = 20.0
+    max_attempts: int = 4
+
+    def __post_init__(self):
+        f = float(self.friction)
+        check(math.isfinite(f) and 0 <= f <= 10, "deposit.friction", self.friction, "0 <= Phi <= 10")
+        check(0 <= float(self.restitution) < 1, "deposit.restitution", self.restitution, "0 <= e < 1")
+        check(0 < float(self.density) < 1e5, "deposit.density", self.density, "kg/m^3, 0 < rho < 1e5")
+        check(0 <= float(self.drop_height) < 1e4, "deposit.drop_height", self.drop_height, "mm, 0 <= DH < 1e4")
+        check(0 < float(self.box_width) < 1e4, "deposit.box_width", self.box_width, "mm, > 0")
+        w = tuple(float(x) for x in self.window)
+        check(len(w) == 2 and w[0] > 0 and w[1] > 0, "deposit.window", self.window, "(width, height) in mm, > 0")
+        check(w[0] <= float(self.box_width), "deposit.window", self.window,
+              f"width <= box_width = {self.box_width}")
+        object.__setattr__(self, "window", w)
+        check(float(self.floor_margin) >= 0, "deposit.floor_margin", self.floor_margin, "mm, >= 0")
+        check(float(self.surface_margin) >= 0, "deposit.surface_margin", self.surface_margin, "mm, >= 0")
+        check(0 <= float(self.film) < 5, "deposit.film", self.film, "mm, 0 <= t < 5")
+        check(float(self.thickness) > 0, "deposit.thickness", self.thickness, "mm, > 0")
+        check(0 < float(self.courant) <= 2, "deposit.courant", self.courant, "0 < courant <= 2")
+        if self.dt is not None:
+            check(0 < float(self.dt) < 0.1, "deposit.dt", self.dt, "s, 0 < dt < 0.1, or None")
+        if self.iterations is not None:
+            check(isinstance(self.iterations, (int, np.integer)) and 1 <= self.iterations <= 1000,
+                  "deposit.iterations", self.iterations, "an integer in [1, 1000] or None")
+        check(float(self.settle_time) > 0, "deposit.settle_time", self.settle_time, "s, > 0")
+        if self.settle_speed is not None:
+            check(float(self.settle_speed) > 0, "deposit.settle_speed", self.settle_speed, "mm/s, > 0, or None")
+        check(float(self.max_time) > 0, "deposit.max_time", self.max_time, "s, > 0")
+        check(0 < float(self.sample_every) <= float(self.settle_time), "deposit.sample_every",
+              self.sample_every, f"s, 0 < sample_every <= settle_time = {self.settle_time}")
+        check(float(self.overlap_every) > 0, "deposit.overlap_every", self.overlap_every, "s, > 0")
+        if self.overlap_tol is not None:
+            check(float(self.overlap_tol) > 0, "deposit.overlap_tol", self.overlap_tol, "mm, > 0, or None")
+        check(float(self.wall_thickness) > 0, "deposit.wall_thickness", self.wall_thickness, "mm, > 0")
+        check(0 < float(self.packing_estimate) < 1, "deposit.packing_estimate", self.packing_estimate,
+              "0 < fraction < 1")
+        check(float(self.height_allowance) >= 0, "deposit.height_allowance", self.height_allowance, "mm, >= 0")
+        check(isinstance(self.max_attempts, (int, np.integer)) and self.max_attempts >= 1,
+              "deposit.max_attempts", self.max_attempts, "an integer >= 1")
+
+    # ---- derived values ---------------------------------------------
+    @property
+    def shape_friction(self) -> float:
+        """Per-shape friction sqrt(Phi): Chipmunk multiplies the pair's values."""
+        return math.sqrt(float(self.friction))
+
+    @property
+    def shape_elasticity(self) -> float:
+        """Per-shape elasticity sqrt(e): Chipmunk multiplies the pair's values."""
+        return math.sqrt(float(self.restitution))
+
+    def tolerance(self, w_min: float) -> float:
+        """Core-overlap tolerance [mm] for a scene whose smallest width is ``w_min``."""
+        if self.overlap_tol is not None:
+            return float(self.overlap_tol)
+        return self.film / 2 if self.film > 0 else 0.01 * w_min
+
+    def settle_threshold(self, w_min: float) -> float:
+        """Settling threshold on the windowed mean speed [mm/s]."""
+        if self.settle_speed is not None:
+            return float(self.settle_speed)
+        d = self.film if self.film > 0 else 0.01 * w_min
+        return d / self.settle_time
+
+
+# ---------------------------------------------------------------------------
+# scene helpers
+# ---------------------------------------------------------------------------
+def min_width(v: np.ndarray) -> float:
+    """Minimum Feret width of a polygon [mm] (rotating calipers on its hull)."""
+    hull = np.asarray(shapely.convex_hull(shapely.MultiPoint(v)).exterior.coords)[:-1]
+    e = np.roll(hull, -1, axis=0) - hull
+    n = np.c_[-e[:, 1], e[:, 0]] / np.linalg.norm(e, axis=1)[:, None]
+    proj = np.einsum("kj,ij->ki", n, hull)  # (edges, points)
+    return float((proj.max(axis=1) - proj.min(axis=1)).min())
+
+
+def time_step(w_min: float, fall_height: float, params: DepositParams) -> float:
+    """Time step [s] from the scene.
+
+    The fastest body is the top of the set after falling ``fall_height`` (mm):
+    ``v = sqrt(2 g H)``. The step moves it ``courant * w_min`` at most, so no
+    stone passes through the smallest grain in one step; a gravity floor
+    ``sqrt(courant * w_min / g)`` applies for a drop of zero height.
+    """
+    if params.dt is not None:
+        return float(params.dt)
+    v = math.sqrt(2.0 * GRAVITY_MM_S2 * max(fall_height, 0.0))
+    dx = params.courant * w_min
+    dt_g = math.sqrt(dx / GRAVITY_MM_S2)
+    return min(dx / v, dt_g) if v > 0 else dt_g
+
+
+def solver_iterations(areas: np.ndarray, sizes: np.ndarray, params: DepositParams) -> int:
+    """Solver iterations from the scene.
+
+    Gauss-Seidel sweeps carry a load about one contact per iteration and warm
+    starting carries the cached impulses over to the next step, so a pile of
+    L layers (pile height / median stone size) needs a few steps' worth of
+    sweeps to pass its weight to the floor. We use ceil(L / 4) sweeps, at least
+    Chipmunk's default 10 and at most 50; together with the per-step bias
+    (:data:`BIAS_PER_STEP`) this holds the resting shell penetration of a
+    500-stone pile (~40 layers) at the collision slop (see the benchmark).
+    """
+    if params.iterations is not None:
+        return int(params.iterations)
+    height = float(np.sum(areas)) / (params.box_width * params.packing_estimate)
+    layers = height / max(float(np.median(sizes)), 1e-9)
+    return int(np.clip(math.ceil(layers / 4.0), 10, 50))
+
+
+#: fraction of the shell overlap beyond the slop corrected per step; Chipmunk's
+#: default corrects 10 % per 1/60 s game step; our steps are ~100 times shorter,
+#: so the per-second default would leave resting contacts sinking in a deep
+#: pile. Keeping 10 % per step keeps Chipmunk's designed (stable) correction.
+BIAS_PER_STEP = 0.1
+
+
+def _space(params: DepositParams, iterations: int, slop: float, dt: float | None = None) -> pymunk.Space:
+    """A fresh single-threaded Space with gravity (mm-kg-s), no damping, no sleeping.
+
+    With ``dt``, ``collision_bias`` is set so that :data:`BIAS_PER_STEP` of a
+    penetration beyond ``slop`` is corrected per step of ``dt``.
+    """
+    space = pymunk.Space(threaded=False)
+    space.gravity = (0.0, -GRAVITY_MM_S2)
+    space.iterations = int(iterations)
+    space.collision_slop = float(slop)
+    space.damping = 1.0
+    if dt is not None:
+        space.collision_bias = (1.0 - BIAS_PER_STEP) ** (1.0 / float(dt))
+    return space
+
+
+def _material(shape: pymunk.Shape, params: DepositParams) -> None:
+    shape.friction = params.shape_friction
+    shape.elasticity = params.shape_elasticity
+
+
+def add_walls(space: pymunk.Space, params: DepositParams, height: float) -> list[pymunk.Segment]:
+    """Floor (surface y = 0) and side walls (surfaces x = 0 and x = box_width), static."""
+    r = params.wall_thickness / 2
+    w = params.box_width
+    segs = [
+        pymunk.Segment(space.static_body, (-r, -r), (w + r, -r), r),
+        pymunk.Segment(space.static_body, (-r, -r), (-r, height), r),
+        pymunk.Segment(space.static_body, (w + r, -r), (w + r, height), r),
+    ]
+    for s in segs:
+        _material(s, params)
+    space.add(*segs)
+    return segs
+
+
+def add_particle(space: pymunk.Space, vertices: np.ndarray, params: DepositParams, disk: bool = False,
+                 diameter: float | None = None, body_type: int = pymunk.Body.DYNAMIC):
+    """Add one aggregate as one body; return ``(body, local_vertices, n_pieces)``.
+
+    The body origin is the area centroid of the true outline (of the disk in
+    disk mode); mass and moment are those of the true shape. A concave outline
+    becomes several convex ``Poly`` pieces of radius ``film`` on the body.
+    """
+    v = geo.ccw(geo.as_vertices(vertices))
+    c = geo.centroid(v)
+    rho = float(params.density) * KG_PER_M3_IN_KG_PER_MM3 * float(params.thickness)  # kg/mm^2
+    local = v - c
+    if disk:
+        r = 0.5 * float(diameter)
+        mass = rho * math.pi * r * r
+        moment = 0.5 * mass * r * r
+    else:
+        mass = rho * geo.area(v)
+        moment = rho * geo.second_moment_about_centroid(v)
+    if body_type == pymunk.Body.DYNAMIC:
+        body = pymunk.Body(mass, moment)
+    else:
+        body = pymunk.Body(body_type=body_type)
+    body.position = (float(c[0]), float(c[1]))
+    if disk:
+        shapes = [pymunk.Circle(body, r + params.film)]
+    else:
+        shapes = [pymunk.Poly(body, [tuple(p) for p in piece], radius=params.film)
+                  for piece in convex_pieces(local)]
+    for s in shapes:
+        _material(s, params)
+    space.add(body, *shapes)
+    return body, local, len(shapes)
+
+
+def core_overlaps(polys) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs of stones whose cores overlap and their penetration depth [mm].
+
+    Depth of a pair: the minimum Feret width of their intersection (of its
+    largest part for concave stones). Two stones pushed a distance d into each
+    other overlap in a lens whose thickness along the contact normal is d, so
+    this is the penetration depth for any contact geometry (vertex into edge,
+    edge on edge).
+    """
+    sp = geo.to_shapely(polys) if not isinstance(polys, np.ndarray) else polys
+    tree = shapely.STRtree(sp)
+    i, j = tree.query(sp, predicate="intersects")
+    keep = i < j
+    i, j = i[keep], j[keep]
+    depth = np.zeros(len(i))
+    if len(i):
+        inter = shapely.intersection(sp[i], sp[j])
+        for k in np.flatnonzero(shapely.area(inter) > 0):
+            parts = [g for g in shapely.get_parts(inter[k]) if isinstance(g, shapely.Polygon) and g.area > 0]
+            depth[k] = max(min_width(np.asarray(g.exterior.coords)[:-1]) for g in parts)
+    pen = depth > 0
+    return np.c_[i[pen], j[pen]], depth[pen]
+
+
+def free_surface(polys, box_width: float, bin_width: float | None = None) -> float:
+    """Lowest column top of the pile [mm]: the height under which every column is filled.
+
+    Columns of width ``bin_width`` (default max(1, box_width / 50) mm); a
+    column's top is the highest stone point over it.
+    """
+    bw = bin_width or max(1.0, box_width / 50.0)
+    n = max(1, int(round(box_width / bw)))
+    edges = np.linspace(0.0, box_width, n + 1)
+    sp = geo.to_shapely(polys)
+    u = shapely.union_all(sp)
+    strips = shapely.box(edges[:-1], -1e9, edges[1:], 1e9)
+    parts = shapely.intersection(u, strips)
+    tops = np.where(shapely.is_empty(parts), -np.inf, shapely.bounds(parts)[:, 3])
+    return float(tops.min())
+
+
+def _poses(bodies) -> tuple[np.ndarray, np.ndarray]:
+    pos = np.array([tuple(b.position) for b in bodies], float).reshape(-1, 2)
+    ang = np.array([b.angle for b in bodies], float)
+    return pos, ang
+
+
+def _world(local: np.ndarray, pos: np.ndarray, ang: float) -> np.ndarray:
+    c, s = math.cos(ang), math.sin(ang)
+    rot = np.array([[c, -s], [s, c]])
+    return local @ rot.T + pos
+
+
+def _shell_penetration(bodies) -> float:
+    """Largest penetration of two contact shells reported by the engine [mm]."""
+    worst = [0.0]
+
+    def visit(arb):
+        for p in arb.contact_point_set.points:
+            if -p.distance > worst[0]:
+                worst[0] = -p.distance
+
+    for b in bodies:
+        b.each_arbiter(visit)
+    return worst[0]
+
+
+# ---------------------------------------------------------------------------
+# the stage
+# ---------------------------------------------------------------------------
+def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
+    """Drop ``aggregates`` under gravity, let them settle and saw the window.
+
+    Returns a :class:`~pfcmc.packing.Packing` whose ``polygons`` are all stones
+    of the pile (mm, box coordinates: floor y = 0, walls x = 0 and box_width)
+    and whose diagnostics say whether the pile settled. Raises
+    :class:`PileTooShort` when the free surface is below the window top,
+    :class:`~pfcmc.errors.DepositionError` when a body leaves the box or the
+    run diverges, :class:`~pfcmc.errors.GeometryError` when the set does not
+    fit the box or stones overlap at the start.
+    """
+    t0 = time.perf_counter()
+    c0 = time.process_time()
+    if not isinstance(params, DepositParams):
+        raise ConfigError("deposit.params", type(params).__name__, "a DepositParams")
+    n = len(aggregates)
+    if n == 0:
+        raise GeometryError("cannot deposit an empty aggregate set")
+    disk = aggregates.meta.get("kind") == "disk"
+    W, t = params.box_width, params.film
+
+    # place the set: lowest stone point at DH + t, x as generated
+    xmin, ymin, xmax, ymax = aggregates.bounds()
+    if xmin < t - 1e-9 or xmax > W - t + 1e-9:
+        raise GeometryError(
+            f"aggregate set spans x = [{xmin:.3f}, {xmax:.3f}] mm; with film {t} mm it must lie in "
+            f"[{t}, {W - t}] (box_width {W} mm)"
+        )
+    aggs = aggregates.translated(0.0, params.drop_height + t - ymin)
+    sizes = np.asarray(aggs.size, float)
+    areas = aggs.areas()
+    widths = sizes if disk else np.array([min_width(v) for v in aggs.vertices])
+    w_min = float(widths.min())
+    pairs, depth = core_overlaps(aggs.vertices)
+    if len(depth):
+        raise GeometryError(f"{len(depth)} pairs of stones overlap at the start (deepest {depth.max():.3g} mm)")
+
+    top = ymax - ymin + params.drop_height + t
+    dt = time_step(w_min, top, params)
+    iters = solver_iterations(areas, sizes, params)
+    tol = params.tolerance(w_min)
+    slop = 0.1 * tol
+    v_settle = params.settle_threshold(w_min)
+    space = _space(params, iters, slop, dt)
+    add_walls(space, params, height=top + 2 * params.wall_thickness + 100.0)
+    bodies, locals_, pieces = [], [], 0
+    for i, v in enumerate(aggs.vertices):
+        b, loc, k = add_particle(space, v, params, disk=disk, diameter=sizes[i] if disk else None)
+        bodies.append(b)
+        locals_.append(loc)
+        pieces += k
+    mass = np.array([b.mass for b in bodies])
+    inertia = np.array([b.moment for b in bodies])
+    radius = np.array([np.sqrt((loc ** 2).sum(axis=1)).max() for loc in locals_]) + t
+    log.info("deposit: %d stones (%d pieces), dt = %.3g s, %d iterations, slop %.3g mm, w_min %.3g mm",
+             n, pieces, dt, iters, slop, w_min)
+
+    per = max(1, int(round(params.sample_every / dt)))
+    per_overlap = max(1, int(round(params.overlap_every / (per * dt))))
+    n_window = max(1, int(math.ceil(params.settle_time / (per * dt))))
+    max_steps = int(math.ceil(params.max_time / dt))
+    means: deque = deque(maxlen=n_window)
+    maxes: deque = deque(maxlen=n_window)
+    steps, samples, settled = 0, 0, False
+    max_pen_run, max_speed_run, ke = 0.0, 0.0, 0.0
+    while steps < max_steps:
+        k = min(per, max_steps - steps)
+        for _ in range(k):
+            space.step(dt)
+        steps += k
+        samples += 1
+        vel = np.array([tuple(b.velocity) for b in bodies]).reshape(-1, 2)
+        om = np.array([b.angular_velocity for b in bodies])
+        if not (np.all(np.isfinite(vel)) and np.all(np.isfinite(om))):
+            raise DepositionError(f"the rigid-body run diverged (non-finite velocity) at t = {steps * dt:.4f} s")
+        speed = np.hypot(vel[:, 0], vel[:, 1]) + np.abs(om) * radius
+        means.append(float(speed.mean()))
+        maxes.append(float(speed.max()))
+        max_speed_run = max(max_speed_run, maxes[-1])
+        if samples % per_overlap == 0:
+            max_pen_run = max(max_pen_run, _shell_penetration(bodies))
+        if len(means) == n_window and np.mean(means) < v_settle and max(maxes) < 10 * v_settle:
+            settled = True
+            break
+    ke = float(0.5 * (mass * (vel ** 2).sum(axis=1) + inertia * om ** 2).sum())  # kg mm^2/s^2
+    pen_end = _shell_penetration(bodies)
+    max_pen_run = max(max_pen_run, pen_end)
+    residual = float(np.mean(means))
+    pos, ang = _poses(bodies)
+    polys = tuple(_world(locals_[i], pos[i], ang[i]) for i in range(n))
+
+    # sanity: bodies in the box, energies finite
+    allv = np.concatenate(polys)
+    lo = allv.min(axis=0)
+    hi = allv.max(axis=0)
+    if not np.all(np.isfinite(allv)):
+        raise DepositionError("non-finite stone positions after the run")
+    if lo[0] < -tol or hi[0] > W + tol or lo[1] < -tol:
+        raise DepositionError(
+            f"a stone left the box: stones span x = [{lo[0]:.3f}, {hi[0]:.3f}], y >= {lo[1]:.3f} mm "
+            f"(box x = [0, {W}], floor y = 0)"
+        )
+    _, core_depth = core_overlaps(polys)
+    max_core = float(core_depth.max()) if len(core_depth) else 0.0
+    if not settled:
+        log.warning("deposit: pile not settled after %.3f s simulated (residual mean speed %.3g mm/s > %.3g)",
+                    steps * dt, residual, v_settle)
+
+    # saw the window
+    ww, wh = params.window
+    x0 = 0.5 * (W - ww)
+    y0 = params.floor_margin
+    surface = free_surface(polys, W)
+    need = y0 + wh + params.surface_margin
+    stone_area = float(areas.sum())
+    phi = stone_area / (W * max(surface, 1e-9))
+    diag = DepositionDiagnostics(
+        steps=steps,
+        simulated_time=steps * dt,
+        dt=dt,
+        max_overlap=max_core,
+        residual_speed=residual,
+        settled=settled,
+        wall_time=time.perf_counter() - t0,
+        cpu_time=time.process_time() - c0,
+        n_attempts=1,
+        iterations=iters,
+        collision_slop=slop,
+        overlap_tol=tol,
+        settle_speed=v_settle,
+        max_shell_penetration=pen_end,
+        max_shell_penetration_run=max_pen_run,
+        max_speed_run=max_speed_run,
+        kinetic_energy=ke * 1e-6,  # kg mm^2/s^2 -> J
+        surface=surface,
+        n_pieces=pieces,
+        min_width=w_min,
+    )
+    if surface < need:
+        err = PileTooShort(need - surface, surface, need, phi)
+        err.diagnostics = diag
+        raise err
+    return Packing(
+        polygons=polys,
+        particle_ids=np.arange(n),
+        window=(x0, y0, x0 + ww, y0 + wh),
+        film=t,
+        box_width=W,
+        diagnostics=diag,
+        size=aggs.size,
+        AI=aggs.AI,
+        FI=aggs.FI,
+    )
+
+
+def make_packing(gen, dep: DepositParams, seed) -> Packing:
+    """Generate a set sized for the window, deposit it, retry with more when short.
+
+    The first set's stone area is ``box_width * (floor_margin + window height +
+    surface_margin + height_allowance) * packing_estimate``. When the pile is
+    short, the next set's area is scaled by the ratio of needed to reached
+    surface height (the pile's own packing) plus 5 %. ``seed`` is passed to
+    the generator unchanged on every attempt (same inputs, same result).
+    """
+    try:
+        from .generator import generate
+    except ImportError as exc:  # pragma: no cover - depends on the generator stage
+        raise DepositionError(f"make_packing needs pfcmc.generator.generate, which is not available ({exc})") from None
+    box = tuple(float(x) for x in getattr(gen, "box", (dep.box_width, 0.0)))
+    if abs(box[0] - dep.box_width) > 1e-9:
+        raise ConfigError("generator.box", box, f"a width equal to deposit.box_width = {dep.box_width} mm")
+    height = dep.floor_margin + dep.window[1] + dep.surface_margin + dep.height_allowance
+    area = dep.box_width * height * dep.packing_estimate
+    last = None
+    for attempt in range(1, dep.max_attempts + 1):
+        aggs = generate(replace(gen, target_area=float(area)), seed)
+        try:
+            p = deposit(aggs, dep)
+        except PileTooShort as exc:
+            last = exc
+            ratio = exc.needed / max(exc.surface, 1e-9)
+            log.info("make_packing: attempt %d short by %.2f mm; stone area %.0f -> %.0f mm^2",
+                     attempt, exc.shortfall, area, area * ratio * 1.05)
+            area *= ratio * 1.05
+            continue
+        return replace(p, diagnostics=replace(p.diagnostics, n_attempts=attempt))
+    raise DepositionError(f"make_packing: pile still short after {dep.max_attempts} attempts ({last})")
