@@ -49,6 +49,8 @@ class ReportParams:
     delta : run SALib's delta method (slow: ~seconds per output)
     seed : seed of every bootstrap
     targets : {"particle_AI"|"particle_FI": (family, params)} target laws
+    gallery_size : microstructures in the gallery
+    figures : write the figures (False: tables only, fast)
     """
 
     lab: LabTable = field(default_factory=paper_lab)
@@ -62,6 +64,7 @@ class ReportParams:
     seed: int = 0
     targets: dict = field(default_factory=dict)
     gallery_size: int = 4
+    figures: bool = True
 
     def __post_init__(self):
         if not (0 < self.conf < 1):
@@ -123,8 +126,6 @@ def build_report(path, out=None, params: ReportParams | None = None) -> Path:
 
 def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source=None) -> Path:
     """Report of an in-memory study Dataset into folder ``out``."""
-    from .plots import report as plots
-
     params = ReportParams() if params is None else params
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -138,6 +139,18 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
     have_E = data.has(ds, "E_abs")
     f_main = data.nearest_frequency(ds, params.frequency) if data.frequencies(ds).size else None
     figs: list[Path] = []
+
+    class _Lazy:  # pfcmc.plots.report (and matplotlib) imported only when figures are drawn
+        def __getattr__(self, name):
+            from .plots import report as mod
+
+            return getattr(mod, name)
+
+    plots = _Lazy()
+
+    def _fig(make, fname: str, caption: str) -> None:
+        if params.figures:
+            figs.append(_save(make(), out, fname, L, caption))
 
     # ---- sets and laboratory
     L += ["## Parameter sets", "", _md(data.set_table(ds)), ""]
@@ -154,10 +167,9 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
                 "intercept", "r2", "p_value", "n"]
         L += [f"Intervals: {100 * params.conf:g} % (t quantiles).", "", _md(reg[cols]), ""]
         if have_E:
-            figs.append(_save(plots.modulus_vs_metrics(ds, reg), out, "fig_modulus_vs_metrics", L,
-                              "|E*| against metrics"))
+            _fig(lambda: plots.modulus_vs_metrics(ds, reg), "fig_modulus_vs_metrics", "|E*| against metrics")
         if data.has(ds, "AV") and data.has(ds, "CN"):
-            figs.append(_save(plots.cn_vs_av(ds, reg), out, "fig_cn_vs_av", L, "CN against AV"))
+            _fig(lambda: plots.cn_vs_av(ds, reg), "fig_cn_vs_av", "CN against AV")
     else:
         L += ["_Not enough samples with varying metrics for a regression._", ""]
     if have_E:
@@ -174,9 +186,9 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
         L += [f"### |E*| at {f_main:g} Hz (per set with >= 5 samples, and all sets pooled)", "", _md(mf), ""]
         allx = np.concatenate(list(data.modulus_samples(ds, f_main).values()))
         if allx.size >= 3 and np.ptp(allx) > 0:
-            figs.append(_save(plots.fitted_pdfs(allx, data.label(ds, "E_abs"), f"|E*| at {f_main:g} Hz, all sets"),
-                              out, "fig_modulus_pdf", L, "fitted pdfs of |E*|"))
-        figs.append(_save(plots.modulus_by_set(ds, params.lab), out, "fig_modulus_by_set", L, "|E*| per set"))
+            _fig(lambda: plots.fitted_pdfs(allx, data.label(ds, "E_abs"), f"|E*| at {f_main:g} Hz, all sets"),
+                 "fig_modulus_pdf", "fitted pdfs of |E*|")
+        _fig(lambda: plots.modulus_by_set(ds, params.lab), "fig_modulus_by_set", "|E*| per set")
     sf = distributions.shape_fits(ds, n_boot=params.n_boot_gof, seed=params.seed)
     if len(sf):
         L += ["### Generated aggregates: AI and FI", "", _md(sf), ""]
@@ -187,7 +199,7 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
                 if v in params.targets:
                     fam, pr = params.targets[v]
                     tg = [(f"{fam}{tuple(pr)}", distributions.FAMILIES[fam][0](*pr))]
-                figs.append(_save(plots.fitted_pdfs(x, data.label(ds, v), v, targets=tg), out, f"fig_{v}", L, v))
+                _fig(lambda: plots.fitted_pdfs(x, data.label(ds, v), v, targets=tg), f"fig_{v}", v)
         if not params.targets:
             L += ["_No target AI/FI laws given (the paper prints them only in a figure): pass targets to draw them._", ""]
     else:
@@ -201,12 +213,12 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
               "beta = -Phi^-1(P_f); `n_needed` = samples for a CoV of P_f of "
               f"{params.target_cov:g}. E_req default: laboratory mean - std per frequency.", "",
               _md(rel), ""]
-        figs.append(_save(plots.reliability(rel, ds), out, "fig_reliability", L, "P_f per set"))
+        _fig(lambda: plots.reliability(rel, ds), "fig_reliability", "P_f per set")
         samples = data.sample_table(ds, frequency=f_main)
         e_req = float(rel[(rel.frequency == f_main)].e_required.iloc[0])
         conv = reliability.convergence(samples["E_abs"].to_numpy(float), e_req, params.conf)
-        figs.append(_save(plots.convergence(conv, e_req, f"all done samples in set-major order, {f_main:g} Hz"),
-                          out, "fig_convergence", L, "Monte Carlo convergence"))
+        _fig(lambda: plots.convergence(conv, e_req, f"all done samples in set-major order, {f_main:g} Hz"),
+             "fig_convergence", "Monte Carlo convergence")
 
     # ---- sensitivity
     if params_v:
@@ -230,9 +242,9 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
                 L += [f"Quadratic response surface per frequency; best parameters minimise the surrogate misfit; "
                       f"{100 * c.conf:g} % replicate-bootstrap interval ({len(c.boot)} resamples).", "",
                       _md(c.table()), "",
-                      f"Surrogate |E*| at the best pair: " + ", ".join(f"{k:g} Hz: {v:.0f} MPa" for k, v in c.predicted.items())
+                      "Surrogate |E*| at the best pair: " + ", ".join(f"{k:g} Hz: {v:.0f} MPa" for k, v in c.predicted.items())
                       + f"; misfit {c.misfit:.3g}; inside the lab band at every frequency: {c.inside_all}.", ""]
-                figs.append(_save(plots.calibration(c, ag, ds), out, "fig_calibration", L, "calibration"))
+                _fig(lambda: plots.calibration(c, ag, ds), "fig_calibration", "calibration")
         except ConfigError as exc:
             L += [f"_Calibration skipped: {exc}_", ""]
 
@@ -242,10 +254,10 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
     if done and data.sample_outlines(ds, int(done[0][0]), int(done[0][1]))[0]:
         pick = [done[i] for i in np.unique(np.linspace(0, len(done) - 1, min(params.gallery_size, len(done))).astype(int))]
         pick = [(int(s), int(r)) for s, r in pick]
-        figs.append(_save(plots.gallery(ds, pick), out, "fig_gallery", L, "microstructure gallery"))
+        _fig(lambda: plots.gallery(ds, pick), "fig_gallery", "microstructure gallery")
         if data.has(ds, "particle_stress"):
             s, r = pick[0]
-            figs.append(_save(plots.stress_map(ds, s, r), out, "fig_stress_map", L, "stress map"))
+            _fig(lambda: plots.stress_map(ds, s, r), "fig_stress_map", "stress map")
         else:
             L += ["_No particle stress in this study (outputs.fields false): no stress map._", ""]
     else:

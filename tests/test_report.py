@@ -12,7 +12,10 @@ from pfcmc.cli import main
 from pfcmc.errors import StudyError
 from pfcmc.report import ReportParams, find_dataset, write_report
 
-FAST = ReportParams(n_boot=10, delta=False)
+FAST = ReportParams(n_boot=10, delta=False, figures=False)
+FIGS = ("fig_modulus_vs_metrics.png", "fig_cn_vs_av.png", "fig_modulus_pdf.png", "fig_reliability.png",
+        "fig_convergence.png", "fig_calibration.png", "fig_gallery.png", "fig_stress_map.png",
+        "fig_particle_AI.png", "fig_particle_FI.png", "fig_modulus_by_set.png")
 
 
 def _write(ds, folder):
@@ -21,21 +24,26 @@ def _write(ds, folder):
     return folder
 
 
-def test_cli_report_writes_summary_and_every_linked_figure(tmp_path):
+def test_cli_report_tables_only(tmp_path):
     res = _write(synthetic_study(failed=[(0, 1)], seed=1), tmp_path / "quick")
-    rc = main(["report", str(res), "--no-delta", "--n-boot", "10"])
-    assert rc == 0
+    assert main(["report", str(res), "--no-delta", "--no-figures", "--n-boot", "10"]) == 0
     md = (res / "report" / "report.md").read_text()
-    links = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
-    for name in ("fig_modulus_vs_metrics.png", "fig_cn_vs_av.png", "fig_modulus_pdf.png", "fig_reliability.png",
-                 "fig_convergence.png", "fig_calibration.png", "fig_gallery.png", "fig_stress_map.png",
-                 "fig_particle_AI.png", "fig_particle_FI.png"):
-        assert name in links
-    for ln in links:
-        assert (res / "report" / ln).stat().st_size > 1000
     for section in ("## Regressions", "## Fitted distributions", "## Reliability", "## Calibration", "## Sensitivity"):
         assert section in md
     assert "35 of 36" in md
+    assert not list((res / "report").glob("*.png"))
+
+
+@pytest.mark.slow
+def test_cli_report_writes_summary_and_every_linked_figure(tmp_path):
+    res = _write(synthetic_study(failed=[(0, 1)], seed=1), tmp_path / "quick")
+    assert main(["report", str(res), "--n-boot", "10"]) == 0
+    md = (res / "report" / "report.md").read_text()
+    links = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
+    assert set(FIGS) <= set(links)
+    for ln in links:
+        assert (res / "report" / ln).stat().st_size > 1000
+    assert "delta method" in md
 
 
 def test_metrics_only_study_skips_modulus_sections(tmp_path):
@@ -43,14 +51,14 @@ def test_metrics_only_study_skips_modulus_sections(tmp_path):
     md = write_report(ds, tmp_path / "rep", FAST).read_text()
     assert "No |E*| in this study" in md
     assert "## Reliability" not in md and "## Calibration" not in md
-    assert not (tmp_path / "rep" / "fig_modulus_vs_metrics.png").exists()
-    assert (tmp_path / "rep" / "fig_cn_vs_av.png").exists()
+    assert "CN | AV" in md.replace("  ", " ") or "| CN " in md  # CN ~ AV regression still reported
+    assert "Generated aggregates: AI and FI" in md
 
 
 def test_study_without_outlines_or_stress_notes_it(tmp_path):
     ds = synthetic_study(seed=3).drop_vars(["particle_stress"])
     md = write_report(ds, tmp_path / "a", FAST).read_text()
-    assert "no stress map" in md and (tmp_path / "a" / "fig_gallery.png").exists()
+    assert "no stress map" in md
     ds = ds.drop_vars(["vertex_x", "vertex_y"])
     md = write_report(ds, tmp_path / "b", FAST).read_text()
     assert "no gallery" in md

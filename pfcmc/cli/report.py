@@ -13,6 +13,7 @@ def register(sub):
     p.add_argument("--target-cov", type=float, default=0.1, help="target CoV of P_f for the samples-needed column")
     p.add_argument("--n-boot", type=int, default=200, help="bootstrap resamples of the calibration (default 200)")
     p.add_argument("--n-boot-gof", type=int, default=0, help="parametric-bootstrap resamples for KS/AD p-values (default 0)")
+    p.add_argument("--no-figures", action="store_true", help="tables only (no PNG figures)")
     p.add_argument("--no-delta", action="store_true", help="skip SALib's delta method (slow on large studies)")
     p.add_argument("--lab", default=None, help="YAML file {frequency: [...], mean: [...], std: [...]} in Hz / MPa "
                    "(default: the paper's laboratory table)")
@@ -39,7 +40,7 @@ def _main(args) -> int:
             raise ConfigError("--lab", args.lab, "an existing YAML file") from None
     params = ReportParams(lab=lab, e_required=args.e_required, frequency=args.frequency, conf=args.conf,
                           target_cov=args.target_cov, n_boot=args.n_boot, n_boot_gof=args.n_boot_gof,
-                          delta=not args.no_delta, seed=args.seed)
+                          delta=not args.no_delta, seed=args.seed, figures=not args.no_figures)
     md = build_report(args.result, args.out, params)
     print(f"wrote {md}")
     return 0

@@ -1,0 +1,38 @@
+"""The post-processing notebook runs on a small synthetic study result."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+NOTEBOOK = Path(__file__).resolve().parents[1] / "studies" / "notebooks" / "postprocess.ipynb"
+
+
+def _run(tmp_path, monkeypatch, ds):
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    res = tmp_path / "quick"
+    res.mkdir()
+    ds.to_netcdf(res / "quick.nc")
+    monkeypatch.setenv("PFCMC_RESULT", str(res / "quick.nc"))
+    nb = nbformat.read(NOTEBOOK, as_version=4)
+    nbclient.NotebookClient(nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
+    return nb
+
+
+def _images(nb) -> int:
+    return sum(1 for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
+               if "image/png" in o.get("data", {}))
+
+
+@pytest.mark.slow
+def test_notebook_rebuilds_main_figures(tmp_path, monkeypatch):
+    from pfcmc.analysis.synthetic import synthetic_study
+
+    nb = _run(tmp_path, monkeypatch, synthetic_study(seed=1, failed=[(3, 0)]))
+    errors = [o for c in nb.cells for o in c.get("outputs", []) if o.get("output_type") == "error"]
+    assert not errors
+    # figures: metrics, CN-AV, |E*| pdf, AI, FI, reliability, convergence, calibration, gallery
+    assert _images(nb) == 9
+    text = "".join(o.get("text", "") for c in nb.cells for o in c.get("outputs", []))
+    assert "done samples: 35 of 36" in text
