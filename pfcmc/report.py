@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import xarray as xr
+from scipy import stats
 
 from .analysis import calibration as cal_mod
 from .analysis import data, distributions, regression, reliability, sensitivity
@@ -48,7 +49,10 @@ class ReportParams:
     n_boot_gof : parametric-bootstrap resamples for the KS / AD p-values
     delta : run SALib's delta method (slow: ~seconds per output)
     seed : seed of every bootstrap
-    targets : {"particle_AI"|"particle_FI": (family, params)} target laws
+    targets : {"particle_AI"|"particle_FI": (family, scipy params)} target
+        laws; None (default): the generator calibration's stated default
+        targets (:data:`pfcmc.calibration.DEFAULT_TARGETS`: AI normal, FI
+        log-normal), {} for none
     gallery_size : microstructures in the gallery
     figures : write the figures (False: tables only, fast)
     """
@@ -62,7 +66,7 @@ class ReportParams:
     n_boot_gof: int = 0
     delta: bool = True
     seed: int = 0
-    targets: dict = field(default_factory=dict)
+    targets: dict | None = None
     gallery_size: int = 4
     figures: bool = True
 
@@ -75,7 +79,7 @@ class ReportParams:
             raise ConfigError("report.n_boot", (self.n_boot, self.n_boot_gof), ">= 0")
         if not self.frequency > 0:
             raise ConfigError("report.frequency", self.frequency, "> 0 [Hz]")
-        for k, v in self.targets.items():
+        for k, v in (self.targets or {}).items():
             if k not in ("particle_AI", "particle_FI") or v[0] not in distributions.FAMILIES:
                 raise ConfigError(f"report.targets.{k}", v, f"(family in {sorted(distributions.FAMILIES)}, params) "
                                   "for particle_AI / particle_FI")
@@ -96,6 +100,20 @@ def find_dataset(path) -> Path:
     if len(ncs) == 1:
         return ncs[0]
     raise StudyError(f"{p}: expected {named.name} or exactly one *.nc, found {[n.name for n in ncs]}")
+
+
+def shape_targets(targets) -> dict:
+    """Target laws {variable: (family, scipy params)}; None -> the generator
+    calibration's defaults (:data:`pfcmc.calibration.DEFAULT_TARGETS`) when
+    that module is available."""
+    if targets is not None:
+        return dict(targets)
+    try:
+        from .calibration import DEFAULT_TARGETS as t
+    except ImportError:  # pragma: no cover - generator calibration not installed
+        return {}
+    return {"particle_AI": ("normal", (t.ai_mean, t.ai_std)),
+            "particle_FI": ("lognormal", (t.fi_sigma, 0.0, t.fi_median))}
 
 
 def _md(df: pd.DataFrame, floatfmt=".4g") -> str:
@@ -192,16 +210,28 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
     sf = distributions.shape_fits(ds, n_boot=params.n_boot_gof, seed=params.seed)
     if len(sf):
         L += ["### Generated aggregates: AI and FI", "", _md(sf), ""]
+        targets = shape_targets(params.targets)
+        rows = []
         for v in ("particle_AI", "particle_FI"):
             x = data.particle_values(ds, v)
             if x.size >= 3 and np.ptp(x) > 0:
                 tg = []
-                if v in params.targets:
-                    fam, pr = params.targets[v]
-                    tg = [(f"{fam}{tuple(pr)}", distributions.FAMILIES[fam][0](*pr))]
+                if v in targets:
+                    fam, pr = targets[v]
+                    dist = distributions.FAMILIES[fam][0](*pr)
+                    tg = [(f"{fam}", dist)]
+                    ks = stats.kstest(x, dist.cdf)
+                    rows.append({"variable": v, "target": fam, "target_params": ", ".join(f"{p:.4g}" for p in pr),
+                                 "n": x.size, "sample_mean": x.mean(), "target_mean": dist.mean(),
+                                 "sample_sd": x.std(ddof=1), "target_sd": dist.std(),
+                                 "ks_stat": ks.statistic, "ks_p": ks.pvalue})
                 _fig(lambda: plots.fitted_pdfs(x, data.label(ds, v), v, targets=tg), f"fig_{v}", v)
-        if not params.targets:
-            L += ["_No target AI/FI laws given (the paper prints them only in a figure): pass targets to draw them._", ""]
+        if rows:
+            L += ["Against the target laws (fully specified, so the one-sample KS p-value is exact; each generated "
+                  "aggregate counted once):", "",
+                  _md(pd.DataFrame(rows)), ""]
+        else:
+            L += ["_No target AI/FI laws._", ""]
     else:
         L += ["_No per-particle AI / FI in this study._", ""]
 

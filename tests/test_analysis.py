@@ -181,7 +181,10 @@ def test_positive_families_skipped_on_non_positive_data():
 
 
 def test_shape_fits_identify_generating_laws():
-    ds = synthetic_study(n_particles=120, ai=(0.1, 0.02), fi=(0.35, 1.4), seed=10)
+    ds = synthetic_study(n_particles=400, ai=(0.1, 0.02), fi=(0.35, 1.4), seed=10)
+    # each aggregate counted once although it recurs in all 12 sets (common random numbers)
+    assert data.particle_values(ds, "particle_AI").size == 3 * 400
+    assert data.particle_values(ds, "particle_AI", unique=False).size == 12 * 3 * 400
     tab = distributions.shape_fits(ds)
     ai = tab[tab.variable == "particle_AI"].sort_values("rank")
     fi = tab[tab.variable == "particle_FI"].sort_values("rank")

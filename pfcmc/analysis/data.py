@@ -126,11 +126,23 @@ def modulus_samples(ds: xr.Dataset, frequency: float) -> dict:
     return out
 
 
-def particle_values(ds: xr.Dataset, name: str) -> np.ndarray:
-    """Finite values of a per-particle variable (e.g. ``particle_AI``)."""
+def particle_values(ds: xr.Dataset, name: str, unique: bool = True) -> np.ndarray:
+    """Finite values of a per-particle variable (e.g. ``particle_AI``).
+
+    With ``unique`` (default), each generated aggregate counts once: the
+    runner stores every sample's particles, and replicate r reuses the same
+    aggregate set in every parameter set (common random numbers), so the same
+    stone recurs once per set. Duplicates are found by
+    (``particle_replicate``, ``particle_aggregate``) when both are stored.
+    """
     if name not in ds.data_vars:
         return np.zeros(0)
     v = np.asarray(ds[name].values, float)
+    if unique and "particle_aggregate" in ds.data_vars and "particle_replicate" in ds.data_vars:
+        key = np.column_stack([np.asarray(ds["particle_replicate"].values, np.int64),
+                               np.asarray(ds["particle_aggregate"].values, np.int64)])
+        _, first = np.unique(key, axis=0, return_index=True)
+        v = v[np.sort(first)]
     return v[np.isfinite(v)]
 
 

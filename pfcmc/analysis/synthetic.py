@@ -14,7 +14,8 @@ can compare the analyses with it:
   Phi_scale)^2 + ((DH - DH*) / DH_scale)^2))``: the misfit to the laboratory
   means is smallest at the known best pair ``best = (Phi*, DH*)``;
 * per particle ``AI ~ N(ai_mean, ai_sd)``, ``FI ~ lognormal(fi_sigma,
-  scale=fi_scale)``, ``size ~ U(1.18, 19)`` [mm], a random convex outline
+  scale=fi_scale)``, ``size ~ U(1.18, 19)`` [mm], drawn once per replicate
+  and repeated in every set (common random numbers, as the runner does), a random convex outline
   (ragged ``vertex_x/vertex_y`` as the study store writes them) in a
   100 x 150 mm window, and a gamma-distributed ``particle_stress`` [MPa].
 
@@ -48,6 +49,7 @@ VAR_ATTRS = {
     "particle_size": ("mm", "sieve size"),
     "particle_set": ("1", "parameter set of the particle"),
     "particle_replicate": ("1", "replicate of the particle"),
+    "particle_aggregate": ("1", "index in the generated aggregate set"),
     "particle_stress": ("MPa", "mean stress in the particle"),
     "particle_vertex_start": ("1", "first vertex of the particle outline"),
     "particle_n_vertices": ("1", "vertices of the particle outline"),
@@ -162,9 +164,14 @@ def synthetic_study(
     P = S * R * int(n_particles)
     data_vars["particle_set"] = (("particle",), np.repeat(np.arange(S), R * n_particles))
     data_vars["particle_replicate"] = (("particle",), np.tile(np.repeat(np.arange(R), n_particles), S))
-    data_vars["particle_AI"] = (("particle",), rng.normal(ai[0], ai[1], P))
-    data_vars["particle_FI"] = (("particle",), fi[1] * rng.lognormal(0.0, fi[0], P))
-    data_vars["particle_size"] = (("particle",), rng.uniform(1.18, 19.0, P))
+    # common random numbers: replicate r has the same aggregates in every set
+    rep_ai = rng.normal(ai[0], ai[1], (R, n_particles))
+    rep_fi = fi[1] * rng.lognormal(0.0, fi[0], (R, n_particles))
+    rep_size = rng.uniform(1.18, 19.0, (R, n_particles))
+    data_vars["particle_aggregate"] = (("particle",), np.tile(np.arange(n_particles), S * R))
+    data_vars["particle_AI"] = (("particle",), np.tile(rep_ai.ravel(), S))
+    data_vars["particle_FI"] = (("particle",), np.tile(rep_fi.ravel(), S))
+    data_vars["particle_size"] = (("particle",), np.tile(rep_size.ravel(), S))
 
     # outlines: one random convex k-gon per cell of a 5 x 8 grid over the window
     win = (0.0, 0.0, 100.0, 150.0)
