@@ -47,7 +47,7 @@ from .coating import DEFAULT_FILM_MM, QUAD_SEGS, check_film, coated_union
 from .contacts import EDGE_BOTTOM, EDGE_TOP, Contacts, find_contacts
 from .errors import ConfigError, GeometryError
 from .network import network_metrics, unique_pairs
-from .units import ANGLE, AREA, DIMENSIONLESS, LENGTH, PERCENT
+from .units import ANGLE, DIMENSIONLESS, LENGTH, PERCENT
 
 log = logging.getLogger(__name__)
 

@@ -216,9 +216,9 @@ def test_edge_contacts_gap_and_length():
     assert m.touches_top[0] and not m.touches_bottom[0]
     assert m.contacts.edge_gap[0] == pytest.approx(g)
     assert m.contacts.edge_length[0] == pytest.approx(L + 2 * math.sqrt(T**2 - g**2), rel=1e-4)
-    m2 = measure_polygons([shapely.translate(s, 0, -0.02) if hasattr(shapely, "translate") else
-                           shapely.affinity.translate(s, 0, -0.02)], (0, 0, 12, 10), MetricsParams(film=T))
-    assert not m2.touches_top[0]
+    # moved 0.02 mm down: gap 0.07 > t, the film no longer reaches the edge
+    m2 = measure_polygons([shapely.affinity.translate(s, 0, -0.02)], (0, 0, 12, 10), MetricsParams(film=T))
+    assert not m2.touches_top[0] and len(m2.contacts.edge_stone) == 0
 
 
 def test_air_voids_of_a_coated_square_and_a_film_from_outside():
