@@ -275,6 +275,21 @@ def test_translation_leaves_every_metric_unchanged(random_window):
     assert np.array_equal(m0.floating, m1.floating)
 
 
+@pytest.mark.parametrize("axis", ["x", "y"])
+def test_mirror_image_mirrors_theta_n_and_keeps_the_rest(random_window, axis):
+    # x -> -x keeps the bottom/top edges; y -> -y swaps them (FA is symmetric in them)
+    stones, win = random_window
+    p = MetricsParams(film=T)
+    m0 = measure_polygons(stones, win, p)
+    fx, fy = (-1.0, 1.0) if axis == "x" else (1.0, -1.0)
+    mir = [shapely.affinity.scale(g, fx, fy, origin=(0, 0)) for g in stones]
+    w = (win[2] * -1, win[1], -win[0], win[3]) if axis == "x" else (win[0], -win[3], win[2], -win[1])
+    m1 = measure_polygons(mir, w, p)
+    for k in ("CN", "FA", "ACL", "AV", "n_contacts", "fabric_anisotropy", "n_floating"):
+        assert m1.values[k] == pytest.approx(m0.values[k], rel=1e-9), k
+    assert angdiff(m1.values["theta_N"], 180.0 - m0.values["theta_N"]) < 1e-6
+
+
 def test_rotation_by_90_turns_theta_n_by_90():
     # elongated Voronoi cells (points stretched in x), all neighbours in contact,
     # so every stone is on a load path in both orientations
