@@ -170,6 +170,13 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
         if params.figures:
             figs.append(_save(make(), out, fname, L, caption))
 
+    if "status" in ds.variables and not mask.all():
+        st = pd.DataFrame({"status": ds["status"].values.astype(str).ravel(),
+                           "reason": (ds["reason"].values.astype(str).ravel() if "reason" in ds.variables
+                                      else np.full(mask.size, ""))})
+        st["reason"] = st["reason"].str.slice(0, 120)
+        L += ["## Samples not done", "", _md(st[st.status != "done"].value_counts().rename("count").reset_index()), ""]
+
     # ---- sets and laboratory
     L += ["## Parameter sets", "", _md(data.set_table(ds)), ""]
     L += ["## Laboratory |E*| (calibration target)", "", _md(params.lab.to_frame()), ""]
@@ -178,8 +185,8 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
     L += ["## Regressions (OLS, per frequency)", ""]
     reg = regression.paper_regressions(ds, params.conf)
     if not have_E:
-        L += ["_No |E*| in this study (metrics only): |E*| regressions, distributions, reliability and "
-              "calibration are skipped._", ""]
+        L += ["_No |E*| in this study (metrics only, or no done sample has a modulus): |E*| regressions, "
+              "distributions, reliability and calibration are skipped._", ""]
     if len(reg):
         cols = ["frequency", "response", "predictor", "slope", "slope_lo", "slope_hi", "slope_units",
                 "intercept", "r2", "p_value", "n"]
@@ -274,6 +281,9 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
                       _md(c.table()), "",
                       "Surrogate |E*| at the best pair: " + ", ".join(f"{k:g} Hz: {v:.0f} MPa" for k, v in c.predicted.items())
                       + f"; misfit {c.misfit:.3g}; inside the lab band at every frequency: {c.inside_all}.", ""]
+                if c.on_boundary:
+                    L += [f"_Best value on the edge of the tested range for {', '.join(c.on_boundary)}: the surrogate "
+                          "is not extrapolated; the optimum may lie outside - widen the range._", ""]
                 _fig(lambda: plots.calibration(c, ag, ds), "fig_calibration", "calibration")
         except ConfigError as exc:
             L += [f"_Calibration skipped: {exc}_", ""]

@@ -374,7 +374,7 @@ def test_calibration_finds_the_known_best_pair():
     assert c.best["drop_height"] == pytest.approx(best[1], abs=1.5)
     assert c.lo["friction"] - 0.01 <= best[0] <= c.hi["friction"] + 0.01
     assert c.lo["drop_height"] - 0.5 <= best[1] <= c.hi["drop_height"] + 0.5
-    assert c.inside_all
+    assert c.inside_all and c.on_boundary == ()
     assert c.boot.shape == (60, 2)
     # the minimiser is the minimum of the surrogate misfit over a fine grid
     gx, gy = np.meshgrid(np.linspace(0, 0.7, 141), np.linspace(0, 15, 151))
@@ -386,6 +386,15 @@ def test_calibration_best_moves_with_the_truth():
     a = calibration.calibrate(synthetic_study(n_replicates=6, best=(0.2, 12.0), noise=20.0, seed=20), n_boot=0)
     assert a.best["friction"] == pytest.approx(0.2, abs=0.05)
     assert a.best["drop_height"] == pytest.approx(12.0, abs=1.5)
+
+
+def test_calibration_one_parameter_and_boundary_optimum():
+    # quick-study shape: two friction values, constant drop height, one frequency
+    ds = synthetic_study(frictions=(0.0, 0.4), drop_heights=(0.0,), n_replicates=2, frequencies=(10.0,),
+                         best=(0.45, 0.0), noise=5.0, slopes={}, seed=22)
+    c = calibration.calibrate(ds, n_boot=5)
+    assert c.parameters == ("friction",)
+    assert c.best["friction"] == pytest.approx(0.4) and c.on_boundary == ("friction",)
 
 
 def test_calibration_needs_modulus():

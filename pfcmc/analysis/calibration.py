@@ -169,6 +169,8 @@ class Calibration:
     lab_std: np.ndarray
     boot: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     conf: float = 0.9
+    on_boundary: tuple = ()  # parameters whose best value lies on the design range's edge
+
 
     def misfit_at(self, P) -> np.ndarray:
         return _misfit(self.surfaces, P, self.lab_mean, self.lab_std)
@@ -214,8 +216,9 @@ def _surfaces(P, E, use_idx, params, lo, hi):
 def calibrate(ds, lab: LabTable | None = None, parameters=None, n_boot: int = 200, seed=0, conf: float = 0.9) -> Calibration:
     """Locate the best parameter pair on the response surface (module docstring).
 
-    ``parameters``: varied parameters to calibrate (default: all of them,
-    e.g. ``("friction", "drop_height")``). ``n_boot`` replicate-bootstrap
+    ``parameters``: varied parameters to calibrate (default: every numeric
+    set coordinate with more than one value, e.g. ``("friction",
+    "drop_height")``). ``n_boot`` replicate-bootstrap
     resamples; ``conf`` level of the percentile interval.
     """
     lab = paper_lab() if lab is None else lab
@@ -223,7 +226,9 @@ def calibrate(ds, lab: LabTable | None = None, parameters=None, n_boot: int = 20
         raise ConfigError("E_abs", None, "a study with FEM results (|E*|) to calibrate against")
     if not (0 < conf < 1):
         raise ConfigError("conf", conf, "0 < conf < 1")
-    params = tuple(parameters) if parameters is not None else tuple(data.varied_parameters(ds))
+    params = tuple(parameters) if parameters is not None else tuple(
+        p for p in data.varied_parameters(ds)
+        if ds[p].dtype.kind in "fiu" and np.unique(np.asarray(ds[p].values)).size > 1)
     if not params:
         raise ConfigError("parameters", params, "at least one parameter varied over sets")
     P = np.column_stack([np.asarray(ds[p].values, float) for p in params])
@@ -258,4 +263,5 @@ def calibrate(ds, lab: LabTable | None = None, parameters=None, n_boot: int = 20
         hi=dict(zip(params, map(float, q_hi))), sd=dict(zip(params, map(float, sd))),
         misfit=float(_misfit(surfs, best[None, :], m, s)[0]), predicted=pred, inside_all=bool(inside),
         frequency=use, surfaces=surfs, lab_mean=m, lab_std=s, boot=boot, conf=conf,
+        on_boundary=tuple(p for p, b, a, z in zip(params, best, lo, hi) if np.isclose(b, a) or np.isclose(b, z)),
     )
