@@ -117,6 +117,10 @@ class DepositParams:
     overlap_tol : core-overlap tolerance [mm]; None means film / 2 (bare: 1 % of
         the smallest width)
     wall_thickness : thickness of the static walls and floor [mm]
+    shape_model : "pieces" (default: concave stones as convex pieces, the true
+        outline) or "hull" (each stone collides as its convex hull: an
+        approximation, several times faster for the generator's mildly concave
+        stones; mass and moment stay those of the true outline)
     packing_estimate : area fraction of stones in the pile used by
         :func:`make_packing` to size the first set [1]
     height_allowance : extra pile height asked of :func:`make_packing` above
@@ -144,6 +148,7 @@ class DepositParams:
     overlap_every: float = 0.05
     overlap_tol: float | None = None
     wall_thickness: float = 40.0
+    shape_model: str = "pieces"
     packing_estimate: float = 0.75
     height_allowance: float = 20.0
     max_attempts: int = 4
@@ -180,6 +185,8 @@ class DepositParams:
         if self.overlap_tol is not None:
             check(float(self.overlap_tol) > 0, "deposit.overlap_tol", self.overlap_tol, "mm, > 0, or None")
         check(float(self.wall_thickness) > 0, "deposit.wall_thickness", self.wall_thickness, "mm, > 0")
+        check(self.shape_model in ("pieces", "hull"), "deposit.shape_model", self.shape_model,
+              "one of {'pieces', 'hull'}")
         check(0 < float(self.packing_estimate) < 1, "deposit.packing_estimate", self.packing_estimate,
               "0 < fraction < 1")
         check(float(self.height_allowance) >= 0, "deposit.height_allowance", self.height_allowance, "mm, >= 0")
@@ -327,8 +334,8 @@ def add_particle(space: pymunk.Space, vertices: np.ndarray, params: DepositParam
     if disk:
         shapes = [pymunk.Circle(body, r + params.film)]
     else:
-        shapes = [pymunk.Poly(body, [tuple(p) for p in piece], radius=params.film)
-                  for piece in convex_pieces(local)]
+        pieces = convex_pieces(local) if params.shape_model == "pieces" else [local]  # Poly takes the hull
+        shapes = [pymunk.Poly(body, [tuple(p) for p in piece], radius=params.film) for piece in pieces]
     for s in shapes:
         _material(s, params)
     space.add(body, *shapes)

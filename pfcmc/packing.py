@@ -5,7 +5,8 @@ mortar film) of the whole pile; ``window`` is the sawn microstructure window.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
 
 import numpy as np
 import shapely
@@ -119,3 +120,52 @@ class Packing:
             polygons=tuple(p + d for p in self.polygons),
             window=(w[0] + dx, w[1] + dy, w[2] + dx, w[3] + dy),
         )
+
+    # ---- persistence -------------------------------------------------
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        """Plain arrays (ragged polygons as coords/offsets; diagnostics as ``diag_<field>``)."""
+        coords, offsets = geo.to_ragged(self.polygons)
+        d = {
+            "coords": coords,
+            "offsets": offsets,
+            "particle_ids": self.particle_ids,
+            "window": np.array(self.window),
+            "film": np.array(self.film),
+            "box_width": np.array(self.box_width),
+            "size": np.asarray(self.size),
+            "AI": np.asarray(self.AI),
+            "FI": np.asarray(self.FI),
+        }
+        for f in fields(DepositionDiagnostics):
+            d[f"diag_{f.name}"] = np.array(getattr(self.diagnostics, f.name))
+        return d
+
+    @classmethod
+    def from_arrays(cls, d) -> "Packing":
+        kw = {}
+        for f in fields(DepositionDiagnostics):
+            key = f"diag_{f.name}"
+            if key in d:
+                kw[f.name] = np.asarray(d[key]).item()
+        return cls(
+            polygons=geo.from_ragged(d["coords"], d["offsets"]),
+            particle_ids=np.asarray(d["particle_ids"]),
+            window=tuple(np.asarray(d["window"]).tolist()),
+            film=float(np.asarray(d["film"])),
+            box_width=float(np.asarray(d["box_width"])),
+            diagnostics=DepositionDiagnostics(**kw),
+            size=np.asarray(d["size"]),
+            AI=np.asarray(d["AI"]),
+            FI=np.asarray(d["FI"]),
+        )
+
+    def save(self, path) -> Path:
+        """Write to a ``.npz`` file (round trip with :meth:`load`)."""
+        path = Path(path)
+        np.savez(path, **self.to_arrays())
+        return path
+
+    @classmethod
+    def load(cls, path) -> "Packing":
+        with np.load(Path(path)) as d:
+            return cls.from_arrays(d)
