@@ -22,7 +22,17 @@ MG recipe (paper.md, after Castillo et al. 2015, 2018), for one particle:
 
 The beta shape parameters are not given in the paper; the defaults here are
 the result of :func:`pfcmc.calibration.calibrate` against the default targets
-(:data:`pfcmc.calibration.DEFAULT_TARGETS`), see that module.
+(:data:`pfcmc.calibration.DEFAULT_TARGETS`), with the paper's ranges
+(vertices 7-15, radii 0.38-0.6, elong 2.6) kept and the four beta shapes
+free (``calibrate(n=2000, n_check=2000, max_evaluations=400, seed=2018)``,
+268 evaluations), rounded to three figures. Fit on the independent check
+sample: FI KS D = 0.022 (p = 0.26), AI KS D = 0.45 (p ~ 0): the recipe
+cannot reach the AI target. Its AI mean is 0.059 vs 0.0745 targeted, because
+AI rises only with re-entrant corners, which need a wide radius spread, and
+that spread already raises FI to the target; for the same reason the fit
+switches elongation off (f_b -> 6320: f = 1 + 2.6 Beta(0.00966, 6320) ~ 1).
+Known limitation, stated: studies that need elongated or more angular
+particles override these fields or their targets.
 """
 from __future__ import annotations
 
@@ -73,11 +83,11 @@ class ShapeParams:
     v_max: int = 15
     r_min: float = 0.38
     r_max: float = 0.6
-    r_a: float = 1.0
-    r_b: float = 1.0
+    r_a: float = 1.17
+    r_b: float = 0.210
     elong: float = 2.6
-    f_a: float = 1.0
-    f_b: float = 8.0
+    f_a: float = 0.00966
+    f_b: float = 6320.0
     rot_min: float = -45.0
     rot_max: float = 45.0
     angle_jitter: float = 1.0
