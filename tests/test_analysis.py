@@ -349,6 +349,9 @@ def test_agreement_ranking_finds_the_best_set():
     inside = np.abs(e - 1579.0) <= 148.0
     got = ag.set_index("set").loc[np.arange(ds.sizes["set"]), "inside_10Hz"].to_numpy(bool)
     np.testing.assert_array_equal(got, inside)
+    e_all = ds.E_abs.sel(frequency=10.0).values
+    frac = np.mean(np.abs(e_all - 1579.0) <= 148.0, axis=1)
+    np.testing.assert_allclose(ag.set_index("set").loc[np.arange(ds.sizes["set"]), "frac_inside_10Hz"], frac)
     assert list(ag["rank"]) == list(range(1, len(ag) + 1))
     assert ag.inside_all.is_monotonic_decreasing
 

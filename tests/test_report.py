@@ -101,3 +101,15 @@ def test_find_dataset(tmp_path):
     with pytest.raises(StudyError):
         find_dataset(tmp_path / "missing")
     assert main(["report", str(tmp_path / "missing")]) == 2
+
+
+def test_cli_lab_table_option_changes_the_target(tmp_path):
+    res = _write(synthetic_study(seed=6), tmp_path / "s2")
+    lab = tmp_path / "lab.yaml"
+    lab.write_text("frequency: [4, 10, 16]\nmean: [2000, 2100, 2200]\nstd: [50, 50, 50]\n")
+    assert main(["report", str(res), "--no-delta", "--no-figures", "--n-boot", "0", "--lab", str(lab),
+                 "--out", str(tmp_path / "o")]) == 0
+    md = (tmp_path / "o" / "report.md").read_text()
+    assert re.search(r"\|\s+10\s+\|\s+2100\s+\|\s+50\s+\|", md)
+    assert re.search(r"\|\s+1294\s+\|", md) is None  # the paper's table is not used
+    assert main(["report", str(res), "--lab", str(tmp_path / "nope.yaml")]) == 2

@@ -55,7 +55,9 @@ def agreement_table(ds, lab: LabTable | None = None, primary: float = 10.0) -> p
     """Rank parameter sets by agreement with ``lab`` (see module docstring).
 
     Columns: set, varied parameters, n, per frequency ``E_<f>Hz`` (mean, MPa),
-    ``sd_<f>Hz``, ``z_<f>Hz``, ``inside_<f>Hz``; ``inside_primary`` (at the
+    ``sd_<f>Hz``, ``z_<f>Hz``, ``inside_<f>Hz`` (set mean inside lab mean +-
+    std), ``frac_inside_<f>Hz`` (share of the set's microstructures inside
+    the band individually); ``inside_primary`` (at the
     study frequency nearest ``primary`` Hz, the paper's first screen at 10 Hz),
     ``inside_all``, ``max_abs_z``, ``misfit`` (mean z^2), ``rank`` (1 = best).
     """
@@ -79,6 +81,10 @@ def agreement_table(ds, lab: LabTable | None = None, primary: float = 10.0) -> p
             z = (mean - m_lab[j]) / s_lab[j]
             tab[f"z_{f:g}Hz"] = z
             tab[f"inside_{f:g}Hz"] = np.abs(z) <= 1.0
+            # share of the set's microstructures that are individually inside the band
+            n_ok = np.isfinite(x).sum(axis=1)
+            tab[f"frac_inside_{f:g}Hz"] = np.where(
+                n_ok > 0, (np.abs(x - m_lab[j]) <= s_lab[j]).sum(axis=1) / np.maximum(n_ok, 1), np.nan)
             z_all.append(z)
     tab["n"] = np.isfinite(E).all(axis=2).sum(axis=1)
     Z = np.column_stack(z_all)

@@ -62,7 +62,7 @@ def done_mask(ds: xr.Dataset) -> xr.DataArray:
     if "status" not in ds.variables:
         return xr.DataArray(np.ones(shape, bool), dims=("set", "replicate"))
     st = ds["status"].astype(str)
-    return st == "done"
+    return (st == "done").transpose("set", "replicate")
 
 
 def frequencies(ds: xr.Dataset) -> np.ndarray:
@@ -94,8 +94,8 @@ def sample_table(ds: xr.Dataset, frequency: float | None = None) -> pd.DataFrame
     for p in varied_parameters(ds):
         cols[p] = np.asarray(ds[p].values)[s_idx]
     for name in METRICS + ("n_aggregates", "n_contacts"):
-        if name in ds.data_vars and ds[name].dims == ("set", "replicate"):
-            cols[name] = np.asarray(ds[name].values, float)[s_idx, r_idx]
+        if name in ds.data_vars and set(ds[name].dims) == {"set", "replicate"}:
+            cols[name] = np.asarray(ds[name].transpose("set", "replicate").values, float)[s_idx, r_idx]
     if frequency is not None:
         f = nearest_frequency(ds, frequency)
         for name in ("E_abs", "phase_angle"):
