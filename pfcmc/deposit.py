@@ -585,17 +585,24 @@ def make_packing(gen, dep: DepositParams, seed) -> Packing:
         raise ConfigError("generator.box", box, f"a width equal to deposit.box_width = {dep.box_width} mm")
     height = dep.floor_margin + dep.window[1] + dep.surface_margin + dep.height_allowance
     area = dep.box_width * height * dep.packing_estimate
+    count = getattr(gen, "n_particles", None)  # a fixed count takes priority in the generator: scale it instead
     last = None
     for attempt in range(1, dep.max_attempts + 1):
-        aggs = generate(replace(gen, target_area=float(area)), seed)
+        g = replace(gen, n_particles=int(count)) if count is not None else replace(gen, target_area=float(area))
+        fill = getattr(g, "max_fill", None)
+        if count is None and fill and area > fill * box[0] * box[1]:
+            # a bigger set needs a taller generation box (the set is then dropped from higher up)
+            g = replace(g, box=(box[0], area / (fill * box[0]) * 1.05))
+        aggs = generate(g, seed)
         try:
             p = deposit(aggs, dep)
         except PileTooShort as exc:
             last = exc
-            ratio = exc.needed / max(exc.surface, 1e-9)
-            log.info("make_packing: attempt %d short by %.2f mm; stone area %.0f -> %.0f mm^2",
-                     attempt, exc.shortfall, area, area * ratio * 1.05)
-            area *= ratio * 1.05
+            ratio = exc.needed / max(exc.surface, 1e-9) * 1.05
+            log.info("make_packing: attempt %d short by %.2f mm; scaling the set by %.3f", attempt, exc.shortfall, ratio)
+            area *= ratio
+            if count is not None:
+                count = int(math.ceil(count * ratio))
             continue
         return replace(p, diagnostics=replace(p.diagnostics, n_attempts=attempt))
     raise DepositionError(f"make_packing: pile still short after {dep.max_attempts} attempts ({last})")

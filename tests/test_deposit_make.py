@@ -91,3 +91,11 @@ def test_disks_section2_box_frictionless():
     aggs = generate(GeneratorParams(n_particles=200, box=(60.0, 200.0), shape=ShapeParams(kind="disk")), 0)
     dep = DepositParams(box_width=60.0, window=(60.0, 40.0), friction=0.0)
     _full_checks(aggs, dep, deposit(aggs, dep))
+
+
+def test_make_packing_scales_a_fixed_particle_count():
+    dep = _small(window=(30.0, 10.0))
+    p = make_packing(_gen(n_particles=15), dep, 2)
+    assert p.diagnostics.n_attempts >= 2  # 15 stones cannot fill 13 mm of a 30 mm box
+    assert p.n > 15
+    assert p.diagnostics.surface >= p.window[3]
