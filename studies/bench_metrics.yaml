@@ -12,3 +12,5 @@ seed: 0
 film: 0.06
 contact_tol: 0.0
 window: [0.0, 0.0, 100.0, 150.0]
+# real windows: default generator + deposition (100 x 150 mm), a few minutes each
+deposited_seeds: [0]

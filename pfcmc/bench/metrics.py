@@ -7,6 +7,8 @@ for crushed stone), each shrunk by a random inward offset so that neighbour
 gaps spread around the contact threshold 2 t; a ``shrink`` factor keeps part
 of the area void. Times are the best of ``repeats`` runs of
 :func:`pfcmc.metrics.measure_polygons` (wall clock, one process).
+``deposited_seeds`` adds real windows (default generator and deposition,
+minutes each) measured with :func:`pfcmc.metrics.measure`.
 """
 from __future__ import annotations
 
@@ -96,6 +98,7 @@ def run(config: dict) -> pd.DataFrame:
                 {
                     "n_aggregates": m.values["n_aggregates"],
                     "void": float(vd),
+                    "case": "voronoi",
                     "n_contacts": m.values["n_contacts"],
                     "AV_pct": round(m.values["AV"], 2),
                     "CN": round(m.values["CN"], 3),
@@ -109,4 +112,36 @@ def run(config: dict) -> pd.DataFrame:
                     "load_1min": round(os.getloadavg()[0], 2),
                 }
             )
+    for seed_d in config.get("deposited_seeds", []) or []:
+        rows.append(_deposited_case(int(seed_d), params, repeats))
     return pd.DataFrame(rows)
+
+
+def _deposited_case(seed: int, params, repeats: int) -> dict:
+    """A real window: default generator + deposition (minutes), then measured."""
+    import os
+
+    from ..deposit import DepositParams, make_packing
+    from ..generator import GeneratorParams
+    from ..metrics import measure
+
+    pk = make_packing(GeneratorParams(), DepositParams(film=params.film), seed)
+    times, cpu = [], []
+    for _ in range(repeats):
+        t0, c0 = time.perf_counter(), time.process_time()
+        m = measure(pk, params)
+        times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    return {
+        "n_aggregates": m.values["n_aggregates"],
+        "void": float("nan"),
+        "case": f"deposited seed {seed}",
+        "n_contacts": m.values["n_contacts"],
+        "AV_pct": round(m.values["AV"], 2),
+        "CN": round(m.values["CN"], 3),
+        "FA_pct": round(m.values["FA"], 2),
+        "wall_s": round(min(times), 4),
+        "mean_s": round(float(np.mean(times)), 4),
+        "cpu_s": round(min(cpu), 4),
+        "load_1min": round(os.getloadavg()[0], 2),
+    }
