@@ -232,7 +232,8 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
                                  "n": x.size, "sample_mean": x.mean(), "target_mean": dist.mean(),
                                  "sample_sd": x.std(ddof=1), "target_sd": dist.std(),
                                  "ks_stat": ks.statistic, "ks_p": ks.pvalue})
-                _fig(lambda: plots.fitted_pdfs(x, data.label(ds, v), v, targets=tg), f"fig_{v}", v)
+                _fig(lambda: plots.fitted_pdfs(x, data.label(ds, v), f"generated aggregates, n = {x.size}", targets=tg),
+                     f"fig_{v}", v)
         if rows:
             L += ["Against the target laws (fully specified, so the one-sample KS p-value is exact; each generated "
                   "aggregate counted once):", "",

@@ -76,6 +76,9 @@ def test_figure_axes_carry_units_from_attrs():
     assert "average contact length [mm]" in xl and "air-void content [%]" in xl
     assert yl == {"dynamic modulus |E*| [MPa]"}
     plots.close(fig)
+    fig = plots.fitted_pdfs(ds.E_abs.values.ravel(), data.label(ds, "E_abs"))
+    assert fig.axes[0].get_ylabel() == "probability density [1/MPa]"
+    plots.close(fig)
     fig = plots.stress_map(ds, 0, 0)
     assert any("[MPa]" in ax.get_ylabel() for ax in fig.axes)  # colour bar
     plots.close(fig)

@@ -107,7 +107,8 @@ def fitted_pdfs(x, xlabel: str, title: str = "", targets=None):
     for lab_, dist in targets or []:
         ax.plot(xs, dist.pdf(xs), "k--", lw=1.3, label=f"target: {lab_}")
     ax.set_xlabel(xlabel)
-    ax.set_ylabel(f"probability density [1/({xlabel.split('[')[-1].rstrip(']')})]" if "[" in xlabel else "probability density")
+    u = xlabel.rsplit("[", 1)[-1].rstrip("]") if xlabel.endswith("]") else ""
+    ax.set_ylabel("probability density [1]" if u in ("", "1") else f"probability density [1/{u}]")
     ax.set_title(title)
     ax.legend(fontsize=7)
     return fig
