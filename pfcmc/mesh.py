@@ -1,15 +1,45 @@
 """Mesh stage: `Mesh` dataclass (geometry -> triangles) and ``mesh()``.
 
 Units: mm. Phases: 0 = aggregate (stone), 1 = mortar. Air voids are not meshed.
+
+``mesh(packing, params)`` builds the cleaned planar straight-line graph of
+stones and mortar with shapely (:mod:`pfcmc.meshgeom`), hands gmsh's built-in
+kernel one plane surface per face on shared lines (so the mesh is conforming
+at every interface, without gmsh's slow OCC boolean fragment), meshes it with
+linear triangles under a size field, and keeps only the elements that link the
+fixed bottom edge to the loaded top edge through shared element edges.
+
+Size field (all mm): ``h_bridge`` within ``2 t`` of any stone-boundary segment
+that faces another stone closer than ``2 t`` (a mortar bridge), refined to
+``max(gap / bridge_layers, h_min)`` where the gap is thinner than
+``bridge_layers * h_bridge`` so that a thin bridge still gets
+``bridge_layers`` elements across; ``h_mortar`` on every other
+stone boundary and in free films; growing linearly with slope ``grading``
+to ``h_stone`` inside stones. P2 elements are made from this P1 mesh by the FEM
+stage.
 """
 from __future__ import annotations
 
+import contextlib
+import logging
+import threading
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
-PHASE_AGGREGATE = 0
-PHASE_MORTAR = 1
+from .errors import ConfigError, MeshError
+from .meshgeom import PHASE_AGGREGATE, PHASE_MORTAR, build_geometry, connected_faces, face_segments, subgraph
+
+log = logging.getLogger(__name__)
+
+__all__ = ["PHASE_AGGREGATE", "PHASE_MORTAR", "Mesh", "MeshParams", "mesh", "mesh_graph",
+           "gmsh_session", "element_edges", "min_angles", "connected_elements"]
+
+#: gmsh keeps global state: one session at a time per process
+_GMSH_LOCK = threading.Lock()
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,3 +87,412 @@ class Mesh:
     def phase_areas(self) -> dict[int, float]:
         a = self.element_areas()
         return {int(k): float(a[self.phase == k].sum()) for k in np.unique(self.phase)}
+
+    def min_angle(self) -> float:
+        """Smallest interior angle of any element, degree."""
+        return float(np.min(min_angles(self.points, self.triangles))) if self.n_elements else float("nan")
+
+    def bottom_nodes(self, tol: float = 1e-9) -> np.ndarray:
+        """Ids of the nodes on the fixed edge y = ymin."""
+        return np.flatnonzero(np.abs(self.points[:, 1] - self.window[1]) <= tol)
+
+    def top_nodes(self, tol: float = 1e-9) -> np.ndarray:
+        """Ids of the nodes on the loaded edge y = ymax."""
+        return np.flatnonzero(np.abs(self.points[:, 1] - self.window[3]) <= tol)
+
+    def translated(self, dx: float, dy: float) -> "Mesh":
+        w = self.window
+        return Mesh(points=self.points + np.array([dx, dy]), triangles=self.triangles, phase=self.phase,
+                    particle=self.particle, window=(w[0] + dx, w[1] + dy, w[2] + dx, w[3] + dy),
+                    dropped_particles=self.dropped_particles, dropped_area=self.dropped_area,
+                    info=dict(self.info))
+
+
+def _pos(name, v, allow_none=False):
+    if v is None and allow_none:
+        return None
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        raise ConfigError(name, v, "a number > 0 (mm)") from None
+    if not (np.isfinite(f) and f > 0):
+        raise ConfigError(name, v, "a finite number > 0 (mm)" + (" or None" if allow_none else ""))
+    return f
+
+
+@dataclass(frozen=True)
+class MeshParams:
+    """Fidelity knobs of the mesh stage (lengths in mm).
+
+    Attributes
+    ----------
+    film : float
+        Mortar film thickness t, mm (paper: 0.060).
+    h_bridge : float
+        Element size in mortar bridges (within 2 t of stones closer than 2 t), mm.
+    h_mortar : float
+        Element size on the other stone boundaries and in free films, mm.
+    h_stone : float
+        Largest element size inside stones, mm (paper's aggregate seed: 15 mm).
+    film_margin : float or None
+        Keep mortar only within this distance of bridges and of the loaded
+        edges (None keeps the whole coating), mm.
+    closing : float or None
+        Radius of the morphological closing of the film union, mm; None -> t / 2.
+    bridge_layers : int
+        Elements wanted across a bridge thinner than ``bridge_layers * h_bridge``.
+    h_min : float or None
+        Smallest element size, mm; None -> h_bridge / 4.
+    grading : float
+        Growth rate of the element size away from boundaries (dh/dx, 1).
+    snap : float
+        Coordinate grid of the geometry cleaning, mm (vertices closer merge).
+    min_face_area : float
+        Geometry faces smaller than this are dropped as debris, mm^2.
+    algorithm : int
+        gmsh 2D algorithm (5 Delaunay, 6 Frontal-Delaunay, 1 MeshAdapt).
+    min_angle : float
+        Quality bound: smallest element angle accepted, degree. A mesh below
+        it raises MeshError (0 disables the check).
+    """
+
+    film: float = 0.060
+    h_bridge: float = 0.04
+    h_mortar: float = 0.25
+    h_stone: float = 3.0
+    film_margin: float | None = None
+    closing: float | None = None
+    bridge_layers: int = 2
+    h_min: float | None = None
+    grading: float = 0.3
+    snap: float = 1e-3
+    min_face_area: float = 1e-6
+    algorithm: int = 6
+    min_angle: float = 5.0
+
+    def __post_init__(self):
+        for name in ("film", "h_bridge", "h_mortar", "h_stone", "snap"):
+            object.__setattr__(self, name, _pos(f"mesh.{name}", getattr(self, name)))
+        object.__setattr__(self, "film_margin", _pos("mesh.film_margin", self.film_margin, allow_none=True))
+        object.__setattr__(self, "h_min", _pos("mesh.h_min", self.h_min, allow_none=True))
+        if self.closing is not None:
+            c = float(self.closing)
+            if not (np.isfinite(c) and c >= 0):
+                raise ConfigError("mesh.closing", self.closing, "a radius >= 0 mm or None")
+            object.__setattr__(self, "closing", c)
+        if not (self.h_bridge <= self.h_mortar <= self.h_stone):
+            raise ConfigError("mesh.h_bridge/h_mortar/h_stone", (self.h_bridge, self.h_mortar, self.h_stone),
+                              "h_bridge <= h_mortar <= h_stone")
+        if not (isinstance(self.bridge_layers, (int, np.integer)) and 1 <= self.bridge_layers <= 20):
+            raise ConfigError("mesh.bridge_layers", self.bridge_layers, "an integer 1..20")
+        g = float(self.grading)
+        if not (0 < g <= 2):
+            raise ConfigError("mesh.grading", self.grading, "0 < grading <= 2")
+        object.__setattr__(self, "grading", g)
+        if not (float(self.min_face_area) >= 0):
+            raise ConfigError("mesh.min_face_area", self.min_face_area, ">= 0 mm^2")
+        if self.algorithm not in (1, 5, 6):
+            raise ConfigError("mesh.algorithm", self.algorithm, "one of {1, 5, 6}")
+        if not (0 <= float(self.min_angle) < 60):
+            raise ConfigError("mesh.min_angle", self.min_angle, "0 <= min_angle < 60 degree")
+        if self.snap > self.film / 5:
+            raise ConfigError("mesh.snap", self.snap, f"<= film / 5 = {self.film / 5} mm")
+        if self.h_min_eff > self.h_bridge:
+            raise ConfigError("mesh.h_min", self.h_min, f"<= h_bridge = {self.h_bridge}")
+
+    @property
+    def closing_eff(self) -> float:
+        return 0.5 * self.film if self.closing is None else self.closing
+
+    @property
+    def h_min_eff(self) -> float:
+        return 0.25 * self.h_bridge if self.h_min is None else self.h_min
+
+
+# ---------------------------------------------------------------- gmsh session
+@contextlib.contextmanager
+def gmsh_session(threads: int = 1):
+    """Initialise gmsh quietly, yield the module, always finalise.
+
+    gmsh is process-global state; the lock serialises sessions between threads
+    of one process (processes each have their own gmsh).
+    """
+    import gmsh
+
+    with _GMSH_LOCK:
+        if gmsh.isInitialized():
+            gmsh.finalize()
+        gmsh.initialize(readConfigFiles=False, interruptible=False)
+        try:
+            gmsh.option.setNumber("General.Terminal", 0)
+            gmsh.option.setNumber("General.Verbosity", 1)
+            gmsh.option.setNumber("General.NumThreads", threads)
+            gmsh.model.add("pfcmc")
+            yield gmsh
+        finally:
+            gmsh.finalize()
+
+
+# ---------------------------------------------------------------- mesh helpers
+def element_edges(triangles: np.ndarray):
+    """Unique undirected edges and, per triangle, its 3 edge ids.
+
+    Returns ``(edges (m, 2), tri_edges (n, 3), count (m,))`` where ``count`` is
+    how many triangles share each edge.
+    """
+    t = np.asarray(triangles)
+    e = np.stack([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]], axis=1).reshape(-1, 2)
+    e = np.sort(e, axis=1)
+    edges, inv, count = np.unique(e, axis=0, return_inverse=True, return_counts=True)
+    return edges, inv.reshape(-1, 3), count
+
+
+def min_angles(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """Smallest interior angle of each triangle, degree."""
+    p = points[triangles]
+    out = np.full(len(triangles), 180.0)
+    for i in range(3):
+        a = p[:, (i + 1) % 3] - p[:, i]
+        b = p[:, (i + 2) % 3] - p[:, i]
+        cosang = np.einsum("ij,ij->i", a, b) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
+        out = np.minimum(out, np.degrees(np.arccos(np.clip(cosang, -1, 1))))
+    return out
+
+
+def connected_elements(points, triangles, ymin: float, ymax: float, tol: float) -> np.ndarray:
+    """Mask of triangles in an edge-connected component touching both y=ymin and y=ymax edges.
+
+    Two triangles are connected when they share an element edge; a shared
+    vertex only (a hinge) does not connect them.
+    """
+    edges, te, count = element_edges(triangles)
+    n = len(triangles)
+    tri = np.repeat(np.arange(n), 3)
+    inc = coo_matrix((np.ones(3 * n), (tri, te.ravel())), shape=(n, len(edges))).tocsr()
+    _, comp = connected_components(inc @ inc.T, directed=False)
+    ey = points[edges, 1]
+    bnd = count == 1
+    bot = bnd & np.all(np.abs(ey - ymin) <= tol, axis=1)
+    top = bnd & np.all(np.abs(ey - ymax) <= tol, axis=1)
+    tri_of_edge = np.zeros(len(edges), np.int64)
+    tri_of_edge[te.ravel()] = tri
+    good = np.intersect1d(comp[tri_of_edge[bot]], comp[tri_of_edge[top]])
+    return np.isin(comp, good)
+
+
+# ---------------------------------------------------------------- meshing
+def _size_fields(gmsh, graph, line_tags, params: MeshParams):
+    """Background size field (see module doc)."""
+    t = params.film
+    fld = gmsh.model.mesh.field
+    fields = []
+    on_stone = graph.on_stone
+    slope = params.grading
+    # stone boundaries: h_mortar, growing to h_stone inside stones
+    curves = line_tags[on_stone]
+    if len(curves) == 0:
+        curves = line_tags
+    d = fld.add("Distance")
+    fld.setNumbers(d, "CurvesList", curves.tolist())
+    fld.setNumber(d, "Sampling", 3)
+    th = fld.add("Threshold")
+    fld.setNumber(th, "InField", d)
+    fld.setNumber(th, "SizeMin", params.h_mortar)
+    fld.setNumber(th, "SizeMax", params.h_stone)
+    fld.setNumber(th, "DistMin", 0.0)
+    fld.setNumber(th, "DistMax", (params.h_stone - params.h_mortar) / slope)
+    fields.append(th)
+    # bridges, by gap class
+    bridge = on_stone & (graph.gap < 2.0 * t)
+    if np.any(bridge):
+        gap = graph.gap[bridge]
+        size = np.clip(gap / params.bridge_layers, params.h_min_eff, params.h_bridge)
+        # a handful of size classes (geometric), each one Distance+Threshold pair
+        levels = [params.h_bridge]
+        while levels[-1] / 2 >= params.h_min_eff * 0.999:
+            levels.append(levels[-1] / 2)
+        levels = np.array(levels)
+        cls = np.searchsorted(-levels, -size, side="left")  # largest level <= size
+        cls = np.clip(cls, 0, len(levels) - 1)
+        tags = line_tags[bridge]
+        for k in np.unique(cls):
+            hk = float(levels[k])
+            d = fld.add("Distance")
+            fld.setNumbers(d, "CurvesList", tags[cls == k].tolist())
+            fld.setNumber(d, "Sampling", 4)
+            th = fld.add("Threshold")
+            fld.setNumber(th, "InField", d)
+            fld.setNumber(th, "SizeMin", hk)
+            fld.setNumber(th, "SizeMax", params.h_stone)
+            fld.setNumber(th, "DistMin", 0.0)
+            fld.setNumber(th, "DistMax", (params.h_stone - hk) / slope)
+            fields.append(th)
+    m = fld.add("Min")
+    fld.setNumbers(m, "FieldsList", fields)
+    fld.setAsBackgroundMesh(m)
+
+
+def mesh_graph(graph, params: MeshParams):
+    """Mesh a :class:`~pfcmc.meshgeom.PlanarGraph` with gmsh.
+
+    Returns ``(points (window-local), triangles, face index per triangle, timings)``.
+    """
+    refs = face_segments(graph)
+    used_seg = np.unique(np.concatenate([np.abs(np.asarray(r)) - 1 for rr in refs for r in rr]))
+    used_pts = np.unique(graph.segments[used_seg])
+    t0 = time.perf_counter()
+    with gmsh_session() as gmsh:
+        geo = gmsh.model.geo
+        opt = gmsh.option
+        for p in used_pts.tolist():
+            geo.addPoint(float(graph.points[p, 0]), float(graph.points[p, 1]), 0.0, 0.0, p + 1)
+        line_tags = np.zeros(len(graph.segments), np.int64)
+        for s in used_seg.tolist():
+            a, b = graph.segments[s]
+            geo.addLine(int(a) + 1, int(b) + 1, s + 1)
+            line_tags[s] = s + 1
+        surf = []
+        for f, rings in enumerate(refs):
+            loops = [geo.addCurveLoop(r) for r in rings]
+            surf.append(geo.addPlaneSurface(loops))
+        geo.synchronize()
+        opt.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+        opt.setNumber("Mesh.MeshSizeFromPoints", 0)
+        opt.setNumber("Mesh.MeshSizeFromCurvature", 0)
+        opt.setNumber("Mesh.MeshSizeMin", params.h_min_eff)
+        opt.setNumber("Mesh.MeshSizeMax", params.h_stone)
+        opt.setNumber("Mesh.Algorithm", params.algorithm)
+        opt.setNumber("Mesh.ElementOrder", 1)
+        opt.setNumber("Mesh.RecombineAll", 0)
+        ls = line_tags[used_seg]
+        sub_on = graph.on_stone.copy()
+        mask = np.zeros(len(graph.segments), bool)
+        mask[used_seg] = True
+        g2 = _Sub(on_stone=sub_on[mask], gap=graph.gap[mask])
+        _size_fields(gmsh, g2, ls, params)
+        t1 = time.perf_counter()
+        try:
+            gmsh.model.mesh.generate(2)
+        except Exception as exc:  # gmsh raises a bare Exception on failure
+            raise MeshError(f"gmsh failed to mesh the microstructure: {exc}") from exc
+        t2 = time.perf_counter()
+        ntags, ncoord, _ = gmsh.model.mesh.getNodes()
+        coords = ncoord.reshape(-1, 3)[:, :2]
+        tri_list, face_list = [], []
+        for f, s in enumerate(surf):
+            et, _, enodes = gmsh.model.mesh.getElements(2, s)
+            for typ, nodes in zip(et, enodes):
+                if typ != 2:
+                    raise MeshError(f"gmsh returned element type {typ}, expected 3-node triangles")
+                tri_list.append(nodes.reshape(-1, 3))
+                face_list.append(np.full(len(nodes) // 3, f))
+    if not tri_list:
+        raise MeshError("gmsh produced no triangle")
+    tri_tags = np.concatenate(tri_list)
+    face = np.concatenate(face_list)
+    lookup = np.zeros(int(ntags.max()) + 1, np.int64)
+    lookup[ntags] = np.arange(len(ntags))
+    tri = lookup[tri_tags]
+    t3 = time.perf_counter()
+    timings = {"time_gmsh_setup_s": t1 - t0, "time_gmsh_mesh_s": t2 - t1, "time_gmsh_read_s": t3 - t2}
+    return coords, tri, face, timings
+
+
+@dataclass
+class _Sub:
+    on_stone: np.ndarray
+    gap: np.ndarray
+
+
+def mesh(packing, params: MeshParams | None = None) -> Mesh:
+    """Mesh the load-carrying stones and mortar of ``packing``'s window.
+
+    Parameters
+    ----------
+    packing : pfcmc.packing.Packing
+    params : MeshParams
+
+    Returns
+    -------
+    Mesh
+        Linear triangles (CCW), phases, stone ids; only what links the bottom
+        edge (fixed) to the top edge (loaded) through shared element edges.
+        ``dropped_particles``: stones inside the window of which no element is
+        kept; ``dropped_area`` (mm^2): stone and mortar area removed.
+
+    Raises
+    ------
+    GeometryError
+        No stone in the window.
+    MeshError
+        Nothing links bottom to top, gmsh failed, or the quality bound failed.
+    """
+    params = params or MeshParams()
+    t0 = time.perf_counter()
+    graph = build_geometry(packing, params.film, params.closing_eff, params.film_margin, params.snap,
+                           params.min_face_area, segment_length=params.h_mortar)
+    total_area = float(np.sum(graph.face_areas()))
+    present = np.unique(graph.particle[graph.particle >= 0])
+    refs = face_segments(graph)
+    keep = connected_faces(graph, refs, tol=0.5 * params.snap)
+    g = subgraph(graph, keep)
+    t1 = time.perf_counter()
+    pts, tri, face, timings = mesh_graph(g, params)
+    t2 = time.perf_counter()
+    # orientation
+    p = pts[tri]
+    sa = (p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1]) - (p[:, 2, 0] - p[:, 0, 0]) * (p[:, 1, 1] - p[:, 0, 1])
+    if np.any(sa == 0):
+        raise MeshError(f"{int(np.sum(sa == 0))} degenerate (zero-area) elements")
+    flip = sa < 0
+    tri[flip] = tri[flip][:, ::-1]
+    w, h = g.size
+    tol = 0.5 * params.snap
+    ok = connected_elements(pts, tri, 0.0, h, tol)
+    if not np.any(ok):
+        raise MeshError("no element path links the bottom edge to the top edge (hinges do not count)")
+    tri, face = tri[ok], face[ok]
+    used, tri = np.unique(tri, return_inverse=True)
+    tri = tri.reshape(-1, 3)
+    pts = pts[used]
+    # exact window edges
+    for col, val in ((0, 0.0), (0, w), (1, 0.0), (1, h)):
+        near = np.abs(pts[:, col] - val) <= tol
+        pts[near, col] = val
+    xmin, ymin, xmax, ymax = packing.window
+    pts = pts + np.array([xmin, ymin])
+    phase = g.phase[face].astype(np.int8)
+    particle = np.where(phase == PHASE_AGGREGATE, g.particle[face], -1).astype(np.int64)
+    m = Mesh(points=pts, triangles=tri.astype(np.int64), phase=phase, particle=particle,
+             window=tuple(packing.window))
+    kept_area = float(np.sum(m.element_areas()))
+    kept = np.unique(particle[particle >= 0])
+    dropped = np.setdiff1d(present, kept)
+    ang = min_angles(pts, m.triangles)
+    info = {
+        **{k: v for k, v in graph.info.items()},
+        **timings,
+        "time_geometry_s": t1 - t0,
+        "time_mesh_s": time.perf_counter() - t0,
+        "time_gmsh_s": t2 - t1,
+        "n_nodes": m.n_nodes,
+        "n_elements": m.n_elements,
+        "min_angle_deg": float(ang.min()),
+        "frac_angle_below_20deg": float(np.mean(ang < 20.0)),
+        "geometry_area_mm2": total_area,
+        "n_faces_dropped_geometry": int(np.sum(~keep)),
+        "film_mm": params.film,
+        "h_bridge_mm": params.h_bridge,
+        "h_mortar_mm": params.h_mortar,
+        "h_stone_mm": params.h_stone,
+        "film_margin_mm": params.film_margin,
+    }
+    m = Mesh(points=m.points, triangles=m.triangles, phase=m.phase, particle=m.particle, window=m.window,
+             dropped_particles=dropped.astype(np.int64), dropped_area=max(total_area - kept_area, 0.0),
+             info=info)
+    if params.min_angle > 0 and info["min_angle_deg"] < params.min_angle:
+        raise MeshError(f"mesh quality bound failed: smallest angle {info['min_angle_deg']:.2f} deg "
+                        f"< mesh.min_angle = {params.min_angle} deg")
+    log.info("meshed %d elements (%d nodes) in %.2f s; dropped %d stones, %.3g mm^2",
+             m.n_elements, m.n_nodes, info["time_mesh_s"], len(dropped), m.dropped_area)
+    return m

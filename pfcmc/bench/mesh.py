@@ -1,0 +1,116 @@
+"""Benchmark of the mesh stage: wall time, size and quality per 100 x 150 mm sample.
+
+``run(config)`` meshes ``samples`` microstructures with each mesh-parameter case
+of ``cases`` (dicts of :class:`pfcmc.mesh.MeshParams` fields) and returns one
+row per (case, sample): geometry and gmsh times (s), elements, nodes, smallest
+angle (degree), phase areas (mm^2), dropped stones and peak memory (MiB).
+
+Samples come from the deposition stage (``source: deposit``, when
+``pfcmc.deposit`` is available) or from :func:`voronoi_packing`
+(``source: voronoi``), a synthetic stone skeleton with the features that cost
+mesh time: a few hundred angular stones, gaps between neighbours spread across
+[0, 2 t] (bridges of every thickness), near-parallel faces and air voids.
+"""
+from __future__ import annotations
+
+import logging
+import resource
+import time
+
+import numpy as np
+import pandas as pd
+import shapely
+
+from ..errors import ConfigError
+from ..packing import DepositionDiagnostics, Packing
+
+log = logging.getLogger(__name__)
+
+
+def voronoi_packing(n: int, window=(0.0, 0.0, 100.0, 150.0), film: float = 0.06,
+                    void_fraction: float = 0.15, gap: tuple | None = None,
+                    tilt_deg: float = 4.0, seed=0) -> Packing:
+    """Synthetic packing: shrunk, slightly tilted Voronoi cells of ``n`` random sites.
+
+    Each cell is shrunk by ``delta_i ~ U(gap[0] / 2, gap[1] / 2)`` (default
+    ``gap = (t, 4 t)``, so neighbour gaps ``delta_i + delta_j`` span bridges
+    (< 2 t) and open gaps),
+    rotated by ``U(-tilt, tilt)`` degrees about its centroid (gaps then vary
+    along a face: partial bridges) and ``void_fraction`` of the cells are
+    removed (air voids, floating stones). Units: mm. Not a physical deposition;
+    used to exercise the mesher at realistic size.
+    """
+    rng = np.random.default_rng(seed)
+    xmin, ymin, xmax, ymax = window
+    gap = (film, 4.0 * film) if gap is None else gap
+    sites = np.column_stack([rng.uniform(xmin, xmax, n), rng.uniform(ymin, ymax, n)])
+    cells = shapely.get_parts(shapely.voronoi_polygons(shapely.multipoints(sites),
+                                                        extend_to=shapely.box(*window)))
+    cells = shapely.intersection(cells, shapely.box(*window))
+    delta = rng.uniform(0.5 * gap[0], 0.5 * gap[1], len(cells))
+    cells = shapely.buffer(cells, -delta, join_style="mitre")
+    keep = rng.random(len(cells)) >= void_fraction
+    polys = []
+    for c, k in zip(cells, keep):
+        if not k or c.is_empty or c.geom_type != "Polygon":
+            continue
+        ang = np.radians(rng.uniform(-tilt_deg, tilt_deg))
+        cen = np.asarray(c.centroid.coords[0])
+        xy = np.asarray(c.exterior.coords)[:-1] - cen
+        rot = np.array([[np.cos(ang), -np.sin(ang)], [np.sin(ang), np.cos(ang)]])
+        polys.append(xy @ rot.T + cen)
+    diag = DepositionDiagnostics(steps=0, simulated_time=0.0, dt=0.0, max_overlap=0.0,
+                                 residual_speed=0.0, settled=True)
+    return Packing(polygons=tuple(polys), particle_ids=np.arange(len(polys)), window=tuple(window),
+                   film=film, box_width=xmax - xmin, diagnostics=diag)
+
+
+def _samples(cfg: dict):
+    source = cfg.get("source", "voronoi")
+    n = int(cfg.get("samples", 2))
+    seed = int(cfg.get("seed", 0))
+    if source == "voronoi":
+        n_st = int(cfg.get("stones", 400))
+        return [voronoi_packing(n_st, seed=seed + i, film=float(cfg.get("film", 0.06))) for i in range(n)]
+    if source == "deposit":
+        from ..deposit import DepositParams, make_packing  # noqa: PLC0415
+        from ..generator import GeneratorParams  # noqa: PLC0415
+        return [make_packing(GeneratorParams(), DepositParams(), seed + i) for i in range(n)]
+    raise ConfigError("source", source, "'voronoi' or 'deposit'")
+
+
+def run(config: dict) -> pd.DataFrame:
+    from ..mesh import MeshParams, mesh  # noqa: PLC0415
+
+    cases = config.get("cases") or [{}]
+    rows = []
+    packs = _samples(config)
+    for ci, case in enumerate(cases):
+        params = MeshParams(**case)
+        for si, p in enumerate(packs):
+            t0, c0 = time.perf_counter(), time.process_time()
+            m = mesh(p, params)
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+            a = m.phase_areas()
+            rows.append({
+                "case": ci,
+                **{k: case.get(k, getattr(params, k)) for k in ("h_bridge", "h_mortar", "h_stone", "film_margin")},
+                "sample": si,
+                "stones": p.n,
+                "wall_s": wall,
+                "cpu_s": cpu,
+                "geometry_s": m.info["time_geometry_s"],
+                "gmsh_mesh_s": m.info["time_gmsh_mesh_s"],
+                "elements": m.n_elements,
+                "nodes": m.n_nodes,
+                "mortar_elements": int(np.sum(m.phase == 1)),
+                "min_angle_deg": m.info["min_angle_deg"],
+                "frac_below_20deg": m.info["frac_angle_below_20deg"],
+                "stone_mm2": a.get(0, 0.0),
+                "mortar_mm2": a.get(1, 0.0),
+                "dropped_stones": len(m.dropped_particles),
+                "dropped_mm2": m.dropped_area,
+                "peak_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+            })
+            log.info("case %d sample %d: %d elements in %.2f s", ci, si, m.n_elements, wall)
+    return pd.DataFrame(rows)
