@@ -90,47 +90,62 @@ def circle_polygons(centres, radii, n_vertices: int = CIRCLE_VERTICES) -> list:
     return [shapely.Polygon(ci + ri * ring) for ci, ri in zip(c, r)]
 
 
-def sphere_like_network(centres, radii, tol: float, z_top: float, z_floor: float = 0.0):
-    """Contact network of balls (disks or spheres) in a window below ``z_top``.
+def ball_network(centres, radii, film: float, tol: float, z_lo: float, z_hi: float):
+    """Contact network of balls (disks or spheres) in the window z_lo <= z <= z_hi.
 
-    Works in 2D (centres (n, 2), vertical = last column) and 3D. A pair is in
-    contact when its gap is <= ``tol`` [mm] and its contact point lies below
-    ``z_top`` (as if the balls were clipped to the window). Balls entirely
-    above the window are left out. A ball touches the bottom when its gap to
-    the floor is <= tol, the top when it reaches ``z_top``.
+    Works in 2D (centres (n, 2), vertical = last column) and 3D with the
+    contact rule of :mod:`pfcmc.contacts`: a pair is in contact when its core
+    gap is <= ``2 film + tol`` [mm] (their films, inflated by tol / 2, meet),
+    counted only when the contact point lies inside the window (as if the
+    balls were clipped to it); a ball touches a platen (the window's bottom
+    or top plane) when its gap to it is <= ``film + tol / 2`` (a ball cut by
+    the plane has gap 0). Balls wholly outside the window are left out.
 
     Returns ``(keep, pairs, touches_bottom, touches_top)``: indices of the
-    balls kept, contact pairs in kept numbering.
+    balls kept and contact pairs in kept numbering.
     """
     if not tol >= 0:
         raise ConfigError("contact_tol", tol, ">= 0 mm")
+    if not film >= 0:
+        raise ConfigError("film", film, ">= 0 mm")
+    if not z_hi > z_lo:
+        raise ConfigError("z_hi", z_hi, f"> z_lo = {z_lo} mm")
     c = np.asarray(centres, float)
     r = np.asarray(radii, float)
-    keep = np.flatnonzero(c[:, -1] - r < z_top)
+    z = c[:, -1]
+    keep = np.flatnonzero((z - r < z_hi) & (z + r > z_lo))
     c, r = c[keep], r[keep]
     i, j = np.triu_indices(len(r), 1)
     vec = c[j] - c[i]
     dist = np.linalg.norm(vec, axis=1)
     gap = dist - r[i] - r[j]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        zc = c[i, -1] + vec[:, -1] * np.where(dist > 0, (r[i] + 0.5 * gap) / dist, 0.0)
-    sel = (gap <= tol) & (zc < z_top)
+    safe = np.where(dist > 0, dist, 1.0)
+    zc = c[i, -1] + vec[:, -1] * (r[i] + 0.5 * gap) / safe
+    sel = (gap <= 2.0 * film + tol) & (zc > z_lo) & (zc < z_hi)
     pairs = np.column_stack([i[sel], j[sel]]).astype(np.int64)
-    bottom = c[:, -1] - r - z_floor <= tol
-    top = c[:, -1] + r >= z_top
+    h = film + 0.5 * tol
+    bottom = np.maximum(c[:, -1] - r - z_lo, 0.0) <= h
+    top = np.maximum(z_hi - c[:, -1] - r, 0.0) <= h
     return keep, pairs, bottom, top
 
 
-def network(centres, radii, tol: float, z_top: float, z_floor: float = 0.0) -> dict:
-    """CN and FA of balls via :func:`pfcmc.metrics.network_metrics` (see :func:`sphere_like_network`).
+def ball_metrics(centres, radii, film: float, tol: float, z_lo: float, z_hi: float) -> dict:
+    """CN, FA (and CN_all, n, n_contacts) of balls via :func:`pfcmc.metrics.network_metrics`.
 
-    Returns the network_metrics dict plus ``n`` (balls in the window) and
-    ``n_contacts``.
+    See :func:`ball_network` for the contact rule; ``n`` counts the balls in
+    the window.
     """
     from ..metrics import network_metrics
 
-    keep, pairs, bottom, top = sphere_like_network(centres, radii, tol, z_top, z_floor)
-    out = dict(network_metrics(len(keep), pairs, bottom, top))
-    out["n"] = int(len(keep))
-    out["n_contacts"] = int(len(pairs))
-    return out
+    keep, pairs, bottom, top = ball_network(centres, radii, film, tol, z_lo, z_hi)
+    if len(keep) == 0:
+        raise ConfigError("window", (z_lo, z_hi), "a window holding at least one ball")
+    net = network_metrics(len(keep), pairs, bottom, top)
+    return {
+        "CN": float(net["CN"]),
+        "CN_all": float(net["CN_all"]),
+        "FA": float(net["FA"]),
+        "n": int(len(keep)),
+        "n_contacts": int(net["n_contacts"]),
+        "percolates": bool(net["percolates"]),
+    }
