@@ -236,8 +236,6 @@ def assemble(study, sets, records: dict, coord_names: dict) -> xr.Dataset:
                       {"units": "1", "long_name": "replicate (same aggregate set across parameter sets)"}),
         "frequency": ("frequency", freqs, {"units": "Hz", "long_name": "loading frequency"}),
     }
-    from .schema import Study  # noqa: F401  (units of parameters come from field descriptions)
-
     for path, cname in coord_names.items():
         vals = [s.overrides.get(path, _get(s.resolved, path)) for s in sets]
         arr = _coord_array(vals)
