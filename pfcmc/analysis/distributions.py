@@ -142,15 +142,15 @@ def fit_all(x, families=tuple(FAMILIES), n_boot: int = 0, seed=None) -> list[Fit
     Families that do not apply (positive laws on non-positive data) are skipped.
     """
     rng = np.random.default_rng(seed) if n_boot > 0 else None
+    xf = np.asarray(x, float)
+    xf = xf[np.isfinite(xf)]
+    positive = bool(np.all(xf > 0))
     fits = []
     for fam in families:
-        try:
-            fits.append(fit_one(x, fam, n_boot=n_boot, seed=rng))
-        except ConfigError as exc:
-            if fam in POSITIVE and "> 0" in str(exc):
-                log.info("skip %s: %s", fam, exc)
-                continue
-            raise
+        if fam in POSITIVE and not positive:
+            log.info("skip %s: non-positive values", fam)
+            continue
+        fits.append(fit_one(xf, fam, n_boot=n_boot, seed=rng))
     return sorted(fits, key=lambda f: f.aic)
 
 

@@ -203,7 +203,9 @@ def _draw_outlines(ax, polys, window, values=None, cmap="magma", norm=None):
 
 def gallery(ds, samples):
     """Microstructures of the given (set, replicate) pairs, cropped to their windows."""
-    fig, axes = _grid(len(samples), width=3.0, height=4.0)
+    w = data.sample_window(ds, *samples[0]) if samples else None
+    aspect = (w[3] - w[1]) / (w[2] - w[0]) if w else 1.5
+    fig, axes = _grid(len(samples), width=3.0, height=min(6.0, 0.8 + 2.6 * aspect))
     params = data.varied_parameters(ds)
     for ax, (s, r) in zip(axes, samples):
         polys, _ = data.sample_outlines(ds, s, r)
