@@ -150,6 +150,7 @@ class CalibrationResult:
 
     def table(self) -> list[dict]:
         rows = [{"parameter": k, "value": getattr(self.params, k)} for k in self.free]
+        rows += [{"parameter": "v_min", "value": self.params.v_min}, {"parameter": "v_max", "value": self.params.v_max}]
         rows += [
             {"parameter": "KS_AI", "value": self.ks_ai.statistic}, {"parameter": "p_AI", "value": self.ks_ai.pvalue},
             {"parameter": "KS_FI", "value": self.ks_fi.statistic}, {"parameter": "p_FI", "value": self.ks_fi.pvalue},
@@ -221,6 +222,7 @@ def calibrate(
     max_evaluations: int = 300,
     n_points: int = AI_POINTS,
     dtheta: float = FI_DTHETA,
+    v_ranges=None,
 ) -> CalibrationResult:
     """Fit the ``free`` shape parameters so generated AI and FI match ``targets``.
 
@@ -238,7 +240,11 @@ def calibrate(
     seed : int | SeedSequence
         CRN sample from child 0 of the seed, check sample from child 1.
     max_evaluations : int
-        Nelder-Mead budget (objective evaluations).
+        Nelder-Mead budget (objective evaluations), per vertex range.
+    v_ranges : sequence of (v_min, v_max) or None
+        Optional integer vertex-count ranges to try (an outer search: the
+        continuous parameters are fitted for each range on the same CRN
+        uniforms and the range with the smallest objective wins).
     """
     check(isinstance(base, ShapeParams) and base.kind == "polygon", "base.kind", getattr(base, "kind", base),
           "'polygon' (disks have no free shape)")
@@ -248,28 +254,37 @@ def calibrate(
     check(int(n_check) == n_check and n_check >= 50, "n_check", n_check, "an integer >= 50")
     if not hasattr(targets, "quantiles"):
         raise ConfigError("targets", type(targets).__name__, "ShapeTargets or EmpiricalTargets")
+    ranges = [(base.v_min, base.v_max)] if v_ranges is None else [tuple(int(x) for x in r) for r in v_ranges]
+    check(len(ranges) >= 1 and all(3 <= a <= b for a, b in ranges), "v_ranges", v_ranges,
+          "(v_min, v_max) pairs with 3 <= v_min <= v_max")
+    width = max(b for _, b in ranges)
     ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
     s_fit, s_check = ss.spawn(2)
-    draws = draw_uniforms(np.random.default_rng(s_fit), int(n), base.v_max)
+    draws = draw_uniforms(np.random.default_rng(s_fit), int(n), width)
     nev = [0]
+    best, best_fun, converged = None, np.inf, False
+    for v_min, v_max in ranges:
+        b0 = replace(base, v_min=v_min, v_max=v_max)
 
-    def f(x):
-        nev[0] += 1
-        return objective(_from_x(x, base, free), draws, targets, n_points, dtheta)
+        def f(x, b0=b0):
+            nev[0] += 1
+            return objective(_from_x(x, b0, free), draws, targets, n_points, dtheta)
 
-    x0 = _to_x(base, free)
-    simplex = np.vstack([x0] + [x0 + 0.5 * np.eye(len(x0))[i] for i in range(len(x0))])
-    res = optimize.minimize(f, x0, method="Nelder-Mead",
-                            options={"maxfev": int(max_evaluations), "xatol": 1e-3, "fatol": 1e-4,
-                                     "initial_simplex": simplex})
-    best = _from_x(res.x, base, free)
+        x0 = _to_x(b0, free)
+        simplex = np.vstack([x0] + [x0 + 0.5 * np.eye(len(x0))[i] for i in range(len(x0))])
+        res = optimize.minimize(f, x0, method="Nelder-Mead",
+                                options={"maxfev": int(max_evaluations), "xatol": 1e-3, "fatol": 1e-4,
+                                         "initial_simplex": simplex})
+        log.debug("v in [%d, %d]: objective %.4f", v_min, v_max, res.fun)
+        if res.fun < best_fun:
+            best, best_fun, converged = _from_x(res.x, b0, free), float(res.fun), bool(res.success)
     cd = draw_uniforms(np.random.default_rng(s_check), int(n_check), best.v_max)
     AI, FI = _indices(cd, best, n_points, dtheta)
     ka, kf = targets.ks(AI, FI)
     log.info("calibrated %s in %d evaluations: objective %.4f, KS AI %.3f (p %.3g), FI %.3f (p %.3g)",
-             free, nev[0], res.fun, ka.statistic, ka.pvalue, kf.statistic, kf.pvalue)
+             free, nev[0], best_fun, ka.statistic, ka.pvalue, kf.statistic, kf.pvalue)
     return CalibrationResult(
-        params=best, free=tuple(free), objective=float(res.fun),
+        params=best, free=tuple(free), objective=best_fun,
         ks_ai=KS(float(ka.statistic), float(ka.pvalue)), ks_fi=KS(float(kf.statistic), float(kf.pvalue)),
-        n_evaluations=nev[0], AI=AI, FI=FI, converged=bool(res.success),
+        n_evaluations=nev[0], AI=AI, FI=FI, converged=converged,
     )

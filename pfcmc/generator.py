@@ -28,7 +28,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import geometry as geo
 from .aggregates import AggregateSet
 from .errors import ConfigError, check
 from .gradation import Gradation, achieved_shares

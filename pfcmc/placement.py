@@ -30,9 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from . import geometry as geo
-from .shapes import _vertices, polygon_areas
 from .errors import ConfigError, check
+from .shapes import _vertices, polygon_areas
 
 log = logging.getLogger(__name__)
 

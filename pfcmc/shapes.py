@@ -37,7 +37,6 @@ particles override these fields or their targets.
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np

@@ -81,3 +81,25 @@ def test_bad_calibration_inputs():
     with pytest.raises(ConfigError) as e:
         calibrate(base=ShapeParams(kind="disk"))
     assert e.value.field == "base.kind"
+
+
+def test_transforms_round_trip_and_stay_valid():
+    from pfcmc.calibration import FREE_PARAMS, _from_x, _to_x
+
+    base = ShapeParams(r_a=1.7, r_b=0.4, f_a=2.5, f_b=3.0, elong=1.2, r_min=0.3, r_max=0.7, angle_jitter=0.6)
+    for k in FREE_PARAMS:
+        back = _from_x(_to_x(base, (k,)), base, (k,))
+        assert getattr(back, k) == pytest.approx(getattr(base, k), rel=1e-9)
+    # any search point maps to valid parameters (ShapeParams validates on construction)
+    for x in np.random.default_rng(0).normal(0, 5, (50, len(FREE_PARAMS))):
+        p = _from_x(x, base, FREE_PARAMS)
+        assert 0 < p.r_min <= p.r_max and 0 <= p.angle_jitter <= 1
+
+
+def test_vertex_range_search_picks_the_true_range():
+    true = ShapeParams(v_min=5, v_max=6, r_a=2.0, r_b=2.0, f_a=1.0, f_b=4.0)
+    targets = synthetic_targets(true, n=1000)
+    res = calibrate(targets, base=ShapeParams(r_a=2.0, r_b=2.0, f_a=1.0, f_b=4.0), free=("f_b",),
+                    v_ranges=[(5, 6), (7, 15), (12, 20)], n=300, n_check=600, max_evaluations=25, seed=2)
+    assert (res.params.v_min, res.params.v_max) == (5, 6)
+    assert res.ks_ai.pvalue > 0.05 and res.ks_fi.pvalue > 0.05

@@ -12,6 +12,8 @@ def register(sub):
                    help="empirical targets: CSV with columns AI and FI (overrides the parametric targets)")
     p.add_argument("--free", nargs="+", default=["r_a", "r_b", "f_a", "f_b"],
                    help="parameters to fit (default: r_a r_b f_a f_b)")
+    p.add_argument("--v-range", type=int, nargs=2, action="append", metavar=("VMIN", "VMAX"),
+                   help="vertex-count range to try (repeat for an outer search; default: 7 15)")
     p.add_argument("--n", type=int, default=1000, help="shapes in the common-random-number sample (default 1000)")
     p.add_argument("--n-check", type=int, default=2000, help="shapes in the independent KS check sample")
     p.add_argument("--max-evaluations", type=int, default=300)
@@ -36,10 +38,11 @@ def _main(args) -> int:
         targets = replace(DEFAULT_TARGETS, **kw)
     print(f"targets: {targets}")
     res = calibrate(targets, free=tuple(args.free), n=args.n, n_check=args.n_check, seed=args.seed,
-                    max_evaluations=args.max_evaluations)
+                    max_evaluations=args.max_evaluations, v_ranges=args.v_range)
     print(f"fitted in {res.n_evaluations} evaluations (converged: {res.converged}), objective {res.objective:.4f}")
     for k in res.free:
         print(f"  {k:13s} = {getattr(res.params, k):.5g}")
+    print(f"  vertices      = {res.params.v_min}-{res.params.v_max}")
     print(f"KS AI: D = {res.ks_ai.statistic:.4f}, p = {res.ks_ai.pvalue:.3g}")
     print(f"KS FI: D = {res.ks_fi.statistic:.4f}, p = {res.ks_fi.pvalue:.3g}")
     print(f"check sample ({len(res.AI)}): AI mean {res.AI.mean():.4f} sd {res.AI.std():.4f}; "
