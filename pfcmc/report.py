@@ -251,10 +251,21 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
               "beta = -Phi^-1(P_f); `n_needed` = samples for a CoV of P_f of "
               f"{params.target_cov:g}. E_req default: laboratory mean - std per frequency.", "",
               _md(rel), ""]
+        if (rel.k == 0).any():
+            L += ["_Where no sample failed (k = 0), P_f = 0, beta = inf and the CoV is undefined; the "
+                  "Clopper-Pearson upper bound (about 3/n at 95 %) is what the data support._", ""]
         _fig(lambda: plots.reliability(rel, ds), "fig_reliability", "P_f per set")
         samples = data.sample_table(ds, frequency=f_main)
         e_req = float(rel[(rel.frequency == f_main)].e_required.iloc[0])
         conv = reliability.convergence(samples["E_abs"].to_numpy(float), e_req, params.conf)
+        last = conv.iloc[-1]
+        L += [f"Convergence at {f_main:g} Hz over all {int(last.n)} done samples: mean |E*| {last['mean']:.0f} MPa "
+              f"[{last.mean_lo:.0f}, {last.mean_hi:.0f}], P_f {last.pf:.3g} [{last.pf_lo:.3g}, {last.pf_hi:.3g}], "
+              f"CoV of P_f {last['cov']:.3g}."]
+        if int(last.n) >= 2:
+            L[-1] += (" Samples for a mean within +-2 % at "
+                      f"{100 * params.conf:g} %: {reliability.samples_for_mean(samples['E_abs'], 0.02, params.conf):.0f}.")
+        L += [""]
         _fig(lambda: plots.convergence(conv, e_req, f"all done samples in set-major order, {f_main:g} Hz"),
              "fig_convergence", "Monte Carlo convergence")
 

@@ -239,6 +239,16 @@ def test_reliability_index_and_samples_needed():
     assert reliability.cov_pf(0.1, 900) == pytest.approx(0.1)
 
 
+def test_samples_for_mean_reaches_the_target_half_width():
+    rng = np.random.default_rng(23)
+    pilot = rng.normal(1500.0, 150.0, 400)
+    n = reliability.samples_for_mean(pilot, rel_halfwidth=0.01, conf=0.95)
+    assert n == pytest.approx((1.96 * 0.1 / 0.01) ** 2, rel=0.15)  # CoV 0.1
+    x = rng.normal(1500.0, 150.0, int(n))
+    half = stats.norm.ppf(0.975) * x.std(ddof=1) / np.sqrt(n)
+    assert half / x.mean() == pytest.approx(0.01, rel=0.15)
+
+
 def test_failure_probability_from_best_fit_matches_true_law():
     mu, sd, e_req = 1500.0, 120.0, 1300.0
     x = np.random.default_rng(13).normal(mu, sd, 3000)

@@ -10,7 +10,8 @@ design asks). For n Monte Carlo samples with k failures:
 * reliability index beta = -Phi^{-1}(P_f) (standard normal quantile), from the
   empirical P_f and from the AIC-best fitted law: P_f = F(E_required).
 * coefficient of variation of the estimator, CoV = sqrt((1 - P_f) / (n P_f)),
-  and the number of samples a target CoV needs, n = (1 - P_f) / (P_f CoV^2).
+  and the number of samples a target CoV needs, n = (1 - P_f) / (P_f CoV^2);
+  for the mean |E*|, n = (z s / (eps mean))^2 for a relative half-width eps.
 """
 from __future__ import annotations
 
@@ -61,6 +62,20 @@ def samples_needed(pf, target_cov: float = 0.1) -> np.ndarray:
     pf = np.asarray(pf, float)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.ceil((1.0 - pf) / (pf * target_cov ** 2))
+
+
+def samples_for_mean(samples, rel_halfwidth: float = 0.02, conf: float = 0.95) -> float:
+    """Samples for a ``conf`` interval of the mean |E*| with half-width
+    ``rel_halfwidth`` x mean: n = (z s / (rel_halfwidth mean))^2, z the normal
+    quantile, s and mean estimated from ``samples`` (>= 2 finite values)."""
+    if not rel_halfwidth > 0:
+        raise ConfigError("rel_halfwidth", rel_halfwidth, "> 0")
+    x = np.asarray(samples, float)
+    x = x[np.isfinite(x)]
+    if x.size < 2:
+        raise ConfigError("samples", x.size, ">= 2 finite values")
+    z = stats.norm.ppf(0.5 + conf / 2)
+    return float(np.ceil((z * x.std(ddof=1) / (rel_halfwidth * abs(x.mean()))) ** 2))
 
 
 def failure_probability(samples, e_required: float, conf: float = 0.95, target_cov: float = 0.1, fit: bool = True,
