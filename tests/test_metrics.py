@@ -324,6 +324,45 @@ def test_contacts_match_brute_force_distances(random_window):
     assert {(int(a), int(b)) for a, b in m.contacts.pairs} == brute
 
 
+def _bridge_extent_by_sampling(a, b, h, point, n, reach):
+    """Extent along the tangent of {p: d(p, a) <= h, d(p, b) <= h}, sampled
+    (coarse pass, then fine passes around both ends)."""
+    t = np.array([-n[1], n[0]])
+
+    def inside(ss, nn):
+        pts = point + ss.ravel()[:, None] * t + nn.ravel()[:, None] * n
+        g = shapely.points(pts)
+        keep = (shapely.distance(g, a) <= h) & (shapely.distance(g, b) <= h)
+        return ss.ravel()[keep], nn.ravel()[keep]
+
+    s0, n0 = inside(*np.meshgrid(np.arange(-reach, reach, 0.01), np.linspace(-3 * h, 3 * h, 41)))
+    ends = []
+    for k, pick in ((np.argmin(s0), np.min), (np.argmax(s0), np.max)):
+        e, ne = s0[k], n0[k]
+        sf, _ = inside(*np.meshgrid(np.arange(e - 0.02, e + 0.02, 0.0002), np.arange(ne - 0.025, ne + 0.025, 0.0002)))
+        ends.append(pick(sf))
+    return ends[1] - ends[0]
+
+
+def test_bridge_length_matches_point_sampling_of_the_films(random_window):
+    # independent of buffer/intersection: points within h of both stones,
+    # their extent along the tangent
+    stones, win = random_window
+    tol = 0.02
+    p = MetricsParams(film=T, contact_tol=tol, quad_segs=64)
+    m = measure_polygons(stones, win, p)
+    h = T + tol / 2
+    s = np.asarray(m.stones, dtype=object)
+    rng = np.random.default_rng(0)
+    for k in rng.choice(m.contacts.m, 3, replace=False):
+        a, b = s[m.contacts.i[k]], s[m.contacts.j[k]]
+        nrm = np.radians(m.contacts.normal[k])
+        n = np.array([np.cos(nrm), np.sin(nrm)])
+        reach = float(np.hypot(*np.ptp(shapely.get_coordinates(a), axis=0))) + 0.5
+        ref = _bridge_extent_by_sampling(a, b, h, m.contacts.point[k], n, reach)
+        assert m.contacts.length[k] == pytest.approx(ref, abs=0.002)
+
+
 def test_tolerance_sensitivity_is_monotone(random_window):
     stones, win = random_window
     df = contact_tolerance_sensitivity((stones, win), [0.0, 0.02, 0.05, 0.1], MetricsParams(film=T))
