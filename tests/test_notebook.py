@@ -11,6 +11,9 @@ NOTEBOOK = Path(__file__).resolve().parents[1] / "studies" / "notebooks" / "post
 def _run(tmp_path, monkeypatch, ds):
     nbformat = pytest.importorskip("nbformat")
     nbclient = pytest.importorskip("nbclient")
+    kernelspec = pytest.importorskip("jupyter_client.kernelspec")
+    if "python3" not in kernelspec.find_kernel_specs():
+        pytest.skip("no python3 Jupyter kernel (install ipykernel)")
     res = tmp_path / "quick"
     res.mkdir()
     ds.to_netcdf(res / "quick.nc")

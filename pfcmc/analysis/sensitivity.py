@@ -51,19 +51,26 @@ def first_order_index(x, y) -> dict:
 
 def delta_indices(X, y, names, seed=None, num_resamples: int = 100, conf_level: float = 0.95) -> pd.DataFrame:
     """SALib delta method on given data; NaN rows with a note when it cannot run."""
-    from SALib.analyze import delta
+    try:
+        from SALib.analyze import delta
+    except ImportError:  # optional dependency
+        delta = None
 
     X = np.asarray(X, float)
     y = np.asarray(y, float)
     ok = np.isfinite(X).all(1) & np.isfinite(y)
     X, y = X[ok], y[ok]
-    bounds = [[float(X[:, j].min()), float(X[:, j].max())] for j in range(X.shape[1])]
     nan = {"delta": np.nan, "delta_conf": np.nan, "S1_delta": np.nan, "S1_delta_conf": np.nan}
     out = {n: dict(nan, note="") for n in names}
+    if delta is None:
+        for n in names:
+            out[n]["note"] = "delta method skipped: SALib is not installed"
+        return pd.DataFrame([{"parameter": n, **v} for n, v in out.items()])
     if X.shape[0] < 10:
         for n in names:
             out[n]["note"] = f"delta method skipped: {X.shape[0]} samples (< 10)"
         return pd.DataFrame([{"parameter": n, **v} for n, v in out.items()])
+    bounds = [[float(X[:, j].min()), float(X[:, j].max())] for j in range(X.shape[1])]
     problem = {"num_vars": len(names), "names": list(names), "bounds": bounds}
     buf = io.StringIO()
     seed_int = int(np.random.default_rng(seed).integers(2**31 - 1))
