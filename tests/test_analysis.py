@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy import stats
 
 from pfcmc.analysis import calibration, data, distributions, regression, reliability, sensitivity
@@ -415,3 +417,36 @@ def test_calibration_needs_modulus():
         calibration.agreement_table(synthetic_study(with_modulus=False))
     with pytest.raises(ConfigError):
         calibration.calibrate(synthetic_study(with_modulus=False))
+
+
+# ----------------------------------------------------------------------------- invariances
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(1, 400), frac=st.floats(0, 1), c1=st.floats(0.5, 0.99), dc=st.floats(0.001, 0.009))
+def test_clopper_pearson_brackets_estimate_and_widens_with_confidence(n, frac, c1, dc):
+    k = int(round(frac * n))
+    lo1, hi1 = reliability.clopper_pearson(k, n, c1)
+    lo2, hi2 = reliability.clopper_pearson(k, n, c1 + dc)
+    assert 0.0 <= lo1 <= k / n <= hi1 <= 1.0
+    assert lo2 <= lo1 + 1e-12 and hi2 >= hi1 - 1e-12
+
+
+def test_linear_fit_unit_change_invariance():
+    rng = np.random.default_rng(24)
+    x = rng.uniform(10, 30, 40)  # AV in %
+    y = 2000 - 25 * x + rng.normal(0, 40, 40)  # MPa
+    a = regression.linear_fit(x, y)
+    b = regression.linear_fit(x / 100.0, y * 1e6)  # AV as a fraction, |E*| in Pa
+    assert b.slope == pytest.approx(a.slope * 100.0 * 1e6, rel=1e-9)
+    assert b.r2 == pytest.approx(a.r2, rel=1e-9) and b.p_value == pytest.approx(a.p_value, rel=1e-6)
+    c = regression.linear_fit(x[::-1], y[::-1])  # sample order does not matter
+    assert c.slope == pytest.approx(a.slope, rel=1e-12)
+
+
+def test_calibration_invariant_to_set_order():
+    ds = synthetic_study(n_replicates=4, seed=25)
+    perm = np.random.default_rng(0).permutation(ds.sizes["set"])
+    shuffled = ds.isel(set=perm).assign_coords(set=np.arange(ds.sizes["set"]))
+    a = calibration.calibrate(ds, n_boot=0)
+    b = calibration.calibrate(shuffled, n_boot=0)
+    assert a.best["friction"] == pytest.approx(b.best["friction"], abs=1e-6)
+    assert a.best["drop_height"] == pytest.approx(b.best["drop_height"], abs=1e-4)
