@@ -30,6 +30,21 @@ def test_measure_cli_reads_a_packing_file_and_prints_json(tmp_path, capsys):
     assert out["n_contacts"]["value"] == 2 * 4 * 3
 
 
+def test_measure_cli_reads_a_saved_packing(tmp_path, capsys):
+    from pfcmc.packing import DepositionDiagnostics, Packing
+
+    polys, win = grid(3)
+    pk = Packing(polygons=tuple(np.asarray(g.exterior.coords)[:-1] for g in polys), particle_ids=np.arange(9),
+                 window=win, film=0.07, box_width=win[2], diagnostics=DepositionDiagnostics(1, 0.1, 0.1, 0.0, 0.0, True),
+                 size=np.ones(9), AI=np.zeros(9), FI=np.zeros(9))
+    f = pk.save(tmp_path / "pk.npz")
+    assert main(["measure", str(f), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    # the packing's own film is used when --film is not given
+    ref = measure_polygons(polys, win, MetricsParams(film=0.07)).values
+    assert out["AV"]["value"] == pytest.approx(ref["AV"]) and out["n_contacts"]["value"] == 12
+
+
 def test_measure_cli_bad_file_is_a_clean_error(tmp_path, capsys):
     f = tmp_path / "bad.npz"
     np.savez(f, coords=np.zeros((3, 2)))

@@ -2,10 +2,9 @@
 
 Input, one of:
 
-* ``PACKING.npz``: a saved packing (``Packing.load`` when the packing module
-  provides it; otherwise an ``.npz`` with ``coords`` (N, 2) and ``offsets``
-  (n + 1,) ragged stone outlines in mm, ``window`` (4,) mm and optionally
-  ``film`` mm);
+* ``PACKING.npz``: a saved packing (``Packing.save``, ``pfcmc deposit``), or
+  a minimal ``.npz`` with ``coords`` (N, 2) and ``offsets`` (n + 1,) ragged
+  stone outlines in mm, ``window`` (4,) mm and optionally ``film`` mm;
 * ``--seed N``: generate and deposit a microstructure with the default
   parameters (pfcmc.generator, pfcmc.deposit; can take minutes);
 * ``--demo N``: a synthetic window of about N Voronoi stones (no deposition,
@@ -36,29 +35,33 @@ def register(sub):
 
 
 def _load_packing(path):
+    """A Packing from an .npz: ``Packing.save`` output, or the minimal
+    coords / offsets / window (+ film) arrays."""
     import numpy as np
 
     from .. import geometry as geo
     from ..errors import ConfigError
     from ..packing import DepositionDiagnostics, Packing
 
-    if hasattr(Packing, "load"):
-        return Packing.load(path)
     try:
         d = np.load(path, allow_pickle=False)
     except (FileNotFoundError, OSError, ValueError) as e:
         raise ConfigError("packing", str(path), "a readable .npz packing file", hint=str(e)) from None
     with d:
-        missing = [k for k in ("coords", "offsets", "window") if k not in d]
+        keys = set(d.files)
+        missing = sorted({"coords", "offsets", "window"} - keys)
         if missing:
             raise ConfigError("packing", str(path), f"an .npz with arrays coords, offsets, window (missing {missing})")
+        full = {"particle_ids", "film", "box_width", "size", "AI", "FI"} <= keys
+        if full and hasattr(Packing, "from_arrays"):
+            return Packing.from_arrays(d)
         polys = geo.from_ragged(d["coords"], d["offsets"])
         return Packing(
             polygons=polys,
-            particle_ids=d["particle_ids"] if "particle_ids" in d else np.arange(len(polys)),
+            particle_ids=d["particle_ids"] if "particle_ids" in keys else np.arange(len(polys)),
             window=tuple(np.asarray(d["window"], float)),
-            film=float(d["film"]) if "film" in d else 0.0,
-            box_width=float(d["box_width"]) if "box_width" in d else float(np.ptp(d["coords"][:, 0])),
+            film=float(d["film"]) if "film" in keys else 0.0,
+            box_width=float(d["box_width"]) if "box_width" in keys else float(np.ptp(d["coords"][:, 0])),
             diagnostics=DepositionDiagnostics(0, 0.0, 0.0, 0.0, 0.0, True),
         )
 
