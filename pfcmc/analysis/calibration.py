@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import itertools
 import logging
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -75,9 +76,11 @@ def agreement_table(ds, lab: LabTable | None = None, primary: float = 10.0) -> p
         for j, f in enumerate(use):
             fi = int(np.flatnonzero(fr_all == f)[0])
             x = E[:, :, fi]
-            mean = np.nanmean(x, axis=1) if np.isfinite(x).any() else np.full(x.shape[0], np.nan)
+            with warnings.catch_warnings():  # sets without a done sample: NaN, ranked last
+                warnings.simplefilter("ignore", RuntimeWarning)
+                mean = np.nanmean(x, axis=1)
+                tab[f"sd_{f:g}Hz"] = np.nanstd(x, axis=1, ddof=1) if x.shape[1] > 1 else np.nan
             tab[f"E_{f:g}Hz"] = mean
-            tab[f"sd_{f:g}Hz"] = np.nanstd(x, axis=1, ddof=1) if x.shape[1] > 1 else np.nan
             z = (mean - m_lab[j]) / s_lab[j]
             tab[f"z_{f:g}Hz"] = z
             tab[f"inside_{f:g}Hz"] = np.abs(z) <= 1.0
