@@ -181,3 +181,27 @@ def test_params_validation():
         Section2Params.from_dict({"kind": "section2", "bogus": 1})
     with pytest.raises(ConfigError):
         Section2Params.from_dict({"spheres": {"n_sphere": 3}})
+
+
+def test_disk_part_uses_deposition_disk_mode_and_same_metrics(monkeypatch):
+    from pfcmc.section2.experiment import disk_packing, measure_disks
+
+    calls = []
+    real = metrics.network_metrics
+
+    def spy(*args, **kw):
+        calls.append(args[0])
+        return real(*args, **kw)
+
+    monkeypatch.setattr(metrics, "network_metrics", spy)
+    params = Section2Params(spheres=SphereParams(box=(30.0, 30.0), cutoff=4.75), offsets=(0.0,),
+                            contact_tol=(0.0, 0.5), disks=DiskParams(n_packings=1, box=(30.0, 60.0), window_height=15.0))
+    tab, _ = measure_disks(params, [np.random.default_rng(5)])
+    assert len(calls) == 2 and list(tab.contact_tol_mm) == [0.0, 0.5]
+    # disks: the packing's stones are circles (64-gons) of diameter = sieve size
+    pk = disk_packing(params, np.random.default_rng(5))
+    for v, d in zip(pk.polygons, pk.size):
+        rad = np.linalg.norm(v - v.mean(axis=0), axis=1)
+        assert np.allclose(rad, rad[0], rtol=1e-6)
+    # a larger tolerance never removes a contact
+    assert tab.n_contacts.iloc[1] >= tab.n_contacts.iloc[0]
