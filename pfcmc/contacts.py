@@ -14,7 +14,7 @@ For each contact:
   between the two stones. Where the stones touch or overlap (d = 0, no
   shortest line) the normal is the minor principal axis of the bridge's area
   (the bridge of two touching bodies is thin across the contact and long
-  along it).
+  along it); for a bridge without area, the centroid-to-centroid direction.
 * ``length``: extent of the bridge along the tangent (the normal turned by
   90 degrees): max - min of the bridge's vertices projected on the tangent.
   Two parallel faces of length L at gap d give L + 2 sqrt(h^2 - d^2 / 4) (the
@@ -181,6 +181,13 @@ def find_contacts(
             normal_vec[touch] = np.column_stack([np.cos(nrm), np.sin(nrm)])
             ok = A > 0
             point[touch[ok]] = np.column_stack([cx, cy])[ok]
+            if not ok.all():
+                # degenerate bridge (no area): centroid-to-centroid direction
+                bad = touch[~ok]
+                ca = shapely.get_coordinates(shapely.centroid(stones[a[bad]]))
+                cb = shapely.get_coordinates(shapely.centroid(stones[b[bad]]))
+                v = cb - ca
+                normal_vec[bad] = v / np.maximum(np.hypot(v[:, 0], v[:, 1]), 1e-300)[:, None]
     ang = np.degrees(np.arctan2(normal_vec[:, 1], normal_vec[:, 0])) % 180.0
     ang[ang >= 180.0] -= 180.0
     # bridge extent along the tangent
