@@ -64,6 +64,24 @@ def test_linear_fit_matches_normal_equations():
     assert fit.r2 == pytest.approx(np.corrcoef(x, y)[0, 1] ** 2, rel=1e-10)
 
 
+def test_mean_response_band():
+    rng = np.random.default_rng(26)
+    x = np.linspace(0, 1, 20)
+    fit = regression.linear_fit(x, 1.0 + 3.0 * x + rng.normal(0, 1.0, x.size), conf=0.9)
+    lo, hi = fit.band(np.array([x.mean(), 0.0]))
+    s = fit.resid_sd
+    t = stats.t.ppf(0.95, 18)
+    assert (hi[0] - lo[0]) / 2 == pytest.approx(t * s / np.sqrt(20))
+    assert (hi[1] - lo[1]) / 2 == pytest.approx(fit.intercept_hi - fit.intercept, rel=1e-9)  # at x = 0: intercept CI
+    # the band at x0 covers the true mean response at the nominal rate
+    hit = 0
+    for _ in range(300):
+        f = regression.linear_fit(x, 1.0 + 3.0 * x + rng.normal(0, 1.0, x.size), conf=0.9)
+        a, b = f.band(0.8)
+        hit += a <= 1.0 + 3.0 * 0.8 <= b
+    assert abs(hit / 300 - 0.9) < 3.5 * np.sqrt(0.09 / 300)
+
+
 def test_slope_interval_covers_at_nominal_rate():
     rng = np.random.default_rng(2)
     x = np.linspace(0, 1, 15)

@@ -42,9 +42,21 @@ class LinearFit:
     p_value: float
     n: int
     conf: float
+    resid_sd: float = float("nan")  # residual standard deviation s, y units
+    x_mean: float = float("nan")
+    sxx: float = float("nan")  # sum of squared x deviations
 
     def predict(self, x) -> np.ndarray:
         return self.intercept + self.slope * np.asarray(x, float)
+
+    def band(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """``conf`` interval of the mean response at ``x``:
+        yhat -+ t s sqrt(1/n + (x - xbar)^2 / Sxx)."""
+        x = np.asarray(x, float)
+        t = stats.t.ppf(0.5 + self.conf / 2.0, self.n - 2)
+        h = t * self.resid_sd * np.sqrt(1.0 / self.n + (x - self.x_mean) ** 2 / self.sxx)
+        y = self.predict(x)
+        return y - h, y + h
 
 
 def _check_conf(conf: float) -> float:
@@ -77,6 +89,8 @@ def linear_fit(x, y, conf: float = 0.95) -> LinearFit:
         intercept_hi=float(r.intercept + t * r.intercept_stderr),
         slope_se=float(r.stderr), intercept_se=float(r.intercept_stderr),
         r2=float(r.rvalue ** 2), p_value=float(r.pvalue), n=int(n), conf=conf,
+        resid_sd=float(np.sqrt(np.sum((y - r.intercept - r.slope * x) ** 2) / (n - 2))),
+        x_mean=float(x.mean()), sxx=float(np.sum((x - x.mean()) ** 2)),
     )
 
 

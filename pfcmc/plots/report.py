@@ -17,6 +17,7 @@ from matplotlib.collections import PolyCollection
 
 from ..analysis import data
 from ..analysis.distributions import fit_all
+from ..analysis.regression import LinearFit
 
 log = logging.getLogger(__name__)
 
@@ -31,8 +32,9 @@ def _grid(n: int, width: float = 4.0, height: float = 3.3):
 
 
 def modulus_vs_metrics(ds, regressions: pd.DataFrame, predictors=("AV", "CN", "ACL", "theta_N")):
-    """|E*| against each metric, one colour per frequency, with the OLS lines
-    and their slope / R^2 (the paper's Figure 11 analogue)."""
+    """|E*| against each metric, one colour per frequency, with the OLS lines,
+    their confidence band of the mean response and slope / R^2 (the paper's
+    Figure 11 analogue)."""
     preds = [p for p in predictors if data.has(ds, p)]
     fig, axes = _grid(len(preds))
     fr = data.frequencies(ds)
@@ -44,9 +46,13 @@ def modulus_vs_metrics(ds, regressions: pd.DataFrame, predictors=("AV", "CN", "A
             row = regressions[(regressions.response == "E_abs") & (regressions.predictor == p) & (regressions.frequency == f)]
             if len(row):
                 r = row.iloc[0]
-                xs = np.linspace(np.nanmin(tab[p]), np.nanmax(tab[p]), 20)
+                xs = np.linspace(np.nanmin(tab[p]), np.nanmax(tab[p]), 40)
                 ax.plot(xs, r.intercept + r.slope * xs, color=c, lw=1.2,
                         label=f"slope {r.slope:.3g}, R$^2$ {r.r2:.2f}")
+                if "resid_sd" in row:
+                    fit = LinearFit(**{k: r[k] for k in LinearFit.__dataclass_fields__})
+                    lo, hi = fit.band(xs)
+                    ax.fill_between(xs, lo, hi, color=c, alpha=0.15, lw=0)
         ax.set_xlabel(data.label(ds, p))
         ax.set_ylabel(data.label(ds, "E_abs"))
         ax.legend(fontsize=6)
