@@ -3,15 +3,15 @@
 # draft mesh. Writes results/quick/quick.nc and results/quick/quick.png.
 name: quick
 description: 2 aggregate sets x 2 friction values, small window, draft preset
-seed: 2026
+seed: 5
 replicates: 2
 mixture:
   gradation: fdot          # FDOT 2018 (paper.md Table 1)
-  cutoff: 4.75             # mm: only the 'typical' coarse stones, fewer particles
+  cutoff: 2.36             # mm: stones retained on #8 (fewer, coarser particles than 1.18)
 deposition:
   drop_height: 0.0         # mm
-  box: [40.0, 120.0]       # mm (width, height) of the generation box
-  window: [40.0, 30.0]     # mm (width, height) of the microstructure window
+  box: [50.0, 150.0]       # mm (width, height) of the generation box
+  window: [50.0, 40.0]     # mm (width, height) of the microstructure window
 coating:
   thickness: 0.06          # mm
 fem:

@@ -16,10 +16,10 @@ ROOT = Path(__file__).resolve().parents[1]
 def tiny(**over):
     d = {
         "name": "tiny",
-        "seed": 11,
+        "seed": 5,
         "replicates": 1,
         "mixture": {"cutoff": 2.36},
-        "deposition": {"box": [40.0, 120.0], "window": [40.0, 30.0]},
+        "deposition": {"box": [50.0, 150.0], "window": [50.0, 40.0]},
         "fem": {"preset": "draft", "frequencies": [10.0]},
         "outputs": {"metrics": True, "modulus": False},
         "parameters": {"method": "grid", "values": {"deposition.friction": [0.0, 0.4]}},
@@ -64,7 +64,7 @@ def test_real_metrics_study_stores_geometry_that_remeasures_to_the_same_metrics(
 def test_real_modulus_study_jobs1_equals_jobs2(tmp_path):
     pytest.importorskip("pfcmc.presets")
     d = tiny(outputs={"metrics": True, "modulus": True},
-             parameters={"method": "list", "sets": [{"deposition.friction": 0.0}]}, replicates=2)
+             parameters={"method": "list", "sets": [{"deposition.friction": 0.4}]}, replicates=3)
     a = run(d, tmp_path / "a", jobs=1)
     b = run(d, tmp_path / "b", jobs=2)
     xr.testing.assert_identical(strip(a), strip(b))

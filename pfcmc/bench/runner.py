@@ -11,7 +11,8 @@ Config keys (``studies/bench_runner.yaml``):
 
 Columns: ``jobs``, ``samples``, ``done``, ``failed``, ``wall_s`` (whole run:
 worker start, all samples, store), ``samples_per_hour`` (samples / wall),
-and the mean per-sample wall time of each stage (``<stage>_s``, done samples).
+``done_per_hour`` (finished samples only: failed ones stop early, so
+``samples_per_hour`` alone would flatter a failing pipeline), and the mean per-sample wall time of each stage (``<stage>_s``, done samples).
 """
 from __future__ import annotations
 
@@ -61,6 +62,7 @@ def run(config: dict) -> pd.DataFrame:
             "failed": int((st == "failed").sum()),
             "wall_s": round(wall, 1),
             "samples_per_hour": round(3600.0 * st.size / wall, 1),
+            "done_per_hour": round(3600.0 * done.sum() / wall, 1),
         }
         for s in ("generate", "deposit", "measure", "mesh", "solve"):
             v = ds[f"time_{s}"].values[done]
