@@ -205,3 +205,14 @@ def test_disk_part_uses_deposition_disk_mode_and_same_metrics(monkeypatch):
         assert np.allclose(rad, rad[0], rtol=1e-6)
     # a larger tolerance never removes a contact
     assert tab.n_contacts.iloc[1] >= tab.n_contacts.iloc[0]
+
+
+def test_grid_solid_fraction_matches_analytic_volume():
+    from pfcmc.section2.spheres import grid_solid_fraction
+
+    c = np.array([[5.0, 5.0, 5.0], [12.0, 5.0, 5.0]])
+    r = np.array([3.0, 2.0])
+    # the second sphere is cut in half by the region's face x = 12
+    f = grid_solid_fraction(c, r, (0, 0, 0), (12, 10, 10), h=0.15)
+    want = (4 / 3 * np.pi * 27 + 0.5 * 4 / 3 * np.pi * 8) / 1200
+    assert np.isclose(f, want, rtol=0.01)

@@ -96,7 +96,7 @@ class Section2Params:
     offsets: tuple = (-10.0, 0.0, 10.0)
     min_section_diameter: float = 0.0
     surface_margin: float | None = None
-    contact_tol: tuple = (0.0, 0.12, 0.5, 1.0)
+    contact_tol: tuple = (0.0, 0.01, 0.12, 0.5, 1.0)
     disks: DiskParams = field(default_factory=DiskParams)
 
     def __post_init__(self):
@@ -260,6 +260,7 @@ def run(params: Section2Params) -> dict:
     info.update({
         "n_spheres": pk.n, "pile_top_mm": pk.top(), "window_z_mm": zw,
         "solid_fraction": pk.solid_fraction(0.0, zw[1]),
+        "interior_fraction": pk.interior_fraction(),
         "max_overlap_mm": pk.diagnostics.max_overlap, "settled": pk.diagnostics.settled,
         "simulated_time_s": pk.diagnostics.simulated_time, "engine": pk.meta.get("engine", ""),
         "time_total_s": time.perf_counter() - t0,
@@ -288,7 +289,9 @@ def write_results(res: dict, out_dir, stem: str = "section2", study_path: str | 
         "",
         f"3D packing: {info['n_spheres']} frictionless spheres ({info['engine']}), pile top "
         f"{info['pile_top_mm']:.1f} mm, window z = {info['window_z_mm'][0]:.1f}..{info['window_z_mm'][1]:.1f} mm, "
-        f"solid fraction in the window {info['solid_fraction']:.3f}, largest shell overlap "
+        f"solid fraction in the window {info['solid_fraction']:.3f} (walls and floor included; "
+        f"{info['interior_fraction']:.3f} in the interior, one largest radius from the walls and floor), "
+        f"largest shell overlap "
         f"{info['max_overlap_mm']:.2g} mm, settled: {info['settled']} after {info['simulated_time_s']:.2f} s simulated.",
         "",
         "Contact: core gap <= 2 t + tol (t = film, contact radius of both rigid-body stages).",

@@ -174,6 +174,18 @@ class SpherePacking:
         pen = np.concatenate([r - c[:, 0], c[:, 0] + r - lx, r - c[:, 1], c[:, 1] + r - ly, r - c[:, 2]])
         return float(max(0.0, pen.max()))
 
+    def interior_fraction(self, margin: float | None = None, h: float = 0.25) -> float:
+        """Solid fraction [1] away from the walls, floor and free surface.
+
+        Region: ``margin`` [mm] (default the largest radius) from each side
+        wall and from the floor, up to the top of the pile less the largest
+        diameter; grid midpoint rule of spacing ``h`` (:func:`grid_solid_fraction`).
+        """
+        m = float(self.radii.max()) if margin is None else float(margin)
+        top = self.top() - 2.0 * float(self.radii.max())
+        lx, ly = self.box
+        return grid_solid_fraction(self.centres, self.radii, (m, m, m), (lx - m, ly - m, top), h)
+
     def solid_fraction(self, z_lo: float = 0.0, z_hi: float | None = None) -> float:
         """Exact sphere volume in the slab z_lo <= z <= z_hi over the slab volume [1].
 
@@ -188,6 +200,33 @@ class SpherePacking:
             raise ConfigError("z_hi", z_hi, f"> z_lo = {z_lo} mm (pile too low for the slab)")
         vol = sphere_slab_volume(self.centres[:, 2], self.radii, z_lo, z_hi).sum()
         return float(vol / (self.box[0] * self.box[1] * (z_hi - z_lo)))
+
+
+def grid_solid_fraction(centres, radii, lower, upper, h: float = 0.25) -> float:
+    """Solid fraction [1] of spheres in the box ``lower``..``upper`` (3-vectors, mm).
+
+    Midpoint rule on a regular grid of spacing about ``h`` [mm] (a cell is
+    solid when its centre lies in a sphere); error O(h / R) on the sphere
+    surfaces. Used for the interior of a packing, away from the walls, where
+    the analytic slab volume cannot separate the wall layers.
+    """
+    from scipy.spatial import cKDTree
+
+    lo, hi = np.asarray(lower, float), np.asarray(upper, float)
+    if lo.shape != (3,) or hi.shape != (3,) or np.any(hi <= lo):
+        raise ConfigError("region", (tuple(lo), tuple(hi)), "lower < upper, 3 coordinates each (mm)")
+    if not h > 0:
+        raise ConfigError("h", h, "> 0 mm")
+    n = np.maximum(np.ceil((hi - lo) / h).astype(int), 1)
+    axes = [lo[k] + (np.arange(n[k]) + 0.5) * (hi[k] - lo[k]) / n[k] for k in range(3)]
+    pts = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    tree = cKDTree(pts)
+    solid = np.zeros(len(pts), bool)
+    c, r = np.asarray(centres, float), np.asarray(radii, float)
+    near = np.all((c + r[:, None] > lo) & (c - r[:, None] < hi), axis=1)
+    for idx in tree.query_ball_point(c[near], r[near]):
+        solid[idx] = True
+    return float(solid.mean())
 
 
 def _below(h, r):
