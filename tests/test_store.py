@@ -166,3 +166,22 @@ def test_run_cli_writes_dataset_and_figure_then_does_nothing(tmp_path, capsys):
     assert (out / "fake.nc").stat().st_mtime_ns == mtime
     assert main(["run", str(f), "--stages", "nope:nothing"]) == 2
     assert main(["run", str(f), "--out", str(out), "--scheduler", "tcp://x:1"]) == 2
+
+
+def test_undecodable_cache_entry_is_recomputed(tmp_path):
+    """A cache entry written by an older format (decode fails) is a miss, not a failure."""
+    from pfcmc.study.cache import StageCache
+
+    out = tmp_path / "u"
+    ref = run(study_dict(), out, jobs=1, stages=fake_table())
+    p = plan(study_dict())
+    cache = StageCache(out / "cache")
+    for s in p.samples:
+        cache.save("deposit", s.keys["deposit"], {"junk": np.zeros(1)}, {"format": "old"})
+    for f in (out / "samples").iterdir():
+        f.unlink()
+    log = tmp_path / "log"
+    again = run(study_dict(), out, jobs=1, stages=fake_table(log=log))
+    assert sum(c.startswith("deposit") for c in read_log(log)) == 12
+    assert (again["status"].values == "done").all()
+    xr.testing.assert_identical(strip(ref), strip(again))

@@ -121,8 +121,13 @@ class _Cached:
             hit = self.cache.load(st.name, self.key)
             if hit is not None:
                 arrays, meta = hit
-                self.time = float(meta.get("__time__", np.nan))
-                return st.decode(arrays, meta)
+                try:
+                    obj = st.decode(arrays, meta)
+                except Exception as exc:  # noqa: BLE001 - an outdated entry is recomputed
+                    log.warning("recomputing %s %s: cache entry does not decode (%s)", st.name, self.key[:12], exc)
+                else:
+                    self.time = float(meta.get("__time__", np.nan))
+                    return obj
         t0 = time.perf_counter()
         obj = compute()
         self.time = time.perf_counter() - t0
@@ -227,10 +232,15 @@ def _solve(sample: Sample, stages: StageTable, cache: StageCache, c_mesh: _Cache
     results, t_total, missing = {}, 0.0, []
     for f in sample.frequencies:
         hit = cache.load(st.name, sample.keys["solve"][f]) if st.encode is not None else None
-        if hit is None:
+        try:
+            rec = None if hit is None else st.decode(*hit)
+        except Exception as exc:  # noqa: BLE001 - an outdated entry is recomputed
+            log.warning("recomputing solve at %g Hz: cache entry does not decode (%s)", f, exc)
+            rec = None
+        if rec is None:
             missing.append(f)
         else:
-            results[f] = st.decode(*hit)
+            results[f] = rec
             t_total += float(hit[1].get("__time__", np.nan))
     if missing:
         try:
