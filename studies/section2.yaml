@@ -10,7 +10,7 @@ spheres:
   # Coarse cut-off 4.75 mm, the paper's "typical" coarse aggregates: with the
   # 1.18 mm cut-off 406 spheres make a layer about 10 mm thick (one largest
   # stone), not the paper's ~70 mm tall 3D packing; with 4.75 mm they reach
-  # about 50 mm.
+  # a pile top about 60 mm (results/section2.md).
   cutoff: 4.75            # mm
   density: 1000.0         # kg/m^3, paper
   film: 0.06              # mm, contact radius (as the 2D deposition stage)
@@ -26,4 +26,4 @@ disks:
   floor_margin: 0.0
   friction: 0.0
   restitution: 0.3        # paper's DEM value
-  max_time: 2.0           # s
+  max_time: 5.0           # s, deposition cap (frictionless piles creep)

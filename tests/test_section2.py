@@ -1,6 +1,8 @@
 """Section-2 experiment: sphere sizes, 3D deposition, planar cuts, shared metric code."""
 from __future__ import annotations
 
+import importlib.util
+
 import numpy as np
 import pytest
 
@@ -10,6 +12,11 @@ from pfcmc.gradation import Gradation
 from pfcmc.section2 import grading, sections
 from pfcmc.section2.experiment import DiskParams, Section2Params, measure_3d, measure_cuts
 from pfcmc.section2.spheres import SphereParams, SpherePacking, SphereDiagnostics, settle_spheres, sphere_slab_volume
+
+
+#: the 3D stage needs MuJoCo (a declared dependency); skip, loudly, where it is missing
+needs_mujoco = pytest.mark.skipif(importlib.util.find_spec("mujoco") is None,
+                                  reason="mujoco not installed (pip install mujoco)")
 
 
 # ---------------------------------------------------------------- grading
@@ -26,9 +33,18 @@ def test_volume_shares_follow_gradation():
     assert np.all(np.diff(d) <= 0)  # coarsest first
 
 
-def test_class_counts_sum_and_paper_count():
+def test_class_counts_round_expected_counts():
+    # expected count of class k ~ share_k / E[d^3]_k, E[d^3] estimated here by
+    # Monte Carlo of the log-uniform law (independent of grading.mean_cube)
+    g = Gradation.fdot()
+    rng = np.random.default_rng(2)
+    m = np.array([np.mean((c.lower * (c.upper / c.lower) ** rng.random(200000)) ** 3) for c in g.classes(1.18)])
+    w = g.class_shares(1.18) / m
+    expected = 406 * w / w.sum()
     d, cls = grading.sample_diameters(406, np.random.default_rng(0), cutoff=1.18)
-    assert len(d) == 406 and cls.min() >= 0
+    counts = np.bincount(cls, minlength=len(m))
+    assert counts.sum() == 406
+    assert np.all(np.abs(counts - expected) < 1.0 + 0.01 * expected)
     with pytest.raises(ConfigError):
         grading.sample_diameters(0, np.random.default_rng(0))
 
@@ -101,6 +117,7 @@ def test_ball_network_chain_and_threshold():
 
 
 # ---------------------------------------------------------------- 3D engine
+@needs_mujoco
 def test_sphere_stack_rests_at_analytic_heights():
     # a box just wider than one sphere forces a vertical stack: centres at (2k + 1)(r + t)
     p = SphereParams(n_spheres=3, box=(4.3, 4.3), film=0.06, timestep=1e-4, max_time=1.0, settle_speed=0.5)
@@ -119,6 +136,7 @@ def small_packing():
     return deposit_spheres(p, 7), p
 
 
+@needs_mujoco
 def test_small_packing_no_overlap_inside_box(small_packing):
     pk, p = small_packing
     assert pk.diagnostics.settled
@@ -133,6 +151,7 @@ def test_small_packing_no_overlap_inside_box(small_packing):
     assert pk.top() < 0.8 * (4 / 3 * np.pi * (pk.radii ** 3).sum()) / (0.25 * 900)
 
 
+@needs_mujoco
 def test_deposition_is_deterministic():
     p = SphereParams(n_spheres=12, box=(20.0, 20.0), cutoff=4.75, timestep=2e-4, max_time=0.6)
     from pfcmc.section2.spheres import deposit_spheres
@@ -141,6 +160,7 @@ def test_deposition_is_deterministic():
     assert np.array_equal(a.centres, b.centres) and np.array_equal(a.radii, b.radii)
 
 
+@needs_mujoco
 def test_same_metric_code_for_3d_and_cuts(small_packing, monkeypatch):
     pk, p = small_packing
     calls = []

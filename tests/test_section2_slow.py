@@ -4,6 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+pytest.importorskip("mujoco")
+
 from pfcmc.section2.experiment import DiskParams, Section2Params, measure_3d, measure_cuts
 from pfcmc.section2.spheres import SphereParams, deposit_spheres
 

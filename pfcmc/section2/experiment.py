@@ -294,6 +294,7 @@ def write_results(res: dict, out_dir, stem: str = "section2", study_path: str | 
         f"largest shell overlap "
         f"{info['max_overlap_mm']:.2g} mm, settled: {info['settled']} after {info['simulated_time_s']:.2f} s simulated.",
         "",
+        *_disk_note(res["table"]),
         "Contact: core gap <= 2 t + tol (t = film, contact radius of both rigid-body stages).",
         "CN, FA: pfcmc.metrics.network_metrics (floating aggregates excluded from CN).",
         "",
@@ -309,6 +310,16 @@ def write_results(res: dict, out_dir, stem: str = "section2", study_path: str | 
     mdp = out / f"{stem}.md"
     mdp.write_text("\n".join(md))
     return [csv, mdp]
+
+
+def _disk_note(table: pd.DataFrame) -> list[str]:
+    d = table[table.part == "2D gravimetric"]
+    if d.empty:
+        return []
+    per = d.drop_duplicates("sample")
+    k = int(per.settled.astype(bool).sum())
+    return [f"2D packings: {len(per)} frictionless disk packings; {k} met the deposition stage's settling "
+            "criterion before its time cap (frictionless piles creep; the others stopped at the cap).", ""]
 
 
 def run_file(path, out_dir="results") -> dict:
