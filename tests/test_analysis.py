@@ -430,6 +430,15 @@ def test_calibration_one_parameter_and_boundary_optimum():
     assert c.best["friction"] == pytest.approx(0.4) and c.on_boundary == ("friction",)
 
 
+def test_calibration_refuses_a_parameter_without_data_spread():
+    # only one friction value has done samples: the surrogate cannot say anything about friction
+    ds = synthetic_study(frictions=(0.0, 0.4), drop_heights=(0.0,), n_replicates=2, frequencies=(10.0,),
+                         failed=[(0, 0), (0, 1)], seed=27)
+    with pytest.raises(ConfigError):
+        calibration.calibrate(ds, n_boot=0)
+    assert calibration.agreement_table(ds).iloc[0].set == 1  # the ranking still works
+
+
 def test_calibration_needs_modulus():
     with pytest.raises(ConfigError):
         calibration.agreement_table(synthetic_study(with_modulus=False))

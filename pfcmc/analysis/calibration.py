@@ -219,7 +219,12 @@ def _minimise(surfaces, lo, hi, m, s, n_grid: int = 21, levels: int = 4) -> np.n
 def _surfaces(P, E, use_idx, params, lo, hi):
     S, R, _ = E.shape
     Prep = np.repeat(P, R, axis=0)
-    return tuple(fit_surface(Prep, E[:, :, fi].reshape(-1), params, lo, hi) for fi in use_idx)
+    surfs = tuple(fit_surface(Prep, E[:, :, fi].reshape(-1), params, lo, hi) for fi in use_idx)
+    for surf in surfs:
+        missing = [p for i, p in enumerate(params) if (i,) not in surf.terms]
+        if missing:
+            raise ConfigError("parameter sets", missing, ">= 2 values with done samples for every calibrated parameter")
+    return surfs
 
 
 def calibrate(ds, lab: LabTable | None = None, parameters=None, n_boot: int = 200, seed=0, conf: float = 0.9) -> Calibration:

@@ -87,7 +87,10 @@ def modulus_by_set(ds, lab=None):
         tab = data.sample_table(ds, frequency=f)
         x = params[0] if params else "set"
         hue = params[1] if len(params) > 1 else None
-        sns.stripplot(data=tab, x=x, y="E_abs", hue=hue, dodge=hue is not None, ax=ax, size=4, palette="viridis")
+        if hue is not None:
+            sns.stripplot(data=tab, x=x, y="E_abs", hue=hue, dodge=True, ax=ax, size=4, palette="viridis")
+        else:
+            sns.stripplot(data=tab, x=x, y="E_abs", ax=ax, size=4, color="C0")
         if lab is not None and min(lab.frequency) <= f <= max(lab.frequency):
             m, s = float(lab.mean_at(f)), float(lab.std_at(f))
             ax.axhspan(m - s, m + s, color="0.8", alpha=0.5, zorder=0, label="lab mean $\\pm$ std")
