@@ -49,3 +49,32 @@ def test_deposited_window_is_consistent(packing):
 def test_deposited_window_tolerance_sensitivity(packing):
     df = contact_tolerance_sensitivity(packing, [0.0, 0.01, 0.05, 0.2], MetricsParams(film=packing.film or 0.06))
     assert np.all(np.diff(df["n_contacts"]) >= 0) and np.all(np.diff(df["FA_pct"]) <= 0)
+
+
+def test_mechanical_floating_contains_the_topological_one(packing):
+    """FEM layer on the same window: a stone with fewer than two contacts or
+    outside the load-path clusters is bridged to nothing that carries load, so
+    it carries (almost) no stress; stones the mesh dropped carry none."""
+    from dataclasses import fields, replace
+
+    from pfcmc.fem import solve
+    from pfcmc.mesh import mesh
+    from pfcmc.metrics import mechanical_floating
+    from pfcmc.presets import preset
+
+    mp, fp = preset("draft")
+    if "min_angle" in {f.name for f in fields(mp)}:
+        mp = replace(mp, min_angle=0.3)  # exploratory window: accept slivers at thin bridges
+    me = mesh(packing, mp)
+    mod = solve(me, [10.0], fp, fields=True)
+    t = packing.film or 0.06
+    # the mesh closes cusps next to bridges with radius c (films up to 2 c
+    # apart join there): a contact tolerance of 2 c makes every meshed
+    # connection a contact, so topological FA are dead ends in the mesh too
+    c = getattr(mp, "closing", None)
+    c = t / 2 if c is None else c
+    m = measure(packing, MetricsParams(film=t, contact_tol=2 * c))
+    mm = mechanical_floating(m, mod)
+    assert np.all(mm.floating_mech[m.floating])
+    assert np.all(mm.floating_mech[np.isin(m.particle, me.dropped_particles)])
+    assert mm.values["FA_mech"] >= m.values["FA"]
