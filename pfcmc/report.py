@@ -214,6 +214,9 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
             _fig(lambda: plots.fitted_pdfs(allx, data.label(ds, "E_abs"), f"|E*| at {f_main:g} Hz, all sets"),
                  "fig_modulus_pdf", "fitted pdfs of |E*|")
         _fig(lambda: plots.modulus_by_set(ds, params.lab), "fig_modulus_by_set", "|E*| per set")
+        if any(x.size >= 5 for x in data.modulus_samples(ds, f_main).values()):
+            _fig(lambda: plots.modulus_pdfs_by_set(ds, f_main, 5, params.lab), "fig_modulus_pdf_by_set",
+                 "fitted pdf of |E*| per set")
     sf = distributions.shape_fits(ds, n_boot=params.n_boot_gof, seed=params.seed)
     if len(sf):
         L += ["### Generated aggregates: AI and FI", "", _md(sf), ""]

@@ -84,6 +84,17 @@ def test_figure_axes_carry_units_from_attrs():
     plots.close(fig)
 
 
+def test_per_set_pdfs_only_for_sets_with_enough_samples():
+    from pfcmc.plots import report as plots
+
+    ds = synthetic_study(frictions=(0.0, 0.4), drop_heights=(0.0, 10.0), n_replicates=6, failed=[(0, 0), (0, 1)], seed=7)
+    fig = plots.modulus_pdfs_by_set(ds, 10.0, min_samples=5)
+    shown = [ax for ax in fig.axes if ax.get_visible()]
+    assert len(shown) == 3  # set 0 has 4 done samples only
+    assert all(ax.get_xlabel() == "dynamic modulus |E*| [MPa]" for ax in shown)
+    plots.close(fig)
+
+
 def test_gallery_draws_the_stored_outlines():
     from pfcmc.plots import report as plots
 

@@ -123,6 +123,30 @@ def fitted_pdfs(x, xlabel: str, title: str = "", targets=None):
     return fig
 
 
+def modulus_pdfs_by_set(ds, frequency: float, min_samples: int = 5, lab=None):
+    """Per parameter set (with >= ``min_samples`` done samples): histogram of
+    |E*| at ``frequency`` [Hz] and the AIC-best fitted pdf."""
+    samples = {s: x for s, x in data.modulus_samples(ds, frequency).items() if x.size >= max(3, min_samples)}
+    fig, axes = _grid(max(1, len(samples)), width=3.6, height=2.8)
+    params = data.varied_parameters(ds)
+    sets = list(np.asarray(ds["set"].values))
+    for ax, (s, x) in zip(axes, samples.items()):
+        sns.histplot(x, stat="density", ax=ax, color="0.75", bins="auto")
+        if np.ptp(x) > 0:
+            best = fit_all(x)[0]
+            xs = np.linspace(x.min() - 0.2 * np.ptp(x), x.max() + 0.2 * np.ptp(x), 200)
+            ax.plot(xs, best.pdf(xs), "C3-", lw=1.3, label=best.family)
+            ax.legend(fontsize=6)
+        if lab is not None:
+            ax.axvline(float(lab.mean_at(frequency)), color="0.3", ls=":", lw=1)
+        i = sets.index(s)
+        ax.set_title(", ".join(f"{p}={ds[p].values[i]:g}" for p in params if ds[p].dtype.kind in "fiu"), fontsize=7)
+        ax.set_xlabel(data.label(ds, "E_abs"))
+        ax.set_ylabel("probability density [1/MPa]")
+    fig.suptitle(f"|E*| per parameter set at {data.nearest_frequency(ds, frequency):g} Hz (dotted: lab mean)")
+    return fig
+
+
 def reliability(rel: pd.DataFrame, ds):
     """P_f per parameter set with Clopper-Pearson intervals, one panel per frequency."""
     fr = sorted(rel.frequency.unique())
@@ -239,5 +263,5 @@ def close(fig) -> None:
     plt.close(fig)
 
 
-__all__ = ["modulus_vs_metrics", "cn_vs_av", "modulus_by_set", "fitted_pdfs", "reliability", "convergence",
+__all__ = ["modulus_vs_metrics", "cn_vs_av", "modulus_by_set", "fitted_pdfs", "modulus_pdfs_by_set", "reliability", "convergence",
            "calibration", "gallery", "stress_map", "close"]
