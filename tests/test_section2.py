@@ -236,3 +236,33 @@ def test_grid_solid_fraction_matches_analytic_volume():
     f = grid_solid_fraction(c, r, (0, 0, 0), (12, 10, 10), h=0.15)
     want = (4 / 3 * np.pi * 27 + 0.5 * 4 / 3 * np.pi * 8) / 1200
     assert np.isclose(f, want, rtol=0.01)
+
+
+def test_cli_rejects_wrong_kind(tmp_path, capsys):
+    from pfcmc.cli import main
+
+    f = tmp_path / "s.yaml"
+    f.write_text("kind: study\n")
+    assert main(["section2", str(f), "--out", str(tmp_path)]) == 2
+    assert "section2" in capsys.readouterr().err
+    assert not (tmp_path / "s.csv").exists()
+
+
+@needs_mujoco
+def test_cli_writes_side_by_side_tables(tmp_path):
+    import pandas as pd
+
+    from pfcmc.cli import main
+
+    f = tmp_path / "tiny.yaml"
+    f.write_text(
+        "kind: section2\nseed: 3\nspheres: {n_spheres: 15, box: [25.0, 25.0], timestep: 2.0e-4, max_time: 0.8}\n"
+        "offsets: [-4.0, 0.0, 4.0]\nsurface_margin: 0.0\ncontact_tol: [0.0, 1.0]\n"
+    )
+    assert main(["section2", str(f), "--out", str(tmp_path), "--no-2d"]) == 0
+    tab = pd.read_csv(tmp_path / "tiny.csv")
+    # one 3D row and six cut rows per tolerance
+    assert (tab.part == "3D spheres").sum() == 2 and (tab.part == "2D cuts").sum() == 12
+    assert set(tab[tab.part == "2D cuts"]["sample"]) == {f"{a} = {v:g} mm" for a in "XY" for v in (8.5, 12.5, 16.5)}
+    md = (tmp_path / "tiny.md").read_text()
+    assert "Side by side" in md and "run time" in md

@@ -15,26 +15,9 @@ def register(sub):
 
 
 def _main(args) -> int:
-    from dataclasses import replace
-    from pathlib import Path
+    from ..section2.experiment import run_file
 
-    import yaml
-
-    from ..errors import ConfigError
-    from ..section2.experiment import Section2Params, run, write_results
-
-    path = Path(args.study)
-    try:
-        cfg = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError("study file", str(path), "an existing YAML file") from None
-    if not isinstance(cfg, dict) or cfg.get("kind") != "section2":
-        raise ConfigError("kind", cfg.get("kind") if isinstance(cfg, dict) else cfg, "'section2'")
-    params = Section2Params.from_dict(cfg)
-    if args.no_2d:
-        params = replace(params, disks=replace(params.disks, enabled=False))
-    res = run(params)
-    files = write_results(res, args.out, path.stem, path.as_posix())
+    res = run_file(args.study, args.out, disks=not args.no_2d)
     print(res["summary"].to_string(index=False))
-    print("wrote " + ", ".join(str(f) for f in files))
+    print("wrote " + ", ".join(str(f) for f in res["files"]))
     return 0

@@ -322,8 +322,11 @@ def _disk_note(table: pd.DataFrame) -> list[str]:
             "criterion before its time cap (frictionless piles creep; the others stopped at the cap).", ""]
 
 
-def run_file(path, out_dir="results") -> dict:
-    """Run a ``kind: section2`` study file and write results/<stem>.csv/.md."""
+def run_file(path, out_dir="results", disks: bool = True) -> dict:
+    """Run a ``kind: section2`` study file and write results/<stem>.csv/.md
+    (``disks=False`` skips the 2D gravimetric part)."""
+    from dataclasses import replace
+
     import yaml
 
     path = Path(path)
@@ -334,6 +337,8 @@ def run_file(path, out_dir="results") -> dict:
     if not isinstance(cfg, dict) or cfg.get("kind") != "section2":
         raise ConfigError("kind", cfg.get("kind") if isinstance(cfg, dict) else cfg, "'section2'")
     params = Section2Params.from_dict(cfg)
+    if not disks:
+        params = replace(params, disks=replace(params.disks, enabled=False))
     res = run(params)
     res["files"] = write_results(res, out_dir, path.stem, path.as_posix())
     return res

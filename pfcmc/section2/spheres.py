@@ -57,7 +57,11 @@ class SphereParams:
 
     n_spheres : number of spheres [1] (paper: 406)
     box : (Lx, Ly) inner box size [mm] (paper: 60 x 60)
-    cutoff : smallest sieve of the coarse fraction [mm]
+    cutoff : smallest sieve of the coarse fraction [mm]. Assumption: default
+        4.75 mm, the paper's "typical" coarse aggregates. 406 spheres of the
+        whole coarse fraction (1.18 mm cut-off) make a layer about 10 mm
+        thick, one largest stone, not the paper's 60 x 60 x 70 mm packing;
+        retained on 4.75 mm they pile about 60 mm high.
     density : sphere density [kg/m^3] (paper: 1000)
     timestep : engine step [s]
     initial_fraction : solid fraction of the random initial column [1]
@@ -75,7 +79,7 @@ class SphereParams:
 
     n_spheres: int = 406
     box: tuple[float, float] = (60.0, 60.0)
-    cutoff: float = 1.18
+    cutoff: float = 4.75
     density: float = 1000.0
     timestep: float = 1e-4
     initial_fraction: float = 0.25
