@@ -77,3 +77,11 @@ def test_network_picture_draws_every_contact(tmp_path):
     plt.close(fig)
     p = save_network_png(m, tmp_path / "net.png")
     assert p.exists() and p.stat().st_size > 1000
+
+
+def test_measure_cli_film_from_binder(capsys):
+    from pfcmc.coating import film_thickness_from_binder
+
+    assert main(["measure", "--demo", "40", "--binder", "6.5"]) == 0
+    out = capsys.readouterr().out
+    assert f"{film_thickness_from_binder():.4f} mm" in out and "film 0.0342" in out

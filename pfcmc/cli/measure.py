@@ -22,7 +22,12 @@ def register(sub):
     src.add_argument("packing", nargs="?", help="saved packing (.npz)")
     src.add_argument("--seed", type=int, help="generate and deposit a window with default parameters")
     src.add_argument("--demo", type=int, metavar="N", help="synthetic window of about N Voronoi stones")
-    p.add_argument("--film", type=float, default=None, help="mortar film thickness t, mm (default 0.06)")
+    film = p.add_mutually_exclusive_group()
+    film.add_argument("--film", type=float, default=None, help="mortar film thickness t, mm (default 0.06)")
+    film.add_argument("--binder", type=float, metavar="PB",
+                      help="film from binder content PB (%% of mix) and the FDOT gradation (surface-area method)")
+    p.add_argument("--basis", choices=("binder", "mortar"), default="binder",
+                   help="with --binder: binder film over all aggregate, or mortar film over the coarse stones")
     p.add_argument("--tol", type=float, default=0.0, help="contact tolerance, mm (gap <= 2 t + tol; default 0)")
     p.add_argument("--no-boundary", action="store_true",
                    help="platen contacts do not count in the fewer-than-two-contacts rule")
@@ -72,6 +77,12 @@ def _main(args) -> int:
     from ..metrics import MetricsParams, contact_tolerance_sensitivity, measure, measure_polygons
 
     kw = {"contact_tol": args.tol, "count_boundary": not args.no_boundary}
+    if args.binder is not None:
+        from ..coating import BinderFilmParams, film_thickness_from_binder
+
+        args.film = film_thickness_from_binder(None, BinderFilmParams(binder_content=args.binder, basis=args.basis))
+        print(f"film from binder content {args.binder:g} % ({args.basis} basis, FDOT gradation): {args.film:.4f} mm",
+              file=sys.stderr if args.json else sys.stdout)
     if args.film is not None:
         kw["film"] = args.film
     params = MetricsParams(**kw)
