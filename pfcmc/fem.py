@@ -33,9 +33,10 @@ Efficiency
 Assumption (constant Poisson ratio, :mod:`pfcmc.materials`): every mortar
 elastic constant is ``G*(w)`` times a real number, so the stiffness is
 ``K(w) = K_agg + G*(w) K_mortar`` with ``K_mortar`` assembled once for a unit
-shear modulus; then one complex sparse factorisation per frequency
-(``solver="direct"``), or one factorisation reused as the preconditioner of
-GMRES at the other frequencies (``solver="reuse"``).
+shear modulus; then either one factorisation per frequency
+(``solver="direct"``), or one real factorisation reused as the preconditioner
+of GMRES at every frequency (``solver="reuse"``, the default: measured
+faster, results/bench_fem.md).
 
 Safety: before solving, the element graph (elements sharing an edge: a shared
 vertex is a hinge and transmits no moment) is split into connected components
@@ -86,8 +87,10 @@ class FemParams:
         Bottom edge condition (see module docstring).
     top : "traction" | "platen"
     sides : "free" | "rollers"
-    solver : "direct" | "reuse"
-        One factorisation per frequency, or one reused as preconditioner.
+    solver : "reuse" | "direct"
+        One real factorisation reused as the GMRES preconditioner at every
+        frequency (default), or one direct factorisation per frequency
+        (see :func:`solve_system`).
     rtol : float
         GMRES relative tolerance for ``solver="reuse"``.
     residual_tol : float
@@ -103,8 +106,8 @@ class FemParams:
     support: str = "fixed"
     top: str = "traction"
     sides: str = "free"
-    solver: str = "direct"
-    rtol: float = 1e-10
+    solver: str = "reuse"
+    rtol: float = 1e-9
     residual_tol: float = 1e-6
     edge_tol: float = 1e-7
 
@@ -462,45 +465,92 @@ def _check_solution(K, u, f, tol, what):
 
 
 def _factor(K):
+    """SuperLU of a real matrix with a positive-definite symmetric part (no pivoting needed)."""
     try:
-        return spla.splu(K.tocsc())
+        return spla.splu(K.tocsc(), permc_spec="MMD_AT_PLUS_A",
+                         options=dict(SymmetricMode=True, DiagPivotThresh=0.0))
     except RuntimeError as exc:  # "Factor is exactly singular"
         raise SolverError(f"sparse factorisation failed: {exc}") from None
+
+
+def _real_equivalent(K: sp.spmatrix) -> sp.csc_matrix:
+    """The 2n x 2n real form [[A, -B], [B, A]] of K = A + iB, interleaved per DOF.
+
+    Interleaving keeps the sparsity of K (2 x 2 blocks), so the fill-reducing
+    ordering of the real problem applies. Its symmetric part is
+    block-diag(A, A), positive definite: LU without pivoting is stable.
+    """
+    n = K.shape[0]
+    A = K.real.tocoo()
+    B = K.imag.tocoo()
+    r = np.concatenate([2 * A.row, 2 * A.row + 1, 2 * B.row, 2 * B.row + 1])
+    c = np.concatenate([2 * A.col, 2 * A.col + 1, 2 * B.col + 1, 2 * B.col])
+    v = np.concatenate([A.data, A.data, -B.data, B.data])
+    return sp.csc_matrix((v, (r, c)), shape=(2 * n, 2 * n))
+
+
+def _direct(K, f):
+    lu = _factor(_real_equivalent(K))
+    b = np.zeros(2 * len(f))
+    b[0::2] = f.real
+    b[1::2] = f.imag
+    x = lu.solve(b)
+    return x[0::2] + 1j * x[1::2]
 
 
 def solve_system(system: System, G: Sequence[complex], params: FemParams = FemParams()):
     """Solve ``(Ka + G_k Km) u = f`` for each mortar shear modulus ``G_k`` [MPa].
 
+    ``solver="direct"``: one factorisation per frequency of the real
+    equivalent of the complex system (SuperLU's complex kernels are an order
+    of magnitude slower than its real ones). ``solver="reuse"``: one real
+    factorisation of the SPD matrix ``P = Ka + c Km``, ``c`` the geometric
+    mean of ``|G_k|``, used as the preconditioner of GMRES at every
+    frequency. The preconditioned operator is ``I + (G - c) P^-1 Km``, whose
+    eigenvalues lie on the segment from 1 to ``G / c`` (``c P^-1 Km`` has its
+    spectrum in [0, 1)), away from 0 for any phase angle below 90 degrees, so
+    GMRES converges in a few tens of iterations whatever the mesh. A failed
+    GMRES falls back to the direct solve.
+
     Returns ``(u_red (nf, ndof) complex, info dict)``.
     """
     G = np.asarray(G, dtype=complex)
     out = np.zeros((len(G), system.Ka.shape[0]), complex)
-    iters, res = [], []
-    lu = None
+    iters, res, how = [], [], []
     f = system.f.astype(complex)
+    lu = None
+    if params.solver == "reuse":
+        c = float(np.exp(np.mean(np.log(np.maximum(np.abs(G), 1e-300)))))
+        lu = _factor((system.Ka + c * system.Km).tocsc())
+
+        def prec(v):
+            v = np.asarray(v)
+            return lu.solve(np.ascontiguousarray(v.real)) + 1j * lu.solve(np.ascontiguousarray(v.imag))
+
+        M = spla.LinearOperator(system.Ka.shape, matvec=prec, dtype=complex)
     for k, g in enumerate(G):
-        K = (system.Ka + g * system.Km).astype(complex)
-        if lu is None or params.solver == "direct":
-            lu = _factor(K)
-            u = lu.solve(f)
+        K = (system.Ka + g * system.Km).tocsr()
+        if lu is None:
+            u = _direct(K, f)
             iters.append(0)
+            how.append("direct")
         else:
-            M = spla.LinearOperator(K.shape, matvec=lu.solve, dtype=complex)
             count = [0]
 
             def cb(_):
                 count[0] += 1
 
-            u, status = spla.gmres(K, f, x0=lu.solve(f), M=M, rtol=params.rtol, atol=0.0, restart=50,
-                                   maxiter=20, callback=cb, callback_type="pr_norm")
-            if status != 0:
-                log.info("GMRES with reused factorisation did not converge; refactorising")
-                lu = _factor(K)
-                u = lu.solve(f)
+            u, status = spla.gmres(K, f, x0=prec(f), M=M, rtol=params.rtol, atol=0.0, restart=100,
+                                   maxiter=3, callback=cb, callback_type="pr_norm")
             iters.append(count[0])
+            how.append("gmres")
+            if status != 0 or not np.all(np.isfinite(u)):
+                log.info("GMRES with the reused factorisation did not converge; direct solve")
+                u = _direct(K, f)
+                how[-1] = "direct (gmres failed)"
         res.append(_check_solution(K, u, f, params.residual_tol, f"G* = {g:.4g} MPa"))
         out[k] = u
-    return out, {"gmres_iterations": iters, "relative_residual": res}
+    return out, {"gmres_iterations": iters, "relative_residual": res, "method": how}
 
 
 def _element_stress(system: System, u_full: np.ndarray, G: complex):
