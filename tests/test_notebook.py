@@ -35,7 +35,8 @@ def test_notebook_rebuilds_main_figures(tmp_path, monkeypatch):
     nb = _run(tmp_path, monkeypatch, synthetic_study(seed=1, failed=[(3, 0)]))
     errors = [o for c in nb.cells for o in c.get("outputs", []) if o.get("output_type") == "error"]
     assert not errors
-    # figures: metrics, CN-AV, |E*| pdf, AI, FI, reliability, convergence, calibration, gallery
-    assert _images(nb) == 9
+    # figures: metrics, CN-AV, |E*| pdf, |E*| per set, AI, FI, reliability, convergence, calibration, gallery
+    # (no per-set pdfs: 3 replicates per set)
+    assert _images(nb) == 10
     text = "".join(o.get("text", "") for c in nb.cells for o in c.get("outputs", []))
     assert "done samples: 35 of 36" in text
