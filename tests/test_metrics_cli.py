@@ -85,3 +85,21 @@ def test_measure_cli_film_from_binder(capsys):
     assert main(["measure", "--demo", "40", "--binder", "6.5"]) == 0
     out = capsys.readouterr().out
     assert f"{film_thickness_from_binder():.4f} mm" in out and "film 0.0342" in out
+
+
+def test_tolerance_sensitivity_plot_shows_the_table():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from pfcmc.metrics import contact_tolerance_sensitivity
+    from pfcmc.plots.metrics import plot_tolerance_sensitivity
+
+    polys, win = grid(4, 5.0, 0.13)  # gap 0.13 > 2t: contacts only from tol 0.01 on
+    df = contact_tolerance_sensitivity((polys, win), [0.0, 0.02], MetricsParams(film=0.06))
+    assert df["n_contacts"].tolist() == [0, 24] and df["FA_pct"].tolist() == [100.0, 0.0]
+    ax, ax2 = plot_tolerance_sensitivity(df)
+    (cn,), (fa,) = ax.get_lines(), ax2.get_lines()
+    assert np.allclose(cn.get_xdata(), [0.0, 0.02]) and np.allclose(fa.get_ydata(), df["FA_pct"])
+    plt.close(ax.figure)

@@ -103,3 +103,24 @@ def save_network_png(metrics, path, title: str | None = None, dpi: int = 150) ->
     plt.close(fig)
     log.info("wrote %s", path)
     return path
+
+
+def plot_tolerance_sensitivity(df, ax=None):
+    """CN (left axis) and FA [%] (right axis) against the contact tolerance [mm].
+
+    ``df``: the table of :func:`pfcmc.metrics.contact_tolerance_sensitivity`
+    (or any with columns contact_tol_mm, CN, FA_pct). Returns (ax, ax_right).
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5, 3.5))
+    x = df["contact_tol_mm"].to_numpy()
+    ax.plot(x, df["CN"].to_numpy(), "o-", color=BACKBONE, label="CN")
+    ax.set_xlabel("contact tolerance [mm] (contact: gap <= 2 t + tol)")
+    ax.set_ylabel("CN [1]", color=BACKBONE)
+    ax2 = ax.twinx()
+    ax2.plot(x, df["FA_pct"].to_numpy(), "s--", color=FLOATING, label="FA")
+    ax2.set_ylabel("FA [%]", color=FLOATING)
+    ax.grid(alpha=0.3)
+    return ax, ax2
