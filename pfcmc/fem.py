@@ -465,7 +465,12 @@ def _check_solution(K, u, f, tol, what):
 
 
 def _factor(K):
-    """SuperLU of a real matrix with a positive-definite symmetric part (no pivoting needed)."""
+    """SuperLU with a fill-reducing ordering of K + K^T and diagonal pivots.
+
+    K = Ka + G Km with Ka, Km symmetric positive (semi)definite and
+    Re G, Im G >= 0 has a positive-definite Hermitian part, so LU without
+    row pivoting is stable (real SPD matrices as a special case).
+    """
     try:
         return spla.splu(K.tocsc(), permc_spec="MMD_AT_PLUS_A",
                          options=dict(SymmetricMode=True, DiagPivotThresh=0.0))
@@ -473,37 +478,15 @@ def _factor(K):
         raise SolverError(f"sparse factorisation failed: {exc}") from None
 
 
-def _real_equivalent(K: sp.spmatrix) -> sp.csc_matrix:
-    """The 2n x 2n real form [[A, -B], [B, A]] of K = A + iB, interleaved per DOF.
-
-    Interleaving keeps the sparsity of K (2 x 2 blocks), so the fill-reducing
-    ordering of the real problem applies. Its symmetric part is
-    block-diag(A, A), positive definite: LU without pivoting is stable.
-    """
-    n = K.shape[0]
-    A = K.real.tocoo()
-    B = K.imag.tocoo()
-    r = np.concatenate([2 * A.row, 2 * A.row + 1, 2 * B.row, 2 * B.row + 1])
-    c = np.concatenate([2 * A.col, 2 * A.col + 1, 2 * B.col + 1, 2 * B.col])
-    v = np.concatenate([A.data, A.data, -B.data, B.data])
-    return sp.csc_matrix((v, (r, c)), shape=(2 * n, 2 * n))
-
-
 def _direct(K, f):
-    lu = _factor(_real_equivalent(K))
-    b = np.zeros(2 * len(f))
-    b[0::2] = f.real
-    b[1::2] = f.imag
-    x = lu.solve(b)
-    return x[0::2] + 1j * x[1::2]
+    return _factor(K).solve(f)
 
 
 def solve_system(system: System, G: Sequence[complex], params: FemParams = FemParams()):
     """Solve ``(Ka + G_k Km) u = f`` for each mortar shear modulus ``G_k`` [MPa].
 
-    ``solver="direct"``: one factorisation per frequency of the real
-    equivalent of the complex system (SuperLU's complex kernels are an order
-    of magnitude slower than its real ones). ``solver="reuse"``: one real
+    ``solver="direct"``: one complex factorisation per frequency.
+    ``solver="reuse"``: one real
     factorisation of the SPD matrix ``P = Ka + c Km``, ``c`` the geometric
     mean of ``|G_k|``, used as the preconditioner of GMRES at every
     frequency. The preconditioned operator is ``I + (G - c) P^-1 Km``, whose
