@@ -88,6 +88,7 @@ class Section2Params:
         [mm] (Assumption: default 0, every section counts)
     surface_margin : window top below the pile top [mm]; None = largest diameter
     contact_tol : contact tolerances swept [mm] (added to 2 t)
+    replicates_3d : number of 3D packings (paper: 1), each cut six times
     disks : DiskParams
     """
 
@@ -97,6 +98,7 @@ class Section2Params:
     min_section_diameter: float = 0.0
     surface_margin: float | None = None
     contact_tol: tuple = (0.0, 0.01, 0.12, 0.5, 1.0)
+    replicates_3d: int = 1
     disks: DiskParams = field(default_factory=DiskParams)
 
     def __post_init__(self):
@@ -111,6 +113,8 @@ class Section2Params:
         if not tols or any(not (t >= 0 and np.isfinite(t)) for t in tols):
             raise ConfigError("contact_tol", self.contact_tol, "a non-empty list of tolerances >= 0 mm")
         object.__setattr__(self, "contact_tol", tols)
+        if not (isinstance(self.replicates_3d, (int, np.integer)) and self.replicates_3d >= 1):
+            raise ConfigError("replicates_3d", self.replicates_3d, "an integer >= 1")
         if not self.min_section_diameter >= 0:
             raise ConfigError("min_section_diameter", self.min_section_diameter, ">= 0 mm")
         if self.surface_margin is not None and not self.surface_margin >= 0:
@@ -236,37 +240,50 @@ def summarise(table: pd.DataFrame) -> pd.DataFrame:
 
 def run(params: Section2Params) -> dict:
     """Run the experiment. Returns a dict: ``table`` (every sample and
-    tolerance), ``summary`` (side by side), ``info`` (3D packing facts and
-    run times [s])."""
+    tolerance), ``summary`` (side by side), ``info`` (run times [s] and, in
+    ``packings_3d``, the facts of each 3D packing), ``packings`` (the 3D
+    SpherePackings).
+
+    Seeds: ``SeedSequence(seed).spawn(2)`` gives one stream for the 3D
+    packings and one for the 2D packings, each spawned per packing, so adding
+    packings of one kind leaves every other packing unchanged.
+    """
     from .spheres import deposit_spheres
 
-    ss = np.random.SeedSequence(params.seed)
-    children = ss.spawn(1 + params.disks.n_packings)
-    info = {}
+    s3, s2 = np.random.SeedSequence(params.seed).spawn(2)
+    info = {"time_3d_deposit_s": 0.0, "time_3d_measure_s": 0.0, "time_cuts_s": 0.0, "packings_3d": []}
     t0 = time.perf_counter()
-    pk = deposit_spheres(params.spheres, np.random.default_rng(children[0]))
-    info["time_3d_deposit_s"] = time.perf_counter() - t0
-    t1 = time.perf_counter()
-    t3d, zw = measure_3d(pk, params)
-    info["time_3d_measure_s"] = time.perf_counter() - t1
-    t1 = time.perf_counter()
-    tcut = measure_cuts(pk, params, zw)
-    info["time_cuts_s"] = time.perf_counter() - t1
-    parts = [t3d, tcut]
+    parts, packings = [], []
+    for k, child in enumerate(s3.spawn(params.replicates_3d)):
+        t1 = time.perf_counter()
+        pk = deposit_spheres(params.spheres, np.random.default_rng(child))
+        info["time_3d_deposit_s"] += time.perf_counter() - t1
+        t1 = time.perf_counter()
+        t3d, zw = measure_3d(pk, params)
+        info["time_3d_measure_s"] += time.perf_counter() - t1
+        t1 = time.perf_counter()
+        tcut = measure_cuts(pk, params, zw)
+        info["time_cuts_s"] += time.perf_counter() - t1
+        t3d.insert(2, "packing_3d", k)
+        tcut.insert(2, "packing_3d", k)
+        t3d["sample"] = f"3D #{k}"
+        parts += [t3d, tcut]
+        packings.append(pk)
+        info["packings_3d"].append({
+            "packing": k, "n_spheres": pk.n, "pile_top_mm": pk.top(), "window_z_mm": zw,
+            "solid_fraction": pk.solid_fraction(0.0, zw[1]), "interior_fraction": pk.interior_fraction(),
+            "max_overlap_mm": pk.diagnostics.max_overlap, "settled": pk.diagnostics.settled,
+            "simulated_time_s": pk.diagnostics.simulated_time, "wall_time_s": pk.diagnostics.wall_time,
+        })
+        info["engine"] = pk.meta.get("engine", "")
+        log.info("3D packing %d/%d done", k + 1, params.replicates_3d)
     if params.disks.enabled:
-        tdisk, dt = measure_disks(params, [np.random.default_rng(c) for c in children[1:]])
+        tdisk, dt = measure_disks(params, [np.random.default_rng(c) for c in s2.spawn(params.disks.n_packings)])
         info["time_2d_s"] = dt
         parts.append(tdisk)
-    info.update({
-        "n_spheres": pk.n, "pile_top_mm": pk.top(), "window_z_mm": zw,
-        "solid_fraction": pk.solid_fraction(0.0, zw[1]),
-        "interior_fraction": pk.interior_fraction(),
-        "max_overlap_mm": pk.diagnostics.max_overlap, "settled": pk.diagnostics.settled,
-        "simulated_time_s": pk.diagnostics.simulated_time, "engine": pk.meta.get("engine", ""),
-        "time_total_s": time.perf_counter() - t0,
-    })
+    info["time_total_s"] = time.perf_counter() - t0
     table = pd.concat(parts, ignore_index=True)
-    return {"table": table, "summary": summarise(table), "info": info, "packing": pk}
+    return {"table": table, "summary": summarise(table), "info": info, "packings": packings}
 
 
 def write_results(res: dict, out_dir, stem: str = "section2", study_path: str | None = None) -> list[Path]:
@@ -287,12 +304,12 @@ def write_results(res: dict, out_dir, stem: str = "section2", study_path: str | 
         f"(3D deposition {info['time_3d_deposit_s']:.0f} s, cuts {info['time_cuts_s']:.0f} s"
         + (f", 2D packings {info['time_2d_s']:.0f} s" if "time_2d_s" in info else ", 2D packings skipped") + ").",
         "",
-        f"3D packing: {info['n_spheres']} frictionless spheres ({info['engine']}), pile top "
-        f"{info['pile_top_mm']:.1f} mm, window z = {info['window_z_mm'][0]:.1f}..{info['window_z_mm'][1]:.1f} mm, "
-        f"solid fraction in the window {info['solid_fraction']:.3f} (walls and floor included; "
-        f"{info['interior_fraction']:.3f} in the interior, one largest radius from the walls and floor), "
-        f"largest shell overlap "
-        f"{info['max_overlap_mm']:.2g} mm, settled: {info['settled']} after {info['simulated_time_s']:.2f} s simulated.",
+        f"3D packings: {len(info['packings_3d'])} x {info['packings_3d'][0]['n_spheres']} frictionless spheres "
+        f"({info['engine']}); window from the floor to the pile top less surface_margin (default: the largest diameter); solid fraction "
+        "in the window (walls and floor included) and in the interior (one largest radius from walls and floor):",
+        "",
+        fmt(pd.DataFrame([{**{k: v for k, v in d.items() if k != "window_z_mm"},
+                           "window_top_mm": d["window_z_mm"][1]} for d in info["packings_3d"]])),
         "",
         *_disk_note(res["table"]),
         "Contact: core gap <= 2 t + tol (t = film, contact radius of both rigid-body stages).",

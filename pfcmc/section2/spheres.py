@@ -184,10 +184,13 @@ class SpherePacking:
         Region: ``margin`` [mm] (default the largest radius) from each side
         wall and from the floor, up to the top of the pile less the largest
         diameter; grid midpoint rule of spacing ``h`` (:func:`grid_solid_fraction`).
+        nan when the pile is too small to have such an interior.
         """
         m = float(self.radii.max()) if margin is None else float(margin)
         top = self.top() - 2.0 * float(self.radii.max())
         lx, ly = self.box
+        if not (top > m and lx > 2 * m and ly > 2 * m):
+            return float("nan")  # pile too small to have an interior
         return grid_solid_fraction(self.centres, self.radii, (m, m, m), (lx - m, ly - m, top), h)
 
     def solid_fraction(self, z_lo: float = 0.0, z_hi: float | None = None) -> float:
