@@ -19,6 +19,7 @@ offsets: [-10.0, 0.0, 10.0]   # mm from the box centre; cuts normal to X and to 
 min_section_diameter: 0.0     # mm, every section counts
 surface_margin: null          # mm below the pile top; null = largest diameter
 contact_tol: [0.0, 0.01, 0.12, 0.5, 1.0]   # mm, added to 2 t; 0.01 = a few engine slops
+replicates_3d: 3              # 3D packings (paper: 1); each cut six times
 disks:
   n_packings: 10
   box: [60.0, 100.0]      # mm, paper's placement box
