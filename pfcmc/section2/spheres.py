@@ -11,18 +11,25 @@ DeepMind). Why MuJoCo rather than PyBullet:
   contact a pure normal constraint (no tangential impulse at all), instead of
   a friction coefficient set to zero in a friction solver;
 * sphere-sphere, sphere-box contacts are analytic; the constraint solver
-  (Newton, convex formulation) converges to a stated tolerance and is stable
-  with thousands of simultaneous contacts;
+  (projected Gauss-Seidel here, as in the contact-dynamics codes such as
+  LMGC90 the paper used; CG and Newton selectable) is stable with the
+  more than a thousand simultaneous contacts of a 406-sphere pile;
 * runs are bit-for-bit deterministic for the same model and initial state
   (single thread, no hidden random state), which the study's seeds need;
-* actively released on PyPI (wheels for every platform); PyBullet's last
-  release dates from years ago.
+* released often on PyPI with wheels for every platform (PyBullet's last
+  release, 3.2.7, is from January 2025, and its Python API is frozen).
+
+Each sphere has three translational degrees of freedom (slide joints) and no
+rotation: without friction no torque acts on a sphere, so its spin never
+matters; this halves the system size. Each sphere collides as its core
+grown by the film t (``film``), as the 2D deposition stage grows its stones.
 
 Contacts in MuJoCo are slightly soft: a resting contact penetrates by an
 amount set by ``solref``/``solimp``. We use a stiff, critically damped
 contact (time constant two steps, the smallest MuJoCo recommends) with
 impedance 0.99, and check the largest overlap after settling
-(:attr:`SphereDiagnostics.max_overlap`).
+(:attr:`SphereDiagnostics.max_overlap`; about 1e-3 mm in the 406-sphere pile,
+t / 60).
 
 Procedure (Assumption, "deposited under gravity as densely as possible"):
 spheres are placed at random, without overlap, in a tall column above the
@@ -44,8 +51,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConfigError, DepositionError
-from ..units import GRAVITY_MM_S2, KG_PER_M3_IN_KG_PER_MM3
 from ..gradation import Gradation
+from ..units import GRAVITY_MM_S2, KG_PER_M3_IN_KG_PER_MM3
 from . import grading
 
 log = logging.getLogger(__name__)
