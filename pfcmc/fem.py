@@ -202,9 +202,12 @@ class Modulus:
 # ----------------------------------------------------------------------------
 def _edges(tri: np.ndarray):
     """Unique edges of a triangulation and, per element, its 3 edge ids."""
+    tri = np.asarray(tri, dtype=np.int64)
     e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
     e.sort(axis=1)
-    uniq, inv = np.unique(e, axis=0, return_inverse=True)
+    n = int(tri.max()) + 1
+    keys, inv = np.unique(e[:, 0] * n + e[:, 1], return_inverse=True)
+    uniq = np.column_stack([keys // n, keys % n])
     return uniq, inv.reshape(3, -1).T
 
 
@@ -337,11 +340,41 @@ class System:
         return self.sigma / self.strain(u_red)
 
 
+def _stiffness_pair(basis, phase, agg: tuple, mor: tuple, thickness: float):
+    """Stone stiffness and unit-shear-modulus mortar stiffness in one vectorised pass.
+
+    Element matrices ``K_e = t * int (2 mu eps(phi_i):eps(phi_j) + lam div phi_i div phi_j)``
+    from the basis' quadrature (skfem) with numpy.einsum; ``agg`` and
+    ``mor`` are the (lambda, mu) pairs (MPa) of the two phases.
+    Returns (K_agg, K_mortar) as CSR matrices over all DOFs.
+    """
+    grads = np.stack([b[0].grad for b in basis.basis])  # (nb, 2, 2, ne, nq)
+    eps = 0.5 * (grads + grads.transpose(0, 2, 1, 3, 4))
+    div = grads[:, 0, 0] + grads[:, 1, 1]  # (nb, ne, nq)
+    dx = basis.dx
+    A1 = np.einsum("iabeq,jabeq,eq->eij", eps, eps, dx, optimize=True)
+    A2 = np.einsum("ieq,jeq,eq->eij", div, div, dx, optimize=True)
+    dofs = basis.element_dofs  # (nb, ne)
+    nb = dofs.shape[0]
+    N = basis.N
+    out = []
+    for ph, (lam, mu) in ((PHASE_AGGREGATE, agg), (PHASE_MORTAR, mor)):
+        e = np.flatnonzero(phase == ph)
+        if len(e) == 0:
+            out.append(sp.csr_matrix((N, N)))
+            continue
+        Ke = thickness * (2.0 * mu * A1[e] + lam * A2[e])
+        d = dofs[:, e]
+        rows = np.broadcast_to(d.T[:, :, None], (len(e), nb, nb)).ravel()
+        cols = np.broadcast_to(d.T[:, None, :], (len(e), nb, nb)).ravel()
+        out.append(sp.coo_matrix((Ke.ravel(), (rows, cols)), shape=(N, N)).tocsr())
+    return out[0], out[1]
+
+
 def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elastic | None = None,
              aggregate: Elastic | None = None) -> System:
     """Assemble ``K_agg``, the unit-shear-modulus ``K_mortar`` and the load once."""
-    from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, FacetBasis, LinearForm, MeshTri, asm
-    from skfem.helpers import ddot, eye, sym_grad, trace
+    from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector, FacetBasis, LinearForm, MeshTri, asm
 
     mortar = paper_mortar() if mortar is None else mortar
     aggregate = paper_aggregate() if aggregate is None else aggregate
@@ -367,22 +400,10 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     basis = Basis(m, elem, intorder=max(intorder, 1))
     ndof = basis.N
 
-    def elasticity(lam, mu):
-        @BilinearForm
-        def form(u, v, w):
-            e = sym_grad(u)
-            return ddot(2.0 * mu * e + lam * eye(trace(e), 2), sym_grad(v))
-
-        return form
-
     lam_a = aggregate.G * lame_over_shear(aggregate.nu, params.plane)
     mu_a = aggregate.G
     lam_m1 = lame_over_shear(mortar.nu, params.plane)
-    ia = np.flatnonzero(phase == PHASE_AGGREGATE)
-    im = np.flatnonzero(phase == PHASE_MORTAR)
-    zero = sp.csr_matrix((ndof, ndof))
-    Ka = asm(elasticity(lam_a, mu_a), basis.with_elements(ia)) * params.thickness if len(ia) else zero
-    Km = asm(elasticity(lam_m1, 1.0), basis.with_elements(im)) * params.thickness if len(im) else zero
+    Ka, Km = _stiffness_pair(basis, phase, (lam_a, mu_a), (lam_m1, 1.0), params.thickness)
 
     top = m.facets_satisfying(lambda x: np.abs(x[1] - ymax) < tol, boundaries_only=True)
     if len(top) == 0:
@@ -431,8 +452,12 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
         P = sp.csr_matrix((np.ones(len(free)), (free, np.arange(len(free)))), shape=(ndof, len(free)))
         f = -params.amplitude * (P.T @ lvec)
         mfun = (P.T @ lvec) / (L_top * params.thickness)
-    Ka_r = (P.T @ Ka @ P).tocsr()
-    Km_r = (P.T @ Km @ P).tocsr()
+    if params.top == "platen":
+        Ka_r = (P.T @ Ka @ P).tocsr()
+        Km_r = (P.T @ Km @ P).tocsr()
+    else:  # P selects the free DOFs
+        Ka_r = Ka[free][:, free].tocsr()
+        Km_r = Km[free][:, free].tocsr()
     sigma = -F / (W * params.thickness)
     info = {
         "ndof": int(P.shape[1]),

@@ -1,0 +1,165 @@
+"""Benchmark of the FEM solve: cost of |E*| at three frequencies per sample.
+
+Config keys (studies/bench_fem.yaml):
+    seeds : list of int            replicate seeds of the microstructures
+    friction, drop_height          deposition parameters (paper: 0.4, 0 mm)
+    window : [w, h] mm             sub-window sawn from the bottom-left of the
+                                   deposited window (null: the whole window)
+    frequencies : list of Hz
+    presets : list of preset names (pfcmc.presets)
+    solvers : list of "reuse" | "direct"
+    timedomain : {preset, steps_per_cycle, cycles, fit_cycles} or null
+    cache : folder for deposited packings and meshes (pure functions of the
+            inputs; gitignored ``results/*/cache/``)
+
+Every solve runs in a fresh spawned process with BLAS limited to one thread
+("one core"); ``peak_MiB`` is that process's peak resident set (interpreter
+and imports included; ``baseline_MiB`` is an idle process doing only the
+imports). Timings are wall-clock seconds on a machine possibly shared with
+other jobs: see the table's header for the machine.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import logging
+import multiprocessing as mp
+import pickle
+import resource
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..errors import ConfigError
+
+log = logging.getLogger(__name__)
+
+
+def _key(obj) -> str:
+    return hashlib.sha1(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()[:12]
+
+
+def packing_for(seed: int, cfg: dict):
+    """Deposited packing of replicate ``seed`` (cached), its window cut to ``cfg['window']``."""
+    from ..deposit import DepositParams, make_packing
+    from ..generator import GeneratorParams
+
+    dep_kw = dict(friction=float(cfg.get("friction", 0.4)), drop_height=float(cfg.get("drop_height", 0.0)))
+    cache = Path(cfg.get("cache", "results/bench_fem/cache"))
+    cache.mkdir(parents=True, exist_ok=True)
+    fn = cache / f"packing_{seed}_{_key(dep_kw)}.pkl"
+    if fn.exists():
+        p = pickle.loads(fn.read_bytes())
+    else:
+        p = make_packing(GeneratorParams(target_area=1.0), DepositParams(**dep_kw), seed)
+        fn.write_bytes(pickle.dumps(p))
+    win = cfg.get("window")
+    if win is not None:
+        w, h = (float(x) for x in win)
+        x0, y0, x1, y1 = p.window
+        if w > x1 - x0 or h > y1 - y0:
+            raise ConfigError("window", win, f"a sub-window of the deposited window {p.window}")
+        p = dataclasses.replace(p, window=(x0, y0, x0 + w, y0 + h))
+    return p
+
+
+def mesh_for(packing, mesh_params, cfg: dict, tag: str):
+    """Mesh (cached by packing window, parameters and tag); returns (mesh, mesh_s)."""
+    from ..mesh import mesh
+
+    cache = Path(cfg.get("cache", "results/bench_fem/cache"))
+    fn = cache / f"mesh_{tag}_{_key([packing.window, dataclasses.asdict(mesh_params)])}.pkl"
+    if fn.exists():
+        m, dt = pickle.loads(fn.read_bytes())
+        return m, dt
+    t0 = time.perf_counter()
+    m = mesh(packing, mesh_params)
+    dt = time.perf_counter() - t0
+    fn.write_bytes(pickle.dumps((m, dt)))
+    return m, dt
+
+
+def _child_solve(mesh_bytes: bytes, fem_params, freqs, kind: str, td: dict | None):
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(1):
+        m = pickle.loads(mesh_bytes)
+        t0 = time.perf_counter()
+        if kind == "td":
+            from ..fem import solve
+            from ..timedomain import TimeDomainParams, solve_time_domain
+
+            t1 = time.perf_counter()
+            ref = solve(m, [freqs[0]], fem_params)
+            fd_s = time.perf_counter() - t1
+            r = solve_time_domain(m, freqs[0], fem_params, TimeDomainParams(**td))
+            out = {"E_abs": [r.E_abs], "phase": [r.phase_angle], "fd_E_abs": float(ref.E_abs[0]),
+                   "fd_s": fd_s, "ndof": ref.info["ndof"], "iters": []}
+        elif kind == "idle":
+            out = {"E_abs": [], "phase": [], "ndof": 0, "iters": []}
+        else:
+            from ..fem import solve
+
+            r = solve(m, freqs, fem_params)
+            out = {"E_abs": r.E_abs.tolist(), "phase": r.phase_angle.tolist(), "ndof": r.info["ndof"],
+                   "iters": r.info["gmres_iterations"], "assemble_s": r.timings["assemble_s"]}
+        out["wall_s"] = time.perf_counter() - t0
+    out["peak_MiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return out
+
+
+def isolated_solve(mesh, fem_params, freqs, kind: str = "fd", td: dict | None = None) -> dict:
+    """Run one solve in a fresh spawned process; returns its results, wall_s and peak_MiB."""
+    ctx = mp.get_context("spawn")
+    with ProcessPoolExecutor(1, mp_context=ctx) as ex:
+        return ex.submit(_child_solve, pickle.dumps(mesh), fem_params, list(freqs), kind, td).result()
+
+
+def run(config: dict) -> pd.DataFrame:
+    from ..presets import preset
+
+    seeds = [int(s) for s in config.get("seeds", [0])]
+    freqs = [float(f) for f in config.get("frequencies", [4.0, 10.0, 16.0])]
+    presets = list(config.get("presets", ["draft", "standard"]))
+    solvers = list(config.get("solvers", ["reuse", "direct"]))
+    rows = []
+    base = isolated_solve(None, None, [], kind="idle")["peak_MiB"]
+    for seed in seeds:
+        pk = packing_for(seed, config)
+        for name in presets:
+            mp_, fp = preset(name)
+            m, mesh_s = mesh_for(pk, mp_, config, name)
+            for solver in solvers:
+                r = isolated_solve(m, dataclasses.replace(fp, solver=solver), freqs)
+                rows.append({
+                    "seed": seed, "window_mm": "x".join(f"{v:g}" for v in (pk.window[2] - pk.window[0],
+                                                                          pk.window[3] - pk.window[1])),
+                    "preset": name, "order": fp.order, "solver": solver, "n_elements": m.n_elements,
+                    "ndof": r["ndof"], "mesh_s": round(mesh_s, 2), "solve_3f_s": round(r["wall_s"], 2),
+                    "sample_s": round(mesh_s + r["wall_s"], 2), "gmres_iters": "/".join(map(str, r["iters"])),
+                    "peak_MiB": round(r["peak_MiB"]), "baseline_MiB": round(base),
+                    **{f"E_{f:g}Hz_MPa": round(e, 2) for f, e in zip(freqs, r["E_abs"])},
+                })
+                log.info("%s", rows[-1])
+        td = config.get("timedomain")
+        if td:
+            td = dict(td)
+            name = td.pop("preset", "draft")
+            mp_, fp = preset(name)
+            m, mesh_s = mesh_for(pk, mp_, config, name)
+            r = isolated_solve(m, fp, [freqs[len(freqs) // 2]], kind="td", td=td)
+            rows.append({
+                "seed": seed, "window_mm": rows[-1]["window_mm"], "preset": name, "order": fp.order,
+                "solver": f"time domain ({td.get('steps_per_cycle', 200)} steps/cycle x {td.get('cycles', 8)})",
+                "n_elements": m.n_elements, "ndof": r["ndof"], "mesh_s": round(mesh_s, 2),
+                "solve_3f_s": np.nan, "sample_s": np.nan, "gmres_iters": "",
+                "peak_MiB": round(r["peak_MiB"]), "baseline_MiB": round(base),
+                f"E_{freqs[len(freqs) // 2]:g}Hz_MPa": round(r["E_abs"][0], 2),
+                "td_vs_fd_rel_err": float(r["E_abs"][0] / r["fd_E_abs"] - 1),
+                "td_cost_ratio": round(r["wall_s"] / max(r["fd_s"], 1e-9), 1),
+            })
+    return pd.DataFrame(rows)

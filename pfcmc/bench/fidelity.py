@@ -1,0 +1,110 @@
+"""What accuracy costs in time: |E*| error against a reference at rising fidelity.
+
+The same microstructures (deposited packings, optionally a sub-window) are
+meshed at a sequence of element-size levels, each halving the previous one
+(h_bridge, h_mortar, h_stone), solved with P1 and P2, and compared with the
+reference: P2 on the finest level, and its Richardson extrapolation from the
+three finest P2 levels,
+
+    p   = log2((E_0 - E_1) / (E_1 - E_2)),   E_R = E_2 + (E_2 - E_1) / (2^p - 1),
+
+reported only when the three differences have one sign (monotone
+convergence) and 0.3 <= p <= 6 (otherwise NaN: no asymptotic regime).
+The film margin (mortar kept only near bridges and loaded edges) is run at
+one level to measure what it changes.
+
+Config keys (studies/bench_fidelity.yaml): seeds, friction, drop_height,
+window, cache (as in :mod:`pfcmc.bench.fem`); frequencies; levels (list of
+{name, h_bridge, h_mortar, h_stone}, coarse to fine); orders; margins (list
+of film_margin values, mm, run at ``margin_level``); presets (also run the
+named presets, which then get their measured error in the table).
+
+Columns: err_ref_pct = 100 (|E*| - |E*|_ref) / |E*|_ref, maximum magnitude
+over the frequencies with its sign; err_rich_pct the same against the
+Richardson value; solve_3f_s the solve of all frequencies; peak_MiB the
+solving process's peak resident memory.
+"""
+from __future__ import annotations
+
+import dataclasses
+import logging
+
+import numpy as np
+import pandas as pd
+
+from ..fem import FemParams
+from .fem import isolated_solve, mesh_for, packing_for
+
+log = logging.getLogger(__name__)
+
+
+def richardson(e0: float, e1: float, e2: float) -> tuple[float, float]:
+    """(extrapolated value, observed order) from three levels with ratio 2; NaNs if not asymptotic."""
+    d1, d2 = e0 - e1, e1 - e2
+    if d1 == 0 or d2 == 0 or np.sign(d1) != np.sign(d2):
+        return np.nan, np.nan
+    p = np.log2(d1 / d2)
+    if not (0.3 <= p <= 6):
+        return np.nan, p
+    return e2 + (e2 - e1) / (2**p - 1), p
+
+
+def _signed_max(x: np.ndarray) -> float:
+    x = np.asarray(x, float)
+    if not np.any(np.isfinite(x)):
+        return np.nan
+    return float(x[np.nanargmax(np.abs(x))])
+
+
+def run(config: dict) -> pd.DataFrame:
+    from ..mesh import MeshParams
+    from ..presets import preset
+
+    seeds = [int(s) for s in config.get("seeds", [0])]
+    freqs = [float(f) for f in config.get("frequencies", [4.0, 10.0, 16.0])]
+    levels = list(config["levels"])
+    orders = [int(o) for o in config.get("orders", [1, 2])]
+    margins = list(config.get("margins", []))
+    margin_level = config.get("margin_level", levels[len(levels) // 2]["name"])
+    rows = []
+    for seed in seeds:
+        pk = packing_for(seed, config)
+        cases = []
+        for lv in levels:
+            mpar = MeshParams(h_bridge=lv["h_bridge"], h_mortar=lv["h_mortar"], h_stone=lv["h_stone"])
+            for o in orders:
+                cases.append((lv["name"], None, mpar, FemParams(order=o), lv["name"]))
+            if lv["name"] == margin_level:
+                for fm in margins:
+                    mm = dataclasses.replace(mpar, film_margin=float(fm))
+                    for o in orders:
+                        cases.append((lv["name"], fm, mm, FemParams(order=o), f"{lv['name']}_m{fm:g}"))
+        for name in config.get("presets", []):
+            mpar, fp = preset(name)
+            cases.append((f"preset:{name}", mpar.film_margin, mpar, fp, f"preset_{name}"))
+        res = []
+        for label, fm, mpar, fp, tag in cases:
+            m, mesh_s = mesh_for(pk, mpar, config, tag)
+            r = isolated_solve(m, fp, freqs)
+            res.append(dict(
+                seed=seed, level=label, h_bridge=mpar.h_bridge, h_mortar=mpar.h_mortar, h_stone=mpar.h_stone,
+                film_margin=fm if fm is not None else np.nan, order=fp.order, n_elements=m.n_elements,
+                ndof=r["ndof"], mesh_s=round(mesh_s, 2), solve_3f_s=round(r["wall_s"], 2),
+                peak_MiB=round(r["peak_MiB"]), E=np.array(r["E_abs"]),
+            ))
+            log.info("fidelity seed %d %s P%d: %s", seed, label, fp.order, res[-1]["E"])
+        p2 = [r for r in res if r["order"] == 2 and np.isnan(r["film_margin"]) and not r["level"].startswith("preset")]
+        ref = p2[-1]["E"]
+        if len(p2) >= 3:
+            rich = np.array([richardson(*(p2[k]["E"][i] for k in (-3, -2, -1))) for i in range(len(freqs))])
+            e_r, p_obs = rich[:, 0], rich[:, 1]
+        else:
+            e_r, p_obs = np.full(len(freqs), np.nan), np.full(len(freqs), np.nan)
+        for r in res:
+            E = r.pop("E")
+            r.update({f"E_{f:g}Hz_MPa": round(e, 2) for f, e in zip(freqs, E)})
+            r["err_ref_pct"] = round(_signed_max(100 * (E - ref) / ref), 3)
+            r["err_rich_pct"] = round(_signed_max(100 * (E - e_r) / e_r), 3)
+            r["richardson_order"] = round(float(np.nanmean(p_obs)), 2) if np.any(np.isfinite(p_obs)) else np.nan
+            rows.append(r)
+    return pd.DataFrame(rows)
