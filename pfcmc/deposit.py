@@ -234,9 +234,12 @@ def time_step(w_min: float, fall_height: float, params: DepositParams) -> float:
     """Time step [s] from the scene.
 
     The fastest body is the top of the set after falling ``fall_height`` (mm):
-    ``v = sqrt(2 g H)``. The step moves it ``courant * w_min`` at most, so no
-    stone passes through the smallest grain in one step; a gravity floor
-    ``sqrt(courant * w_min / g)`` applies for a drop of zero height.
+    ``v = sqrt(2 g H)``. The step moves it ``courant * w_min`` at most
+    (default courant 0.5): a penetration found at the next step is then less
+    than half the smallest grain's width, so the engine still sees the contact
+    from the correct side (no tunnelling, correct normal) and pushes the
+    stones apart along it. A gravity floor ``sqrt(courant * w_min / g)``
+    applies for a drop of zero height.
     """
     if params.dt is not None:
         return float(params.dt)
@@ -249,19 +252,19 @@ def time_step(w_min: float, fall_height: float, params: DepositParams) -> float:
 def solver_iterations(areas: np.ndarray, sizes: np.ndarray, params: DepositParams) -> int:
     """Solver iterations from the scene.
 
-    Gauss-Seidel sweeps carry a load about one contact per iteration and warm
-    starting carries the cached impulses over to the next step, so a pile of
-    L layers (pile height / median stone size) needs a few steps' worth of
-    sweeps to pass its weight to the floor. We use ceil(L / 4) sweeps, at least
-    Chipmunk's default 10 and at most 50; together with the per-step bias
-    (:data:`BIAS_PER_STEP`) this holds the resting shell penetration of a
-    500-stone pile (~40 layers) at the collision slop (see the benchmark).
+    Gauss-Seidel sweeps carry a load about one contact per iteration, so a
+    pile of L layers (pile height / median stone size) needs L sweeps for the
+    weight of the top layer to reach the floor within one step. We use
+    ceil(L), at least Chipmunk's default 10 and at most 100. (Fewer sweeps
+    lean on warm starting; that holds for frictional piles but lets
+    frictionless piles sink into each other: 250 stones, Phi = 0, 10 sweeps
+    left 0.14 mm core overlaps, 40 sweeps none.)
     """
     if params.iterations is not None:
         return int(params.iterations)
     height = float(np.sum(areas)) / (params.box_width * params.packing_estimate)
     layers = height / max(float(np.median(sizes)), 1e-9)
-    return int(np.clip(math.ceil(layers / 4.0), 10, 50))
+    return int(np.clip(math.ceil(layers), 10, 100))
 
 
 #: fraction of the shell overlap beyond the slop corrected per step; Chipmunk's
@@ -453,7 +456,7 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
     dt = time_step(w_min, top, params)
     iters = solver_iterations(areas, sizes, params)
     tol = params.tolerance(w_min)
-    slop = 0.1 * tol
+    slop = 0.1 * (t / 2 if t > 0 else 0.01 * w_min)  # a tenth of the default tolerance, whatever tol is
     v_settle = params.settle_threshold(w_min)
     space = _space(params, iters, slop, dt)
     add_walls(space, params, height=top + 2 * params.wall_thickness + 100.0)
@@ -509,11 +512,15 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
     hi = allv.max(axis=0)
     if not np.all(np.isfinite(allv)):
         raise DepositionError("non-finite stone positions after the run")
-    if lo[0] < -tol or hi[0] > W + tol or lo[1] < -tol:
+    cen = pos  # body origins are the stone centroids
+    if np.any(cen[:, 0] < 0) or np.any(cen[:, 0] > W) or np.any(cen[:, 1] < 0):
         raise DepositionError(
-            f"a stone left the box: stones span x = [{lo[0]:.3f}, {hi[0]:.3f}], y >= {lo[1]:.3f} mm "
-            f"(box x = [0, {W}], floor y = 0)"
+            f"a stone left the box: centroids span x = [{cen[:, 0].min():.3f}, {cen[:, 0].max():.3f}], "
+            f"y >= {cen[:, 1].min():.3f} mm (box x = [0, {W}], floor y = 0)"
         )
+    wall_pen = float(max(-lo[0], hi[0] - W, -lo[1], 0.0))  # stone (core) past a wall or the floor
+    if wall_pen > tol:
+        log.warning("deposit: a stone core is %.3g mm past a wall (tolerance %.3g mm)", wall_pen, tol)
     _, core_depth = core_overlaps(polys)
     max_core = float(core_depth.max()) if len(core_depth) else 0.0
     if not settled:
@@ -533,6 +540,7 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
         simulated_time=steps * dt,
         dt=dt,
         max_overlap=max_core,
+        max_wall_penetration=wall_pen,
         residual_speed=residual,
         settled=settled,
         wall_time=time.perf_counter() - t0,

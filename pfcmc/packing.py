@@ -39,6 +39,7 @@ class DepositionDiagnostics:
     n_pieces: int = 0  # convex pieces in the engine (concave stones count several)
     min_width: float = float("nan")  # mm, smallest stone width of the set
     cpu_time: float = float("nan")  # s, process CPU time of the run (one thread)
+    max_wall_penetration: float = float("nan")  # mm, deepest stone core past a wall or the floor at the end
 
     def as_dict(self) -> dict:
         """Field name -> value (for tables and stores)."""

@@ -225,6 +225,7 @@ def _check_pile(aggs, params, pk):
     assert allv[:, 0].min() >= -tol and allv[:, 0].max() <= params.box_width + tol
     assert allv[:, 1].min() >= -tol
     assert d.max_overlap <= tol
+    assert d.max_wall_penetration <= tol
     _, depth = core_overlaps(pk.polygons)  # independent of the stored figure
     assert (depth.max() if len(depth) else 0.0) <= tol
     assert np.isfinite(d.kinetic_energy) and np.isfinite(d.max_speed_run)

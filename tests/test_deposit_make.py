@@ -54,6 +54,7 @@ def _full_checks(aggs, dep, pk):
     tol = dep.tolerance(d.min_width)
     allv = np.concatenate(pk.polygons)
     assert allv[:, 0].min() >= -tol and allv[:, 0].max() <= dep.box_width + tol and allv[:, 1].min() >= -tol
+    assert d.max_wall_penetration <= tol
     _, depth = core_overlaps(pk.polygons)
     assert (depth.max() if len(depth) else 0.0) <= tol
     assert np.isfinite(d.kinetic_energy)

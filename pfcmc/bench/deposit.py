@@ -56,6 +56,7 @@ def run(config: dict) -> pd.DataFrame:
                 "residual_speed_mm_s": d.residual_speed,
                 "settle_speed_mm_s": d.settle_speed,
                 "core_overlap_max_mm": d.max_overlap,
+                "wall_pen_mm": d.max_wall_penetration,
                 "shell_pen_end_mm": d.max_shell_penetration,
                 "shell_pen_run_mm": d.max_shell_penetration_run,
                 "film_mm": dep.film,
