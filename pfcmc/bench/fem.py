@@ -9,6 +9,7 @@ Config keys (studies/bench_fem.yaml):
     presets : list of preset names (pfcmc.presets)
     solvers : list of "reuse" | "direct"
     timedomain : {preset, steps_per_cycle, cycles, fit_cycles} or null
+    mesh : extra MeshParams keywords applied to every preset (e.g. min_angle)
     cache : folder for deposited packings and meshes (pure functions of the
             inputs; gitignored ``results/*/cache/``)
 
@@ -132,6 +133,7 @@ def run(config: dict) -> pd.DataFrame:
         pk = packing_for(seed, config)
         for name in presets:
             mp_, fp = preset(name)
+            mp_ = dataclasses.replace(mp_, **dict(config.get("mesh", {})))
             m, mesh_s = mesh_for(pk, mp_, config, name)
             for solver in solvers:
                 r = isolated_solve(m, dataclasses.replace(fp, solver=solver), freqs)
@@ -150,6 +152,7 @@ def run(config: dict) -> pd.DataFrame:
             td = dict(td)
             name = td.pop("preset", "draft")
             mp_, fp = preset(name)
+            mp_ = dataclasses.replace(mp_, **dict(config.get("mesh", {})))
             m, mesh_s = mesh_for(pk, mp_, config, name)
             r = isolated_solve(m, fp, [freqs[len(freqs) // 2]], kind="td", td=td)
             rows.append({

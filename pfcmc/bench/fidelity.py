@@ -16,7 +16,8 @@ one level to measure what it changes.
 Config keys (studies/bench_fidelity.yaml): seeds, friction, drop_height,
 window, cache (as in :mod:`pfcmc.bench.fem`); frequencies; levels (list of
 {name, h_bridge, h_mortar, h_stone}, coarse to fine); orders; margins (list
-of film_margin values, mm, run at ``margin_level``); presets (also run the
+of film_margin values, mm, run at ``margin_level``); mesh (extra MeshParams
+keywords for every level, e.g. ``min_angle``); presets (also run the
 named presets, which then get their measured error in the table).
 
 Columns: err_ref_pct = 100 (|E*| - |E*|_ref) / |E*|_ref, maximum magnitude
@@ -71,7 +72,8 @@ def run(config: dict) -> pd.DataFrame:
         pk = packing_for(seed, config)
         cases = []
         for lv in levels:
-            mpar = MeshParams(h_bridge=lv["h_bridge"], h_mortar=lv["h_mortar"], h_stone=lv["h_stone"])
+            mpar = MeshParams(h_bridge=lv["h_bridge"], h_mortar=lv["h_mortar"], h_stone=lv["h_stone"],
+                              **dict(config.get("mesh", {})))
             for o in orders:
                 cases.append((lv["name"], None, mpar, FemParams(order=o), lv["name"]))
             if lv["name"] == margin_level:
@@ -81,6 +83,7 @@ def run(config: dict) -> pd.DataFrame:
                         cases.append((lv["name"], fm, mm, FemParams(order=o), f"{lv['name']}_m{fm:g}"))
         for name in config.get("presets", []):
             mpar, fp = preset(name)
+            mpar = dataclasses.replace(mpar, **dict(config.get("mesh", {})))
             cases.append((f"preset:{name}", mpar.film_margin, mpar, fp, f"preset_{name}"))
         res = []
         for label, fm, mpar, fp, tag in cases:

@@ -1,0 +1,22 @@
+# What accuracy costs in time (issue 5): the same microstructure meshed at
+# halving element sizes, P1 and P2, film margin at the middle level;
+# |E*| error against P2 on the finest level and its Richardson estimate.
+# A 30 x 45 mm sub-window (bottom-left of the sawn 100 x 150 window) of the
+# paper's pile (Phi 0.4, DH 0) keeps the finest P2 level affordable on 2 cores.
+kind: benchmark
+benchmark: fidelity
+seeds: [0]
+friction: 0.4
+drop_height: 0.0
+window: [30.0, 45.0]
+frequencies: [4.0, 10.0, 16.0]
+levels:
+  - {name: L0, h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0}
+  - {name: L1, h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0}
+  - {name: L2, h_bridge: 0.02, h_mortar: 0.125, h_stone: 2.0}
+orders: [1, 2]
+margins: [0.5]
+margin_level: L1
+cache: results/bench_fidelity/cache
+# the mesher's sliver gate is off here: slivers are measured, not refused
+mesh: {min_angle: 0.0}
