@@ -17,6 +17,7 @@ worker start, all samples, store), ``samples_per_hour`` (samples / wall),
 from __future__ import annotations
 
 import logging
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -69,6 +70,7 @@ def run(config: dict) -> pd.DataFrame:
             row[f"{s}_s"] = round(float(np.nanmean(v)), 2) if np.isfinite(v).any() else float("nan")
         reasons = sorted(set(ds["reason"].values[st == "failed"].tolist()))
         row["failure_reasons"] = "; ".join(reasons)[:200]
+        row["load_avg_1min"] = round(os.getloadavg()[0], 1)  # shared machine: other work slows the run
         log.info("bench runner: %s", row)
         rows.append(row)
     return pd.DataFrame(rows)

@@ -129,8 +129,10 @@ class _Cached:
                     self.time = float(meta.get("__time__", np.nan))
                     return obj
         t0 = time.perf_counter()
-        obj = compute()
-        self.time = time.perf_counter() - t0
+        try:
+            obj = compute()
+        finally:  # a failed stage still reports how long it ran
+            self.time = time.perf_counter() - t0
         if st.encode is not None:
             arrays, meta = st.encode(obj)
             self.cache.save(st.name, self.key, arrays, {**meta, "__time__": self.time})
