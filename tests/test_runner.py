@@ -64,6 +64,14 @@ def test_mesh_failure_keeps_metrics_and_names_the_stage(tmp_path):
     assert ds.sizes["particle"] > 0
 
 
+def test_stage_times_are_accounted_to_their_own_stage(tmp_path):
+    d = study_dict(replicates=1, parameters={"method": "list", "sets": [{"deposition.friction": 0.4}]})
+    ds = run(d, tmp_path / "t", jobs=1, stages=fake_table(gen_sleep=0.5))
+    assert ds["time_generate"].values[0, 0] >= 0.5
+    assert ds["time_deposit"].values[0, 0] < 0.5  # the generation it waited for is not its own time
+    assert np.isfinite(ds["time_mesh"].values).all() and np.isfinite(ds["time_solve"].values).all()
+
+
 def test_finished_study_run_again_computes_nothing(tmp_path):
     log = tmp_path / "calls.log"
     a = _run(tmp_path, "r", log=log)

@@ -110,10 +110,11 @@ def fake_floating(metrics, particle_stress):
     return 100.0 * float(np.mean(np.asarray(particle_stress) < 0.05))
 
 
-def fake_table(log=None, sleep=0.0, fail_friction=None, picture=False, fail_mesh=False) -> real.StageTable:
+def fake_table(log=None, sleep=0.0, fail_friction=None, picture=False, fail_mesh=False,
+               gen_sleep=0.0) -> real.StageTable:
     P = functools.partial
     return real.StageTable(
-        generate=real.Stage("generate", P(fake_generate, log=log), real.encode_aggregates, real.decode_aggregates),
+        generate=real.Stage("generate", P(fake_generate, log=log, sleep=gen_sleep), real.encode_aggregates, real.decode_aggregates),
         deposit=real.Stage("deposit", P(fake_deposit, log=log, sleep=sleep, fail_friction=fail_friction),
                            real.encode_packing, real.decode_packing),
         measure=real.Stage("measure", P(fake_measure, log=log)),

@@ -115,7 +115,13 @@ class _Cached:
     def seed(self) -> np.random.SeedSequence:
         return ident.seed_sequence(self.seed_base, self.key)
 
-    def get(self, compute):
+    def get(self, compute, prepare=None):
+        """The cached result, or ``compute(prepare())`` (only compute is timed).
+
+        ``prepare`` yields the stage's input (e.g. the aggregates of a
+        deposit); it runs only on a cache miss and is not part of this
+        stage's time.
+        """
         st = self.stage
         if st.encode is not None:
             hit = self.cache.load(st.name, self.key)
@@ -128,9 +134,10 @@ class _Cached:
                 else:
                     self.time = float(meta.get("__time__", np.nan))
                     return obj
+        args = () if prepare is None else (prepare(),)
         t0 = time.perf_counter()
         try:
-            obj = compute()
+            obj = compute(*args)
         finally:  # a failed stage still reports how long it ran
             self.time = time.perf_counter() - t0
         if st.encode is not None:
@@ -175,7 +182,7 @@ def _run_sample(sample: Sample, stages: StageTable, cache: StageCache, pictures_
             return a
 
         current = "deposit"
-        packing = c_dep.get(lambda: stages.deposit.compute(aggregates(), inp["deposit"], c_dep.seed()))
+        packing = c_dep.get(lambda aggs: stages.deposit.compute(aggs, inp["deposit"], c_dep.seed()), aggregates)
         if np.isnan(c_gen.time):
             c_gen.time = c_gen.cached_time()
         geo = stages.geometry(packing)
