@@ -12,7 +12,8 @@ Config keys (``studies/bench_runner.yaml``):
 Columns: ``jobs``, ``samples``, ``done``, ``failed``, ``wall_s`` (whole run:
 worker start, all samples, store), ``samples_per_hour`` (samples / wall),
 ``done_per_hour`` (finished samples only: failed ones stop early, so
-``samples_per_hour`` alone would flatter a failing pipeline), and the mean per-sample wall time of each stage (``<stage>_s``, done samples).
+``samples_per_hour`` alone would flatter a failing pipeline), and the mean per-sample wall time of each stage (``<stage>_s``, over the
+samples that ran it, failed ones included).
 """
 from __future__ import annotations
 
@@ -66,7 +67,7 @@ def run(config: dict) -> pd.DataFrame:
             "done_per_hour": round(3600.0 * done.sum() / wall, 1),
         }
         for s in ("generate", "deposit", "measure", "mesh", "solve"):
-            v = ds[f"time_{s}"].values[done]
+            v = ds[f"time_{s}"].values  # every sample that ran the stage (a failed mesh still took its time)
             row[f"{s}_s"] = round(float(np.nanmean(v)), 2) if np.isfinite(v).any() else float("nan")
         reasons = sorted(set(ds["reason"].values[st == "failed"].tolist()))
         row["failure_reasons"] = "; ".join(reasons)[:200]
