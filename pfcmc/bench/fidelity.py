@@ -17,7 +17,9 @@ Config keys (studies/bench_fidelity.yaml): seeds, friction, drop_height,
 window, cache (as in :mod:`pfcmc.bench.fem`); frequencies; levels (list of
 {name, h_bridge, h_mortar, h_stone}, coarse to fine); orders; margins (list
 of film_margin values, mm, run at ``margin_level``); mesh (extra MeshParams
-keywords for every level, e.g. ``min_angle``); presets (also run the
+keywords for every level, e.g. ``min_angle``); extra (more {name, h_bridge,
+h_mortar, h_stone, orders} cases off the halving sequence: which size
+matters); presets (also run the
 named presets, which then get their measured error in the table).
 
 Columns: err_ref_pct = 100 (|E*| - |E*|_ref) / |E*|_ref, maximum magnitude
@@ -81,6 +83,11 @@ def run(config: dict) -> pd.DataFrame:
                     mm = dataclasses.replace(mpar, film_margin=float(fm))
                     for o in orders:
                         cases.append((lv["name"], fm, mm, FemParams(order=o), f"{lv['name']}_m{fm:g}"))
+        for lv in config.get("extra", []):
+            mpar = MeshParams(h_bridge=lv["h_bridge"], h_mortar=lv["h_mortar"], h_stone=lv["h_stone"],
+                              **dict(config.get("mesh", {})))
+            for o in lv.get("orders", [2]):
+                cases.append((lv["name"], None, mpar, FemParams(order=int(o)), lv["name"]))
         for name in config.get("presets", []):
             mpar, fp = preset(name)
             mpar = dataclasses.replace(mpar, **dict(config.get("mesh", {})))
@@ -96,7 +103,8 @@ def run(config: dict) -> pd.DataFrame:
                 peak_MiB=round(r["peak_MiB"]), E=np.array(r["E_abs"]),
             ))
             log.info("fidelity seed %d %s P%d: %s", seed, label, fp.order, res[-1]["E"])
-        p2 = [r for r in res if r["order"] == 2 and np.isnan(r["film_margin"]) and not r["level"].startswith("preset")]
+        seq = {lv["name"] for lv in levels}
+        p2 = [r for r in res if r["order"] == 2 and np.isnan(r["film_margin"]) and r["level"] in seq]
         ref = p2[-1]["E"]
         if len(p2) >= 3:
             rich = np.array([richardson(*(p2[k]["E"][i] for k in (-3, -2, -1))) for i in range(len(freqs))])
