@@ -313,7 +313,9 @@ def write_results(res: dict, out_dir, stem: str = "section2", study_path: str | 
         "",
         *_disk_note(res["table"]),
         "Contact: core gap <= 2 t + tol (t = film, contact radius of both rigid-body stages).",
-        "CN, FA: pfcmc.metrics.network_metrics (floating aggregates excluded from CN).",
+        "CN, FA: pfcmc.metrics.network_metrics (floating aggregates excluded from CN). CN is nan in a sample "
+        "where no contact cluster links bottom to top (every aggregate floating); CN means skip those samples, "
+        "CN_all (2 x all contacts / all aggregates) does not.",
         "",
         "## Side by side (mean and standard deviation over the samples of each part)",
         "",
