@@ -125,11 +125,24 @@ def _first_area(params: dict) -> float:
     return d.box_width * (d.floor_margin + d.window[1] + d.surface_margin + d.height_allowance) * d.packing_estimate
 
 
+def _sized(params: dict, area: float):
+    """GeneratorParams for ``area`` mm^2 of stone; as in make_packing, a set that
+    would overfill the generation box (above ``max_fill``) gets a taller box
+    (same width, so it is dropped from higher up)."""
+    from ..generator import GeneratorParams
+
+    g = GeneratorParams(**_generator_params(params), target_area=float(area))
+    w, h = g.box
+    if area > g.max_fill * w * h:
+        g = replace(g, box=(w, area / (g.max_fill * w) * 1.05))
+    return g
+
+
 def generate_real(params: dict, seed: np.random.SeedSequence):
     """Draw the aggregate set of one replicate, sized for the window (see :func:`_first_area`)."""
-    from ..generator import GeneratorParams, generate
+    from ..generator import generate
 
-    return generate(GeneratorParams(**_generator_params(params), target_area=_first_area(params)), seed)
+    return generate(_sized(params, _first_area(params)), seed)
 
 
 def deposit_real(aggregates, params: dict, seed: np.random.SeedSequence):
@@ -142,7 +155,7 @@ def deposit_real(aggregates, params: dict, seed: np.random.SeedSequence):
     parameter set, which only happens for piles that came out short.
     """
     from ..deposit import PileTooShort, deposit
-    from ..generator import GeneratorParams, generate
+    from ..generator import generate
 
     dp = _deposit_params(params["deposition"])
     try:
@@ -150,11 +163,10 @@ def deposit_real(aggregates, params: dict, seed: np.random.SeedSequence):
     except PileTooShort as exc:
         last = exc
     area = _first_area(params["generate"])
-    gkw = _generator_params(params["generate"])
     for attempt in range(2, dp.max_attempts + 1):
         area *= last.needed / max(last.surface, 1e-9) * 1.05
         log.info("pile short by %.2f mm: attempt %d with %.0f mm^2 of stone", last.shortfall, attempt, area)
-        aggs = generate(GeneratorParams(**gkw, target_area=float(area)), seed)
+        aggs = generate(_sized(params["generate"], area), seed)
         try:
             p = deposit(aggs, dp)
         except PileTooShort as exc:
