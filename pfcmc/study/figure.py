@@ -52,7 +52,9 @@ def summary_figure(ds, path) -> Path:
             m = done[i]
             for k, f in enumerate(ds["frequency"].values):
                 axes[0, 1].plot(av[i][m], ds["E_abs"].values[i, :, k][m], markers[k % len(markers)],
-                                color=cmap(i), ms=5, label=f"{f:g} Hz" if i == 0 else None)
+                                color=cmap(i), ms=5)
+        for k, f in enumerate(ds["frequency"].values):  # marker legend, colour-neutral
+            axes[0, 1].plot([], [], markers[k % len(markers)], color="0.3", label=f"{f:g} Hz")
         axes[0, 1].set_xlabel(_label(ds, "AV"))
         axes[0, 1].set_ylabel(_label(ds, "E_abs"))
         axes[0, 1].legend(fontsize=7, title="frequency")
