@@ -157,18 +157,18 @@ class MeshParams:
     """
 
     film: float = 0.060
-    h_bridge: float = 0.04
-    h_mortar: float = 0.25
-    h_stone: float = 3.0
+    h_bridge: float = 0.06
+    h_mortar: float = 0.5
+    h_stone: float = 5.0
     film_margin: float | None = None
     closing: float | None = None
-    bridge_layers: int = 2
+    bridge_layers: int = 1
     h_min: float | None = None
-    grading: float = 0.3
-    snap: float = 1e-3
+    grading: float = 0.5
+    snap: float = 4e-3
     min_face_area: float = 1e-6
     algorithm: int = 6
-    min_angle: float = 5.0
+    min_angle: float = 1.0
 
     def __post_init__(self):
         for name in ("film", "h_bridge", "h_mortar", "h_stone", "snap"):
@@ -281,20 +281,59 @@ def connected_elements(points, triangles, ymin: float, ymax: float, tol: float) 
 
 
 # ---------------------------------------------------------------- meshing
-def _size_fields(gmsh, graph, line_tags, params: MeshParams):
-    """Background size field (see module doc)."""
+def bridge_classes(on_stone: np.ndarray, gap: np.ndarray, params: MeshParams):
+    """Size class of each segment: -1 (not a bridge) or k, with size ``levels[k]`` (mm).
+
+    A stone-boundary segment whose gap to another stone is below 2 t faces a
+    bridge; its wanted size is ``clip(gap / bridge_layers, h_min, h_bridge)``,
+    rounded down to a level of the geometric ladder h_bridge, h_bridge/2, ...
+    """
     t = params.film
+    levels = [params.h_bridge]
+    while levels[-1] / 2 >= params.h_min_eff * 0.999:
+        levels.append(levels[-1] / 2)
+    levels = np.array(levels)
+    cls = np.full(len(gap), -1, np.int64)
+    bridge = on_stone & (gap < 2.0 * t)
+    size = np.clip(gap[bridge] / params.bridge_layers, params.h_min_eff, params.h_bridge)
+    cls[bridge] = np.clip(np.searchsorted(-levels, -size * (1 + 1e-12), side="left"), 0, len(levels) - 1)
+    return cls, levels
+
+
+def segment_sizes(points, segments, cls, levels, params: MeshParams) -> np.ndarray:
+    """Target element size on every geometry segment (mm), same law as the 2D field.
+
+    size = min(h_mortar, min_k(levels[k] + grading * distance to the nearest
+    class-k bridge segment)), measured at segment midpoints.
+    """
+    from scipy.spatial import cKDTree
+
+    mid = 0.5 * (points[segments[:, 0]] + points[segments[:, 1]])
+    size = np.full(len(segments), params.h_mortar)
+    for k in np.unique(cls[cls >= 0]):
+        tree = cKDTree(mid[cls == k])
+        d, _ = tree.query(mid, k=1, distance_upper_bound=(params.h_mortar - levels[k]) / params.grading)
+        size = np.minimum(size, np.where(np.isfinite(d), levels[k] + params.grading * d, np.inf))
+    return size
+
+
+def _size_fields(gmsh, on_stone, cls, levels, line_tags, length, params: MeshParams):
+    """Background size field for the 2D mesher (see module doc).
+
+    Each Distance field samples its curves every half target size, so that the
+    field seen by the 2D mesher at a boundary equals the 1D discretisation there.
+    """
+    def sampling(sel, h):
+        return int(min(200, np.ceil(2.0 * length[sel].max() / h) + 1)) if np.any(sel) else 2
+
     fld = gmsh.model.mesh.field
     fields = []
-    on_stone = graph.on_stone
     slope = params.grading
     # stone boundaries: h_mortar, growing to h_stone inside stones
-    curves = line_tags[on_stone]
-    if len(curves) == 0:
-        curves = line_tags
+    sel = on_stone if np.any(on_stone) else np.ones(len(line_tags), bool)
     d = fld.add("Distance")
-    fld.setNumbers(d, "CurvesList", curves.tolist())
-    fld.setNumber(d, "Sampling", 3)
+    fld.setNumbers(d, "CurvesList", line_tags[sel].tolist())
+    fld.setNumber(d, "Sampling", sampling(sel, params.h_mortar))
     th = fld.add("Threshold")
     fld.setNumber(th, "InField", d)
     fld.setNumber(th, "SizeMin", params.h_mortar)
@@ -302,31 +341,18 @@ def _size_fields(gmsh, graph, line_tags, params: MeshParams):
     fld.setNumber(th, "DistMin", 0.0)
     fld.setNumber(th, "DistMax", (params.h_stone - params.h_mortar) / slope)
     fields.append(th)
-    # bridges, by gap class
-    bridge = on_stone & (graph.gap < 2.0 * t)
-    if np.any(bridge):
-        gap = graph.gap[bridge]
-        size = np.clip(gap / params.bridge_layers, params.h_min_eff, params.h_bridge)
-        # a handful of size classes (geometric), each one Distance+Threshold pair
-        levels = [params.h_bridge]
-        while levels[-1] / 2 >= params.h_min_eff * 0.999:
-            levels.append(levels[-1] / 2)
-        levels = np.array(levels)
-        cls = np.searchsorted(-levels, -size, side="left")  # largest level <= size
-        cls = np.clip(cls, 0, len(levels) - 1)
-        tags = line_tags[bridge]
-        for k in np.unique(cls):
-            hk = float(levels[k])
-            d = fld.add("Distance")
-            fld.setNumbers(d, "CurvesList", tags[cls == k].tolist())
-            fld.setNumber(d, "Sampling", 4)
-            th = fld.add("Threshold")
-            fld.setNumber(th, "InField", d)
-            fld.setNumber(th, "SizeMin", hk)
-            fld.setNumber(th, "SizeMax", params.h_stone)
-            fld.setNumber(th, "DistMin", 0.0)
-            fld.setNumber(th, "DistMax", (params.h_stone - hk) / slope)
-            fields.append(th)
+    for k in np.unique(cls[cls >= 0]):
+        hk = float(levels[k])
+        d = fld.add("Distance")
+        fld.setNumbers(d, "CurvesList", line_tags[cls == k].tolist())
+        fld.setNumber(d, "Sampling", sampling(cls == k, hk))
+        th = fld.add("Threshold")
+        fld.setNumber(th, "InField", d)
+        fld.setNumber(th, "SizeMin", hk)
+        fld.setNumber(th, "SizeMax", params.h_stone)
+        fld.setNumber(th, "DistMin", 0.0)
+        fld.setNumber(th, "DistMax", (params.h_stone - hk) / slope)
+        fields.append(th)
     m = fld.add("Min")
     fld.setNumbers(m, "FieldsList", fields)
     fld.setAsBackgroundMesh(m)
@@ -364,14 +390,22 @@ def mesh_graph(graph, params: MeshParams):
         opt.setNumber("Mesh.Algorithm", params.algorithm)
         opt.setNumber("Mesh.ElementOrder", 1)
         opt.setNumber("Mesh.RecombineAll", 0)
+        # 1D: our own discretisation (gmsh integrating the field along tens of
+        # thousands of short lines is the slow part); 2D: background field
+        seg = graph.segments[used_seg]
+        on_stone = graph.on_stone[used_seg]
+        cls, levels = bridge_classes(on_stone, graph.gap[used_seg], params)
+        size = segment_sizes(graph.points, seg, cls, levels, params)
+        length = np.linalg.norm(graph.points[seg[:, 1]] - graph.points[seg[:, 0]], axis=1)
+        n_el = np.maximum(1, np.ceil(length / size - 0.2)).astype(int)
         ls = line_tags[used_seg]
-        sub_on = graph.on_stone.copy()
-        mask = np.zeros(len(graph.segments), bool)
-        mask[used_seg] = True
-        g2 = _Sub(on_stone=sub_on[mask], gap=graph.gap[mask])
-        _size_fields(gmsh, g2, ls, params)
+        for tag, n in zip(ls.tolist(), n_el.tolist()):
+            gmsh.model.mesh.setTransfiniteCurve(tag, n + 1)
+        _size_fields(gmsh, on_stone, cls, levels, ls, length, params)
         t1 = time.perf_counter()
         try:
+            gmsh.model.mesh.generate(1)
+            t1b = time.perf_counter()
             gmsh.model.mesh.generate(2)
         except Exception as exc:  # gmsh raises a bare Exception on failure
             raise MeshError(f"gmsh failed to mesh the microstructure: {exc}") from exc
@@ -394,14 +428,9 @@ def mesh_graph(graph, params: MeshParams):
     lookup[ntags] = np.arange(len(ntags))
     tri = lookup[tri_tags]
     t3 = time.perf_counter()
-    timings = {"time_gmsh_setup_s": t1 - t0, "time_gmsh_mesh_s": t2 - t1, "time_gmsh_read_s": t3 - t2}
+    timings = {"time_gmsh_setup_s": t1 - t0, "time_gmsh_mesh_s": t2 - t1, "time_gmsh_1d_s": t1b - t1,
+               "time_gmsh_read_s": t3 - t2}
     return coords, tri, face, timings
-
-
-@dataclass
-class _Sub:
-    on_stone: np.ndarray
-    gap: np.ndarray
 
 
 def mesh(packing, params: MeshParams | None = None) -> Mesh:
@@ -455,10 +484,6 @@ def mesh(packing, params: MeshParams | None = None) -> Mesh:
     used, tri = np.unique(tri, return_inverse=True)
     tri = tri.reshape(-1, 3)
     pts = pts[used]
-    # exact window edges
-    for col, val in ((0, 0.0), (0, w), (1, 0.0), (1, h)):
-        near = np.abs(pts[:, col] - val) <= tol
-        pts[near, col] = val
     xmin, ymin, xmax, ymax = packing.window
     pts = pts + np.array([xmin, ymin])
     phase = g.phase[face].astype(np.int8)

@@ -165,6 +165,8 @@ def coated_region(stones, ids, t: float, width: float, height: float, closing: f
     Assumption (closing): binder wets the cusp where two films meet; a
     morphological closing of radius ``closing`` fills cusps narrower than that
     (a meniscus) and removes the slivers of air that would force tiny elements.
+    The closing is applied only within ``2 closing`` of a bridge (film
+    overlap), so it never joins two films that do not overlap.
     Assumption (film_margin): free coating farther than ``film_margin`` from any
     bridge or loaded edge carries almost no load (issue 5); removing it is an
     approximation whose effect on |E*| the mesh study measures.
@@ -172,12 +174,16 @@ def coated_region(stones, ids, t: float, width: float, height: float, closing: f
     win = shapely.box(0.0, 0.0, width, height)
     stones_u = shapely.union_all(stones)
     coated = coating.coated_union(list(stones), t, None)
-    if closing > 0:
-        coated = coated.buffer(closing, quad_segs=coating.QUAD_SEGS).buffer(
+    br = bridges(stones, ids, t) if (closing > 0 or film_margin is not None) else None
+    if closing > 0 and not br.is_empty:
+        closed = coated.buffer(closing, quad_segs=coating.QUAD_SEGS).buffer(
             -closing, quad_segs=coating.QUAD_SEGS)
+        # only fill next to existing bridges: the closing must not join films
+        # that do not overlap (that would invent contacts)
+        added = closed.difference(coated).intersection(br.buffer(2.0 * closing, quad_segs=coating.QUAD_SEGS))
+        coated = coated.union(added)
     coated = coated.intersection(win)
     if film_margin is not None:
-        br = bridges(stones, ids, t)
         keep = shapely.union_all([
             br.buffer(film_margin, quad_segs=coating.QUAD_SEGS) if not br.is_empty else shapely.Polygon(),
             shapely.box(0.0, 0.0, width, min(film_margin, height)),
@@ -185,7 +191,7 @@ def coated_region(stones, ids, t: float, width: float, height: float, closing: f
         ])
         coated = coated.intersection(keep)
     coated = shapely.set_precision(_polygonal(coated), snap)
-    return shapely.union(_polygonal(coated), stones_u, grid_size=snap)
+    return _polygonal(shapely.union(_polygonal(coated), stones_u, grid_size=snap))
 
 
 def _gaps(stones, ids, seg_mid, on_stone_owner, t):

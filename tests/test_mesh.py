@@ -1,0 +1,207 @@
+"""Mesh stage: conformity, areas against independent shapely geometry, connectivity, quality."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+
+from pfcmc import coating
+from pfcmc.errors import ConfigError, MeshError
+from pfcmc.mesh import PHASE_AGGREGATE, PHASE_MORTAR, MeshParams, connected_elements, element_edges, mesh
+from pfcmc.packing import DepositionDiagnostics, Packing
+
+T = 0.06
+DIAG = DepositionDiagnostics(steps=0, simulated_time=0.0, dt=0.0, max_overlap=0.0, residual_speed=0.0, settled=True)
+# coarse but valid sizes: fast tests
+FAST = dict(h_bridge=0.06, h_mortar=0.3, h_stone=2.0, grading=1.0)
+
+
+def packing(polys, window):
+    return Packing(polygons=tuple(np.asarray(p, float) for p in polys), particle_ids=np.arange(len(polys)),
+                   window=window, film=T, box_width=window[2] - window[0], diagnostics=DIAG)
+
+
+def square(x0, y0, s):
+    return [[x0, y0], [x0 + s, y0], [x0 + s, y0 + s], [x0, y0 + s]]
+
+
+def grid(n=3, m=3, s=4.0, gap=0.05, x0=0.0, y0=0.0):
+    polys = [square(x0 + i * (s + gap), y0 + j * (s + gap), s) for i in range(n) for j in range(m)]
+    return packing(polys, (x0, y0, x0 + n * (s + gap) - gap, y0 + m * (s + gap) - gap))
+
+
+@pytest.fixture(scope="module")
+def grid_mesh():
+    return mesh(grid(), MeshParams(**FAST, closing=0.0))
+
+
+def test_conforming_and_boundary_matches_geometry(grid_mesh):
+    m = grid_mesh
+    edges, te, count = element_edges(m.triangles)
+    assert count.max() == 2  # no edge shared by 3 elements: conforming, no overlap
+    bnd = edges[count == 1]
+    # every boundary edge lies on the window outline (the grid is fully coated: no air)
+    p = m.points[bnd]
+    xmin, ymin, xmax, ymax = m.window
+    on_win = np.all((np.abs(p[..., 0] - xmin) < 1e-9) | (np.abs(p[..., 0] - xmax) < 1e-9), axis=1) | np.all(
+        (np.abs(p[..., 1] - ymin) < 1e-9) | (np.abs(p[..., 1] - ymax) < 1e-9), axis=1)
+    assert on_win.all()
+    # boundary length equals the window perimeter
+    L = np.linalg.norm(p[:, 1] - p[:, 0], axis=1).sum()
+    assert L == pytest.approx(2 * (xmax - xmin + ymax - ymin), rel=1e-9)
+    # stone/mortar interface edges are shared by one stone and one mortar element (shared nodes)
+    inner = np.flatnonzero(count == 2)
+    owners = np.zeros((len(edges), 2), np.int64) - 1
+    flat = te.ravel()
+    tri = np.repeat(np.arange(m.n_elements), 3)
+    order = np.argsort(flat, kind="stable")
+    fe, ft = flat[order], tri[order]
+    first = np.searchsorted(fe, inner)
+    ph = m.phase
+    mixed = ph[ft[first]] != ph[ft[first + 1]]
+    iface = edges[inner[mixed]]
+    Li = np.linalg.norm(m.points[iface[:, 1]] - m.points[iface[:, 0]], axis=1).sum()
+    # interface = stone perimeters minus the parts on the window edge
+    assert Li == pytest.approx(9 * 16.0 - 2 * (3 * 4.0) * 2, rel=1e-9)
+    assert owners.shape[0] == len(edges)
+
+
+def test_phase_areas_match_shapely(grid_mesh):
+    p = grid()
+    ids, stones = p.window_polygons()
+    win = p.window_polygon()
+    a = grid_mesh.phase_areas()
+    assert a[PHASE_AGGREGATE] == pytest.approx(sum(s.area for s in stones), rel=1e-12)
+    assert a[PHASE_MORTAR] == pytest.approx(coating.mortar(stones, T, win).area, rel=1e-3)
+    # gap 0.05 < 2 t: the films bridge every neighbour, mortar fills the gaps (area known exactly)
+    assert a[PHASE_MORTAR] == pytest.approx(win.area - 9 * 16.0, rel=1e-9)
+
+
+def test_ccw_no_inverted_min_angle(grid_mesh):
+    m = grid_mesh
+    assert np.all(m.element_areas() > 0)
+    assert m.min_angle() > 10.0
+    assert set(np.unique(m.particle[m.phase == PHASE_AGGREGATE])) == set(range(9))
+    assert np.all(m.particle[m.phase == PHASE_MORTAR] == -1)
+
+
+def test_particle_ids_per_element_inside_their_stone(grid_mesh):
+    m = grid_mesh
+    p = grid()
+    polys = shapely.polygons([np.asarray(q) for q in p.polygons])
+    c = m.points[m.triangles].mean(axis=1)
+    st = m.phase == PHASE_AGGREGATE
+    inside = shapely.contains_xy(polys[m.particle[st]], c[st, 0], c[st, 1])
+    assert inside.all()
+
+
+def test_bridge_elements_fine_stone_coarse(grid_mesh):
+    m = grid_mesh
+    a = m.element_areas()
+    h = np.sqrt(2 * a)
+    # bridges (gap 0.05) get at most ~h_bridge; stones grow to much larger elements
+    assert np.median(h[m.phase == PHASE_MORTAR]) < 2 * FAST["h_bridge"]
+    assert h[m.phase == PHASE_AGGREGATE].max() > 10 * FAST["h_bridge"]
+
+
+def test_floating_island_and_hinge_dropped():
+    t = T
+    # column of two stones bridged to bottom and top; a floating stone far away;
+    # a stone linked to the column only through one corner (a hinge, zero-width contact)
+    col = [square(0, 0, 4), square(0, 4.05, 4)]
+    floating = [square(6, 3, 1.5)]
+    # window: x 0..8, y 0..8.05 (top of the column)
+    p = packing(col + floating, (0.0, 0.0, 8.0, 8.05))
+    m = mesh(p, MeshParams(**FAST, film_margin=None))
+    assert set(np.unique(m.particle[m.particle >= 0])) == {0, 1}
+    assert list(m.dropped_particles) == [2]
+    assert m.dropped_area == pytest.approx(shapely.buffer(shapely.Polygon(floating[0]), t, quad_segs=4).area, rel=1e-3)
+
+
+def test_hinge_is_not_a_connection():
+    # bottom triangle and top triangle sharing only the vertex (1, 1)
+    pts = np.array([[0, 0], [2, 0], [1, 1], [0, 2], [2, 2], [1.5, 1.0]], float)
+    tri = np.array([[0, 1, 2], [3, 2, 4]])
+    assert not connected_elements(pts, tri, 0.0, 2.0, 1e-12).any()
+    # a third triangle sharing an edge with each closes the path
+    tri2 = np.array([[0, 1, 2], [3, 2, 4], [2, 5, 4], [1, 5, 2]])
+    tri2 = np.array([[0, 1, 2], [2, 1, 5], [2, 5, 4], [3, 2, 4]])
+    assert connected_elements(pts, tri2, 0.0, 2.0, 1e-12).all()
+
+
+def test_nothing_links_raises():
+    p = packing([square(0, 0, 2), square(0, 3, 2)], (0.0, 0.0, 2.0, 5.0))
+    with pytest.raises(MeshError):
+        mesh(p, MeshParams(**FAST))
+
+
+def test_translation_invariance_of_areas():
+    p = grid(n=2, m=2, gap=0.08)
+    m0 = mesh(p, MeshParams(**FAST))
+    m1 = mesh(p.translated(123.456, -7.89), MeshParams(**FAST))
+    a0, a1 = m0.phase_areas(), m1.phase_areas()
+    assert a1[0] == pytest.approx(a0[0], rel=1e-9)
+    assert a1[1] == pytest.approx(a0[1], rel=1e-6)
+    assert m1.n_elements == pytest.approx(m0.n_elements, rel=0.02)
+
+
+def test_closing_fills_cusps_only_near_bridges():
+    # two squares at gap 0.1 < 2t (bridged) and a third at gap 0.15 > 2t (films do not overlap)
+    polys = [square(0, 0, 3), square(3.1, 0, 3), square(6.25, 0, 3)]
+    p = packing(polys, (0.0, 0.0, 9.25, 3.0))
+    ids, stones = p.window_polygons()
+    win = p.window_polygon()
+    base = coating.mortar(stones, T, win).area
+    m_open = mesh(p, MeshParams(**FAST, closing=0.0, min_angle=0.0))
+    m_closed = mesh(p, MeshParams(**FAST, closing=0.5 * T, min_angle=0.0))
+    # the 0.03 mm air gap between the films of stones 1 and 2 stays open
+    # (an unrestricted closing of radius 0.03 would fill it: an invented contact)
+    for m in (m_open, m_closed):
+        c = m.points[m.triangles].mean(axis=1)
+        assert not np.any((c[:, 0] > 6.1 + T + 1e-3) & (c[:, 0] < 6.25 - T - 1e-3))
+    # closing adds a little mortar (cusps at the bridge ends), never removes any
+    assert m_closed.phase_areas()[1] >= m_open.phase_areas()[1] - 1e-9
+    assert m_open.phase_areas()[1] <= base * (1 + 1e-9)
+
+
+def test_film_margin_keeps_bridges_removes_free_coating():
+    p = grid(n=2, m=2, gap=0.05)
+    full = mesh(p, MeshParams(**FAST))
+    trim = mesh(p, MeshParams(**FAST, film_margin=0.2))
+    assert trim.phase_areas()[1] <= full.phase_areas()[1] + 1e-9
+    assert trim.phase_areas()[0] == pytest.approx(full.phase_areas()[0], rel=1e-12)
+    # a single stone with only free coating (in a wider window) loses its free film
+    q = packing([square(0, 0, 4), square(0, 4.05, 4)], (-1.0, 0.0, 5.0, 8.05))
+    f1 = mesh(q, MeshParams(**FAST)).phase_areas()[1]
+    f2 = mesh(q, MeshParams(**FAST, film_margin=0.2)).phase_areas()[1]
+    assert f2 < 0.5 * f1
+
+
+def test_overlapping_stones_are_de_overlapped():
+    polys = [square(0, 0, 2), square(1.9, 0, 2)]  # 0.1 mm overlap
+    p = packing(polys, (0.0, 0.0, 3.9, 2.0))
+    m = mesh(p, MeshParams(**FAST))
+    assert m.phase_areas()[0] == pytest.approx(shapely.union_all([shapely.Polygon(q) for q in polys]).area, rel=1e-9)
+
+
+def test_params_validation():
+    with pytest.raises(ConfigError):
+        MeshParams(h_bridge=-1)
+    with pytest.raises(ConfigError):
+        MeshParams(h_bridge=1.0, h_mortar=0.5)
+    with pytest.raises(ConfigError):
+        MeshParams(film_margin=0.0)
+    with pytest.raises(ConfigError):
+        MeshParams(algorithm=3)
+
+
+@pytest.mark.slow
+def test_random_skeleton_full_checks():
+    from pfcmc.bench.mesh import voronoi_packing
+
+    p = voronoi_packing(60, window=(0.0, 0.0, 30.0, 45.0), seed=3)
+    m = mesh(p, MeshParams(**FAST))
+    edges, te, count = element_edges(m.triangles)
+    assert count.max() == 2
+    assert np.all(m.element_areas() > 0)
+    assert m.min_angle() >= MeshParams().min_angle
