@@ -463,7 +463,7 @@ def mesh(packing, params: MeshParams | None = None) -> Mesh:
     total_area = float(np.sum(graph.face_areas()))
     present = np.unique(graph.particle[graph.particle >= 0])
     refs = face_segments(graph)
-    keep = connected_faces(graph, refs, tol=0.5 * params.snap)
+    keep = connected_faces(graph, refs, tol=1e-9 * max(graph.size))
     g = subgraph(graph, keep)
     t1 = time.perf_counter()
     pts, tri, face, timings = mesh_graph(g, params)
@@ -476,7 +476,7 @@ def mesh(packing, params: MeshParams | None = None) -> Mesh:
     flip = sa < 0
     tri[flip] = tri[flip][:, ::-1]
     w, h = g.size
-    tol = 0.5 * params.snap
+    tol = 1e-9 * max(w, h)
     ok = connected_elements(pts, tri, 0.0, h, tol)
     if not np.any(ok):
         raise MeshError("no element path links the bottom edge to the top edge (hinges do not count)")

@@ -222,6 +222,11 @@ def planar_graph(stones, ids, coated, width: float, height: float, t: float,
     coords, li = shapely.get_coordinates(shapely.get_parts(noded), return_index=True)
     pts, inv = np.unique(coords, axis=0, return_inverse=True)
     inv = inv.ravel()
+    pts0 = pts.copy()
+    # the window size need not be a multiple of the grid: put the grid row /
+    # column nearest to each window edge exactly on it (moves < snap / 2)
+    for col, val in ((0, width), (1, height), (0, 0.0), (1, 0.0)):
+        pts[np.abs(pts[:, col] - val) <= 0.5 * snap * (1 + 1e-9), col] = val
     same = li[1:] == li[:-1]
     seg = np.stack([inv[:-1][same], inv[1:][same]], axis=1)
     seg = seg[seg[:, 0] != seg[:, 1]]
@@ -241,7 +246,7 @@ def planar_graph(stones, ids, coated, width: float, height: float, t: float,
     n_air = int(np.sum(~keep))
     faces, phase, particle = faces[keep], phase[keep], particle[keep]
 
-    key = {tuple(p): i for i, p in enumerate(pts.tolist())}
+    key = {tuple(p): i for i, p in enumerate(pts0.tolist())}
     loops = []
     for f in faces:
         rings = [shapely.get_exterior_ring(f)] + list(shapely.get_interior_ring(f, np.arange(shapely.get_num_interior_rings(f))))

@@ -205,3 +205,14 @@ def test_random_skeleton_full_checks():
     assert count.max() == 2
     assert np.all(m.element_areas() > 0)
     assert m.min_angle() >= MeshParams().min_angle
+
+
+def test_window_off_the_snap_grid_keeps_exact_edges():
+    # window 6.05 mm is not a multiple of the 4 um snap grid: edges must stay exact
+    p = grid(n=2, m=2, s=3.0, gap=0.05, x0=0.0013, y0=-0.0021)
+    m = mesh(p, MeshParams(**FAST))
+    xmin, ymin, xmax, ymax = p.window
+    assert m.points[:, 0].min() == xmin and m.points[:, 0].max() == xmax
+    assert m.points[:, 1].min() == ymin and m.points[:, 1].max() == ymax
+    assert sum(m.phase_areas().values()) == pytest.approx((xmax - xmin) * (ymax - ymin), rel=1e-9)
+    assert len(m.bottom_nodes()) > 2 and len(m.top_nodes()) > 2
