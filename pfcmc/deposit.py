@@ -448,7 +448,7 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
     areas = aggs.areas()
     widths = sizes if disk else np.array([min_width(v) for v in aggs.vertices])
     w_min = float(widths.min())
-    pairs, depth = core_overlaps(aggs.vertices)
+    _, depth = core_overlaps(aggs.vertices)
     if len(depth):
         raise GeometryError(f"{len(depth)} pairs of stones overlap at the start (deepest {depth.max():.3g} mm)")
 
@@ -479,7 +479,7 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
     means: deque = deque(maxlen=n_window)
     maxes: deque = deque(maxlen=n_window)
     steps, samples, settled = 0, 0, False
-    max_pen_run, max_speed_run, ke = 0.0, 0.0, 0.0
+    max_pen_run, max_speed_run = 0.0, 0.0
     while steps < max_steps:
         k = min(per, max_steps - steps)
         for _ in range(k):

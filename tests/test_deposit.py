@@ -26,7 +26,7 @@ from pfcmc.deposit import (
     min_width,
     time_step,
 )
-from pfcmc.deposit_sets import random_set, star
+from pfcmc.deposit_sets import random_set
 from pfcmc.errors import ConfigError, GeometryError
 from pfcmc.units import GRAVITY_MM_S2
 
