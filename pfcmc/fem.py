@@ -35,8 +35,10 @@ elastic constant is ``G*(w)`` times a real number, so the stiffness is
 ``K(w) = K_agg + G*(w) K_mortar`` with ``K_mortar`` assembled once for a unit
 shear modulus; then either one factorisation per frequency
 (``solver="direct"``), or one real factorisation reused as the preconditioner
-of GMRES at every frequency (``solver="reuse"``, the default: measured
-faster, results/bench_fem.md).
+of GMRES at every frequency (``solver="reuse"``). Measured
+(results/bench_fem.md): the direct route is 2-4x faster for three
+frequencies (GMRES needs 14-19 iterations, each two triangular solves), so it
+is the default; the reuse route would pay only for many frequencies.
 
 Safety: before solving, the element graph (elements sharing an edge: a shared
 vertex is a hinge and transmits no moment) is split into connected components
@@ -87,10 +89,10 @@ class FemParams:
         Bottom edge condition (see module docstring).
     top : "traction" | "platen"
     sides : "free" | "rollers"
-    solver : "reuse" | "direct"
-        One real factorisation reused as the GMRES preconditioner at every
-        frequency (default), or one direct factorisation per frequency
-        (see :func:`solve_system`).
+    solver : "direct" | "reuse"
+        One complex factorisation per frequency (default: measured faster,
+        results/bench_fem.md), or one real factorisation reused as the GMRES
+        preconditioner at every frequency (see :func:`solve_system`).
     rtol : float
         GMRES relative tolerance for ``solver="reuse"``.
     residual_tol : float
@@ -106,7 +108,7 @@ class FemParams:
     support: str = "fixed"
     top: str = "traction"
     sides: str = "free"
-    solver: str = "reuse"
+    solver: str = "direct"
     rtol: float = 1e-9
     residual_tol: float = 1e-6
     edge_tol: float = 1e-7
