@@ -37,11 +37,15 @@ def test_recovers_two_known_parameters():
 
 
 @pytest.mark.slow
-def test_recovers_distributions_with_four_free_parameters():
+def test_recovers_four_known_parameters():
+    # with four free beta shapes the CRN sample must be large, or the fit follows its noise
     true = ShapeParams(r_a=3.0, r_b=1.5, f_a=1.5, f_b=6.0)
-    targets = synthetic_targets(true, n=2000)
-    res = calibrate(targets, base=ShapeParams(), n=800, n_check=1000, max_evaluations=300, seed=1)
+    targets = synthetic_targets(true, n=4000)
+    res = calibrate(targets, base=ShapeParams(r_a=1.0, r_b=1.0, f_a=1.0, f_b=1.0),
+                    n=3000, n_check=1500, max_evaluations=400, seed=1)
     assert res.ks_ai.pvalue > 0.05 and res.ks_fi.pvalue > 0.05
+    for k in ("r_a", "r_b", "f_a", "f_b"):
+        assert getattr(res.params, k) == pytest.approx(getattr(true, k), rel=0.25), k
 
 
 def test_objective_is_zero_scale_free_and_smallest_at_truth():
