@@ -153,7 +153,11 @@ class MeshParams:
         gmsh 2D algorithm (5 Delaunay, 6 Frontal-Delaunay, 1 MeshAdapt).
     min_angle : float
         Quality bound: smallest element angle accepted, degree. A mesh below
-        it raises MeshError (0 disables the check).
+        it raises MeshError (0 disables the check). Assumption: the
+        microstructure itself has acute corners (sharp stone tips, films meeting
+        a stone or the window at a grazing angle) that force small angles in a
+        handful of elements whatever the sizes, so the default only catches
+        degenerate meshes; ``info["frac_angle_below_20deg"]`` reports quality.
     """
 
     film: float = 0.060
@@ -168,7 +172,7 @@ class MeshParams:
     snap: float = 4e-3
     min_face_area: float = 1e-6
     algorithm: int = 6
-    min_angle: float = 1.0
+    min_angle: float = 0.1
 
     def __post_init__(self):
         for name in ("film", "h_bridge", "h_mortar", "h_stone", "snap"):

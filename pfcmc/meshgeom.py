@@ -154,8 +154,12 @@ def bridges(stones, ids, t: float):
     sel = (a < b) & (np.asarray(ids)[a] != np.asarray(ids)[b])
     if not np.any(sel):
         return shapely.Polygon()
-    lens = shapely.intersection(f[a[sel]], f[b[sel]])
-    return shapely.difference(shapely.union_all(lens), shapely.union_all(stones))
+    a, b = a[sel], b[sel]
+    st = np.asarray(stones, dtype=object)
+    lens = shapely.intersection(f[a], f[b])
+    # a lens lies within t of its two stones: only they can overlap it
+    lens = shapely.difference(shapely.difference(lens, st[a]), st[b])
+    return shapely.union_all(lens)
 
 
 def coated_region(stones, ids, t: float, width: float, height: float, closing: float,
@@ -176,11 +180,13 @@ def coated_region(stones, ids, t: float, width: float, height: float, closing: f
     coated = coating.coated_union(list(stones), t, None)
     br = bridges(stones, ids, t) if (closing > 0 or film_margin is not None) else None
     if closing > 0 and not br.is_empty:
-        closed = coated.buffer(closing, quad_segs=coating.QUAD_SEGS).buffer(
-            -closing, quad_segs=coating.QUAD_SEGS)
         # only fill next to existing bridges: the closing must not join films
-        # that do not overlap (that would invent contacts)
-        added = closed.difference(coated).intersection(br.buffer(2.0 * closing, quad_segs=coating.QUAD_SEGS))
+        # that do not overlap (that would invent contacts); working on the
+        # neighbourhood of the bridges only also keeps it cheap
+        near = br.buffer(2.0 * closing, quad_segs=coating.QUAD_SEGS)
+        local = coated.intersection(near.buffer(2.0 * closing, quad_segs=coating.QUAD_SEGS))
+        closed = local.buffer(closing, quad_segs=coating.QUAD_SEGS).buffer(-closing, quad_segs=coating.QUAD_SEGS)
+        added = closed.difference(coated).intersection(near)
         coated = coated.union(added)
     coated = coated.intersection(win)
     if film_margin is not None:
