@@ -5,9 +5,9 @@ of ``cases`` (dicts of :class:`pfcmc.mesh.MeshParams` fields) and returns one
 row per (case, sample): geometry and gmsh times (s), elements, nodes, smallest
 angle (degree), phase areas (mm^2), dropped stones and peak memory (MiB).
 
-Samples come from the deposition stage (``source: deposit``, when
-``pfcmc.deposit`` is available) or from :func:`voronoi_packing`
-(``source: voronoi``), a synthetic stone skeleton with the features that cost
+Samples come from the deposition stage (``deposit`` in ``sources``:
+``pfcmc.deposit.make_packing`` with the default generator, friction
+``friction``) and/or from :func:`voronoi_packing` (``voronoi``), a synthetic stone skeleton with the features that cost
 mesh time: a few hundred angular stones, gaps between neighbours spread across
 [0, 2 t] (bridges of every thickness), near-parallel faces and air voids.
 """
@@ -66,17 +66,25 @@ def voronoi_packing(n: int, window=(0.0, 0.0, 100.0, 150.0), film: float = 0.06,
 
 
 def _samples(cfg: dict):
-    source = cfg.get("source", "voronoi")
-    n = int(cfg.get("samples", 2))
+    """(source name, Packing) pairs for every ``sources`` entry and sample index."""
+    sources = cfg.get("sources", [cfg.get("source", "voronoi")])
+    n = int(cfg.get("samples", 1))
     seed = int(cfg.get("seed", 0))
-    if source == "voronoi":
-        n_st = int(cfg.get("stones", 400))
-        return [voronoi_packing(n_st, seed=seed + i, film=float(cfg.get("film", 0.06))) for i in range(n)]
-    if source == "deposit":
-        from ..deposit import DepositParams, make_packing  # noqa: PLC0415
-        from ..generator import GeneratorParams  # noqa: PLC0415
-        return [make_packing(GeneratorParams(), DepositParams(), seed + i) for i in range(n)]
-    raise ConfigError("source", source, "'voronoi' or 'deposit'")
+    out = []
+    for source in sources:
+        if source == "voronoi":
+            n_st = int(cfg.get("stones", 400))
+            out += [("voronoi", voronoi_packing(n_st, seed=seed + i, film=float(cfg.get("film", 0.06))))
+                    for i in range(n)]
+        elif source == "deposit":
+            from ..deposit import DepositParams, make_packing  # noqa: PLC0415
+            from ..generator import GeneratorParams  # noqa: PLC0415
+            fr = float(cfg.get("friction", 0.4))
+            out += [("deposit", make_packing(GeneratorParams(target_area=1.0), DepositParams(friction=fr), seed + i))
+                    for i in range(n)]
+        else:
+            raise ConfigError("sources", source, "'voronoi' or 'deposit'")
+    return out
 
 
 def run(config: dict) -> pd.DataFrame:
@@ -87,7 +95,7 @@ def run(config: dict) -> pd.DataFrame:
     packs = _samples(config)
     for ci, case in enumerate(cases):
         params = MeshParams(**case)
-        for si, p in enumerate(packs):
+        for si, (src, p) in enumerate(packs):
             t0, c0 = time.perf_counter(), time.process_time()
             m = mesh(p, params)
             wall, cpu = time.perf_counter() - t0, time.process_time() - c0
@@ -95,6 +103,7 @@ def run(config: dict) -> pd.DataFrame:
             rows.append({
                 "case": ci,
                 **{k: case.get(k, getattr(params, k)) for k in ("h_bridge", "h_mortar", "h_stone", "film_margin")},
+                "source": src,
                 "sample": si,
                 "stones": p.n,
                 "wall_s": wall,
