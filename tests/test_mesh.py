@@ -51,7 +51,6 @@ def test_conforming_and_boundary_matches_geometry(grid_mesh):
     assert L == pytest.approx(2 * (xmax - xmin + ymax - ymin), rel=1e-9)
     # stone/mortar interface edges are shared by one stone and one mortar element (shared nodes)
     inner = np.flatnonzero(count == 2)
-    owners = np.zeros((len(edges), 2), np.int64) - 1
     flat = te.ravel()
     tri = np.repeat(np.arange(m.n_elements), 3)
     order = np.argsort(flat, kind="stable")
@@ -63,7 +62,6 @@ def test_conforming_and_boundary_matches_geometry(grid_mesh):
     Li = np.linalg.norm(m.points[iface[:, 1]] - m.points[iface[:, 0]], axis=1).sum()
     # interface = stone perimeters minus the parts on the window edge
     assert Li == pytest.approx(9 * 16.0 - 2 * (3 * 4.0) * 2, rel=1e-9)
-    assert owners.shape[0] == len(edges)
 
 
 def test_phase_areas_match_shapely(grid_mesh):
@@ -124,7 +122,6 @@ def test_hinge_is_not_a_connection():
     tri = np.array([[0, 1, 2], [3, 2, 4]])
     assert not connected_elements(pts, tri, 0.0, 2.0, 1e-12).any()
     # a third triangle sharing an edge with each closes the path
-    tri2 = np.array([[0, 1, 2], [3, 2, 4], [2, 5, 4], [1, 5, 2]])
     tri2 = np.array([[0, 1, 2], [2, 1, 5], [2, 5, 4], [3, 2, 4]])
     assert connected_elements(pts, tri2, 0.0, 2.0, 1e-12).all()
 
