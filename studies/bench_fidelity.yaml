@@ -15,12 +15,7 @@ levels:
   - {name: L1, h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0}
   - {name: L2, h_bridge: 0.02, h_mortar: 0.125, h_stone: 2.0}
 orders: [1, 2]
-# which element size matters: refine one of (bridge, mortar, stone) of L1 to L2
-extra:
-  - {name: L1+bridge, h_bridge: 0.02, h_mortar: 0.25, h_stone: 4.0, orders: [2]}
-  - {name: L1+mortar, h_bridge: 0.04, h_mortar: 0.125, h_stone: 4.0, orders: [2]}
-  - {name: L1+stone, h_bridge: 0.04, h_mortar: 0.25, h_stone: 2.0, orders: [2]}
-presets: [draft, standard, reference]
+presets: [standard]
 margins: [0.5]
 margin_level: L1
 cache: results/bench_fidelity/cache
