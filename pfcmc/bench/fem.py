@@ -5,6 +5,8 @@ Config keys (studies/bench_fem.yaml):
     friction, drop_height          deposition parameters (paper: 0.4, 0 mm)
     window : [w, h] mm             sub-window sawn from the bottom-left of the
                                    deposited window (null: the whole window)
+    cases : list of {window, presets, solvers} (instead of window/presets/
+            solvers; the time-domain row runs on the first case only)
     frequencies : list of Hz
     presets : list of preset names (pfcmc.presets)
     solvers : list of "reuse" | "direct"
@@ -129,40 +131,43 @@ def run(config: dict) -> pd.DataFrame:
     solvers = list(config.get("solvers", ["reuse", "direct"]))
     rows = []
     base = isolated_solve(None, None, [], kind="idle")["peak_MiB"]
+    cases = config.get("cases", [{"window": config.get("window"), "presets": presets, "solvers": solvers}])
     for seed in seeds:
-        pk = packing_for(seed, config)
-        for name in presets:
-            mp_, fp = preset(name)
-            mp_ = dataclasses.replace(mp_, **dict(config.get("mesh", {})))
-            m, mesh_s = mesh_for(pk, mp_, config, name)
-            for solver in solvers:
-                r = isolated_solve(m, dataclasses.replace(fp, solver=solver), freqs)
+        for ci, case in enumerate(cases):
+            pk = packing_for(seed, {**config, "window": case.get("window")})
+            solvers = list(case.get("solvers", solvers))
+            for name in case.get("presets", presets):
+                mp_, fp = preset(name)
+                mp_ = dataclasses.replace(mp_, **dict(config.get("mesh", {})))
+                m, mesh_s = mesh_for(pk, mp_, config, name)
+                for solver in solvers:
+                    r = isolated_solve(m, dataclasses.replace(fp, solver=solver), freqs)
+                    rows.append({
+                        "seed": seed, "window_mm": "x".join(f"{v:g}" for v in (pk.window[2] - pk.window[0],
+                                                                              pk.window[3] - pk.window[1])),
+                        "preset": name, "order": fp.order, "solver": solver, "n_elements": m.n_elements,
+                        "ndof": r["ndof"], "mesh_s": round(mesh_s, 2), "solve_3f_s": round(r["wall_s"], 2),
+                        "sample_s": round(mesh_s + r["wall_s"], 2), "gmres_iters": "/".join(map(str, r["iters"])),
+                        "peak_MiB": round(r["peak_MiB"]), "baseline_MiB": round(base),
+                        **{f"E_{f:g}Hz_MPa": round(e, 2) for f, e in zip(freqs, r["E_abs"])},
+                    })
+                    log.info("%s", rows[-1])
+            td = config.get("timedomain")
+            if td and ci == 0:
+                td = dict(td)
+                name = td.pop("preset", "draft")
+                mp_, fp = preset(name)
+                mp_ = dataclasses.replace(mp_, **dict(config.get("mesh", {})))
+                m, mesh_s = mesh_for(pk, mp_, config, name)
+                r = isolated_solve(m, fp, [freqs[len(freqs) // 2]], kind="td", td=td)
                 rows.append({
-                    "seed": seed, "window_mm": "x".join(f"{v:g}" for v in (pk.window[2] - pk.window[0],
-                                                                          pk.window[3] - pk.window[1])),
-                    "preset": name, "order": fp.order, "solver": solver, "n_elements": m.n_elements,
-                    "ndof": r["ndof"], "mesh_s": round(mesh_s, 2), "solve_3f_s": round(r["wall_s"], 2),
-                    "sample_s": round(mesh_s + r["wall_s"], 2), "gmres_iters": "/".join(map(str, r["iters"])),
+                    "seed": seed, "window_mm": rows[-1]["window_mm"], "preset": name, "order": fp.order,
+                    "solver": f"time domain ({td.get('steps_per_cycle', 200)} steps/cycle x {td.get('cycles', 8)})",
+                    "n_elements": m.n_elements, "ndof": r["ndof"], "mesh_s": round(mesh_s, 2),
+                    "solve_3f_s": np.nan, "sample_s": np.nan, "gmres_iters": "",
                     "peak_MiB": round(r["peak_MiB"]), "baseline_MiB": round(base),
-                    **{f"E_{f:g}Hz_MPa": round(e, 2) for f, e in zip(freqs, r["E_abs"])},
+                    f"E_{freqs[len(freqs) // 2]:g}Hz_MPa": round(r["E_abs"][0], 2),
+                    "td_vs_fd_rel_err": float(r["E_abs"][0] / r["fd_E_abs"] - 1),
+                    "td_cost_ratio": round(r["wall_s"] / max(r["fd_s"], 1e-9), 1),
                 })
-                log.info("%s", rows[-1])
-        td = config.get("timedomain")
-        if td:
-            td = dict(td)
-            name = td.pop("preset", "draft")
-            mp_, fp = preset(name)
-            mp_ = dataclasses.replace(mp_, **dict(config.get("mesh", {})))
-            m, mesh_s = mesh_for(pk, mp_, config, name)
-            r = isolated_solve(m, fp, [freqs[len(freqs) // 2]], kind="td", td=td)
-            rows.append({
-                "seed": seed, "window_mm": rows[-1]["window_mm"], "preset": name, "order": fp.order,
-                "solver": f"time domain ({td.get('steps_per_cycle', 200)} steps/cycle x {td.get('cycles', 8)})",
-                "n_elements": m.n_elements, "ndof": r["ndof"], "mesh_s": round(mesh_s, 2),
-                "solve_3f_s": np.nan, "sample_s": np.nan, "gmres_iters": "",
-                "peak_MiB": round(r["peak_MiB"]), "baseline_MiB": round(base),
-                f"E_{freqs[len(freqs) // 2]:g}Hz_MPa": round(r["E_abs"][0], 2),
-                "td_vs_fd_rel_err": float(r["E_abs"][0] / r["fd_E_abs"] - 1),
-                "td_cost_ratio": round(r["wall_s"] / max(r["fd_s"], 1e-9), 1),
-            })
     return pd.DataFrame(rows)
