@@ -11,21 +11,20 @@ standard   the default of studies; issue 5 goal: within 2 % of
 reference  finest affordable P2 (fidelity level L2, the reference)
 =========  ==========================================================
 
-Measured on a 30 x 45 mm window of the paper's pile (results/bench_fidelity.md):
-P2 converges at an observed order of about 2.8 in h (L0 -> L1 -> L2); P1 is
-far stiffer on the 60 um bridges (+80 % at L1, +23 % even at L2), so every
-preset is P2. Refining one size alone (bridge, mortar or stone) of L1 does
-not move |E*| by more than 2 %: the sizes must shrink together.
+Measured on a 30 x 45 mm window of the paper's pile (seed 0, Phi 0.4, DH 0;
+results/bench_fidelity.md, results/bench_fem.md, 2-core machine):
 
-The numbers behind the choice (|E*| error against the reference, wall time,
-peak memory) are measured by ``pfcmc bench studies/bench_fidelity.yaml`` and
-``pfcmc bench studies/bench_fem.yaml`` (results/bench_fidelity.md,
-results/bench_fem.md). Element sizes are mm; the film thickness is the
-paper's 0.060 mm and is overridden by the study's ``film``.
-Assumption: P2 elements are used where thin mortar bridges decide the
-stiffness, because a bridge meshed with one or two P1 layers locks in shear
-and bending (constant-strain triangles) and over-predicts |E*|; the fidelity
-study shows by how much.
+* P1 is far stiffer than P2 on the 60 um bridges: +107 % (L0), +104 % (L1),
+  +23 % (L2) against the P2 reference, so every preset is P2.
+* P2 |E*| at 10 Hz: L0 19.74, L1 24.14, L2 19.50, standard 19.69 MPa: not
+  monotone in h (the mesh stage's geometry depends on the element sizes), so
+  no Richardson estimate exists yet; ``standard`` is +1.4 % from
+  ``reference`` (max over 4/10/16 Hz), ``draft`` +3.3 %.
+* Cost on that window (direct solver, 3 frequencies, one thread): draft
+  50k DOFs, 1.6 s solve, 0.28 GB; standard 149k DOFs, 6.6 s, 0.67 GB;
+  reference 254k DOFs, 12 s, 1.0 GB. The whole 100 x 150 mm window has about
+  11 times more DOFs: the issue's 5 s / 1.5 GB goal for ``standard`` is
+  not reached there.
 """
 from __future__ import annotations
 
@@ -34,7 +33,7 @@ from .fem import FemParams
 from .mesh import MeshParams
 
 PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
-    # coarse P2 (level L0 of the fidelity study): about +20 % on |E*|
+    # coarse P2 (level L0 of the fidelity study)
     "draft": (
         MeshParams(h_bridge=0.08, h_mortar=0.5, h_stone=8.0),
         FemParams(order=2),
