@@ -136,7 +136,10 @@ class MeshParams:
         Largest element size inside stones, mm (paper's aggregate seed: 15 mm).
     film_margin : float or None
         Keep mortar only within this distance of bridges and of the loaded
-        edges (None keeps the whole coating), mm.
+        edges (None keeps the whole coating), mm. Known limitation: bridges
+        whose film overlap is only a few ``snap`` wide are fragile under the
+        snap rounding; on a deposited window film_margin=0.5 dropped 48 stones
+        against 12 without it (results/bench_mesh.md), snap=1e-3 narrows that.
     closing : float or None
         Radius of the morphological closing of the film union, mm; None -> t / 2.
     bridge_layers : int
