@@ -9,10 +9,11 @@ benchmark: fem
 seeds: [0]
 friction: 0.4
 drop_height: 0.0
-window: [30.0, 45.0]
 frequencies: [4.0, 10.0, 16.0]
-presets: [draft, standard]
-solvers: [reuse, direct]
+cases:
+  - {window: [30.0, 45.0], presets: [draft, standard], solvers: [reuse, direct]}
+  # the paper's whole 100 x 150 mm window, default solver
+  - {window: null, presets: [draft, standard], solvers: [direct]}
 timedomain: {preset: draft, steps_per_cycle: 100, cycles: 4, fit_cycles: 1}
 cache: results/bench_fem/cache
 # the mesher's sliver gate is off here: slivers are measured, not refused
