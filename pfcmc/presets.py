@@ -22,9 +22,11 @@ results/bench_fidelity.md, results/bench_fem.md, 2-core machine):
   ``reference`` (max over 4/10/16 Hz), ``draft`` +3.3 %.
 * Cost on that window (direct solver, 3 frequencies, one thread): draft
   50k DOFs, 1.6 s solve, 0.28 GB; standard 149k DOFs, 6.6 s, 0.67 GB;
-  reference 254k DOFs, 12 s, 1.0 GB. The whole 100 x 150 mm window has about
-  11 times more DOFs: the issue's 5 s / 1.5 GB goal for ``standard`` is
-  not reached there.
+  reference 254k DOFs, 12 s, 1.0 GB.
+* The paper's whole 100 x 150 mm window: draft 527k DOFs, 26 s solve,
+  1.9 GB, |E*|(10 Hz) 72.2 MPa; standard 1.56M DOFs, 77 s, 5.6 GB,
+  61.6 MPa. The issue's goal for ``standard`` (<= 5 s, <= 1.5 GB per
+  sample) is not reached, and draft is +17 % from standard there.
 """
 from __future__ import annotations
 
