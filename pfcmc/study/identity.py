@@ -75,7 +75,7 @@ def stage_inputs(resolved: dict, outputs: dict, replicate: int) -> dict:
     return {
         "generate": gen,
         "deposit": {"deposition": dict(dep), "generate": gen},
-        "measure": {"film": coat["thickness"]},
+        "measure": {"film": coat["thickness"], "contact_tol": coat.get("contact_tol", 0.0)},
         "mesh": {"film": coat["thickness"], "preset": fem["preset"]},
         "solve": {**{k: fem[k] for k in sorted(fem) if k != "frequencies"},
                   "fields": bool(outputs.get("fields", False))},

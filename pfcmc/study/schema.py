@@ -130,6 +130,11 @@ class Coating(_Model):
     """Mortar film around every stone."""
 
     thickness: float = Field(0.06, gt=0, lt=10, description="mortar film thickness t, mm (paper: 0.060)")
+    contact_tol: float = Field(
+        0.0, ge=0, lt=10,
+        description="contact tolerance, mm: two stones are in contact where their gap is <= 2 t + contact_tol "
+        "(0: where the films meet; see pfcmc.metrics.contact_tolerance_sensitivity)",
+    )
 
 
 class Fem(_Model):

@@ -181,7 +181,7 @@ def deposit_real(aggregates, params: dict, seed: np.random.SeedSequence):
 def measure_real(packing, params: dict):
     from ..metrics import MetricsParams, measure
 
-    return measure(packing, MetricsParams(film=params["film"]))
+    return measure(packing, MetricsParams(film=params["film"], contact_tol=params.get("contact_tol", 0.0)))
 
 
 def _presets(name: str):
