@@ -296,3 +296,13 @@ def test_error_decreases_with_refinement():
     assert rates.min() > 0.9
     # P1 overestimates the stiffness (it is too stiff: compliance from below)
     assert solve(grid(4, 6), [10.0], FemParams(order=1), aggregate=STONE).E_abs[0] > ref
+
+
+def test_p2_never_stiffer_than_p1_on_the_same_mesh():
+    """Elastic phases: the P2 space contains the P1 space, so its compliance is larger (E smaller)."""
+    mortar = Elastic(E=500.0, nu=0.4)
+    for seed in range(3):
+        mesh = checkerboard(seed, nx=12, ny=18)
+        e1 = solve(mesh, [10.0], FemParams(order=1), mortar=mortar, aggregate=STONE).E_abs[0]
+        e2 = solve(mesh, [10.0], FemParams(order=2), mortar=mortar, aggregate=STONE).E_abs[0]
+        assert e2 < e1
