@@ -31,7 +31,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from .errors import ConfigError, MeshError
-from .meshgeom import PHASE_AGGREGATE, PHASE_MORTAR, build_geometry, connected_faces, face_segments, subgraph
+from .meshgeom import (PHASE_AGGREGATE, PHASE_MORTAR, build_geometry, connected_faces, face_segments,
+                       split_segments, subgraph)
 
 log = logging.getLogger(__name__)
 
@@ -465,13 +466,15 @@ def mesh(packing, params: MeshParams | None = None) -> Mesh:
     """
     params = params or MeshParams()
     t0 = time.perf_counter()
+    # the geometry depends on the physical parameters only; element sizes
+    # enter after it (segment split, size field)
     graph = build_geometry(packing, params.film, params.closing_eff, params.film_margin, params.snap,
-                           params.min_face_area, segment_length=params.h_mortar)
+                           params.min_face_area)
     total_area = float(np.sum(graph.face_areas()))
     present = np.unique(graph.particle[graph.particle >= 0])
     refs = face_segments(graph)
     keep = connected_faces(graph, refs, tol=1e-9 * max(graph.size))
-    g = subgraph(graph, keep)
+    g = split_segments(subgraph(graph, keep), params.h_mortar)
     t1 = time.perf_counter()
     pts, tri, face, timings = mesh_graph(g, params)
     t2 = time.perf_counter()

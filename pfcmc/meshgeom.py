@@ -17,8 +17,9 @@ Pipeline (:func:`build_geometry`):
    morphologically with radius ``closing`` (fills the cusps and slivers of
    air where two films barely touch), clipped to the window;
 4. optional ``film_margin``: mortar kept only within that distance of the
-   bridges (regions where the films of two different stones overlap) and of
-   the loaded edges (bottom and top of the window);
+   bridge zones (points within 2 t + snap of both stones of a pair closer
+   than that, :func:`bridges`) and of the loaded edges (bottom and top of the
+   window); every bridge zone is kept whole;
 5. mortar = coated - stones; boundaries noded and polygonized; faces smaller
    than ``min_face_area`` dropped (they are numerical debris); air faces are not
    kept (air is not meshed, so no vertex ends up inside a hole);
@@ -62,6 +63,8 @@ class PlanarGraph:
         midpoint to the nearest *other* stone (inf where none within 4 t), mm
     on_stone : (m,) bool, segment lies on a stone boundary
     info : dict of diagnostics (areas in mm^2, counts)
+    stones : (k,) object array of the cleaned stone polygons (window-local),
+        or None; ``stone_ids`` their ids. Used to measure gaps of refined segments.
     """
 
     points: np.ndarray
@@ -74,6 +77,8 @@ class PlanarGraph:
     gap: np.ndarray
     on_stone: np.ndarray
     info: dict = field(default_factory=dict)
+    stones: np.ndarray | None = None
+    stone_ids: np.ndarray | None = None
 
     @property
     def n_faces(self) -> int:
@@ -143,50 +148,83 @@ def clean_stones(ids, polys, snap: float, min_area: float):
     return ids, g
 
 
-def bridges(stones, ids, t: float):
-    """Regions where the films of two different stones overlap (mortar bridges).
+#: polygon segments per quarter circle of the bridge-zone buffers
+_ZONE_QUAD_SEGS = 16
 
-    Returns a (Multi)Polygon (film overlap lenses, stones excluded).
+
+def bridge_pairs(stones, ids, t: float, tol: float = 0.0) -> np.ndarray:
+    """Pairs ``(i, j)`` (indices into ``stones``, i < j, different stone ids) closer than 2 t + tol.
+
+    Exact polygon distances (no buffer polygon): a pair whose gap is a hair
+    below 2 t (stones deposited with contact radius t rest there) is found
+    whatever the vertex layout, unlike an overlap test of polygonal films.
     """
-    f = np.asarray(coating.films(list(stones), t), dtype=object)
-    tree = shapely.STRtree(f)
-    a, b = tree.query(f, predicate="intersects")
-    sel = (a < b) & (np.asarray(ids)[a] != np.asarray(ids)[b])
-    if not np.any(sel):
-        return shapely.Polygon()
-    a, b = a[sel], b[sel]
     st = np.asarray(stones, dtype=object)
-    lens = shapely.intersection(f[a], f[b])
-    # a lens lies within t of its two stones: only they can overlap it
-    lens = shapely.difference(shapely.difference(lens, st[a]), st[b])
-    return shapely.union_all(lens)
+    tree = shapely.STRtree(st)
+    a, b = tree.query(st, predicate="dwithin", distance=2.0 * t + tol)
+    sel = (a < b) & (np.asarray(ids)[a] != np.asarray(ids)[b])
+    return np.stack([a[sel], b[sel]], axis=1)
+
+
+def bridges(stones, ids, t: float, tol: float = 0.0):
+    """Bridge zones: for every pair of stones closer than 2 t + tol, the points within 2 t + tol of both.
+
+    Returns a (Multi)Polygon (stones excluded). Each zone contains the whole
+    mortar bridge of its pair: the closest-approach segment (length < 2 t)
+    and, on each stone, the arc of boundary closer than 2 t to the other
+    stone, so a zone always touches both its stones along a positive length.
+    Assumption: the load-carrying mortar between two stones is the mortar
+    within 2 t (two film thicknesses) of both; the buffers are inflated by
+    1 / cos(pi / (4 q)) so that their chords never fall inside the exact
+    2 t offset. ``tol`` (mm): the geometry passes its snap grid, because
+    snap rounding closes air gaps narrower than the grid anyway; making those
+    pairs bridges explicitly keeps the result independent of vertex layout.
+    """
+    pairs = bridge_pairs(stones, ids, t, tol)
+    if len(pairs) == 0:
+        return shapely.Polygon()
+    st = np.asarray(stones, dtype=object)
+    r = (2.0 * t + tol) / np.cos(np.pi / (4 * _ZONE_QUAD_SEGS))
+    used = np.unique(pairs)
+    buf = np.empty(len(st), dtype=object)
+    buf[used] = shapely.buffer(st[used], r, quad_segs=_ZONE_QUAD_SEGS)
+    a, b = pairs[:, 0], pairs[:, 1]
+    zone = shapely.intersection(buf[a], buf[b])
+    return shapely.difference(shapely.union_all(zone), shapely.union_all(st[used]))
 
 
 def coated_region(stones, ids, t: float, width: float, height: float, closing: float,
                   film_margin: float | None, snap: float):
     """Stones plus mortar, in window-local coordinates (see module doc, steps 3-4).
 
+    Depends on the stones and the physical parameters only (t, closing,
+    film_margin, snap), never on element sizes, so that mesh refinement
+    refines one fixed geometry.
+
     Assumption (closing): binder wets the cusp where two films meet; a
     morphological closing of radius ``closing`` fills cusps narrower than that
-    (a meniscus) and removes the slivers of air that would force tiny elements.
-    The closing is applied only within ``2 closing`` of a bridge (film
-    overlap), so it never joins two films that do not overlap.
+    (a meniscus) and removes the slivers of air that would force tiny elements
+    (and the hairline necks left where polygonal films of a pair closer than
+    2 t miss each other by their chord error). The material it adds is kept
+    only inside the bridge zones (:func:`bridges`: within 2 t of both stones
+    of a pair closer than 2 t + snap), so it never joins two films whose stones
+    are farther apart (that would invent contacts).
     Assumption (film_margin): free coating farther than ``film_margin`` from any
-    bridge or loaded edge carries almost no load (issue 5); removing it is an
-    approximation whose effect on |E*| the mesh study measures.
+    bridge zone or loaded edge carries almost no load (issue 5); removing it
+    is an approximation whose effect on |E*| the fidelity study measures.
+    Every bridge zone is kept whole, so no bridge is cut from its stones.
     """
     win = shapely.box(0.0, 0.0, width, height)
     stones_u = shapely.union_all(stones)
     coated = coating.coated_union(list(stones), t, None)
-    br = bridges(stones, ids, t) if (closing > 0 or film_margin is not None) else None
+    br = bridges(stones, ids, t, snap) if (closing > 0 or film_margin is not None) else None
     if closing > 0 and not br.is_empty:
-        # only fill next to existing bridges: the closing must not join films
-        # that do not overlap (that would invent contacts); working on the
-        # neighbourhood of the bridges only also keeps it cheap
+        # work on the neighbourhood of the bridges only (cheap), add only
+        # inside the bridge zones
         near = br.buffer(2.0 * closing, quad_segs=coating.QUAD_SEGS)
-        local = coated.intersection(near.buffer(2.0 * closing, quad_segs=coating.QUAD_SEGS))
+        local = coated.intersection(near)
         closed = local.buffer(closing, quad_segs=coating.QUAD_SEGS).buffer(-closing, quad_segs=coating.QUAD_SEGS)
-        added = closed.difference(coated).intersection(near)
+        added = closed.difference(coated).intersection(br)
         coated = coated.union(added)
     coated = coated.intersection(win)
     if film_margin is not None:
@@ -272,6 +310,7 @@ def planar_graph(stones, ids, coated, width: float, height: float, t: float,
     owner[m_i] = np.asarray(ids)[b_i]
     gap = _gaps(np.asarray(stones, dtype=object), ids, mid, owner, t)
     info = {
+        "film_mm": float(t),
         "n_points": len(pts),
         "n_segments": len(seg),
         "n_faces": len(faces),
@@ -281,7 +320,8 @@ def planar_graph(stones, ids, coated, width: float, height: float, t: float,
     }
     return PlanarGraph(points=pts, segments=seg, loops=loops, phase=phase, particle=particle,
                        size=(float(width), float(height)), origin=tuple(float(o) for o in origin),
-                       gap=gap, on_stone=owner >= 0, info=info)
+                       gap=gap, on_stone=owner >= 0, info=info,
+                       stones=np.asarray(stones, dtype=object), stone_ids=np.asarray(ids))
 
 
 def _segment_lookup(graph: PlanarGraph) -> dict:
@@ -343,17 +383,96 @@ def subgraph(graph: PlanarGraph, keep: np.ndarray) -> PlanarGraph:
     return PlanarGraph(points=graph.points, segments=graph.segments,
                        loops=[graph.loops[i] for i in idx], phase=graph.phase[idx],
                        particle=graph.particle[idx], size=graph.size, origin=graph.origin,
-                       gap=graph.gap, on_stone=graph.on_stone, info=dict(graph.info))
+                       gap=graph.gap, on_stone=graph.on_stone, info=dict(graph.info),
+                       stones=graph.stones, stone_ids=graph.stone_ids)
+
+
+def split_segments(graph: PlanarGraph, max_length: float) -> PlanarGraph:
+    """Same faces with every segment longer than ``max_length`` (mm) cut in equal collinear pieces.
+
+    The new points lie on the straight segments (no snapping), so the faces,
+    their areas and their adjacency are unchanged: this only gives the mesher
+    short segments whose bridge gap (re-measured at each piece's midpoint
+    against ``graph.stones``) is local. It is the mesh stage's business and
+    may use element sizes; :func:`build_geometry` never does.
+    """
+    if not (max_length > 0):
+        raise MeshError(f"split_segments: max_length must be > 0 mm, got {max_length}")
+    pts, seg = graph.points, graph.segments
+    length = np.linalg.norm(pts[seg[:, 1]] - pts[seg[:, 0]], axis=1)
+    n = np.maximum(1, np.ceil(length / max_length * (1 - 1e-12))).astype(np.int64)
+    if np.all(n == 1):
+        return graph
+    # new interior points, segment by segment
+    k_tot = int(np.sum(n - 1))
+    s_of = np.repeat(np.arange(len(seg)), n - 1)
+    first = np.concatenate([[0], np.cumsum(n - 1)[:-1]])
+    k = np.arange(k_tot) - first[s_of] + 1
+    frac = (k / n[s_of])[:, None]
+    # a + (b - a) f: a coordinate shared by both ends (window edges) stays exact
+    new_pts = pts[seg[s_of, 0]] + (pts[seg[s_of, 1]] - pts[seg[s_of, 0]]) * frac
+    new_ids = len(pts) + np.arange(k_tot)
+    chain = {}  # segment -> point ids from segments[s, 0] to segments[s, 1]
+    for s in np.flatnonzero(n > 1).tolist():
+        a, b = int(seg[s, 0]), int(seg[s, 1])
+        chain[s] = [a] + new_ids[first[s]:first[s] + n[s] - 1].tolist() + [b]
+    lookup = _segment_lookup(graph)
+    loops = []
+    for rings in graph.loops:
+        out = []
+        for r in rings:
+            ids = []
+            for u, v in zip(r.tolist(), np.roll(r, -1).tolist()):
+                s = lookup[(u, v)] if u < v else lookup[(v, u)]
+                c = chain.get(s)
+                if c is None:
+                    ids.append(u)
+                else:
+                    ids.extend(c[:-1] if u == c[0] else c[::-1][:-1])
+            out.append(np.asarray(ids, dtype=np.int64))
+        loops.append(out)
+    all_pts = np.vstack([pts, new_pts])
+    pieces = []
+    for s in range(len(seg)):
+        c = chain.get(s)
+        if c is None:
+            pieces.append([[int(seg[s, 0]), int(seg[s, 1])]])
+        else:
+            pieces.append([[min(p, q), max(p, q)] for p, q in zip(c[:-1], c[1:])])
+    parent = np.repeat(np.arange(len(seg)), n)
+    new_seg = np.asarray([p for pc in pieces for p in pc], dtype=np.int64)
+    on_stone = graph.on_stone[parent]
+    if graph.stones is not None:
+        owner = np.full(len(new_seg), -1, dtype=np.int64)
+        mid = 0.5 * (all_pts[new_seg[:, 0]] + all_pts[new_seg[:, 1]])
+        # owner: the stone whose boundary holds the parent segment
+        sb = shapely.boundary(graph.stones)
+        btree = shapely.STRtree(sb)
+        m_i, b_i = btree.query(shapely.points(mid[on_stone]), predicate="dwithin", distance=1e-9 + 1e-6)
+        idx = np.flatnonzero(on_stone)
+        owner[idx[m_i]] = graph.stone_ids[b_i]
+        # pieces on a stone boundary whose owner was not found keep the parent's gap
+        gap = graph.gap[parent].copy()
+        found = owner >= 0
+        g_new = _gaps(graph.stones, graph.stone_ids, mid, owner, graph.info["film_mm"])
+        gap[found] = g_new[found]
+    else:
+        gap = graph.gap[parent]
+    info = dict(graph.info)
+    info["n_segments_split"] = len(new_seg)
+    return PlanarGraph(points=all_pts, segments=new_seg, loops=loops, phase=graph.phase,
+                       particle=graph.particle, size=graph.size, origin=graph.origin, gap=gap,
+                       on_stone=on_stone, info=info, stones=graph.stones, stone_ids=graph.stone_ids)
 
 
 def build_geometry(packing, film: float, closing: float, film_margin: float | None,
-                   snap: float, min_face_area: float, segment_length: float | None = None) -> PlanarGraph:
+                   snap: float, min_face_area: float) -> PlanarGraph:
     """Cleaned planar graph of the stones and mortar of ``packing``'s window.
 
     Parameters (all mm): ``film`` t, ``closing`` radius, ``film_margin`` (None:
-    keep all the coating), ``snap`` grid, ``min_face_area`` (mm^2),
-    ``segment_length``: stone outlines are split into segments no longer than
-    this, so that each segment's bridge gap is local (None: no split).
+    keep all the coating), ``snap`` grid, ``min_face_area`` (mm^2). No
+    element size enters: the mesh stage refines this one geometry
+    (:func:`split_segments` then the size field), so refinement only refines.
     """
     xmin, ymin, xmax, ymax = packing.window
     w, h = xmax - xmin, ymax - ymin
@@ -362,8 +481,6 @@ def build_geometry(packing, film: float, closing: float, film_margin: float | No
         raise GeometryError("no stone inside the window")
     polys = shapely.transform(np.asarray(polys, dtype=object), lambda c: c - np.array([xmin, ymin]))
     min_area = max(min_face_area, 0.0)
-    if segment_length is not None:
-        polys = shapely.segmentize(polys, segment_length)
     ids, stones = clean_stones(ids, polys, snap, min_area)
     coated = coated_region(stones, ids, film, w, h, closing, film_margin, snap)
     g = planar_graph(stones, ids, coated, w, h, film, min_face_area, snap, origin=(xmin, ymin))
