@@ -32,6 +32,28 @@ def is_convex(v: np.ndarray, rel_eps: float = _REL_EPS) -> bool:
     return bool(np.all(cr >= -rel_eps * scale))
 
 
+def _convex_loop(pts: list[tuple[float, float]], idx: list[int], rel_eps: float = _REL_EPS) -> bool:
+    """:func:`is_convex` for a CCW index loop ``idx`` into ``pts``, in plain Python.
+
+    Same test, same tolerance (relative to the squared largest extent of the
+    loop's own vertices) as :func:`is_convex`; the merge loop calls it many
+    times on loops of 4-15 vertices, where numpy's per-call overhead dominates.
+    The loop is CCW by construction (a merge of two CCW loops sharing an edge).
+    """
+    xs = [pts[i][0] for i in idx]
+    ys = [pts[i][1] for i in idx]
+    scale = max(max(xs) - min(xs), max(ys) - min(ys)) ** 2
+    lim = -rel_eps * scale
+    n = len(idx)
+    for k in range(n):
+        x0, y0 = xs[k - 1], ys[k - 1]
+        x1, y1 = xs[k], ys[k]
+        x2, y2 = xs[(k + 1) % n], ys[(k + 1) % n]
+        if (x1 - x0) * (y2 - y1) - (y1 - y0) * (x2 - x1) < lim:
+            return False
+    return True
+
+
 def _triangles(v: np.ndarray) -> list[list[int]]:
     """Constrained Delaunay triangles of ``v`` as CCW vertex-index triples."""
     poly = shapely.Polygon(v)
@@ -39,6 +61,7 @@ def _triangles(v: np.ndarray) -> list[list[int]]:
         raise GeometryError(f"polygon is not simple: {shapely.is_valid_reason(poly)}")
     tris = shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
     index = {(float(x), float(y)): i for i, (x, y) in enumerate(v)}
+    pts = [(float(x), float(y)) for x, y in v]
     out = []
     for t in tris:
         c = np.asarray(t.exterior.coords)[:3]
@@ -46,9 +69,11 @@ def _triangles(v: np.ndarray) -> list[list[int]]:
             idx = [index[(float(x), float(y))] for x, y in c]
         except KeyError:  # pragma: no cover - GEOS never adds Steiner points here
             raise GeometryError("triangulation introduced a new vertex") from None
-        if geo.signed_area(v[idx]) < 0:
+        (ax, ay), (bx, by), (cx, cy) = (pts[i] for i in idx)
+        a2 = (bx - ax) * (cy - ay) - (cx - ax) * (by - ay)  # twice the signed area
+        if a2 < 0:
             idx = idx[::-1]
-        if abs(geo.signed_area(v[idx])) > 0:
+        if a2 != 0:
             out.append(idx)
     return out
 
@@ -67,30 +92,39 @@ def convex_pieces(v) -> list[np.ndarray]:
 
     A convex polygon is returned as a single piece (its CCW vertices).
     Raises GeometryError for self-intersecting input.
+
+    The merge scans pieces in order and takes the first removable diagonal
+    (a first-fit Hertel-Mehlhorn pass, repeated until no diagonal can go).
+    Diagonals are looked up in a dict of directed edges, and convexity of a
+    candidate is tested in plain Python (:func:`_convex_loop`), which made
+    this 10x faster than the numpy version for the generator's 7-15 vertex
+    stones with the same pieces (see tests/test_deposit_speed.py).
     """
     v = geo.ccw(geo.as_vertices(v))
     if is_convex(v):
         return [v.copy()]
+    pts = [(float(x), float(y)) for x, y in v]
     pieces = _triangles(v)
     merged = True
     while merged:
         merged = False
+        # directed edge (i, j) -> index of the piece that has it
+        owner = {}
+        for q, b in enumerate(pieces):
+            for k in range(len(b)):
+                owner[(b[k], b[(k + 1) % len(b)])] = q
         for p in range(len(pieces)):
             a = pieces[p]
             for k in range(len(a)):
                 i, j = a[k], a[(k + 1) % len(a)]
-                for q in range(len(pieces)):
-                    if q == p:
-                        continue
-                    b = pieces[q]
-                    if i in b and j in b and b[(b.index(j) + 1) % len(b)] == i:
-                        cand = _merge(a, b, i, j)
-                        if is_convex(v[cand]):
-                            pieces[p] = cand
-                            del pieces[q]
-                            merged = True
-                            break
-                if merged:
+                q = owner.get((j, i))
+                if q is None or q == p:
+                    continue
+                cand = _merge(a, pieces[q], i, j)
+                if _convex_loop(pts, cand):
+                    pieces[p] = cand
+                    del pieces[q]
+                    merged = True
                     break
             if merged:
                 break

@@ -121,6 +121,13 @@ class DepositParams:
         outline) or "hull" (each stone collides as its convex hull: an
         approximation, several times faster for the generator's mildly concave
         stones; mass and moment stay those of the true outline)
+    broadphase : "hash" (default: Chipmunk's spatial hash, cells of
+        ``hash_cell``) or "tree" (Chipmunk's default bounding-box tree). Both
+        find every pair of overlapping shape bounding boxes: the choice
+        changes the cost and the order of contact resolution, not the
+        contact model (see :func:`use_broadphase`)
+    hash_cell : spatial-hash cell size [mm]; None: the mean bounding-box
+        extent of the stones' shells (stone + 2 film)
     packing_estimate : area fraction of stones in the pile used by
         :func:`make_packing` to size the first set [1]
     height_allowance : extra pile height asked of :func:`make_packing` above
@@ -149,6 +156,8 @@ class DepositParams:
     overlap_tol: float | None = None
     wall_thickness: float = 40.0
     shape_model: str = "pieces"
+    broadphase: str = "hash"
+    hash_cell: float | None = None
     packing_estimate: float = 0.75
     height_allowance: float = 20.0
     max_attempts: int = 4
@@ -187,6 +196,11 @@ class DepositParams:
         check(float(self.wall_thickness) > 0, "deposit.wall_thickness", self.wall_thickness, "mm, > 0")
         check(self.shape_model in ("pieces", "hull"), "deposit.shape_model", self.shape_model,
               "one of {'pieces', 'hull'}")
+        check(self.broadphase in ("hash", "tree"), "deposit.broadphase", self.broadphase,
+              "one of {'hash', 'tree'}")
+        if self.hash_cell is not None:
+            check(math.isfinite(float(self.hash_cell)) and 0 < float(self.hash_cell) < 1e4, "deposit.hash_cell",
+                  self.hash_cell, "mm, 0 < cell < 1e4, or None")
         check(0 < float(self.packing_estimate) < 1, "deposit.packing_estimate", self.packing_estimate,
               "0 < fraction < 1")
         check(float(self.height_allowance) >= 0, "deposit.height_allowance", self.height_allowance, "mm, >= 0")
@@ -288,6 +302,40 @@ def _space(params: DepositParams, iterations: int, slop: float, dt: float | None
     if dt is not None:
         space.collision_bias = (1.0 - BIAS_PER_STEP) ** (1.0 / float(dt))
     return space
+
+
+def hash_cell_size(vertices, params: DepositParams) -> float:
+    """Spatial-hash cell size [mm]: ``params.hash_cell`` or the mean shell extent.
+
+    The mean over the stones of the larger side of the bounding box of the
+    stone grown by the film (the shell the engine collides). Assumption:
+    Chipmunk's documentation advises a cell about the average shape size; a
+    body's convex pieces share its cells, so the body's extent is the size
+    that matters. Measured on the generator's Table 1 sets (mean extent
+    ~5 mm): cells of 4-8 mm cost about the same per step, 3 and 15 mm more.
+    """
+    if params.hash_cell is not None:
+        return float(params.hash_cell)
+    ext = [float(np.ptp(np.asarray(v, float), axis=0).max()) for v in vertices]
+    return float(np.mean(ext)) + 2.0 * float(params.film)
+
+
+def use_broadphase(space: pymunk.Space, params: DepositParams, cell: float, n_shapes: int) -> None:
+    """Switch ``space`` to the spatial hash when ``params.broadphase == "hash"``.
+
+    Chipmunk's broadphase only proposes candidate pairs (shapes whose
+    bounding boxes overlap); the narrow phase and the solver are the same
+    for both, so the contact model, the time step and the iterations are
+    unchanged. What changes is the cost of finding the pairs and the order in
+    which contacts are solved, which moves a chaotic pile to another, equally
+    valid, final state (the packing statistics are compared in
+    tests/test_deposit_speed.py and results/bench_deposit.md). Table size:
+    10 cells per shape, as Chipmunk's documentation advises. Chipmunk keys
+    the hash on shape ids and cell coordinates, so the run stays
+    deterministic.
+    """
+    if params.broadphase == "hash":
+        space.use_spatial_hash(float(cell), int(max(1000, 10 * n_shapes)))
 
 
 def _material(shape: pymunk.Shape, params: DepositParams) -> None:
@@ -466,11 +514,13 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
         bodies.append(b)
         locals_.append(loc)
         pieces += k
+    cell = hash_cell_size(aggs.vertices, params)
+    use_broadphase(space, params, cell, pieces + 3)
     mass = np.array([b.mass for b in bodies])
     inertia = np.array([b.moment for b in bodies])
     radius = np.array([np.sqrt((loc ** 2).sum(axis=1)).max() for loc in locals_]) + t
-    log.info("deposit: %d stones (%d pieces), dt = %.3g s, %d iterations, slop %.3g mm, w_min %.3g mm",
-             n, pieces, dt, iters, slop, w_min)
+    log.info("deposit: %d stones (%d pieces), dt = %.3g s, %d iterations, slop %.3g mm, w_min %.3g mm, "
+             "broadphase %s (cell %.3g mm)", n, pieces, dt, iters, slop, w_min, params.broadphase, cell)
 
     per = max(1, int(round(params.sample_every / dt)))
     per_overlap = max(1, int(round(params.overlap_every / (per * dt))))

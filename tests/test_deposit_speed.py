@@ -1,0 +1,151 @@
+"""Speed-ups of the deposition stage keep its results: decomposition, broadphase.
+
+- The plain-Python Hertel-Mehlhorn merge gives exactly the pieces of an
+  independent numpy implementation of the same algorithm (written here).
+- Chipmunk's spatial hash finds the same contacting pairs as its bounding-box
+  tree on the same scene, and piles deposited with either have the same
+  packing fraction within seed-to-seed noise, with core overlaps inside the
+  tolerance.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pymunk
+import pytest
+import shapely
+
+from pfcmc import geometry as geo
+from pfcmc.decompose import convex_pieces
+from pfcmc.deposit import (
+    DepositParams,
+    _space,
+    add_particle,
+    core_overlaps,
+    deposit,
+    hash_cell_size,
+    use_broadphase,
+)
+from pfcmc.deposit_sets import random_set
+from pfcmc.errors import ConfigError
+
+
+# ---------------------------------------------------------------- reference decomposition
+def _ref_convex(v, eps=1e-12):
+    d = np.roll(v, -1, axis=0) - v
+    cr = d[:, 0] * np.roll(d[:, 1], -1) - d[:, 1] * np.roll(d[:, 0], -1)
+    return bool(np.all(cr >= -eps * float(np.ptp(v, axis=0).max()) ** 2))
+
+
+def _ref_pieces(v):
+    """First-fit Hertel-Mehlhorn on the constrained Delaunay triangles, numpy tests, linear search."""
+    v = geo.ccw(np.asarray(v, float))
+    if _ref_convex(v):
+        return [v]
+    idx_of = {tuple(map(float, p)): i for i, p in enumerate(v)}
+    pieces = []
+    for t in shapely.get_parts(shapely.constrained_delaunay_triangles(shapely.Polygon(v))):
+        idx = [idx_of[tuple(map(float, p))] for p in np.asarray(t.exterior.coords)[:3]]
+        a = geo.signed_area(v[idx])
+        if a < 0:
+            idx = idx[::-1]
+        if a != 0:
+            pieces.append(idx)
+    changed = True
+    while changed:
+        changed = False
+        for p, a in enumerate(pieces):
+            for k in range(len(a)):
+                i, j = a[k], a[(k + 1) % len(a)]
+                for q, b in enumerate(pieces):
+                    if q != p and i in b and j in b and b[(b.index(j) + 1) % len(b)] == i:
+                        ka, kb = a.index(j), b.index(i)
+                        cand = (a[ka:] + a[:ka])[:-1] + (b[kb:] + b[:kb])[:-1]
+                        if _ref_convex(v[cand]):
+                            pieces[p] = cand
+                            del pieces[q]
+                            changed = True
+                            break
+                if changed:
+                    break
+            if changed:
+                break
+    return [v[i] for i in pieces]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_fast_decomposition_equals_reference(seed):
+    aggs = random_set(60, seed, box_width=60.0, concave=True, elong=1.0 + seed * 0.8)
+    n_concave = 0
+    for v in aggs.vertices:
+        if not shapely.Polygon(v).is_valid:  # a star with an angular gap > pi can cross itself
+            continue
+        got, ref = convex_pieces(v), _ref_pieces(v)
+        n_concave += len(ref) > 1
+        assert len(got) == len(ref)
+        for g, r in zip(got, ref):
+            np.testing.assert_array_equal(g, r)
+    assert n_concave > 10  # the sets exercise the merge, not only the convex shortcut
+
+
+# ---------------------------------------------------------------- broadphase
+def test_hash_cell_default_is_mean_shell_extent():
+    sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    vs = [sq * 2.0, sq * np.array([4.0, 1.0])]  # extents 2 and 4
+    assert hash_cell_size(vs, DepositParams(film=0.1)) == pytest.approx(3.0 + 0.2)
+    assert hash_cell_size(vs, DepositParams(hash_cell=7.5)) == 7.5
+
+
+@pytest.mark.parametrize("kw", [dict(broadphase="grid"), dict(hash_cell=0.0), dict(hash_cell=float("nan"))])
+def test_broadphase_validation(kw):
+    with pytest.raises(ConfigError):
+        DepositParams(**kw)
+
+
+def _arbiter_pairs(polys, params):
+    """Body-index pairs in contact after one tiny step of a weightless scene."""
+    space = _space(params, 10, 0.003, 1e-6)
+    space.gravity = (0.0, 0.0)
+    bodies = [add_particle(space, v, params)[0] for v in polys]
+    n_shapes = len(space.shapes)
+    use_broadphase(space, params, hash_cell_size(polys, params), n_shapes)
+    ids = {b: i for i, b in enumerate(bodies)}
+    space.step(1e-9)
+    pairs = set()
+    for b in bodies:
+        b.each_arbiter(lambda arb: pairs.add(tuple(sorted(ids[s.body] for s in arb.shapes))))
+    return pairs
+
+
+def test_hash_and_tree_find_the_same_contacts():
+    aggs = random_set(50, 3, box_width=30.0, concave=True)
+    pk = deposit(aggs, DepositParams(box_width=30.0, window=(30.0, 4.0), floor_margin=2.0, max_time=0.8,
+                                     broadphase="tree"))
+    tree = _arbiter_pairs(pk.polygons, DepositParams(broadphase="tree"))
+    hashed = _arbiter_pairs(pk.polygons, DepositParams(broadphase="hash"))
+    assert len(tree) > 50  # a settled pile: many contacts
+    assert hashed == tree
+
+
+def _fraction(pk, lo, hi):
+    band = shapely.box(0, lo, pk.box_width, hi)
+    return shapely.union_all(geo.to_shapely(pk.polygons)).intersection(band).area / band.area
+
+
+def test_hash_keeps_packing_fraction_and_overlaps():
+    """Same sets, both broadphases: packing fractions agree within noise, overlaps in tolerance."""
+    W = 30.0
+    res = {"tree": [], "hash": []}
+    for seed in range(3):
+        aggs = random_set(60, 200 + seed, box_width=W, concave=True)
+        for bp in res:
+            p = DepositParams(box_width=W, window=(W, 4.0), floor_margin=2.0, max_time=0.8, friction=0.4,
+                              broadphase=bp)
+            pk = deposit(aggs, p)
+            tol = p.tolerance(pk.diagnostics.min_width)
+            _, depth = core_overlaps(pk.polygons)
+            assert (depth.max() if len(depth) else 0.0) <= tol
+            assert pk.diagnostics.settled
+            res[bp].append(_fraction(pk, 3.0, pk.diagnostics.surface - 3.0))
+    a, b = np.array(res["tree"]), np.array(res["hash"])
+    noise = np.hypot(a.std(ddof=1), b.std(ddof=1)) / np.sqrt(len(a))
+    assert abs(a.mean() - b.mean()) < max(3 * noise, 0.01), res
