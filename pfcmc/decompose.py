@@ -129,3 +129,121 @@ def convex_pieces(v) -> list[np.ndarray]:
             if merged:
                 break
     return [v[idx].copy() for idx in pieces]
+
+
+def _cross(ax, ay, bx, by, cx, cy) -> float:
+    """Twice the signed area of triangle a, b, c (> 0: counter-clockwise)."""
+    return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+
+
+def _is_diagonal(pts, loop: list[int], a: int, b: int) -> bool:
+    """True when the chord between loop positions ``a`` and ``b`` is an interior diagonal.
+
+    ``loop`` is a CCW index loop into ``pts`` of a simple polygon. The chord
+    must start inside the interior cone at both ends and cross no edge
+    (touching an edge at an end vertex is allowed; passing through another
+    vertex is not).
+    """
+    n = len(loop)
+    if (a - b) % n in (1, n - 1) or a == b:
+        return False
+    P = [pts[i] for i in loop]
+
+    def in_cone(k, q):
+        p0, p1, p2 = P[k - 1], P[k], P[(k + 1) % n]
+        if _cross(*p0, *p1, *p2) >= 0:  # convex corner: q strictly left of both edges
+            return _cross(*p1, *q, *p0) < 0 and _cross(*q, *p1, *p2) < 0
+        return not (_cross(*p1, *q, *p2) >= 0 and _cross(*q, *p1, *p0) >= 0)
+
+    pa, pb = P[a], P[b]
+    if not (in_cone(a, pb) and in_cone(b, pa)):
+        return False
+    for k in range(n):
+        k2 = (k + 1) % n
+        if k in (a, b) and k2 in (a, b):
+            continue
+        c, d = P[k], P[k2]
+        if k in (a, b) or k2 in (a, b):
+            # edge shares an end with the chord: reject only if the other end lies on the chord
+            o = d if k in (a, b) else c
+            if (_cross(*pa, *pb, *o) == 0 and min(pa[0], pb[0]) <= o[0] <= max(pa[0], pb[0])
+                    and min(pa[1], pb[1]) <= o[1] <= max(pa[1], pb[1])):
+                return False
+            continue
+        d1, d2 = _cross(*pa, *pb, *c), _cross(*pa, *pb, *d)
+        d3, d4 = _cross(*c, *d, *pa), _cross(*c, *d, *pb)
+        if ((d1 > 0) != (d2 > 0) or d1 == 0 or d2 == 0) and ((d3 > 0) != (d4 > 0) or d3 == 0 or d4 == 0):
+            if d1 == 0 and d2 == 0:  # collinear: overlap?
+                if max(min(pa[0], pb[0]), min(c[0], d[0])) <= min(max(pa[0], pb[0]), max(c[0], d[0])) and \
+                        max(min(pa[1], pb[1]), min(c[1], d[1])) <= min(max(pa[1], pb[1]), max(c[1], d[1])):
+                    return False
+                continue
+            return False
+    return True
+
+
+def _min_split(pts, loop: tuple[int, ...], memo: dict, budget: list[int]):
+    """Fewest convex pieces of the CCW loop by diagonals only (exact search, memoised).
+
+    Every diagonal decomposition resolves each reflex vertex with at least
+    one diagonal at it, so branching over the diagonals of the first reflex
+    vertex and splitting there explores every decomposition. ``budget``
+    caps the number of sub-problems; when it runs out, None is returned.
+    """
+    if loop in memo:
+        return memo[loop]
+    if _convex_loop(pts, list(loop)):
+        memo[loop] = [loop]
+        return memo[loop]
+    budget[0] -= 1
+    if budget[0] < 0:
+        return None
+    n = len(loop)
+    xs = [pts[i] for i in loop]
+    scale = max(max(p[0] for p in xs) - min(p[0] for p in xs), max(p[1] for p in xs) - min(p[1] for p in xs)) ** 2
+    r = next(k for k in range(n) if _cross(*xs[k - 1], *xs[k], *xs[(k + 1) % n]) < -_REL_EPS * scale)
+    best = None
+    for b in range(n):
+        if not _is_diagonal(pts, list(loop), r, b):
+            continue
+        if r < b:
+            left, right = loop[r:b + 1], loop[b:] + loop[:r + 1]
+        else:
+            left, right = loop[r:] + loop[:b + 1], loop[b:r + 1]
+        lp = _min_split(pts, left, memo, budget)
+        if lp is None:
+            return None
+        if best is not None and len(lp) + 1 >= len(best):
+            continue
+        rp = _min_split(pts, right, memo, budget)
+        if rp is None:
+            return None
+        if best is None or len(lp) + len(rp) < len(best):
+            best = lp + rp
+    memo[loop] = best
+    return best
+
+
+def min_convex_pieces(v, budget: int = 2000) -> list[np.ndarray]:
+    """Fewest convex pieces whose union is the simple polygon ``v`` (diagonals only).
+
+    Exact search over the diagonal decompositions (see :func:`_min_split`);
+    the generator's stones (7-15 vertices, 0-4 reflex vertices) need a few
+    dozen sub-problems. When the search exceeds ``budget`` sub-problems the
+    Hertel-Mehlhorn result of :func:`convex_pieces` (at most four times the
+    optimum) is returned. Pieces are CCW vertex arrays; no vertex is added.
+    Fewer pieces mean fewer shapes for the engine's collision detection with
+    exactly the same outline.
+    """
+    v = geo.ccw(geo.as_vertices(v))
+    if is_convex(v):
+        return [v.copy()]
+    poly = shapely.Polygon(v)
+    if not poly.is_valid:
+        raise GeometryError(f"polygon is not simple: {shapely.is_valid_reason(poly)}")
+    pts = [(float(x), float(y)) for x, y in v]
+    best = _min_split(pts, tuple(range(len(v))), {}, [int(budget)])
+    hm = convex_pieces(v)
+    if best is None or len(best) >= len(hm):
+        return hm
+    return [v[list(idx)].copy() for idx in best]

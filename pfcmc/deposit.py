@@ -62,7 +62,7 @@ import shapely
 
 from . import geometry as geo
 from .aggregates import AggregateSet
-from .decompose import convex_pieces
+from .decompose import convex_pieces, min_convex_pieces
 from .errors import ConfigError, DepositionError, GeometryError, check
 from .packing import DepositionDiagnostics, Packing
 from .units import GRAVITY_MM_S2, KG_PER_M3_IN_KG_PER_MM3
@@ -121,6 +121,11 @@ class DepositParams:
         outline) or "hull" (each stone collides as its convex hull: an
         approximation, several times faster for the generator's mildly concave
         stones; mass and moment stay those of the true outline)
+    decomposition : how concave stones are split for ``shape_model="pieces"``:
+        "min" (default: the fewest convex pieces by diagonals,
+        :func:`pfcmc.decompose.min_convex_pieces`) or "hm" (Hertel-Mehlhorn,
+        :func:`pfcmc.decompose.convex_pieces`). Both tile the outline exactly;
+        fewer pieces are fewer shapes for the collision detection
     broadphase : "hash" (default: Chipmunk's spatial hash, cells of
         ``hash_cell``) or "tree" (Chipmunk's default bounding-box tree). Both
         find every pair of overlapping shape bounding boxes: the choice
@@ -156,6 +161,7 @@ class DepositParams:
     overlap_tol: float | None = None
     wall_thickness: float = 40.0
     shape_model: str = "pieces"
+    decomposition: str = "min"
     broadphase: str = "hash"
     hash_cell: float | None = None
     packing_estimate: float = 0.75
@@ -196,6 +202,8 @@ class DepositParams:
         check(float(self.wall_thickness) > 0, "deposit.wall_thickness", self.wall_thickness, "mm, > 0")
         check(self.shape_model in ("pieces", "hull"), "deposit.shape_model", self.shape_model,
               "one of {'pieces', 'hull'}")
+        check(self.decomposition in ("min", "hm"), "deposit.decomposition", self.decomposition,
+              "one of {'min', 'hm'}")
         check(self.broadphase in ("hash", "tree"), "deposit.broadphase", self.broadphase,
               "one of {'hash', 'tree'}")
         if self.hash_cell is not None:
@@ -385,7 +393,10 @@ def add_particle(space: pymunk.Space, vertices: np.ndarray, params: DepositParam
     if disk:
         shapes = [pymunk.Circle(body, r + params.film)]
     else:
-        pieces = convex_pieces(local) if params.shape_model == "pieces" else [local]  # Poly takes the hull
+        if params.shape_model == "hull":
+            pieces = [local]  # Poly takes the convex hull
+        else:
+            pieces = (min_convex_pieces if params.decomposition == "min" else convex_pieces)(local)
         shapes = [pymunk.Poly(body, [tuple(p) for p in piece], radius=params.film) for piece in pieces]
     for s in shapes:
         _material(s, params)

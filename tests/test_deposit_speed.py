@@ -1,7 +1,9 @@
 """Speed-ups of the deposition stage keep its results: decomposition, broadphase.
 
 - The plain-Python Hertel-Mehlhorn merge gives exactly the pieces of an
-  independent numpy implementation of the same algorithm (written here).
+  independent numpy implementation of the same algorithm (written here); the
+  fewest-pieces search tiles exactly, never needs more pieces, and reaches the
+  proven lower bound where Hertel-Mehlhorn does not.
 - Chipmunk's spatial hash finds the same contacting pairs as its bounding-box
   tree on the same scene, and piles deposited with either have the same
   packing fraction within seed-to-seed noise, with core overlaps inside the
@@ -26,7 +28,7 @@ from pfcmc.deposit import (
     use_broadphase,
 )
 from pfcmc.deposit_sets import random_set
-from pfcmc.errors import ConfigError
+from pfcmc.errors import ConfigError, GeometryError
 
 
 # ---------------------------------------------------------------- reference decomposition
@@ -149,3 +151,52 @@ def test_hash_keeps_packing_fraction_and_overlaps():
     a, b = np.array(res["tree"]), np.array(res["hash"])
     noise = np.hypot(a.std(ddof=1), b.std(ddof=1)) / np.sqrt(len(a))
     assert abs(a.mean() - b.mean()) < max(3 * noise, 0.01), res
+
+
+# ---------------------------------------------------------------- fewest pieces
+def _reflex(v):
+    v = geo.ccw(np.asarray(v, float))
+    d = np.roll(v, -1, axis=0) - v
+    cr = d[:, 0] * np.roll(d[:, 1], -1) - d[:, 1] * np.roll(d[:, 0], -1)
+    return int((cr < -1e-12 * float(np.ptp(v, axis=0).max()) ** 2).sum())
+
+
+def test_min_pieces_tile_and_beat_hertel_mehlhorn():
+    from pfcmc.decompose import is_convex, min_convex_pieces
+
+    proven_better = 0
+    for seed in range(4):
+        aggs = random_set(60, 50 + seed, box_width=60.0, concave=True, elong=1.0 + seed * 0.8)
+        for v in aggs.vertices:
+            poly = shapely.Polygon(v)
+            if not poly.is_valid:
+                continue
+            pieces = min_convex_pieces(v)
+            sp = [shapely.Polygon(p) for p in pieces]
+            assert all(is_convex(p) for p in pieces)
+            assert poly.symmetric_difference(shapely.union_all(sp)).area < 1e-9 * poly.area
+            assert abs(sum(s.area for s in sp) - poly.area) < 1e-9 * poly.area  # no overlap
+            allv = {tuple(x) for x in geo.ccw(np.asarray(v, float))}
+            assert all(tuple(x) in allv for p in pieces for x in p)
+            hm = len(convex_pieces(v))
+            r = _reflex(v)
+            # lower bound: each chord resolves at most two reflex vertices (Chazelle): ceil(r/2) + 1 pieces
+            lower = int(np.ceil(r / 2)) + 1 if r else 1
+            assert lower <= len(pieces) <= hm
+            proven_better += len(pieces) == lower < hm  # provably optimal where Hertel-Mehlhorn is not
+    assert proven_better >= 1
+
+
+def test_min_pieces_known_optima():
+    from pfcmc.decompose import min_convex_pieces
+
+    ell = np.array([[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]], float)
+    assert len(min_convex_pieces(ell)) == 2
+    u = np.array([[0, 0], [10, 0], [10, 10], [7, 10], [7, 3], [3, 3], [3, 10], [0, 10]], float)
+    assert len(min_convex_pieces(u)) == 3  # two reflex corners facing each other across the notch
+    star = np.array([[np.cos(a) * (1.0 if i % 2 == 0 else 0.4), np.sin(a) * (1.0 if i % 2 == 0 else 0.4)]
+                     for i, a in enumerate(np.linspace(0, 2 * np.pi, 10, endpoint=False))])
+    # a five-pointed star: 5 reflex vertices, lower bound ceil(5/2) + 1 = 4 pieces, reached by diagonals
+    assert len(min_convex_pieces(star)) == 4
+    with pytest.raises(GeometryError):
+        min_convex_pieces(np.array([[0, 0], [1, 1], [1, 0], [0, 1]], float))

@@ -5,13 +5,30 @@ fields shared by all cases) and ``cases`` (``name``, ``n_particles``, optional
 ``kind`` and any DepositParams field). One row per case and seed. ``cpu_s`` is
 the process CPU time of the deposit (one thread), the figure to compare with
 the goal on a shared machine; ``wall_s`` is elapsed time.
+
+Before/after cases share sets and seeds and run in the same process, so the
+comparison is on one machine under one load. ``ms_per_step`` (CPU per engine
+step) compares the cost rate independently of the settling time, which varies
+from run to run of a chaotic pile. Packing statistics for the before/after
+comparison: ``packing_fraction`` (stone area / (box width x free-surface
+height)), ``phi_band`` (stone area fraction of the band from ``floor_margin``
+to 3 mm under the free surface, away from the floor and the rough surface),
+the core overlap and the engine's shell penetrations. ``decompose_cpu_s`` is
+the CPU time of the convex decomposition of the set alone (included in
+``cpu_s``). Rows with seed ``mean`` average each case over its seeds.
 """
 from __future__ import annotations
 
 import logging
 
-import pandas as pd
+import time
 
+import numpy as np
+import pandas as pd
+import shapely
+
+from .. import geometry as geo
+from ..decompose import convex_pieces, min_convex_pieces
 from ..deposit import DepositParams, PileTooShort, deposit
 
 log = logging.getLogger(__name__)
@@ -34,15 +51,30 @@ def run(config: dict) -> pd.DataFrame:
                               box=(dep.box_width, 300.0))
         for seed in config.get("seeds", [0]):
             aggs = generate(gen, seed)
+            c0 = time.process_time()
+            if dep.shape_model == "pieces" and aggs.meta.get("kind") != "disk":
+                split = min_convex_pieces if dep.decomposition == "min" else convex_pieces
+                for v in aggs.vertices:
+                    split(v)
+            t_dec = time.process_time() - c0
             short = float("nan")
+            polys = None
             try:
-                d = deposit(aggs, dep).diagnostics
+                pk = deposit(aggs, dep)
+                d, polys = pk.diagnostics, pk.polygons
             except PileTooShort as exc:
                 d, short = exc.diagnostics, exc.shortfall
+            area = float(aggs.areas().sum())
+            phi_band = float("nan")
+            if polys is not None and d.surface - 3.0 > dep.floor_margin:
+                band = shapely.box(0.0, dep.floor_margin, dep.box_width, d.surface - 3.0)
+                phi_band = shapely.union_all(geo.to_shapely(polys)).intersection(band).area / band.area
             rows.append({
                 "case": case.get("name", ""),
                 "n_particles": len(aggs),
                 "shape_model": dep.shape_model,
+                "decomposition": dep.decomposition,
+                "broadphase": dep.broadphase,
                 "friction": dep.friction,
                 "seed": seed,
                 "n_pieces": d.n_pieces,
@@ -51,6 +83,8 @@ def run(config: dict) -> pd.DataFrame:
                 "steps": d.steps,
                 "simulated_s": round(d.simulated_time, 4),
                 "cpu_s": round(d.cpu_time, 3),
+                "ms_per_step": round(1e3 * d.cpu_time / max(d.steps, 1), 3),
+                "decompose_cpu_s": round(t_dec, 3),
                 "wall_s": round(d.wall_time, 3),
                 "settled": d.settled,
                 "residual_speed_mm_s": d.residual_speed,
@@ -62,7 +96,18 @@ def run(config: dict) -> pd.DataFrame:
                 "film_mm": dep.film,
                 "max_speed_mm_s": round(d.max_speed_run, 1),
                 "surface_mm": round(d.surface, 2),
+                "packing_fraction": round(area / (dep.box_width * d.surface), 4),
+                "phi_band": round(phi_band, 4),
                 "short_by_mm": short,
             })
             log.info("bench deposit: %s seed %s: cpu %.2f s", case.get("name"), seed, d.cpu_time)
-    return pd.DataFrame(rows)
+    df = pd.DataFrame(rows)
+    num = ["cpu_s", "ms_per_step", "decompose_cpu_s", "steps", "simulated_s", "residual_speed_mm_s",
+           "core_overlap_max_mm", "shell_pen_run_mm", "packing_fraction", "phi_band"]
+    means = []
+    for name, g in df.groupby("case", sort=False):
+        row = {k: g[k].iloc[0] for k in ("case", "n_particles", "shape_model", "decomposition", "broadphase", "friction")}
+        row.update({k: round(float(np.nanmean(g[k].astype(float))), 4) for k in num})
+        row.update(seed="mean", settled=f"{int(g['settled'].sum())}/{len(g)}")
+        means.append(row)
+    return pd.concat([df, pd.DataFrame(means)], ignore_index=True)
