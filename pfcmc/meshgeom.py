@@ -311,6 +311,7 @@ def planar_graph(stones, ids, coated, width: float, height: float, t: float,
     gap = _gaps(np.asarray(stones, dtype=object), ids, mid, owner, t)
     info = {
         "film_mm": float(t),
+        "snap_mm": float(snap),
         "n_points": len(pts),
         "n_segments": len(seg),
         "n_faces": len(faces),
