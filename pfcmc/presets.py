@@ -12,21 +12,29 @@ reference  finest affordable P2 (fidelity level L2, the reference)
 =========  ==========================================================
 
 Measured on a 30 x 45 mm window of the paper's pile (seed 0, Phi 0.4, DH 0;
-results/bench_fidelity.md, results/bench_fem.md, 2-core machine):
+results/bench_fidelity.md, 2-core shared machine), after the mesh stage's
+geometry was made independent of the element sizes (issue 5):
 
-* P1 is far stiffer than P2 on the 60 um bridges: +107 % (L0), +104 % (L1),
-  +23 % (L2) against the P2 reference, so every preset is P2.
-* P2 |E*| at 10 Hz: L0 19.74, L1 24.14, L2 19.50, standard 19.69 MPa: not
-  monotone in h (the mesh stage's geometry depends on the element sizes), so
-  no Richardson estimate exists yet; ``standard`` is +1.4 % from
-  ``reference`` (max over 4/10/16 Hz), ``draft`` +3.3 %.
-* Cost on that window (direct solver, 3 frequencies, one thread): draft
-  50k DOFs, 1.6 s solve, 0.28 GB; standard 149k DOFs, 6.6 s, 0.67 GB;
-  reference 254k DOFs, 12 s, 1.0 GB.
-* The paper's whole 100 x 150 mm window: draft 527k DOFs, 26 s solve,
-  1.9 GB, |E*|(10 Hz) 72.2 MPa; standard 1.56M DOFs, 77 s, 5.6 GB,
-  61.6 MPa. The issue's goal for ``standard`` (<= 5 s, <= 1.5 GB per
-  sample) is not reached, and draft is +17 % from standard there.
+* P2 |E*| at 10 Hz: L0 125.1, L1 119.0, L2 115.5, standard 116.6 MPa:
+  monotone in h, observed order 0.8 (re-entrant corners at the bridge necks),
+  Richardson estimate ~110.7 MPa. ``standard`` is +1.0 % from ``reference``
+  (max over 4/10/16 Hz) and +5.8 % from the Richardson value; ``draft``
+  +8.9 % / +13 %; ``reference`` itself +4.8 % from the Richardson value.
+* P1 is far stiffer than P2 on the 60 um bridges: +54 % (L0), +27 % (L1),
+  +10 % (L2) against the P2 reference, so every preset is P2.
+* film_margin 0.5 mm changes P2 |E*| by -1.6 % at L2 (-1.9 % at L1), no
+  stone dropped (before the fix: -95 %).
+* Cost on that window (direct solver, 3 frequencies, one thread, loaded
+  machine): draft 54k DOFs, 2.4-4 s solve, 0.30 GB; standard 152k DOFs,
+  11-20 s, 0.75 GB; reference 242k DOFs, 33 s, 1.1 GB.
+* The paper's whole 100 x 150 mm window, measured before the geometry fix
+  (results/bench_fem.md, to be rerun): draft 527k DOFs, 26 s solve, 1.9 GB;
+  standard 1.56M DOFs, 77 s, 5.6 GB. The issue's goal for ``standard``
+  (<= 5 s, <= 1.5 GB per sample) is not reached.
+* |E*| depends strongly on the mesh stage's closing radius (the meniscus
+  filled where two films meet): on that window at L0 P2, 10 Hz, closing 0:
+  6.4 MPa, 0.01 mm: 80.5 MPa, 0.03 mm (default t / 2): 125 MPa. It is a
+  physical parameter of the microstructure, not a fidelity knob.
 """
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 # What accuracy costs in time (issue 5): the same microstructure meshed at
-# halving element sizes, P1 and P2, film margin at the middle level;
+# halving element sizes, P1 and P2, film margin (every level, read at L2);
 # |E*| error against P2 on the finest level and its Richardson estimate.
 # A 30 x 45 mm sub-window (bottom-left of the sawn 100 x 150 window) of the
 # paper's pile (Phi 0.4, DH 0) keeps the finest P2 level affordable on 2 cores.
@@ -17,7 +17,9 @@ levels:
 orders: [1, 2]
 presets: [standard]
 margins: [0.5]
-margin_level: L1
+# the film-margin cases run at every level: the margin's effect on |E*| is
+# read at the reference level (L2) and its convergence across levels
+margin_levels: [L0, L1, L2]
 cache: results/bench_fidelity/cache
 # the mesher's sliver gate is off here: slivers are measured, not refused
 mesh: {min_angle: 0.0}

@@ -11,12 +11,16 @@ three finest P2 levels,
 reported only when the three differences have one sign (monotone
 convergence) and 0.3 <= p <= 6 (otherwise NaN: no asymptotic regime).
 The film margin (mortar kept only near bridges and loaded edges) is run at
-one level to measure what it changes.
+the chosen levels to measure what it changes; ``margin_dE_pct`` is its |E*|
+change against the same level and order without margin (max magnitude over
+the frequencies, signed) and ``n_dropped`` the stones the connectivity
+filter removed.
 
 Config keys (studies/bench_fidelity.yaml): seeds, friction, drop_height,
 window, cache (as in :mod:`pfcmc.bench.fem`); frequencies; levels (list of
 {name, h_bridge, h_mortar, h_stone}, coarse to fine); orders; margins (list
-of film_margin values, mm, run at ``margin_level``); mesh (extra MeshParams
+of film_margin values, mm, run at each level named in ``margin_levels``,
+default the finest; ``margin_level``: one name); mesh (extra MeshParams
 keywords for every level, e.g. ``min_angle``); extra (more {name, h_bridge,
 h_mortar, h_stone, orders} cases off the halving sequence: which size
 matters); presets (also run the
@@ -68,7 +72,7 @@ def run(config: dict) -> pd.DataFrame:
     levels = list(config["levels"])
     orders = [int(o) for o in config.get("orders", [1, 2])]
     margins = list(config.get("margins", []))
-    margin_level = config.get("margin_level", levels[len(levels) // 2]["name"])
+    margin_levels = set(config.get("margin_levels", [config.get("margin_level", levels[-1]["name"])]))
     rows = []
     for seed in seeds:
         pk = packing_for(seed, config)
@@ -78,7 +82,7 @@ def run(config: dict) -> pd.DataFrame:
                               **dict(config.get("mesh", {})))
             for o in orders:
                 cases.append((lv["name"], None, mpar, FemParams(order=o), lv["name"]))
-            if lv["name"] == margin_level:
+            if lv["name"] in margin_levels:
                 for fm in margins:
                     mm = dataclasses.replace(mpar, film_margin=float(fm))
                     for o in orders:
@@ -100,7 +104,7 @@ def run(config: dict) -> pd.DataFrame:
                 seed=seed, level=label, h_bridge=mpar.h_bridge, h_mortar=mpar.h_mortar, h_stone=mpar.h_stone,
                 film_margin=fm if fm is not None else np.nan, order=fp.order, n_elements=m.n_elements,
                 ndof=r["ndof"], mesh_s=round(mesh_s, 2), solve_3f_s=round(r["wall_s"], 2),
-                peak_MiB=round(r["peak_MiB"]), E=np.array(r["E_abs"]),
+                peak_MiB=round(r["peak_MiB"]), n_dropped=len(m.dropped_particles), E=np.array(r["E_abs"]),
             ))
             log.info("fidelity seed %d %s P%d: %s", seed, label, fp.order, res[-1]["E"])
         seq = {lv["name"] for lv in levels}
@@ -111,6 +115,10 @@ def run(config: dict) -> pd.DataFrame:
             e_r, p_obs = rich[:, 0], rich[:, 1]
         else:
             e_r, p_obs = np.full(len(freqs), np.nan), np.full(len(freqs), np.nan)
+        base = {(r["level"], r["order"]): r["E"] for r in res if np.isnan(r["film_margin"])}
+        for r in res:
+            b0 = base.get((r["level"], r["order"])) if not np.isnan(r["film_margin"]) else None
+            r["margin_dE_pct"] = round(_signed_max(100 * (r["E"] - b0) / b0), 3) if b0 is not None else np.nan
         for r in res:
             E = r.pop("E")
             r.update({f"E_{f:g}Hz_MPa": round(e, 2) for f, e in zip(freqs, E)})
