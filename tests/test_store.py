@@ -185,3 +185,13 @@ def test_undecodable_cache_entry_is_recomputed(tmp_path):
     assert sum(c.startswith("deposit") for c in read_log(log)) == 12
     assert (again["status"].values == "done").all()
     xr.testing.assert_identical(strip(ref), strip(again))
+
+
+def test_varied_parameter_named_like_a_variable_gets_its_full_path(tmp_path):
+    """Varying deposition.film must not clash with the per-sample 'film' variable."""
+    st = study_dict(parameters={"method": "grid", "values": {"deposition.film": [0.0, 0.03]}})
+    ds = run(st, tmp_path / "f", jobs=1, stages=fake_table())
+    assert "deposition_film" in ds.coords and ds["deposition_film"].dims == ("set",)
+    assert list(ds["deposition_film"].values) == [0.0, 0.03]
+    assert ds["deposition_film"].attrs["units"] == "mm"
+    assert "film" in ds.data_vars and ds["film"].dims == ("set", "replicate")

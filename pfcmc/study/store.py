@@ -237,6 +237,8 @@ def assemble(study, sets, records: dict, coord_names: dict) -> xr.Dataset:
         "frequency": ("frequency", freqs, {"units": "Hz", "long_name": "loading frequency"}),
     }
     for path, cname in coord_names.items():
+        if cname in dv or cname in coords:  # e.g. varied deposition.film vs the per-sample 'film' variable
+            cname = path.replace(".", "_")
         vals = [s.overrides.get(path, _get(s.resolved, path)) for s in sets]
         arr = _coord_array(vals)
         coords[cname] = ("set", arr, {"units": _param_units(path), "long_name": path})
