@@ -9,6 +9,13 @@ at every interface, without gmsh's slow OCC boolean fragment), meshes it with
 linear triangles under a size field, and keeps only the elements that link the
 fixed bottom edge to the loaded top edge through shared element edges.
 
+The geometry is a function of the packing and the physical parameters
+(film, closing, film_margin, snap, min_face_area) only: element sizes enter
+after it, by cutting its segments into equal collinear pieces no longer than
+``h_mortar`` (:func:`pfcmc.meshgeom.split_segments`, faces unchanged) and by
+the size field, so refining the sizes only refines one fixed geometry
+(tests/test_mesh_geometry.py).
+
 Size field (all mm): ``h_bridge`` within ``2 t`` of any stone-boundary segment
 that faces another stone closer than ``2 t`` (a mortar bridge), refined to
 ``max(gap / bridge_layers, h_min)`` where the gap is thinner than
@@ -136,13 +143,15 @@ class MeshParams:
     h_stone : float
         Largest element size inside stones, mm (paper's aggregate seed: 15 mm).
     film_margin : float or None
-        Keep mortar only within this distance of bridges and of the loaded
-        edges (None keeps the whole coating), mm. Known limitation: bridges
-        whose film overlap is only a few ``snap`` wide are fragile under the
-        snap rounding; on a deposited window film_margin=0.5 dropped 48 stones
-        against 12 without it (results/bench_mesh.md), snap=1e-3 narrows that.
+        Keep mortar only within this distance of the bridge zones (points
+        within 2 t + snap of both stones of a pair closer than that) and of
+        the loaded edges (None keeps the whole coating), mm. Every bridge zone
+        is kept whole, so no load path is cut (results/bench_fidelity.md:
+        film_margin 0.5 changes P2 |E*| by -1.6 %, no stone dropped).
     closing : float or None
-        Radius of the morphological closing of the film union, mm; None -> t / 2.
+        Radius of the morphological closing of the film union inside the
+        bridge zones (the meniscus where two films meet), mm; None -> t / 2.
+        A physical parameter: |E*| depends strongly on it (presets docstring).
     bridge_layers : int
         Elements wanted across a bridge thinner than ``bridge_layers * h_bridge``.
     h_min : float or None

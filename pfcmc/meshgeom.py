@@ -232,6 +232,10 @@ def coated_region(stones, ids, t: float, width: float, height: float, closing: f
             br.buffer(film_margin, quad_segs=coating.QUAD_SEGS) if not br.is_empty else shapely.Polygon(),
             shapely.box(0.0, 0.0, width, min(film_margin, height)),
             shapely.box(0.0, max(height - film_margin, 0.0), width, height),
+            # the stones themselves: their bare edges then keep the stones'
+            # own (already snapped) vertices, so the union below does not
+            # re-node them into sliver faces beside the stone outline
+            stones_u,
         ])
         coated = coated.intersection(keep)
     coated = shapely.set_precision(_polygonal(coated), snap)

@@ -77,11 +77,12 @@ def _samples(cfg: dict):
             out += [("voronoi", voronoi_packing(n_st, seed=seed + i, film=float(cfg.get("film", 0.06))))
                     for i in range(n)]
         elif source == "deposit":
-            from ..deposit import DepositParams, make_packing  # noqa: PLC0415
-            from ..generator import GeneratorParams  # noqa: PLC0415
-            fr = float(cfg.get("friction", 0.4))
-            out += [("deposit", make_packing(GeneratorParams(target_area=1.0), DepositParams(friction=fr), seed + i))
-                    for i in range(n)]
+            from .fem import packing_for  # noqa: PLC0415
+            # make_packing(default generator, friction), cached in cfg["cache"]
+            # (shared with the fem/fidelity benchmarks: the same piles)
+            sub = {"friction": float(cfg.get("friction", 0.4)), "drop_height": 0.0,
+                   "cache": cfg.get("cache", "results/bench_mesh/cache")}
+            out += [("deposit", packing_for(seed + i, sub)) for i in range(n)]
         else:
             raise ConfigError("sources", source, "'voronoi' or 'deposit'")
     return out
