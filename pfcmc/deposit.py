@@ -122,10 +122,12 @@ class DepositParams:
         approximation, several times faster for the generator's mildly concave
         stones; mass and moment stay those of the true outline)
     decomposition : how concave stones are split for ``shape_model="pieces"``:
-        "min" (default: the fewest convex pieces by diagonals,
-        :func:`pfcmc.decompose.min_convex_pieces`) or "hm" (Hertel-Mehlhorn,
-        :func:`pfcmc.decompose.convex_pieces`). Both tile the outline exactly;
-        fewer pieces are fewer shapes for the collision detection
+        "hm" (default: Hertel-Mehlhorn, :func:`pfcmc.decompose.convex_pieces`)
+        or "min" (the fewest convex pieces by diagonals,
+        :func:`pfcmc.decompose.min_convex_pieces`). Both tile the outline
+        exactly. Measured (results/bench_deposit.md): "min" has 5 % fewer
+        pieces on Table 1 sets but no lower cost per step and a slower
+        decomposition, so it is not the default
     broadphase : "hash" (default: Chipmunk's spatial hash, cells of
         ``hash_cell``) or "tree" (Chipmunk's default bounding-box tree). Both
         find every pair of overlapping shape bounding boxes: the choice
@@ -161,7 +163,7 @@ class DepositParams:
     overlap_tol: float | None = None
     wall_thickness: float = 40.0
     shape_model: str = "pieces"
-    decomposition: str = "min"
+    decomposition: str = "hm"
     broadphase: str = "hash"
     hash_cell: float | None = None
     packing_estimate: float = 0.75

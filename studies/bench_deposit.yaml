@@ -4,8 +4,8 @@
 # case yields a packing; the timing covers the whole run (fall + settling).
 # Before/after (issue 9), same sets, same seeds, same process:
 #   before  = Hertel-Mehlhorn pieces ("hm") + Chipmunk's default bounding-box tree ("tree")
-#   hash    = Hertel-Mehlhorn pieces + spatial hash
-#   after   = fewest diagonal pieces ("min") + spatial hash (the defaults now)
+#   after   = Hertel-Mehlhorn pieces + spatial hash (the defaults now)
+#   min     = fewest diagonal pieces ("min") + spatial hash (measured, not adopted: no gain)
 # The Hertel-Mehlhorn merge itself is the new plain-Python one in every case (same pieces as the old numpy one).
 kind: benchmark
 benchmark: deposit
@@ -20,22 +20,20 @@ cases:
     n_particles: 250
     decomposition: hm
     broadphase: tree
-  - name: 250 stones, hm + hash
+  - name: 250 stones, after (hm, hash)
     n_particles: 250
-    decomposition: hm
-    broadphase: hash
-  - name: 250 stones, after (min, hash)
+  - name: 250 stones, min + hash
     n_particles: 250
+    decomposition: min
   - name: 500 stones, before (hm, tree)
     n_particles: 500
     decomposition: hm
     broadphase: tree
-  - name: 500 stones, hm + hash
+  - name: 500 stones, after (hm, hash)
     n_particles: 500
-    decomposition: hm
-    broadphase: hash
-  - name: 500 stones, after (min, hash)
+  - name: 500 stones, min + hash
     n_particles: 500
+    decomposition: min
   - name: 500 stones, hulls, hash
     n_particles: 500
     shape_model: hull
@@ -44,6 +42,6 @@ cases:
     friction: 0.0
     decomposition: hm
     broadphase: tree
-  - name: 500 stones, frictionless, after (min, hash)
+  - name: 500 stones, frictionless, after (hm, hash)
     n_particles: 500
     friction: 0.0
