@@ -96,9 +96,9 @@ def convex_pieces(v) -> list[np.ndarray]:
     The merge scans pieces in order and takes the first removable diagonal
     (a first-fit Hertel-Mehlhorn pass, repeated until no diagonal can go).
     Diagonals are looked up in a dict of directed edges, and convexity of a
-    candidate is tested in plain Python (:func:`_convex_loop`), which made
-    this 10x faster than the numpy version for the generator's 7-15 vertex
-    stones with the same pieces (see tests/test_deposit_speed.py).
+    candidate is tested in plain Python (:func:`_convex_loop`): measured 4.6x
+    faster than the earlier numpy version (1,299 stones: 5.0 s -> 1.1 s CPU)
+    with the same pieces (see tests/test_deposit_speed.py).
     """
     v = geo.ccw(geo.as_vertices(v))
     if is_convex(v):
