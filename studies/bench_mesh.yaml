@@ -15,11 +15,12 @@ seed: 1
 film: 0.06
 # deposited piles cached with the fem/fidelity benchmarks' (same make_packing call)
 cache: results/bench_fidelity/cache
-# film_margin cases: min_angle gate off (their smallest angle, ~0.09 deg where
-# the margin cuts a film at a grazing angle, is measured, not refused)
+# min_angle gate off in every case: the smallest angle is measured, not
+# refused (film_margin cuts films at grazing angles: ~0.09 deg on the deposit;
+# the Voronoi skeleton reaches 0.01 deg); compare with the default gate 0.1
 cases:
   - {h_bridge: 0.06, h_mortar: 0.5, h_stone: 5.0, grading: 1.0, film_margin: 0.5, min_angle: 0.0}
-  - {h_bridge: 0.06, h_mortar: 0.5, h_stone: 5.0, grading: 1.0}
+  - {h_bridge: 0.06, h_mortar: 0.5, h_stone: 5.0, grading: 1.0, min_angle: 0.0}
   - {h_bridge: 0.12, h_mortar: 0.5, h_stone: 5.0, grading: 1.0, bridge_layers: 1, h_min: 0.03, film_margin: 0.5, min_angle: 0.0}
   # pfcmc.presets "standard" mesh sizes (D2), default grading
-  - {h_bridge: 0.028, h_mortar: 0.18, h_stone: 2.8}
+  - {h_bridge: 0.028, h_mortar: 0.18, h_stone: 2.8, min_angle: 0.0}
