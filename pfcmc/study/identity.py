@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 #: bump when a stage's cached format or meaning changes
-CACHE_VERSION = 1
+CACHE_VERSION = 2  # 2: size-independent mesh geometry, spatial-hash deposition
 
 
 def _canon(obj):
