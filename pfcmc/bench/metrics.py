@@ -94,24 +94,10 @@ def run(config: dict) -> pd.DataFrame:
             k = len(arr)
             t_n = _best(lambda: network_metrics(k, c.pairs, c.touches(k, EDGE_BOTTOM), c.touches(k, EDGE_TOP)),
                         repeats)
-            rows.append(
-                {
-                    "n_aggregates": m.values["n_aggregates"],
-                    "void": float(vd),
-                    "case": "voronoi",
-                    "n_contacts": m.values["n_contacts"],
-                    "AV_pct": round(m.values["AV"], 2),
-                    "CN": round(m.values["CN"], 3),
-                    "FA_pct": round(m.values["FA"], 2),
-                    "wall_s": round(min(times), 4),
-                    "mean_s": round(float(np.mean(times)), 4),
-                    "cpu_s": round(min(cpu), 4),
-                    "av_s": round(t_av, 4),
-                    "contacts_s": round(t_c, 4),
-                    "network_s": round(t_n, 4),
-                    "load_1min": round(os.getloadavg()[0], 2),
-                }
-            )
+            row = _row(m, "voronoi", float(vd), times, cpu)
+            row.update(av_s=round(t_av, 4), contacts_s=round(t_c, 4), network_s=round(t_n, 4),
+                       load_1min=round(os.getloadavg()[0], 2))
+            rows.append(row)
     for seed_d in config.get("deposited_seeds", []) or []:
         rows.append(_deposited_case(int(seed_d), params, repeats))
     return pd.DataFrame(rows)
@@ -132,10 +118,17 @@ def _deposited_case(seed: int, params, repeats: int) -> dict:
         m = measure(pk, params)
         times.append(time.perf_counter() - t0)
         cpu.append(time.process_time() - c0)
+    row = _row(m, f"deposited seed {seed}", float("nan"), times, cpu)
+    row["load_1min"] = round(os.getloadavg()[0], 2)
+    return row
+
+
+def _row(m, case: str, void: float, times: list, cpu: list) -> dict:
+    """One table row: the window's metrics and the best/mean times of its repeats."""
     return {
         "n_aggregates": m.values["n_aggregates"],
-        "void": float("nan"),
-        "case": f"deposited seed {seed}",
+        "void": void,
+        "case": case,
         "n_contacts": m.values["n_contacts"],
         "AV_pct": round(m.values["AV"], 2),
         "CN": round(m.values["CN"], 3),
@@ -143,5 +136,4 @@ def _deposited_case(seed: int, params, repeats: int) -> dict:
         "wall_s": round(min(times), 4),
         "mean_s": round(float(np.mean(times)), 4),
         "cpu_s": round(min(cpu), 4),
-        "load_1min": round(os.getloadavg()[0], 2),
     }
