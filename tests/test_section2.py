@@ -128,6 +128,20 @@ def test_sphere_stack_rests_at_analytic_heights():
     assert pk.diagnostics.max_overlap < 0.01
 
 
+@pytest.fixture
+def network_calls(monkeypatch):
+    """Spy on pfcmc.metrics.network_metrics: the list of particle counts it was called with."""
+    calls = []
+    real = metrics.network_metrics
+
+    def spy(*args, **kw):
+        calls.append(args[0])
+        return real(*args, **kw)
+
+    monkeypatch.setattr(metrics, "network_metrics", spy)
+    return calls
+
+
 @pytest.fixture(scope="module")
 def small_packing():
     p = SphereParams(n_spheres=40, box=(30.0, 30.0), cutoff=4.75, timestep=2e-4)
@@ -161,16 +175,9 @@ def test_deposition_is_deterministic():
 
 
 @needs_mujoco
-def test_same_metric_code_for_3d_and_cuts(small_packing, monkeypatch):
+def test_same_metric_code_for_3d_and_cuts(small_packing, network_calls):
     pk, p = small_packing
-    calls = []
-    real = metrics.network_metrics
-
-    def spy(*args, **kw):
-        calls.append(args[0])
-        return real(*args, **kw)
-
-    monkeypatch.setattr(metrics, "network_metrics", spy)
+    calls = network_calls
     params = Section2Params(spheres=p, offsets=(-5.0, 0.0, 5.0), contact_tol=(0.0, 1.0),
                             disks=DiskParams(enabled=False))
     t3, zw = measure_3d(pk, params)
@@ -203,17 +210,10 @@ def test_params_validation():
         Section2Params.from_dict({"spheres": {"n_sphere": 3}})
 
 
-def test_disk_part_uses_deposition_disk_mode_and_same_metrics(monkeypatch):
+def test_disk_part_uses_deposition_disk_mode_and_same_metrics(network_calls):
     from pfcmc.section2.experiment import disk_packing, measure_disks
 
-    calls = []
-    real = metrics.network_metrics
-
-    def spy(*args, **kw):
-        calls.append(args[0])
-        return real(*args, **kw)
-
-    monkeypatch.setattr(metrics, "network_metrics", spy)
+    calls = network_calls
     params = Section2Params(spheres=SphereParams(box=(30.0, 30.0), cutoff=4.75), offsets=(0.0,),
                             contact_tol=(0.0, 0.5), disks=DiskParams(n_packings=1, box=(30.0, 60.0), window_height=15.0))
     tab, _ = measure_disks(params, [np.random.default_rng(5)])
