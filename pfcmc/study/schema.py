@@ -27,7 +27,8 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
+from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_serializer,
+                      model_validator)
 
 from ..errors import ConfigError
 
@@ -135,6 +136,46 @@ class Coating(_Model):
         description="contact tolerance, mm: two stones are in contact where their gap is <= 2 t + contact_tol "
         "(0: where the films meet; see pfcmc.metrics.contact_tolerance_sensitivity)",
     )
+    closing: float | None = Field(
+        None, ge=0, lt=10,
+        description="radius of the mortar meniscus filled where two films meet (morphological closing of the film "
+        "union inside the bridge zones of the mesh stage), mm; None: t / 2. 0: films only, no meniscus. "
+        "A physical choice, not a fidelity knob: |E*| depends strongly on it (results/closing_radius.md). "
+        "To vary it in `parameters`, give a base value here (an unset closing is not a parameter path)",
+    )
+
+    @model_validator(mode="after")
+    def _closing_reaches_the_mesh_key(self):
+        if self.closing is not None and not _mesh_key_has_closing():
+            raise ValueError("coating.closing is not passed to the mesh stage's cache key by "
+                             "pfcmc.study.identity.stage_inputs in this version; leave it unset (t / 2)")
+        return self
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler):
+        # An unset closing is left out of the dump, so that a study which does
+        # not set it keeps the sample identities (sha256 of the dumped
+        # sections) it had before the field existed.
+        d = handler(self)
+        if isinstance(d, dict) and d.get("closing", 0) is None:
+            del d["closing"]
+        return d
+
+
+def _mesh_key_has_closing() -> bool:
+    """Whether :func:`pfcmc.study.identity.stage_inputs` hands ``coating.closing``
+    to the mesh stage (and so to its cache key). A closing the mesh stage would
+    silently ignore, or that two studies would share one cache entry for,
+    must be refused rather than run."""
+    from . import identity
+
+    probe = {"mixture": {}, "deposition": {"box": [1.0, 1.0], "window": [1.0, 1.0]},
+             "coating": {"thickness": 0.06, "contact_tol": 0.0, "closing": 0.0123},
+             "fem": {"preset": "draft"}}
+    try:
+        return identity.stage_inputs(probe, {}, 0)["mesh"].get("closing") == 0.0123
+    except (KeyError, TypeError):
+        return False
 
 
 class Fem(_Model):

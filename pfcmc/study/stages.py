@@ -194,7 +194,8 @@ def mesh_real(packing, params: dict):
     from ..mesh import mesh
 
     mp, _ = _presets(params["preset"])
-    return mesh(packing, replace(mp, film=params["film"]))
+    # coating.closing (mm; absent or None: the mesh stage's default t / 2)
+    return mesh(packing, replace(mp, film=params["film"], closing=params.get("closing")))
 
 
 def solve_real(mesh, frequencies, params: dict) -> list[dict]:
