@@ -30,6 +30,7 @@ COMMANDS = (
     "report",
     "section2",
     "bench",
+    "paper",
 )
 
 

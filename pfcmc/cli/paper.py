@@ -1,0 +1,62 @@
+"""``pfcmc paper``: the paper's calibration / validation tables (issue 8).
+
+* ``pfcmc paper band RESULT --out results/paper_calibration``: |E*| mean and
+  std per (Phi, DH), the pairs inside the laboratory band at each frequency
+  (or the closest), the AV / CN / ACL of their microstructures, and the
+  regressions of |E*| on the metrics -> ``<out>.md`` and ``<out>.csv``.
+* ``pfcmc paper sets RESULT --out results/closing_radius``: |E*| mean, std,
+  n and the metrics per parameter set of any study (no laboratory test).
+
+RESULT is a results folder (its ``*.nc``), a ``.nc`` file, or, with
+``--partial``, a study folder still running (tables from the samples done).
+"""
+from __future__ import annotations
+
+
+def register(sub):
+    p = sub.add_parser("paper", help="the paper's calibration/validation tables (lab band, metrics, regressions)")
+    s = p.add_subparsers(dest="paper_command", metavar="TABLE")
+    for name, hlp in (("band", "|E*| per parameter set against the laboratory band, matching sets, metrics, fits"),
+                      ("sets", "|E*| mean/std/n and metrics per parameter set (no laboratory comparison)")):
+        q = s.add_parser(name, help=hlp)
+        q.add_argument("result", help="results folder, .nc file, or (with --partial) a running study folder")
+        q.add_argument("--out", required=True, help="output stem: writes <out>.md and <out>.csv")
+        q.add_argument("--title", default="", help="title of the Markdown table")
+        q.add_argument("--notes", default="", help="a paragraph placed under the title (Markdown)")
+        q.add_argument("--partial", action="store_true",
+                       help="assemble the Dataset from the sample records of a study folder (running or stopped)")
+        if name == "band":
+            q.add_argument("--lab", default=None, help="YAML {frequency, mean, std} in Hz / MPa "
+                           "(default: the paper's laboratory table)")
+            q.add_argument("--conf", type=float, default=0.95, help="confidence level of the fits (default 0.95)")
+        q.set_defaults(func=_main, table=name)
+    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+
+
+def _main(args) -> int:
+    import yaml
+
+    from ..analysis import paper
+    from ..analysis.lab import LabTable, paper_lab
+    from ..errors import ConfigError
+
+    ds = paper.partial_dataset(args.result) if args.partial else paper.open_result(args.result)
+    notes = args.notes
+    if args.partial:
+        n_done = int(paper.data.done_mask(ds).values.sum())
+        notes = (f"Partial: tables from the {n_done} of {ds.sizes['set'] * ds.sizes['replicate']} samples "
+                 "done when they were built. " + notes).strip()
+    if args.table == "band":
+        paper.require_modulus(ds)
+        lab = paper_lab()
+        if args.lab:
+            try:
+                with open(args.lab) as fh:
+                    lab = LabTable.from_mapping(yaml.safe_load(fh))
+            except FileNotFoundError:
+                raise ConfigError("--lab", args.lab, "an existing YAML file") from None
+        md, csv = paper.write_band_tables(ds, args.out, args.title, lab, args.conf, notes)
+    else:
+        md, csv = paper.write_set_tables(ds, args.out, args.title, notes=notes)
+    print(f"wrote {md} and {csv}")
+    return 0
