@@ -67,7 +67,8 @@ def stage_inputs(resolved: dict, outputs: dict, replicate: int) -> dict:
 
     generate: mixture, box, window, replicate; deposit: the deposition section
     and the generate inputs (to draw a bigger set when the pile is short);
-    measure: film thickness; mesh: film thickness and preset; solve: the fem
+    measure: film thickness; mesh: film thickness, preset and (when set) the
+    closing radius; solve: the fem
     section without frequencies, plus whether stress fields are wanted.
     """
     mix, dep, coat, fem = resolved["mixture"], resolved["deposition"], resolved["coating"], resolved["fem"]
@@ -76,7 +77,9 @@ def stage_inputs(resolved: dict, outputs: dict, replicate: int) -> dict:
         "generate": gen,
         "deposit": {"deposition": dict(dep), "generate": gen},
         "measure": {"film": coat["thickness"], "contact_tol": coat.get("contact_tol", 0.0)},
-        "mesh": {"film": coat["thickness"], "preset": fem["preset"]},
+        # coating.closing enters the mesh key only when set, so default identities are unchanged
+        "mesh": {"film": coat["thickness"], "preset": fem["preset"],
+                 **({"closing": coat["closing"]} if coat.get("closing") is not None else {})},
         "solve": {**{k: fem[k] for k in sorted(fem) if k != "frequencies"},
                   "fields": bool(outputs.get("fields", False))},
     }
