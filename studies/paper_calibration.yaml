@@ -20,7 +20,10 @@ deposition:
 coating:
   thickness: 0.06          # mm, mortar film
 fem:
-  preset: standard
+  # draft: a full-window standard sample (1.5 M DOFs) takes > 10 min on the shared
+  # 2-core machine; draft is +8.5 % above standard on the full window at 10 Hz
+  # (results/bench_fem.md: 330.8 vs 304.9 MPa), small against the gap to the lab.
+  preset: draft
   plane: stress
   thickness: 100.0         # mm
   frequencies: [10.0]      # Hz
