@@ -16,6 +16,11 @@ to 3 mm under the free surface, away from the floor and the rough surface),
 the core overlap and the engine's shell penetrations. ``decompose_cpu_s`` is
 the CPU time of the convex decomposition of the set alone (included in
 ``cpu_s``). Rows with seed ``mean`` average each case over its seeds.
+
+``engine`` (per case or for the whole file): ``pymunk`` (the stage,
+:func:`pfcmc.deposit.deposit`) or ``box2d`` (the same scene in Box2D,
+:func:`pfcmc.bench.box2d_scene.deposit_box2d`; ``n_pieces`` then counts its
+fixtures and the shell penetrations are not measured).
 """
 from __future__ import annotations
 
@@ -33,7 +38,20 @@ from ..deposit import DepositParams, PileTooShort, deposit
 
 log = logging.getLogger(__name__)
 
-_GEN_KEYS = {"n_particles", "kind", "name"}
+_GEN_KEYS = {"n_particles", "kind", "name", "engine"}
+
+
+def _engine(name: str):
+    """The deposition function of an engine: "pymunk" (the stage) or "box2d" (bench-only second engine)."""
+    if name == "pymunk":
+        return deposit
+    if name == "box2d":
+        from .box2d_scene import deposit_box2d
+
+        return deposit_box2d
+    from ..errors import ConfigError
+
+    raise ConfigError("engine", name, "one of {'pymunk', 'box2d'}")
 
 
 def run(config: dict) -> pd.DataFrame:
@@ -47,6 +65,8 @@ def run(config: dict) -> pd.DataFrame:
     for case in config["cases"]:
         dep_kw = {**base, **{k: v for k, v in case.items() if k not in _GEN_KEYS}}
         dep = DepositParams(**dep_kw)
+        engine = case.get("engine", config.get("engine", "pymunk"))
+        run_deposit = _engine(engine)
         gen = GeneratorParams(n_particles=int(case["n_particles"]), shape=ShapeParams(kind=case.get("kind", "polygon")),
                               box=(dep.box_width, 300.0))
         for seed in config.get("seeds", [0]):
@@ -60,7 +80,7 @@ def run(config: dict) -> pd.DataFrame:
             short = float("nan")
             polys = None
             try:
-                pk = deposit(aggs, dep)
+                pk = run_deposit(aggs, dep)
                 d, polys = pk.diagnostics, pk.polygons
             except PileTooShort as exc:
                 d, short = exc.diagnostics, exc.shortfall
@@ -71,6 +91,7 @@ def run(config: dict) -> pd.DataFrame:
                 phi_band = shapely.union_all(geo.to_shapely(polys)).intersection(band).area / band.area
             rows.append({
                 "case": case.get("name", ""),
+                "engine": engine,
                 "n_particles": len(aggs),
                 "shape_model": dep.shape_model,
                 "decomposition": dep.decomposition,
@@ -106,7 +127,7 @@ def run(config: dict) -> pd.DataFrame:
            "core_overlap_max_mm", "shell_pen_run_mm", "packing_fraction", "phi_band"]
     means = []
     for name, g in df.groupby("case", sort=False):
-        row = {k: g[k].iloc[0] for k in ("case", "n_particles", "shape_model", "decomposition", "broadphase", "friction")}
+        row = {k: g[k].iloc[0] for k in ("case", "engine", "n_particles", "shape_model", "decomposition", "broadphase", "friction")}
         row.update({k: round(float(np.nanmean(g[k].astype(float))), 4) for k in num})
         row.update(seed="mean", settled=f"{int(g['settled'].sum())}/{len(g)}")
         means.append(row)
