@@ -59,6 +59,7 @@ import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
 from .errors import ConfigError, SolverError
+from .linsolve import BACKENDS, Solver, factorize, resolve
 from .materials import Elastic, Prony, lame_over_shear, paper_aggregate, paper_mortar
 from .mesh import PHASE_AGGREGATE, PHASE_MORTAR, Mesh
 
@@ -93,6 +94,15 @@ class FemParams:
         One complex factorisation per frequency (default: measured faster,
         results/bench_fem.md), or one real factorisation reused as the GMRES
         preconditioner at every frequency (see :func:`solve_system`).
+    backend : "auto" | "superlu" | "pardiso"
+        Sparse direct solver (:mod:`pfcmc.linsolve`): "auto" is MKL PARDISO
+        when the ``mkl`` package is installed (5-20x faster, measured in
+        results/bench_solver.md), else SciPy's SuperLU. With "direct" the
+        ordering and symbolic analysis are computed once and reused at every
+        frequency (same sparsity pattern).
+    threads : int or None
+        Threads of the PARDISO factorisation; None: ``MKL_NUM_THREADS``, else
+        ``OMP_NUM_THREADS``, else 1 (one study worker per core).
     rtol : float
         GMRES relative tolerance for ``solver="reuse"``.
     residual_tol : float
@@ -109,6 +119,8 @@ class FemParams:
     top: str = "traction"
     sides: str = "free"
     solver: str = "direct"
+    backend: str = "auto"
+    threads: int | None = None
     rtol: float = 1e-9
     residual_tol: float = 1e-6
     edge_tol: float = 1e-7
@@ -130,6 +142,11 @@ class FemParams:
             raise ConfigError("fem.sides", self.sides, "'free' or 'rollers'")
         if self.solver not in ("direct", "reuse"):
             raise ConfigError("fem.solver", self.solver, "'direct' or 'reuse'")
+        if self.backend not in BACKENDS:
+            raise ConfigError("fem.backend", self.backend, f"one of {list(BACKENDS)}")
+        if self.threads is not None and (isinstance(self.threads, bool) or not isinstance(self.threads, int)
+                                         or self.threads < 1):
+            raise ConfigError("fem.threads", self.threads, "an integer >= 1 or None")
         for name in ("rtol", "residual_tol", "edge_tol"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and 0 < v < 1):
@@ -491,28 +508,28 @@ def _check_solution(K, u, f, tol, what):
     return r
 
 
-def _factor(K):
-    """SuperLU with a fill-reducing ordering of K + K^T and diagonal pivots.
+def _factor(K, backend: str = "superlu", threads: int | None = None):
+    """Factorise K (:func:`pfcmc.linsolve.factorize`); SolverError if singular.
 
     K = Ka + G Km with Ka, Km symmetric positive (semi)definite and
-    Re G, Im G >= 0 has a positive-definite Hermitian part, so LU without
-    row pivoting is stable (real SPD matrices as a special case).
+    Re G, Im G >= 0 has a positive-definite Hermitian part, so a symmetric
+    factorisation without pivoting is stable (real SPD matrices as a special
+    case). The default stays SuperLU for callers that pass no backend
+    (:mod:`pfcmc.timedomain`).
     """
-    try:
-        return spla.splu(K.tocsc(), permc_spec="MMD_AT_PLUS_A",
-                         options=dict(SymmetricMode=True, DiagPivotThresh=0.0))
-    except RuntimeError as exc:  # "Factor is exactly singular"
-        raise SolverError(f"sparse factorisation failed: {exc}") from None
+    return factorize(K, backend, threads)
 
 
-def _direct(K, f):
-    return _factor(K).solve(f)
+def _direct(K, f, backend: str = "superlu", threads: int | None = None):
+    return _factor(K, backend, threads).solve(f)
 
 
 def solve_system(system: System, G: Sequence[complex], params: FemParams = FemParams()):
     """Solve ``(Ka + G_k Km) u = f`` for each mortar shear modulus ``G_k`` [MPa].
 
-    ``solver="direct"``: one complex factorisation per frequency.
+    ``solver="direct"``: one complex factorisation per frequency by
+    ``params.backend`` (:mod:`pfcmc.linsolve`), the ordering and symbolic
+    analysis of the first reused for the others (same sparsity pattern).
     ``solver="reuse"``: one real
     factorisation of the SPD matrix ``P = Ka + c Km``, ``c`` the geometric
     mean of ``|G_k|``, used as the preconditioner of GMRES at every
@@ -529,19 +546,28 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     iters, res, how = [], [], []
     f = system.f.astype(complex)
     lu = None
+    backend = resolve(params.backend)
+    direct = Solver(backend, params.threads, reuse=True)  # one analysis for every frequency
+    t_fac, t_sol = [], []
     if params.solver == "reuse":
         c = float(np.exp(np.mean(np.log(np.maximum(np.abs(G), 1e-300)))))
-        lu = _factor((system.Ka + c * system.Km).tocsc())
+        t0 = time.perf_counter()
+        lu = _factor((system.Ka + c * system.Km).tocsr(), backend, params.threads)
+        t_fac.append(time.perf_counter() - t0)
 
-        def prec(v):
-            v = np.asarray(v)
-            return lu.solve(np.ascontiguousarray(v.real)) + 1j * lu.solve(np.ascontiguousarray(v.imag))
+        def prec(v):  # real factor, complex vector: real and imaginary parts in one call
+            return lu.solve(np.asarray(v, complex))
 
         M = spla.LinearOperator(system.Ka.shape, matvec=prec, dtype=complex)
     for k, g in enumerate(G):
         K = (system.Ka + g * system.Km).tocsr()
         if lu is None:
-            u = _direct(K, f)
+            t0 = time.perf_counter()
+            F = direct.factorize(K)
+            t1 = time.perf_counter()
+            u = F.solve(f)
+            t_fac.append(t1 - t0)
+            t_sol.append(time.perf_counter() - t1)
             iters.append(0)
             how.append("direct")
         else:
@@ -556,11 +582,15 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
             how.append("gmres")
             if status != 0 or not np.all(np.isfinite(u)):
                 log.info("GMRES with the reused factorisation did not converge; direct solve")
-                u = _direct(K, f)
+                u = direct.factorize(K).solve(f)
                 how[-1] = "direct (gmres failed)"
         res.append(_check_solution(K, u, f, params.residual_tol, f"G* = {g:.4g} MPa"))
         out[k] = u
-    return out, {"gmres_iterations": iters, "relative_residual": res, "method": how}
+    direct.release()
+    if lu is not None:
+        lu.release()
+    return out, {"gmres_iterations": iters, "relative_residual": res, "method": how, "backend": backend,
+                 "factor_s": t_fac, "triangular_solve_s": t_sol}
 
 
 def _element_stress(system: System, u_full: np.ndarray, G: complex):

@@ -1,0 +1,442 @@
+"""Sparse direct solvers for the FEM systems, behind one function.
+
+The FEM matrices (:mod:`pfcmc.fem`) are ``K = Ka + G Km`` with ``Ka``, ``Km``
+real symmetric positive semi-definite and ``Re G, Im G >= 0``: ``K`` is
+complex *symmetric* (``K = K^T``, not Hermitian) and its Hermitian part is
+positive definite, so a symmetric factorisation without pivoting is stable.
+The real systems of the ``reuse`` strategy (``Ka + c Km``, ``c > 0``) are SPD.
+
+Backends (:data:`BACKENDS`)
+---------------------------
+``"superlu"``
+    SciPy's SuperLU (always available, single-threaded): LU of the full
+    matrix with a minimum-degree ordering of ``K + K^T`` and diagonal pivots
+    (``SymmetricMode``). The ordering can be reused for a matrix with the same
+    sparsity pattern (:class:`Solver`): the next matrix is permuted with the
+    first one's column order and factorised with the natural ordering.
+``"pardiso"``
+    Intel oneMKL PARDISO called through ``ctypes`` on ``libmkl_rt`` (the PyPI
+    package ``mkl``; ``pypardiso`` depends on it and is not used itself: it
+    only does real matrices). Complex symmetric matrices use ``mtype = 6``
+    (the upper triangle only, Bunch-Kaufman pivoting), real SPD ones
+    ``mtype = 2`` (Cholesky); METIS nested-dissection ordering; 0-based CSR.
+    The analysis (ordering + symbolic factorisation, phase 11) is reused by
+    :class:`Solver` for matrices with the same pattern (only phase 22 runs).
+    PARDISO never stops on a zero pivot: it perturbs it (``iparm[13]`` counts
+    them). For the matrices above no pivot is that small unless the matrix is
+    singular, so any perturbed pivot raises :class:`SolverError`.
+``"auto"``
+    ``"pardiso"`` when MKL can be loaded, else ``"superlu"`` (measured:
+    results/bench_solver.md).
+
+Threads: SuperLU has one. PARDISO uses ``threads`` OpenMP threads, set for
+the calling thread only (``mkl_set_num_threads_local``) and restored after
+each call; ``threads=None`` takes ``MKL_NUM_THREADS``, else
+``OMP_NUM_THREADS``, else **1** (the study runner runs one worker per core).
+
+Every backend raises :class:`pfcmc.errors.SolverError` on a singular matrix
+(an exactly zero pivot for SuperLU, a perturbed pivot for PARDISO) and on
+non-finite values; the caller still checks the residual of the solution.
+"""
+from __future__ import annotations
+
+import ctypes
+import glob
+import logging
+import os
+import sys
+import time
+from ctypes.util import find_library
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .errors import ConfigError, SolverError
+
+log = logging.getLogger(__name__)
+
+#: accepted values of ``backend``
+BACKENDS = ("auto", "superlu", "pardiso")
+
+
+# ----------------------------------------------------------------------------
+# threads
+# ----------------------------------------------------------------------------
+def default_threads() -> int:
+    """``MKL_NUM_THREADS``, else ``OMP_NUM_THREADS``, else 1."""
+    for name in ("MKL_NUM_THREADS", "OMP_NUM_THREADS"):
+        v = os.environ.get(name, "").strip()
+        if v:
+            try:
+                n = int(v.split(",")[0])
+            except ValueError:
+                continue
+            if n >= 1:
+                return n
+    return 1
+
+
+def _threads(threads) -> int:
+    if threads is None:
+        return default_threads()
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise ConfigError("threads", threads, "an integer >= 1 or None")
+    return int(threads)
+
+
+# ----------------------------------------------------------------------------
+# MKL PARDISO through ctypes
+# ----------------------------------------------------------------------------
+_MKL = None  # ctypes.CDLL | False (tried, absent)
+
+
+def _load_mkl():
+    """``libmkl_rt`` (from the ``mkl`` wheel in this environment, or the system), or None."""
+    global _MKL
+    if _MKL is not None:
+        return _MKL or None
+    cands = []
+    env = os.environ.get("PYPARDISO_MKL_RT")
+    if env:
+        cands.append(env)
+    for pre in dict.fromkeys((sys.prefix, sys.base_prefix)):
+        cands += sorted(glob.glob(os.path.join(pre, "lib", "libmkl_rt.so*")), key=len)
+        cands += sorted(glob.glob(os.path.join(pre, "Library", "bin", "mkl_rt*.dll")), key=len)
+    for name in ("mkl_rt", "mkl_rt.2", "mkl_rt.1"):
+        f = find_library(name)
+        if f:
+            cands.append(f)
+    for c in cands:
+        try:
+            lib = ctypes.CDLL(c)
+            lib.pardiso  # noqa: B018  (symbol check)
+        except (OSError, AttributeError):
+            continue
+        P = ctypes.POINTER
+        i32p = P(ctypes.c_int32)
+        lib.pardiso.argtypes = [P(ctypes.c_int64), i32p, i32p, i32p, i32p, i32p, ctypes.c_void_p, i32p, i32p,
+                                i32p, i32p, i32p, i32p, ctypes.c_void_p, ctypes.c_void_p, i32p]
+        lib.pardiso.restype = None
+        lib.MKL_Set_Num_Threads_Local.argtypes = [ctypes.c_int]
+        lib.MKL_Set_Num_Threads_Local.restype = ctypes.c_int
+        _MKL = lib
+        log.debug("MKL PARDISO from %s", c)
+        return lib
+    _MKL = False
+    return None
+
+
+def available() -> list[str]:
+    """Backends usable in this environment (``"auto"`` excluded)."""
+    out = ["superlu"]
+    if _load_mkl() is not None:
+        out.append("pardiso")
+    return out
+
+
+def resolve(backend: str) -> str:
+    """The concrete backend ``"auto"`` (or a name) stands for here; ConfigError if unknown/unavailable."""
+    if backend not in BACKENDS:
+        raise ConfigError("backend", backend, f"one of {list(BACKENDS)}")
+    if backend == "auto":
+        return "pardiso" if _load_mkl() is not None else "superlu"
+    if backend not in available():
+        raise ConfigError("backend", backend, f"one available here: {available()} (pardiso needs the 'mkl' package)")
+    return backend
+
+
+_PARDISO_ERRORS = {
+    -1: "input inconsistent", -2: "not enough memory", -3: "reordering problem",
+    -4: "zero pivot, numerical factorisation or iterative refinement problem",
+    -5: "unclassified (internal) error", -6: "reordering failed", -7: "diagonal matrix is singular",
+    -8: "32-bit integer overflow problem", -9: "not enough memory for OOC", -10: "error opening OOC files",
+    -11: "read/write error with OOC files", -12: "pardiso_64 called from 32-bit library",
+}
+
+
+class _Pardiso:
+    """One PARDISO instance (its ``pt`` handle): analysis once, factorisations, solves."""
+
+    def __init__(self, A: sp.spmatrix, threads: int):
+        self.lib = _load_mkl()
+        if self.lib is None:
+            raise ConfigError("backend", "pardiso", f"one available here: {available()}")
+        self.threads = threads
+        self.complex = np.iscomplexobj(A.data)
+        self.dtype = np.complex128 if self.complex else np.float64
+        self.mtype = 6 if self.complex else 2  # complex symmetric / real SPD
+        self.n = A.shape[0]
+        U = self._upper(A)
+        self.indptr, self.indices = U.indptr.astype(np.int32), U.indices.astype(np.int32)
+        self.pt = np.zeros(64, np.int64)
+        self.iparm = np.zeros(64, np.int32)
+        ip = self.iparm
+        ip[0] = 1  # no solver defaults
+        ip[1] = 2  # METIS nested dissection
+        ip[7] = 0  # iterative refinement: automatic (only after perturbed pivots)
+        ip[9] = 8 if self.mtype == 6 else 7  # pivot perturbation 1e-8 / 1e-7 (MKL defaults)
+        ip[10] = 0  # no scaling (Hermitian part positive definite: not needed)
+        ip[12] = 0  # no weighted matching
+        ip[17] = -1  # report nnz(L)
+        ip[20] = 1  # Bunch-Kaufman 1x1/2x2 pivots (mtype 6)
+        ip[34] = 1  # 0-based indices
+        self._alive = False
+        self.nnz_factor = 0
+        self.analyse_s = self._call(11, U.data)
+        self._alive = True
+        self.nnz_factor = int(ip[17])
+
+    def _upper(self, A):
+        """Upper triangle in CSR with every diagonal entry stored (PARDISO needs them), sorted."""
+        A = sp.csr_matrix(A)
+        if A.shape[0] != A.shape[1]:
+            raise SolverError(f"matrix is not square: {A.shape}")
+        C = sp.triu(A, format="coo")
+        n = A.shape[0]
+        r = np.concatenate([C.row, np.arange(n)])
+        c = np.concatenate([C.col, np.arange(n)])
+        v = np.concatenate([C.data, np.zeros(n, C.data.dtype)])
+        U = sp.csr_matrix((v, (r, c)), shape=(n, n))  # duplicates summed; explicit zeros kept
+        U.sort_indices()
+        return U
+
+    def _values(self, A):
+        """Values of A's upper triangle in this instance's pattern (same pattern required)."""
+        U = self._upper(A)
+        if U.nnz != len(self.indices) or not (np.array_equal(U.indptr, self.indptr)
+                                                and np.array_equal(U.indices, self.indices)):
+            raise ValueError("matrix pattern differs from the analysed one")
+        return np.ascontiguousarray(U.data, dtype=self.dtype)
+
+    def _call(self, phase, a, b=None, x=None, nrhs=1):
+        lib = self.lib
+        i32 = ctypes.c_int32
+        err = i32(0)
+        a = np.ascontiguousarray(a, dtype=self.dtype)
+        self._a = a  # PARDISO may keep pointers into a between phases
+        perm = np.zeros(1, np.int32)
+        bp = b.ctypes.data if b is not None else None
+        xp = x.ctypes.data if x is not None else None
+        prev = lib.MKL_Set_Num_Threads_Local(int(self.threads))
+        t0 = time.perf_counter()
+        try:
+            lib.pardiso(self.pt.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)), ctypes.byref(i32(1)),
+                        ctypes.byref(i32(1)), ctypes.byref(i32(self.mtype)), ctypes.byref(i32(phase)),
+                        ctypes.byref(i32(self.n)), a.ctypes.data,
+                        self.indptr.ctypes.data_as(ctypes.POINTER(i32)),
+                        self.indices.ctypes.data_as(ctypes.POINTER(i32)),
+                        perm.ctypes.data_as(ctypes.POINTER(i32)), ctypes.byref(i32(nrhs)),
+                        self.iparm.ctypes.data_as(ctypes.POINTER(i32)), ctypes.byref(i32(0)), bp, xp,
+                        ctypes.byref(err))
+        finally:
+            lib.MKL_Set_Num_Threads_Local(prev)
+        dt = time.perf_counter() - t0
+        if err.value != 0:
+            msg = _PARDISO_ERRORS.get(err.value, "unknown error")
+            if phase != -1:
+                self.release()
+            raise SolverError(f"PARDISO phase {phase} failed: error {err.value} ({msg})")
+        return dt
+
+    def factor(self, A) -> float:
+        a = self._values(A)
+        if not np.all(np.isfinite(a)):
+            raise SolverError("non-finite matrix entries")
+        dt = self._call(22, a)
+        npert = int(self.iparm[13])
+        if npert > 0:
+            raise SolverError(f"PARDISO perturbed {npert} tiny pivots: the matrix is singular or nearly so")
+        return dt
+
+    def solve(self, b):
+        b = np.asarray(b)
+        one = b.ndim == 1
+        B = b.reshape(self.n, -1)
+        if not self.complex and np.iscomplexobj(B):  # real factor, complex right-hand side: one call
+            X = self._solve(np.hstack([B.real, B.imag]))
+            k = B.shape[1]
+            X = X[:, :k] + 1j * X[:, k:]
+        else:
+            X = self._solve(B)
+        return X[:, 0] if one else X
+
+    def _solve(self, B):
+        B = np.asfortranarray(B, dtype=self.dtype)
+        X = np.zeros_like(B, order="F")
+        self._call(33, self._a, B, X, nrhs=B.shape[1])
+        return X
+
+    def memory_MiB(self) -> float:
+        """PARDISO's own peak memory report: max(analysis, permanent + factorisation), MiB."""
+        ip = self.iparm
+        return max(int(ip[14]), int(ip[15]) + int(ip[16])) / 1024.0
+
+    def release(self):
+        if self._alive and self.lib is not None:
+            self._alive = False
+            try:
+                self._call(-1, np.zeros(1, self.dtype))
+            except SolverError:  # pragma: no cover
+                pass
+
+    def __del__(self):
+        try:
+            self.release()
+        except Exception:  # pragma: no cover  (interpreter shutdown)
+            pass
+
+
+# ----------------------------------------------------------------------------
+# factor objects
+# ----------------------------------------------------------------------------
+class Factor:
+    """A factorised matrix: ``solve(b)`` for (n,) or (n, k) right-hand sides.
+
+    Attributes: ``backend``, ``n``, ``nnz_factor`` (entries of the factors),
+    ``analyse_s`` (ordering + symbolic, 0 when reused), ``factor_s``.
+    """
+
+    backend = ""
+
+    def solve(self, b):  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def release(self):
+        """Free the factor's memory now (also done when it is garbage-collected)."""
+
+
+class _SuperLUFactor(Factor):
+    backend = "superlu"
+
+    def __init__(self, K, perm=None):
+        K = sp.csc_matrix(K)
+        if K.shape[0] != K.shape[1]:
+            raise SolverError(f"matrix is not square: {K.shape}")
+        if not np.all(np.isfinite(K.data)):
+            raise SolverError("non-finite matrix entries")
+        self.n = K.shape[0]
+        self.perm = perm
+        t0 = time.perf_counter()
+        opts = dict(SymmetricMode=True, DiagPivotThresh=0.0)
+        try:
+            if perm is None:
+                self.lu = spla.splu(K, permc_spec="MMD_AT_PLUS_A", options=opts)
+            else:  # reuse an ordering: symmetric permutation, natural order
+                Kp = K[perm][:, perm].tocsc()
+                self.lu = spla.splu(Kp, permc_spec="NATURAL", options=opts)
+        except RuntimeError as exc:  # "Factor is exactly singular"
+            raise SolverError(f"sparse factorisation failed: {exc}") from None
+        self.factor_s = time.perf_counter() - t0
+        self.analyse_s = 0.0
+        self.nnz_factor = int(self.lu.L.nnz + self.lu.U.nnz)
+
+    def solve(self, b):
+        b = np.asarray(b)
+        if np.iscomplexobj(b) and self.lu.L.dtype.kind != "c":
+            return self._solve(np.ascontiguousarray(b.real)) + 1j * self._solve(np.ascontiguousarray(b.imag))
+        return self._solve(b)
+
+    def _solve(self, b):
+        if self.perm is None:
+            return self.lu.solve(b)
+        y = self.lu.solve(np.ascontiguousarray(b[self.perm]))
+        x = np.empty_like(y)
+        x[self.perm] = y
+        return x
+
+    def column_order(self):
+        """Symmetric ordering of this factorisation (rows and columns), for reuse."""
+        pc = self.lu.perm_c  # Pr A Pc = L U with Pc[i, pc[i]] = 1: column i goes to position pc[i]
+        order = np.empty_like(pc)
+        order[pc] = np.arange(len(pc))  # order[k]: the original index at position k
+        return order if self.perm is None else self.perm[order]
+
+    def release(self):
+        self.lu = None
+
+
+class _PardisoFactor(Factor):
+    backend = "pardiso"
+
+    def __init__(self, K, threads, handle: _Pardiso | None = None):
+        self.n = K.shape[0]
+        reused = handle is not None
+        self.h = handle if reused else _Pardiso(K, threads)
+        self.analyse_s = 0.0 if reused else self.h.analyse_s
+        self.factor_s = self.h.factor(K)
+        self.nnz_factor = self.h.nnz_factor
+
+    def solve(self, b):
+        return self.h.solve(b)
+
+    def memory_MiB(self):
+        return self.h.memory_MiB()
+
+    def release(self):
+        self.h.release()
+
+
+def factorize(K, backend: str = "auto", threads: int | None = None) -> Factor:
+    """Factorise the sparse square matrix ``K`` (complex symmetric or real SPD).
+
+    Returns a :class:`Factor` with ``.solve(b)``. ``backend`` in
+    :data:`BACKENDS`; ``threads`` for PARDISO (None: :func:`default_threads`).
+    Raises SolverError on a singular matrix, ConfigError on a bad backend.
+    """
+    name = resolve(backend)
+    if name == "superlu":
+        return _SuperLUFactor(K)
+    return _PardisoFactor(K, _threads(threads))
+
+
+class Solver:
+    """Factorisations of a sequence of matrices with one sparsity pattern.
+
+    The first :meth:`factorize` computes the ordering and symbolic analysis;
+    the next ones reuse it when ``reuse=True`` (PARDISO: phase 22 only;
+    SuperLU: the first column order with the natural ordering). A matrix
+    with another pattern starts a new analysis. Only the latest factor is
+    valid for PARDISO (it shares one handle).
+    """
+
+    def __init__(self, backend: str = "auto", threads: int | None = None, reuse: bool = True):
+        self.backend = resolve(backend)
+        self.threads = _threads(threads) if self.backend == "pardiso" else 1
+        self.reuse = reuse
+        self._h = None  # _Pardiso handle
+        self._order = None
+        self._pattern = None
+
+    def _same_pattern(self, K):
+        K = sp.csr_matrix(K)
+        key = (K.shape, K.nnz)
+        if self._pattern is not None and self._pattern[0] == key and np.array_equal(self._pattern[1], K.indptr) \
+                and np.array_equal(self._pattern[2], K.indices):
+            return True
+        self._pattern = (key, K.indptr.copy(), K.indices.copy())
+        return False
+
+    def factorize(self, K) -> Factor:
+        K = sp.csr_matrix(K)
+        K.sort_indices()
+        same = self.reuse and self._same_pattern(K)
+        if self.backend == "superlu":
+            if same and self._order is not None:
+                return _SuperLUFactor(K, perm=self._order)
+            f = _SuperLUFactor(K)
+            if self.reuse:
+                self._order = f.column_order()
+            return f
+        if same and self._h is not None and self._h.complex == np.iscomplexobj(K.data) and self._h._alive:
+            return _PardisoFactor(K, self.threads, handle=self._h)
+        if self._h is not None:
+            self._h.release()
+        f = _PardisoFactor(K, self.threads)
+        self._h = f.h if self.reuse else None
+        return f
+
+    def release(self):
+        if self._h is not None:
+            self._h.release()
+            self._h = None

@@ -1,0 +1,183 @@
+"""Sparse direct backends (pfcmc.linsolve) against SciPy's SuperLU and each other.
+
+The reference is an independent dense solve (numpy.linalg.solve) of a small
+complex symmetric FE system (stones + viscoelastic mortar, assembled by
+pfcmc.fem) and SuperLU, the long-standing default; singular systems are an FE
+stiffness without any support (three rigid-body modes) and a matrix with an
+empty row.
+"""
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import skfem
+
+from pfcmc import linsolve
+from pfcmc.errors import ConfigError, SolverError
+from pfcmc.fem import FemParams, _check_solution, assemble, solve
+from pfcmc.materials import paper_mortar
+from pfcmc.mesh import Mesh
+
+BACKENDS = linsolve.available()
+needs_pardiso = pytest.mark.skipif("pardiso" not in BACKENDS, reason="MKL (pip package 'mkl') not installed")
+
+
+def checker_mesh(nx=8, ny=12, seed=0):
+    m = skfem.MeshTri.init_tensor(np.linspace(0, 10, nx + 1), np.linspace(0, 15, ny + 1))
+    p, t = m.p.T.copy(), m.t.T.copy()
+    rng = np.random.default_rng(seed)
+    c = p[t].mean(axis=1)
+    cell = (np.floor(c[:, 0] / 2.5) + 4 * np.floor(c[:, 1] / 2.5)).astype(int)
+    ph = (rng.random(cell.max() + 1) < 0.5)[cell].astype(np.int8)
+    part = np.where(ph == 0, cell, -1)
+    return Mesh(points=p, triangles=t, phase=ph, particle=part, window=(0.0, 0.0, 10.0, 15.0))
+
+
+@pytest.fixture(scope="module")
+def fe_system():
+    s = assemble(checker_mesh(), FemParams(order=2))
+    G = complex(paper_mortar().G_star(np.array([10.0]))[0])
+    K = (s.Ka + G * s.Km).tocsr()
+    return s, G, K, s.f.astype(complex)
+
+
+def rel(a, b):
+    return np.linalg.norm(a - b) / np.linalg.norm(b)
+
+
+def test_system_is_complex_symmetric_not_hermitian(fe_system):
+    _, G, K, _ = fe_system
+    scale = abs(K).max()
+    assert abs((K - K.T)).max() < 1e-12 * scale  # symmetric up to assembly round-off
+    assert abs((K - K.conj().T)).max() > 1e-3 * scale  # not Hermitian
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_backend_matches_dense_and_superlu(fe_system, backend):
+    _, _, K, f = fe_system
+    x_dense = np.linalg.solve(K.toarray(), f)
+    x_slu = linsolve.factorize(K, "superlu").solve(f)
+    x = linsolve.factorize(K, backend).solve(f)
+    assert rel(x, x_slu) < 1e-8
+    assert rel(x, x_dense) < 1e-8
+    assert np.linalg.norm(K @ x - f) / np.linalg.norm(f) < 1e-10
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_real_spd_factor_with_complex_and_multiple_rhs(fe_system, backend):
+    s, _, _, f = fe_system
+    A = (s.Ka + 3.0 * s.Km).tocsr()
+    rng = np.random.default_rng(1)
+    B = rng.standard_normal((A.shape[0], 3)) + 1j * rng.standard_normal((A.shape[0], 3))
+    X_dense = np.linalg.solve(A.toarray(), B)
+    F = linsolve.factorize(A, backend)
+    X = F.solve(B)
+    assert X.shape == B.shape and np.iscomplexobj(X)
+    assert rel(X, X_dense) < 1e-9
+    assert rel(F.solve(B[:, 1]), X_dense[:, 1]) < 1e-9
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_solver_reuses_analysis_and_restarts_on_new_pattern(fe_system, backend):
+    s, _, _, f = fe_system
+    solver = linsolve.Solver(backend, reuse=True)
+    for k, G in enumerate(paper_mortar().G_star(np.array([0.01, 4.0, 16.0, 1000.0]))):
+        K = (s.Ka + G * s.Km).tocsr()
+        F = solver.factorize(K)
+        if k > 0:
+            assert F.analyse_s == 0.0  # nothing recomputed
+        assert rel(F.solve(f), linsolve.factorize(K, "superlu").solve(f)) < 1e-8
+    # another pattern (smaller matrix) must not reuse the old analysis
+    K2 = (s.Ka + 2.0 * s.Km).tocsr()[:-4, :-4]
+    b2 = f[:-4]
+    x2 = solver.factorize(K2).solve(b2)
+    assert rel(x2, np.linalg.solve(K2.toarray(), b2)) < 1e-8
+    solver.release()
+
+
+def test_superlu_ordering_reuse_is_a_symmetric_permutation(fe_system):
+    _, _, K, f = fe_system
+    first = linsolve.factorize(K, "superlu")
+    order = first.column_order()
+    assert np.array_equal(np.sort(order), np.arange(K.shape[0]))
+    again = linsolve._SuperLUFactor(K, perm=order)
+    assert again.nnz_factor == first.nnz_factor  # same ordering -> same fill
+    assert rel(again.solve(f), first.solve(f)) < 1e-10
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_unsupported_fe_stiffness_raises(fe_system, backend):
+    """No boundary condition: rigid-body modes, singular. Factorisation or the residual check must refuse it."""
+    s, G, _, _ = fe_system
+    mesh = checker_mesh()
+    from skfem import Basis, ElementTriP2, ElementVector, MeshTri
+
+    from pfcmc.fem import _stiffness_pair
+    m = MeshTri(mesh.points.T.copy(), mesh.triangles.T.copy())
+    basis = Basis(m, ElementVector(ElementTriP2()), intorder=2)
+    Ka, Km = _stiffness_pair(basis, mesh.phase, (s.lam_a, s.mu_a), (s.lam_m_unit, 1.0), 1.0)
+    K = (Ka + G * Km).tocsr()
+    b = np.random.default_rng(2).standard_normal(K.shape[0]) + 0j  # not in the range of K
+    with pytest.raises(SolverError):
+        x = linsolve.factorize(K, backend).solve(b)
+        _check_solution(K, x, b, 1e-6, "test")
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_empty_row_raises_at_factorisation(fe_system, backend):
+    _, _, K, _ = fe_system
+    L = K.tolil()
+    L[7, :] = 0
+    L[:, 7] = 0
+    with pytest.raises(SolverError):
+        linsolve.factorize(L.tocsr(), backend)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_non_finite_entries_raise(fe_system, backend):
+    _, _, K, _ = fe_system
+    K = K.copy()
+    K.data[3] = np.nan
+    with pytest.raises(SolverError):
+        linsolve.factorize(K, backend)
+
+
+@needs_pardiso
+def test_pardiso_two_threads_same_solution(fe_system):
+    _, _, K, f = fe_system
+    x1 = linsolve.factorize(K, "pardiso", threads=1).solve(f)
+    x2 = linsolve.factorize(K, "pardiso", threads=2).solve(f)
+    assert rel(x2, x1) < 1e-12
+
+
+def test_default_threads_follow_environment(monkeypatch):
+    monkeypatch.delenv("MKL_NUM_THREADS", raising=False)
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    assert linsolve.default_threads() == 1
+    monkeypatch.setenv("OMP_NUM_THREADS", "3")
+    assert linsolve.default_threads() == 3
+    monkeypatch.setenv("MKL_NUM_THREADS", "2")
+    assert linsolve.default_threads() == 2
+
+
+def test_bad_backend_and_threads_are_config_errors():
+    K = sp.eye(3, format="csr")
+    with pytest.raises(ConfigError, match="superlu"):
+        linsolve.factorize(K, "mumps")
+    with pytest.raises(ConfigError):
+        linsolve.factorize(K, "auto", threads=0)
+    with pytest.raises(ConfigError, match="fem.backend"):
+        FemParams(backend="umfpack")
+    with pytest.raises(ConfigError, match="fem.threads"):
+        FemParams(threads=0)
+    assert linsolve.resolve("auto") in BACKENDS
+
+
+@pytest.mark.parametrize("strategy", ["direct", "reuse"])
+def test_fem_solve_same_modulus_with_every_backend(strategy):
+    mesh = checker_mesh(seed=3)
+    freqs = [0.01, 4.0, 10.0, 16.0]
+    ref = solve(mesh, freqs, FemParams(order=2, backend="superlu", solver="direct"))
+    for backend in BACKENDS:
+        r = solve(mesh, freqs, FemParams(order=2, backend=backend, solver=strategy))
+        assert r.info["backend"] == backend
+        np.testing.assert_allclose(r.E_star, ref.E_star, rtol=1e-8)
