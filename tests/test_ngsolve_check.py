@@ -1,0 +1,43 @@
+"""Independent FE code: NGSolve on the same mesh gives the same |E*| as pfcmc.fem.
+
+NGSolve's own P1/P2 spaces, assembly, Dirichlet handling and sparse Cholesky
+(pfcmc.bench.solver.ngsolve_modulus) share nothing with scikit-fem and
+pfcmc.linsolve but the mesh, the materials and the definition of |E*|; on
+straight-sided triangles both integrate the stiffness exactly, so the two
+must agree to round-off (asserted: 1e-6).
+"""
+import numpy as np
+import pytest
+
+pytest.importorskip("ngsolve")
+
+from pfcmc.bench.solver import ngsolve_modulus  # noqa: E402
+from pfcmc.fem import FemParams, solve  # noqa: E402
+from test_linsolve import checker_mesh  # noqa: E402
+
+
+@pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.parametrize("plane", ["strain", "stress"])
+def test_ngsolve_same_modulus_on_the_same_mesh(order, plane):
+    mesh = checker_mesh(nx=8, ny=12, seed=3)
+    fp = FemParams(order=order, plane=plane)
+    freqs = [0.01, 4.0, 16.0]
+    ours = solve(mesh, freqs, fp)
+    E, info = ngsolve_modulus(mesh, freqs, fp)
+    assert info["ndof"] == ours.info["ndof"]
+    np.testing.assert_allclose(E, ours.E_star, rtol=1e-6)
+
+
+def test_ngsolve_check_sees_a_different_material():
+    """The comparison can fail: a mortar twice as stiff in NGSolve only moves |E*| far beyond 1e-6."""
+    import dataclasses
+
+    from pfcmc.materials import paper_mortar
+
+    mesh = checker_mesh(nx=8, ny=12, seed=3)
+    fp = FemParams(order=2)
+    ours = solve(mesh, [10.0], fp)
+    m = paper_mortar()
+    stiffer = dataclasses.replace(m, G=tuple(2 * g for g in m.G), G_inf=2 * m.G_inf)
+    E, _ = ngsolve_modulus(mesh, [10.0], fp, mortar=stiffer)
+    assert abs(abs(E[0]) / ours.E_abs[0] - 1) > 1e-2
