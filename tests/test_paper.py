@@ -140,3 +140,29 @@ def test_partial_dataset_of_a_stopped_study(tmp_path):
     np.testing.assert_array_equal(part["E_abs"].values[ok], full["E_abs"].values[ok])
     tab = paper.set_summary(part)
     assert tab.loc[gone.set_index, "n_done"] == part.sizes["replicate"] - 1
+
+
+def test_mesh_areas_from_the_stage_cache(tmp_path):
+    from pfcmc.mesh import PHASE_MORTAR
+    from pfcmc.study import run
+    from pfcmc.study.cache import StageCache
+    from pfcmc.study.runner import plan
+    from pfcmc.study.stages import decode_mesh
+    from test_study_fakes import fake_table, study_dict
+
+    out = tmp_path / "fake"
+    run(study_dict(), out, jobs=1, stages=fake_table())
+    tab = paper.mesh_areas(out)
+    p = plan(study_dict())
+    cache = StageCache(out / "cache")
+    for i in range(len(p.sets)):
+        vals = []
+        for s in p.samples:
+            if s.set_index == i:
+                m = decode_mesh(*cache.load("mesh", s.keys["mesh"]))
+                x0, y0, x1, y1 = m.window
+                vals.append(100 * m.element_areas()[m.phase == PHASE_MORTAR].sum() / ((x1 - x0) * (y1 - y0)))
+        assert all(v > 0 for v in vals)
+        assert tab.loc[i, "mesh_n"] == len(vals) == p.study.replicates
+        assert tab.loc[i, "mesh_mortar_mean"] == pytest.approx(np.mean(vals), rel=1e-12)
+        assert tab.loc[i, "mesh_mortar_std"] == pytest.approx(np.std(vals, ddof=1), rel=1e-9, abs=1e-12)

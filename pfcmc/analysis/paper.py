@@ -217,6 +217,9 @@ def _compact_pairs(ds: xr.Dataset, pairs: pd.DataFrame, metrics=METRICS) -> pd.D
     for m in metrics:
         if f"{m}_mean" in pairs:
             out[f"{m}"] = [_pm(a, b, "{:.3g}") for a, b in zip(pairs[f"{m}_mean"], pairs[f"{m}_std"])]
+    if "mesh_mortar_mean" in pairs:
+        out["meshed mortar [% of window]"] = [_pm(a, b, "{:.3g}") for a, b in
+                                              zip(pairs["mesh_mortar_mean"], pairs["mesh_mortar_std"])]
     return out
 
 
@@ -259,12 +262,16 @@ def write_band_tables(ds: xr.Dataset, stem, title: str = "", lab: LabTable | Non
     return md, csv
 
 
-def write_set_tables(ds: xr.Dataset, stem, title: str = "", metrics=METRICS, notes: str = "") -> tuple[Path, Path]:
+def write_set_tables(ds: xr.Dataset, stem, title: str = "", metrics=METRICS, notes: str = "",
+                     mesh: pd.DataFrame | None = None) -> tuple[Path, Path]:
     """``<stem>.md`` and ``<stem>.csv``: :func:`set_summary` for any study
-    (e.g. the closing radius x contact radius grid), no laboratory test."""
+    (e.g. the closing radius x contact radius grid), no laboratory test;
+    ``mesh``: :func:`mesh_areas` columns to add."""
     stem = Path(stem)
     stem.parent.mkdir(parents=True, exist_ok=True)
     tab = set_summary(ds, metrics)
+    if mesh is not None:
+        tab = tab.merge(mesh, on="set", how="left", validate="one_to_one")
     csv = stem.with_suffix(".csv")
     tab.to_csv(csv, index=False, float_format="%.6g")
     failed = pd.DataFrame()
@@ -285,6 +292,37 @@ def write_set_tables(ds: xr.Dataset, stem, title: str = "", metrics=METRICS, not
     md = stem.with_suffix(".md")
     md.write_text("\n".join(lines))
     return md, csv
+
+
+def mesh_areas(out_dir) -> pd.DataFrame:
+    """Per parameter set, the meshed mortar area as % of the window (mean, std
+    over replicates whose mesh is in ``<out_dir>/cache/mesh``): what a closing
+    radius adds to the load-carrying mortar (the metrics stage measures the
+    film union without it, so AV does not see it). The mesh keeps only what
+    links bottom to top."""
+    from ..mesh import PHASE_MORTAR
+    from ..study.cache import StageCache
+    from ..study.runner import plan
+    from ..study.schema import load_study
+
+    out = Path(out_dir)
+    p = plan(load_study(out / "study.yaml"))
+    cache = StageCache(out / "cache")
+    vals = np.full((len(p.sets), p.study.replicates), np.nan)
+    for smp in p.samples:
+        hit = cache.load("mesh", smp.keys["mesh"])
+        if hit is None:
+            continue
+        arr, meta = hit
+        pts, tri = arr["points"], arr["triangles"]
+        q = pts[tri]
+        area = 0.5 * np.abs((q[:, 1, 0] - q[:, 0, 0]) * (q[:, 2, 1] - q[:, 0, 1])
+                            - (q[:, 2, 0] - q[:, 0, 0]) * (q[:, 1, 1] - q[:, 0, 1]))
+        x0, y0, x1, y1 = meta["window"]
+        vals[smp.set_index, smp.replicate] = 100.0 * area[arr["phase"] == PHASE_MORTAR].sum() / ((x1 - x0) * (y1 - y0))
+    m, sd, n = _nanstats(vals, axis=1)
+    return pd.DataFrame({"set": [s.index for s in p.sets], "mesh_mortar_mean": m, "mesh_mortar_std": sd,
+                         "mesh_n": n})
 
 
 def open_result(path) -> xr.Dataset:

@@ -25,6 +25,9 @@ def register(sub):
         q.add_argument("--notes", default="", help="a paragraph placed under the title (Markdown)")
         q.add_argument("--partial", action="store_true",
                        help="assemble the Dataset from the sample records of a study folder (running or stopped)")
+        if name == "sets":
+            q.add_argument("--mesh-areas", action="store_true",
+                           help="add the meshed mortar area (%% of window) from <result>/cache/mesh (a study folder)")
         if name == "band":
             q.add_argument("--lab", default=None, help="YAML {frequency, mean, std} in Hz / MPa "
                            "(default: the paper's laboratory table)")
@@ -57,6 +60,7 @@ def _main(args) -> int:
                 raise ConfigError("--lab", args.lab, "an existing YAML file") from None
         md, csv = paper.write_band_tables(ds, args.out, args.title, lab, args.conf, notes)
     else:
-        md, csv = paper.write_set_tables(ds, args.out, args.title, notes=notes)
+        mesh = paper.mesh_areas(args.result) if args.mesh_areas else None
+        md, csv = paper.write_set_tables(ds, args.out, args.title, notes=notes, mesh=mesh)
     print(f"wrote {md} and {csv}")
     return 0
