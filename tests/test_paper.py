@@ -11,11 +11,13 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
+import xarray as xr
 
 from pfcmc.analysis import paper
 from pfcmc.analysis.lab import LabTable, paper_lab
 from pfcmc.analysis.synthetic import synthetic_study
 from pfcmc.cli import main
+from pfcmc.errors import ConfigError
 
 PHI = (0.0, 0.35, 0.40, 0.70)
 DH = (0.0, 10.0, 15.0)
@@ -166,3 +168,21 @@ def test_mesh_areas_from_the_stage_cache(tmp_path):
         assert tab.loc[i, "mesh_n"] == len(vals) == p.study.replicates
         assert tab.loc[i, "mesh_mortar_mean"] == pytest.approx(np.mean(vals), rel=1e-12)
         assert tab.loc[i, "mesh_mortar_std"] == pytest.approx(np.std(vals, ddof=1), rel=1e-9, abs=1e-12)
+
+
+def test_paired_ratios_cancel_the_replicate_effect():
+    # noise-free surface times a factor per replicate (its stones), the same in every set:
+    # the set means mix both, the paired ratios recover the surface alone
+    ds = _noise_free(seed=5, failed=[(3, 0)])
+    c = np.array([0.5, 1.0, 3.0])
+    ds["E_abs"] = ds["E_abs"] * xr.DataArray(c, dims="replicate")
+    r = paper.paired_ratios(ds, {"friction": 0.40, "drop_height": 10.0})
+    g = _g()
+    ref = int(np.flatnonzero(np.isclose(ds["friction"].values, 0.4) & np.isclose(ds["drop_height"].values, 10.0))[0])
+    np.testing.assert_allclose(r["ratio_gmean"], (1 + g) / (1 + g[ref]), rtol=1e-12)
+    np.testing.assert_allclose(r["ratio_min"], r["ratio_max"], rtol=1e-12)
+    assert r.loc[ref, "ratio_gmean"] == pytest.approx(1.0)
+    assert r.loc[3, "ratio_n"] == ds.sizes["replicate"] - 1
+    assert paper.set_summary(ds).loc[0, "E_std_10Hz"] > 100  # the replicate factor shows in the plain std
+    with pytest.raises(ConfigError):
+        paper.paired_ratios(ds, {"friction": 0.40})  # names three sets

@@ -167,6 +167,37 @@ def regressions(ds: xr.Dataset, predictors=PREDICTORS, conf: float = 0.95) -> pd
     return regression_table(ds, tuple(p for p in predictors if p in ds.data_vars), "E_abs", conf)
 
 
+def paired_ratios(ds: xr.Dataset, reference: dict, frequency: float = 10.0) -> pd.DataFrame:
+    """|E*| of every set relative to a reference set, replicate by replicate.
+
+    Replicate r draws the same aggregate set in every parameter set (common
+    random numbers), so E[set, r] / E[ref, r] removes the between-set scatter
+    that comes from the stones themselves. ``reference``: {parameter: value}
+    naming one set. Columns: set, ``ratio_gmean`` (geometric mean over the
+    replicates done in both), ``ratio_min``, ``ratio_max``, ``ratio_n``."""
+    tab = data.set_table(ds)
+    sel = np.ones(len(tab), bool)
+    for k, v in reference.items():
+        if k not in tab:
+            raise ConfigError("reference", k, f"a varied parameter ({', '.join(data.varied_parameters(ds))})")
+        sel &= np.isclose(tab[k].to_numpy(float), float(v))
+    if sel.sum() != 1:
+        raise ConfigError("reference", reference, "values that name exactly one parameter set")
+    ref = int(np.flatnonzero(sel)[0])
+    f = data.nearest_frequency(ds, frequency)
+    mask = np.asarray(data.done_mask(ds).values, bool)
+    E = np.where(mask, np.asarray(ds["E_abs"].sel(frequency=f).transpose("set", "replicate").values, float), np.nan)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r = E / E[ref][None, :]
+    r = np.where(np.isfinite(r) & (r > 0), r, np.nan)
+    n = np.isfinite(r).sum(axis=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        out = pd.DataFrame({"set": tab["set"], "ratio_gmean": np.exp(np.nanmean(np.log(r), axis=1)),
+                            "ratio_min": np.nanmin(r, axis=1), "ratio_max": np.nanmax(r, axis=1), "ratio_n": n})
+    return out
+
+
 # --------------------------------------------------------------------------- output
 def _md(df: pd.DataFrame, floatfmt=".4g") -> str:
     if df is None or df.empty:
@@ -217,6 +248,10 @@ def _compact_pairs(ds: xr.Dataset, pairs: pd.DataFrame, metrics=METRICS) -> pd.D
     for m in metrics:
         if f"{m}_mean" in pairs:
             out[f"{m}"] = [_pm(a, b, "{:.3g}") for a, b in zip(pairs[f"{m}_mean"], pairs[f"{m}_std"])]
+    if "ratio_gmean" in pairs:
+        out["paired ratio to reference (gmean [min, max])"] = [
+            "-" if not np.isfinite(g) else f"{g:.3g} [{a:.3g}, {b:.3g}]"
+            for g, a, b in zip(pairs["ratio_gmean"], pairs["ratio_min"], pairs["ratio_max"])]
     if "mesh_mortar_mean" in pairs:
         out["meshed mortar [% of window]"] = [_pm(a, b, "{:.3g}") for a, b in
                                               zip(pairs["mesh_mortar_mean"], pairs["mesh_mortar_std"])]
@@ -263,15 +298,17 @@ def write_band_tables(ds: xr.Dataset, stem, title: str = "", lab: LabTable | Non
 
 
 def write_set_tables(ds: xr.Dataset, stem, title: str = "", metrics=METRICS, notes: str = "",
-                     mesh: pd.DataFrame | None = None) -> tuple[Path, Path]:
+                     mesh: pd.DataFrame | None = None, ratios: pd.DataFrame | None = None) -> tuple[Path, Path]:
     """``<stem>.md`` and ``<stem>.csv``: :func:`set_summary` for any study
     (e.g. the closing radius x contact radius grid), no laboratory test;
-    ``mesh``: :func:`mesh_areas` columns to add."""
+    ``mesh``: :func:`mesh_areas`, ``ratios``: :func:`paired_ratios` columns to add."""
     stem = Path(stem)
     stem.parent.mkdir(parents=True, exist_ok=True)
     tab = set_summary(ds, metrics)
     if mesh is not None:
         tab = tab.merge(mesh, on="set", how="left", validate="one_to_one")
+    if ratios is not None:
+        tab = tab.merge(ratios, on="set", how="left", validate="one_to_one")
     csv = stem.with_suffix(".csv")
     tab.to_csv(csv, index=False, float_format="%.6g")
     failed = pd.DataFrame()

@@ -28,6 +28,9 @@ def register(sub):
         if name == "sets":
             q.add_argument("--mesh-areas", action="store_true",
                            help="add the meshed mortar area (%% of window) from <result>/cache/mesh (a study folder)")
+            q.add_argument("--reference", default=None, metavar="PARAM=VALUE[,PARAM=VALUE]",
+                           help="add |E*| ratios to this set, replicate by replicate (same aggregate sets)")
+            q.add_argument("--frequency", type=float, default=10.0, help="frequency of the ratios, Hz (default 10)")
         if name == "band":
             q.add_argument("--lab", default=None, help="YAML {frequency, mean, std} in Hz / MPa "
                            "(default: the paper's laboratory table)")
@@ -61,6 +64,13 @@ def _main(args) -> int:
         md, csv = paper.write_band_tables(ds, args.out, args.title, lab, args.conf, notes)
     else:
         mesh = paper.mesh_areas(args.result) if args.mesh_areas else None
-        md, csv = paper.write_set_tables(ds, args.out, args.title, notes=notes, mesh=mesh)
+        ratios = None
+        if args.reference:
+            try:
+                ref = {k.strip(): float(v) for k, v in (kv.split("=") for kv in args.reference.split(","))}
+            except ValueError:
+                raise ConfigError("--reference", args.reference, "PARAM=VALUE pairs separated by commas") from None
+            ratios = paper.paired_ratios(ds, ref, args.frequency)
+        md, csv = paper.write_set_tables(ds, args.out, args.title, notes=notes, mesh=mesh, ratios=ratios)
     print(f"wrote {md} and {csv}")
     return 0
