@@ -39,6 +39,11 @@ of GMRES at every frequency (``solver="reuse"``). Measured
 (results/bench_fem.md): the direct route is 2-4x faster for three
 frequencies (GMRES needs 14-19 iterations, each two triangular solves), so it
 is the default; the reuse route would pay only for many frequencies.
+The sparse direct solver is ``FemParams.backend`` (:mod:`pfcmc.linsolve`:
+SciPy SuperLU or MKL PARDISO for the complex symmetric matrix; "auto" picks
+PARDISO when the ``mkl`` package is installed); the direct route computes the
+ordering and symbolic analysis at the first frequency only (every ``K(w)``
+has the same sparsity pattern). Measured in results/bench_solver.md.
 
 Safety: before solving, the element graph (elements sharing an edge: a shared
 vertex is a hinge and transmits no moment) is split into connected components

@@ -11,9 +11,11 @@ Backends (:data:`BACKENDS`)
 ``"superlu"``
     SciPy's SuperLU (always available, single-threaded): LU of the full
     matrix with a minimum-degree ordering of ``K + K^T`` and diagonal pivots
-    (``SymmetricMode``). The ordering can be reused for a matrix with the same
-    sparsity pattern (:class:`Solver`): the next matrix is permuted with the
-    first one's column order and factorised with the natural ordering.
+    (``SymmetricMode``). Every factorisation computes its own ordering:
+    reusing the first one (the next matrix permuted symmetrically and
+    factorised in natural order) gave the same fill but was 6x slower (30 x 45
+    mm draft sample, 56k DOFs, 3 frequencies: 56 s CPU against 9 s), so it
+    was removed.
 ``"pardiso"``
     Intel oneMKL PARDISO called through ``ctypes`` on ``libmkl_rt`` (the PyPI
     package ``mkl``; ``pypardiso`` depends on it and is not used itself: it
@@ -309,48 +311,27 @@ class Factor:
 class _SuperLUFactor(Factor):
     backend = "superlu"
 
-    def __init__(self, K, perm=None):
+    def __init__(self, K):
         K = sp.csc_matrix(K)
         if K.shape[0] != K.shape[1]:
             raise SolverError(f"matrix is not square: {K.shape}")
         if not np.all(np.isfinite(K.data)):
             raise SolverError("non-finite matrix entries")
         self.n = K.shape[0]
-        self.perm = perm
         t0 = time.perf_counter()
-        opts = dict(SymmetricMode=True, DiagPivotThresh=0.0)
         try:
-            if perm is None:
-                self.lu = spla.splu(K, permc_spec="MMD_AT_PLUS_A", options=opts)
-            else:  # reuse an ordering: symmetric permutation, natural order
-                Kp = K[perm][:, perm].tocsc()
-                self.lu = spla.splu(Kp, permc_spec="NATURAL", options=opts)
+            self.lu = spla.splu(K, permc_spec="MMD_AT_PLUS_A", options=dict(SymmetricMode=True, DiagPivotThresh=0.0))
         except RuntimeError as exc:  # "Factor is exactly singular"
             raise SolverError(f"sparse factorisation failed: {exc}") from None
         self.factor_s = time.perf_counter() - t0
-        self.analyse_s = 0.0
+        self.analyse_s = 0.0  # not separable in SciPy's SuperLU: inside factor_s
         self.nnz_factor = int(self.lu.L.nnz + self.lu.U.nnz)
 
     def solve(self, b):
         b = np.asarray(b)
-        if np.iscomplexobj(b) and self.lu.L.dtype.kind != "c":
-            return self._solve(np.ascontiguousarray(b.real)) + 1j * self._solve(np.ascontiguousarray(b.imag))
-        return self._solve(b)
-
-    def _solve(self, b):
-        if self.perm is None:
-            return self.lu.solve(b)
-        y = self.lu.solve(np.ascontiguousarray(b[self.perm]))
-        x = np.empty_like(y)
-        x[self.perm] = y
-        return x
-
-    def column_order(self):
-        """Symmetric ordering of this factorisation (rows and columns), for reuse."""
-        pc = self.lu.perm_c  # Pr A Pc = L U with Pc[i, pc[i]] = 1: column i goes to position pc[i]
-        order = np.empty_like(pc)
-        order[pc] = np.arange(len(pc))  # order[k]: the original index at position k
-        return order if self.perm is None else self.perm[order]
+        if np.iscomplexobj(b) and self.lu.L.dtype.kind != "c":  # real factor, complex right-hand side
+            return self.lu.solve(np.ascontiguousarray(b.real)) + 1j * self.lu.solve(np.ascontiguousarray(b.imag))
+        return self.lu.solve(b)
 
     def release(self):
         self.lu = None
@@ -393,11 +374,11 @@ def factorize(K, backend: str = "auto", threads: int | None = None) -> Factor:
 class Solver:
     """Factorisations of a sequence of matrices with one sparsity pattern.
 
-    The first :meth:`factorize` computes the ordering and symbolic analysis;
-    the next ones reuse it when ``reuse=True`` (PARDISO: phase 22 only;
-    SuperLU: the first column order with the natural ordering). A matrix
-    with another pattern starts a new analysis. Only the latest factor is
-    valid for PARDISO (it shares one handle).
+    PARDISO: the first :meth:`factorize` computes the ordering and symbolic
+    analysis (phase 11); the next ones reuse it when ``reuse=True`` (phase 22
+    only). A matrix with another pattern starts a new analysis. Only the
+    latest factor is valid (they share one handle). SuperLU: every matrix is
+    factorised afresh (see the module docstring).
     """
 
     def __init__(self, backend: str = "auto", threads: int | None = None, reuse: bool = True):
@@ -405,7 +386,6 @@ class Solver:
         self.threads = _threads(threads) if self.backend == "pardiso" else 1
         self.reuse = reuse
         self._h = None  # _Pardiso handle
-        self._order = None
         self._pattern = None
 
     def _same_pattern(self, K):
@@ -420,14 +400,9 @@ class Solver:
     def factorize(self, K) -> Factor:
         K = sp.csr_matrix(K)
         K.sort_indices()
-        same = self.reuse and self._same_pattern(K)
         if self.backend == "superlu":
-            if same and self._order is not None:
-                return _SuperLUFactor(K, perm=self._order)
-            f = _SuperLUFactor(K)
-            if self.reuse:
-                self._order = f.column_order()
-            return f
+            return _SuperLUFactor(K)
+        same = self.reuse and self._same_pattern(K)
         if same and self._h is not None and self._h.complex == np.iscomplexobj(K.data) and self._h._alive:
             return _PardisoFactor(K, self.threads, handle=self._h)
         if self._h is not None:

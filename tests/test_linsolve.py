@@ -83,7 +83,7 @@ def test_solver_reuses_analysis_and_restarts_on_new_pattern(fe_system, backend):
     for k, G in enumerate(paper_mortar().G_star(np.array([0.01, 4.0, 16.0, 1000.0]))):
         K = (s.Ka + G * s.Km).tocsr()
         F = solver.factorize(K)
-        if k > 0:
+        if k > 0 and backend == "pardiso":
             assert F.analyse_s == 0.0  # nothing recomputed
         assert rel(F.solve(f), linsolve.factorize(K, "superlu").solve(f)) < 1e-8
     # another pattern (smaller matrix) must not reuse the old analysis
@@ -92,16 +92,6 @@ def test_solver_reuses_analysis_and_restarts_on_new_pattern(fe_system, backend):
     x2 = solver.factorize(K2).solve(b2)
     assert rel(x2, np.linalg.solve(K2.toarray(), b2)) < 1e-8
     solver.release()
-
-
-def test_superlu_ordering_reuse_is_a_symmetric_permutation(fe_system):
-    _, _, K, f = fe_system
-    first = linsolve.factorize(K, "superlu")
-    order = first.column_order()
-    assert np.array_equal(np.sort(order), np.arange(K.shape[0]))
-    again = linsolve._SuperLUFactor(K, perm=order)
-    assert again.nnz_factor == first.nnz_factor  # same ordering -> same fill
-    assert rel(again.solve(f), first.solve(f)) < 1e-10
 
 
 @pytest.mark.parametrize("backend", BACKENDS)

@@ -159,3 +159,176 @@ def ngsolve_modulus(mesh, frequencies, params=None, mortar=None, aggregate=None,
     info = {"ndof": int(sum(fes.FreeDofs())), "assemble_s": assemble_s + t_asm, "solve_s": t_solve,
             "inverse": inverse}
     return np.array(out, complex), info
+
+
+# ----------------------------------------------------------------------------
+# the benchmark
+# ----------------------------------------------------------------------------
+def _rss_MiB() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def _cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+def _child(mesh_bytes, order: int, freqs, job: dict) -> dict:
+    """One row: assemble, then the linear algebra of ``job`` for every frequency, in this process."""
+    from threadpoolctl import threadpool_limits
+
+    threads = int(job.get("threads", 1))
+    os.environ["MKL_NUM_THREADS"] = str(threads)
+    with threadpool_limits(threads):
+        from ..fem import FemParams, assemble, solve_system
+        from ..linsolve import Solver
+        from ..materials import paper_mortar
+
+        if job["kind"] == "idle":
+            return {"peak_MiB": _rss_MiB()}
+        m = pickle.loads(mesh_bytes)
+        fp = FemParams(order=order)
+        if job["kind"] == "ngsolve":
+            c0, t0 = _cpu(), time.perf_counter()
+            E, info = ngsolve_modulus(m, freqs, fp, inverse=job.get("inverse", "sparsecholesky"))
+            return {"E": E.tolist(), "ndof": info["ndof"], "assemble_s": info["assemble_s"],
+                    "linear_s": info["solve_s"], "wall_s": time.perf_counter() - t0, "cpu_s": _cpu() - c0,
+                    "peak_MiB": _rss_MiB()}
+        t0 = time.perf_counter()
+        s = assemble(m, fp)
+        assemble_s = time.perf_counter() - t0
+        del m
+        G = paper_mortar().G_star(np.asarray(freqs, float))
+        f = s.f.astype(complex)
+        rss_asm = _rss_MiB()
+        c0, t0 = _cpu(), time.perf_counter()
+        out = {"analyse_s": 0.0, "factor_s": 0.0, "solve_s": 0.0, "iters": "", "backend_MiB": np.nan}
+        if job["strategy"] == "reuse":  # one real SPD factorisation + GMRES (pfcmc.fem)
+            u, info = solve_system(s, G, FemParams(order=order, solver="reuse", backend=job["backend"],
+                                                   threads=threads))
+            out["factor_s"] = float(sum(info["factor_s"]))
+            out["iters"] = "/".join(map(str, info["gmres_iterations"]))
+            E = [s.modulus(uk) for uk in u]
+        else:
+            solver = Solver(job["backend"], threads, reuse=job["analysis"] == "reuse")
+            E = []
+            for g in G:
+                K = (s.Ka + g * s.Km).tocsr()
+                t1 = time.perf_counter()
+                F = solver.factorize(K)
+                t2 = time.perf_counter()
+                u = F.solve(f)
+                t3 = time.perf_counter()
+                r = np.linalg.norm(K @ u - f) / np.linalg.norm(f)
+                if not r < 1e-6:
+                    raise RuntimeError(f"residual {r:g}")
+                out["analyse_s"] += F.analyse_s
+                out["factor_s"] += (t2 - t1) - F.analyse_s
+                out["solve_s"] += t3 - t2
+                out["nnz_factor"] = F.nnz_factor
+                if hasattr(F, "memory_MiB"):
+                    out["backend_MiB"] = max(F.memory_MiB(), 0 if np.isnan(out["backend_MiB"]) else out["backend_MiB"])
+                E.append(s.modulus(u))
+                del F
+            solver.release()
+        out["linear_s"] = time.perf_counter() - t0
+        if job["strategy"] == "reuse":
+            out["solve_s"] = out["linear_s"] - out["factor_s"]
+        out.update(E=[complex(e) for e in E], ndof=int(s.Ka.shape[0]), assemble_s=assemble_s,
+                   cpu_s=_cpu() - c0, assembled_MiB=rss_asm, peak_MiB=_rss_MiB())
+        return out
+
+
+def _isolated(mesh_bytes, order, freqs, job) -> dict:
+    ctx = mp.get_context("spawn")
+    with ProcessPoolExecutor(1, mp_context=ctx) as ex:
+        return ex.submit(_child, mesh_bytes, order, list(freqs), job).result()
+
+
+def _r(x, nd: int = 2):
+    """Rounded float, NaN kept (pandas writes it as empty/nan)."""
+    x = float(x)
+    return round(x, nd) if np.isfinite(x) else np.nan
+
+
+def _jobs(case: dict) -> list[dict]:
+    from ..linsolve import available
+
+    have = available()
+    jobs = []
+    for strategy in case.get("strategies", ["direct"]):
+        for backend in case.get("backends", ["superlu", "pardiso"]):
+            if backend not in have:
+                log.warning("backend %s not available here: skipped", backend)
+                continue
+            threads = [1] if backend == "superlu" else list(case.get("threads", [1, 2]))
+            analyses = ["reuse"] if strategy == "reuse" else list(case.get("analysis", ["fresh", "reuse"]))
+            if backend == "superlu" and strategy == "direct":
+                analyses = ["fresh"]  # SciPy's SuperLU cannot keep an analysis (pfcmc.linsolve)
+            for th in threads:
+                for an in analyses:
+                    if strategy == "reuse" and th != threads[0]:
+                        continue
+                    jobs.append({"kind": "linear", "strategy": strategy, "backend": backend, "threads": th,
+                                 "analysis": an})
+    if case.get("ngsolve", False):
+        try:
+            import ngsolve  # noqa: F401
+            jobs.append({"kind": "ngsolve", "strategy": "NGSolve", "backend": "ngsolve sparsecholesky",
+                         "threads": 1, "analysis": "fresh", "inverse": "sparsecholesky"})
+        except ImportError:
+            log.warning("ngsolve not installed: its row is skipped (pip install ngsolve)")
+    return jobs
+
+
+def run(config: dict) -> pd.DataFrame:
+    from ..presets import preset
+    from .fem import mesh_for, packing_for
+
+    seeds = [int(s) for s in config.get("seeds", [0])]
+    freqs = [float(f) for f in config.get("frequencies", [4.0, 10.0, 16.0])]
+    cache_cfg = {**config, "cache": config.get("cache", "results/bench_fem/cache")}
+    base = _isolated(None, 1, [], {"kind": "idle"})["peak_MiB"]
+    rows = []
+    for seed in seeds:
+        for case in config.get("cases", [{"window": [30.0, 45.0], "presets": ["draft"]}]):
+            pk = packing_for(seed, {**cache_cfg, "window": case.get("window")})
+            win = "x".join(f"{v:g}" for v in (pk.window[2] - pk.window[0], pk.window[3] - pk.window[1]))
+            for name in case.get("presets", ["draft"]):
+                mp_, fp = preset(name)
+                mp_ = dataclasses.replace(mp_, **dict(config.get("mesh", {})))
+                m, _ = mesh_for(pk, mp_, cache_cfg, name)
+                mb = pickle.dumps(m)
+                ref = None
+                for job in _jobs(case):
+                    try:
+                        r = _isolated(mb, fp.order, freqs, job)
+                    except Exception as exc:  # noqa: BLE001  (a failed row is reported, not fatal)
+                        log.warning("%s %s failed: %s", name, job, exc)
+                        rows.append({"seed": seed, "window_mm": win, "preset": name, "strategy": job["strategy"],
+                                     "backend": job["backend"], "threads": job["threads"],
+                                     "analysis": job["analysis"], "error": str(exc)[:80]})
+                        continue
+                    E = np.abs(np.asarray(r["E"], complex))
+                    if ref is None:
+                        ref = (job["backend"], E)
+                    row = {
+                        "seed": seed, "window_mm": win, "preset": name, "order": fp.order,
+                        "n_elements": m.n_elements, "ndof": r["ndof"], "strategy": job["strategy"],
+                        "backend": job["backend"], "threads": job["threads"], "analysis": job["analysis"],
+                        "assemble_s": round(r["assemble_s"], 2),
+                        "analyse_s": _r(r.get("analyse_s", np.nan)),
+                        "factor_s": _r(r.get("factor_s", np.nan)),
+                        "solve_s": _r(r.get("solve_s", np.nan)),
+                        "linear_s": round(r["linear_s"], 2), "cpu_s": round(r["cpu_s"], 2),
+                        "gmres_iters": r.get("iters", ""),
+                        "nnz_factor_M": _r(r.get("nnz_factor", np.nan) / 1e6),
+                        "backend_MiB": _r(r.get("backend_MiB", np.nan), 0),
+                        "peak_MiB": round(r["peak_MiB"]), "baseline_MiB": round(base),
+                        **{f"E_{f:g}Hz_MPa": round(float(e), 4) for f, e in zip(freqs, E)},
+                        "dE_rel": float(np.max(np.abs(E / ref[1] - 1))), "dE_vs": ref[0],
+                        "load_1min": round(os.getloadavg()[0], 1),
+                    }
+                    rows.append(row)
+                    log.info("%s", row)
+    return pd.DataFrame(rows)
