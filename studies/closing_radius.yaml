@@ -8,14 +8,15 @@
 #   the DEM (their films then overlap by 2 t: a bridge at every contact),
 #   t/2, t = coated stones touch film-to-film (default).
 # Quick-study windows (50 x 40 mm, cut-off 2.36 mm, draft P2 mesh, 10 Hz),
-# Phi 0.4 (the paper's "close to real" friction), DH 0; 3 replicates, the same
-# three aggregate sets in every cell (common random numbers).
+# Phi 0.4 (the paper's "close to real" friction), DH 0; 6 replicates, the same
+# six aggregate sets in every cell (common random numbers).
 # Neither value is chosen here to match the laboratory: see results/closing_radius.md.
-# Table: pfcmc paper closing results/closing_radius/closing_radius.nc
+# Table: pfcmc paper sets results/closing_radius --out results/closing_radius --mesh-areas \
+#          --reference closing=0.03,deposition_film=0.06
 name: closing_radius
-description: closing radius {0, t/4, t/2, t} x contact radius {0, t/2, t}, quick windows, 3 replicates
+description: closing radius {0, t/4, t/2, t} x contact radius {0, t/2, t}, quick windows, 6 replicates
 seed: 5
-replicates: 3
+replicates: 6
 mixture:
   gradation: fdot          # FDOT 2018 (paper.md Table 1)
   cutoff: 2.36             # mm (as studies/quick.yaml)
