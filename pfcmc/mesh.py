@@ -142,6 +142,11 @@ class MeshParams:
         Element size on the other stone boundaries and in free films, mm.
     h_stone : float
         Largest element size inside stones, mm (paper's aggregate seed: 15 mm).
+    h_free : float or None
+        Element size on the stone boundaries and film outlines away from any
+        bridge (they carry no traction: a free film, or a bare stone face
+        with film_margin), mm; None -> h_mortar. The loaded and fixed window
+        edges keep h_mortar. Must lie in [h_mortar, h_stone].
     film_margin : float or None
         Keep mortar only within this distance of the bridge zones (points
         within 2 t + snap of both stones of a pair closer than that) and of
@@ -160,10 +165,23 @@ class MeshParams:
         Growth rate of the element size away from boundaries (dh/dx, 1).
     snap : float
         Coordinate grid of the geometry cleaning, mm (vertices closer merge).
+    edge_snap : float or None
+        Stone and mortar vertices closer than this to a window edge are moved
+        onto it (:func:`pfcmc.meshgeom.snap_to_window`), mm; None -> t / 2
+        (the default meniscus radius: the scale below which the cleaning
+        already fills mortar features), 0 disables. A face grazing the
+        window edge (a stone resting on the box wall, a film of a stone
+        resting t from it) otherwise leaves a wedge as sharp as its tilt
+        (0.04 degree in a contact_radius sample, below the min_angle gate).
     min_face_area : float
         Geometry faces smaller than this are dropped as debris, mm^2.
     algorithm : int
         gmsh 2D algorithm (5 Delaunay, 6 Frontal-Delaunay, 1 MeshAdapt).
+    neck : float or None
+        Refinement at the bridge necks (the free-surface vertices within 2 t
+        of a bridge: re-entrant corners where the stress is singular):
+        element size ``neck * h_bridge`` there, growing with slope
+        ``grading``; None: off. In (0, 1].
     min_angle : float
         Quality bound: smallest element angle accepted, degree. A mesh below
         it raises MeshError (0 disables the check). Assumption: the
@@ -177,14 +195,17 @@ class MeshParams:
     h_bridge: float = 0.06
     h_mortar: float = 0.5
     h_stone: float = 5.0
+    h_free: float | None = None
     film_margin: float | None = None
     closing: float | None = None
     bridge_layers: int = 1
     h_min: float | None = None
     grading: float = 0.5
     snap: float = 4e-3
+    edge_snap: float | None = None
     min_face_area: float = 1e-6
     algorithm: int = 6
+    neck: float | None = None
     min_angle: float = 0.1
 
     def __post_init__(self):
@@ -192,6 +213,15 @@ class MeshParams:
             object.__setattr__(self, name, _pos(f"mesh.{name}", getattr(self, name)))
         object.__setattr__(self, "film_margin", _pos("mesh.film_margin", self.film_margin, allow_none=True))
         object.__setattr__(self, "h_min", _pos("mesh.h_min", self.h_min, allow_none=True))
+        object.__setattr__(self, "h_free", _pos("mesh.h_free", self.h_free, allow_none=True))
+        if self.h_free is not None and not (self.h_mortar <= self.h_free <= self.h_stone):
+            raise ConfigError("mesh.h_free", self.h_free, f"None or h_mortar <= h_free <= h_stone "
+                              f"({self.h_mortar}..{self.h_stone} mm)")
+        if self.edge_snap is not None:
+            e = float(self.edge_snap)
+            if not (np.isfinite(e) and 0 <= e <= self.film):
+                raise ConfigError("mesh.edge_snap", self.edge_snap, f"0 <= edge_snap <= film = {self.film} mm or None")
+            object.__setattr__(self, "edge_snap", e)
         if self.closing is not None:
             c = float(self.closing)
             if not (np.isfinite(c) and c >= 0):
@@ -210,6 +240,11 @@ class MeshParams:
             raise ConfigError("mesh.min_face_area", self.min_face_area, ">= 0 mm^2")
         if self.algorithm not in (1, 5, 6):
             raise ConfigError("mesh.algorithm", self.algorithm, "one of {1, 5, 6}")
+        if self.neck is not None:
+            nk = float(self.neck)
+            if not (0 < nk <= 1):
+                raise ConfigError("mesh.neck", self.neck, "None or 0 < neck <= 1")
+            object.__setattr__(self, "neck", nk)
         if not (0 <= float(self.min_angle) < 60):
             raise ConfigError("mesh.min_angle", self.min_angle, "0 <= min_angle < 60 degree")
         if self.snap > self.film / 5:
@@ -220,6 +255,14 @@ class MeshParams:
     @property
     def closing_eff(self) -> float:
         return 0.5 * self.film if self.closing is None else self.closing
+
+    @property
+    def h_free_eff(self) -> float:
+        return self.h_mortar if self.h_free is None else self.h_free
+
+    @property
+    def edge_snap_eff(self) -> float:
+        return 0.5 * self.film if self.edge_snap is None else self.edge_snap
 
     @property
     def h_min_eff(self) -> float:
@@ -257,10 +300,14 @@ def element_edges(triangles: np.ndarray):
     Returns ``(edges (m, 2), tri_edges (n, 3), count (m,))`` where ``count`` is
     how many triangles share each edge.
     """
-    t = np.asarray(triangles)
+    t = np.asarray(triangles, dtype=np.int64)
     e = np.stack([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]], axis=1).reshape(-1, 2)
     e = np.sort(e, axis=1)
-    edges, inv, count = np.unique(e, axis=0, return_inverse=True, return_counts=True)
+    # one int64 key per edge (a * n + b, a < b): a 1-D unique, same
+    # lexicographic order as np.unique(e, axis=0) and several times faster
+    n = int(t.max()) + 1 if t.size else 1
+    keys, inv, count = np.unique(e[:, 0] * n + e[:, 1], return_inverse=True, return_counts=True)
+    edges = np.stack([keys // n, keys % n], axis=1)
     return edges, inv.reshape(-1, 3), count
 
 
@@ -317,25 +364,62 @@ def bridge_classes(on_stone: np.ndarray, gap: np.ndarray, params: MeshParams):
     return cls, levels
 
 
-def segment_sizes(points, segments, cls, levels, params: MeshParams) -> np.ndarray:
-    """Target element size on every geometry segment (mm), same law as the 2D field.
+def loaded_edge(points, segments, height: float, tol: float = 1e-9) -> np.ndarray:
+    """Mask of segments on the fixed (y = 0) or loaded (y = height) window edge (window-local)."""
+    y = points[segments, 1]
+    return np.all(np.abs(y) <= tol, axis=1) | np.all(np.abs(y - height) <= tol, axis=1)
 
-    size = min(h_mortar, min_k(levels[k] + grading * distance to the nearest
-    class-k bridge segment)), measured at segment midpoints.
-    """
-    from scipy.spatial import cKDTree
 
-    mid = 0.5 * (points[segments[:, 0]] + points[segments[:, 1]])
-    size = np.full(len(segments), params.h_mortar)
-    for k in np.unique(cls[cls >= 0]):
-        tree = cKDTree(mid[cls == k])
-        d, _ = tree.query(mid, k=1, distance_upper_bound=(params.h_mortar - levels[k]) / params.grading)
-        size = np.minimum(size, np.where(np.isfinite(d), levels[k] + params.grading * d, np.inf))
+def base_sizes(points, segments, height: float, params: MeshParams) -> np.ndarray:
+    """Size of each segment before bridge grading: h_free, h_mortar on the loaded/fixed edges (mm)."""
+    size = np.full(len(segments), params.h_free_eff)
+    size[loaded_edge(points, segments, height, 1e-9 * max(height, 1.0))] = params.h_mortar
     return size
 
 
-def _size_fields(gmsh, on_stone, cls, levels, line_tags, length, params: MeshParams):
-    """Background size field for the 2D mesher (see module doc).
+def segment_sizes(points, segments, cls, levels, params: MeshParams, base=None) -> np.ndarray:
+    """Target element size on every geometry segment (mm), same law as the 2D field.
+
+    size = min(base, min_k(levels[k] + grading * distance to the nearest
+    class-k bridge segment)), measured at the segment's midpoint and both ends
+    (the smallest); ``base`` defaults to h_mortar everywhere.
+    """
+    from scipy.spatial import cKDTree
+
+    base = np.full(len(segments), params.h_mortar) if base is None else np.asarray(base, float)
+    mid = 0.5 * (points[segments[:, 0]] + points[segments[:, 1]])
+    size = base.copy()
+    hmax = float(base.max()) if len(base) else params.h_mortar
+    for k in np.unique(cls[cls >= 0]):
+        tree = cKDTree(mid[cls == k])
+        for q in (mid, points[segments[:, 0]], points[segments[:, 1]]):
+            d, _ = tree.query(q, k=1, distance_upper_bound=max(hmax - levels[k], 0.0) / params.grading)
+            size = np.minimum(size, np.where(np.isfinite(d), levels[k] + params.grading * d, np.inf))
+    return size
+
+
+def split_for_sizes(graph, params: MeshParams):
+    """Cut the geometry's segments for the mesher (faces unchanged, :func:`pfcmc.meshgeom.split_segments`).
+
+    Every segment is first cut into pieces no longer than h_mortar, so that
+    each piece's bridge gap is local. With ``h_free > h_mortar``, a parent
+    segment whose pieces all want a size above h_mortar (far from bridges) is
+    cut again from scratch into pieces no longer than that smallest size.
+    """
+    g = split_segments(graph, params.h_mortar)
+    if params.h_free_eff <= params.h_mortar:
+        return g
+    cls, levels = bridge_classes(g.on_stone, g.gap, params)
+    base = base_sizes(g.points, g.segments, g.size[1], params)
+    size = segment_sizes(g.points, g.segments, cls, levels, params, base)
+    parent = g.info["split_parent"]
+    want = np.full(len(graph.segments), np.inf)
+    np.minimum.at(want, parent, size)
+    return split_segments(graph, np.maximum(want, params.h_mortar))
+
+
+def _size_fields(gmsh, on_stone, cls, levels, line_tags, length, params: MeshParams, edge=None):
+    """Background size field for the 2D mesher (see module doc); returns its tag.
 
     Each Distance field samples its curves every half target size, so that the
     field seen by the 2D mesher at a boundary equals the 1D discretisation there.
@@ -345,19 +429,26 @@ def _size_fields(gmsh, on_stone, cls, levels, line_tags, length, params: MeshPar
 
     fld = gmsh.model.mesh.field
     fields = []
+    edge = np.zeros(len(line_tags), bool) if edge is None else edge
     slope = params.grading
-    # stone boundaries: h_mortar, growing to h_stone inside stones
+    # stone boundaries: h_free (h_mortar on the loaded/fixed edges), growing
+    # to h_stone inside stones
     sel = on_stone if np.any(on_stone) else np.ones(len(line_tags), bool)
-    d = fld.add("Distance")
-    fld.setNumbers(d, "CurvesList", line_tags[sel].tolist())
-    fld.setNumber(d, "Sampling", sampling(sel, params.h_mortar))
-    th = fld.add("Threshold")
-    fld.setNumber(th, "InField", d)
-    fld.setNumber(th, "SizeMin", params.h_mortar)
-    fld.setNumber(th, "SizeMax", params.h_stone)
-    fld.setNumber(th, "DistMin", 0.0)
-    fld.setNumber(th, "DistMax", (params.h_stone - params.h_mortar) / slope)
-    fields.append(th)
+    groups = [(sel & ~edge, params.h_free_eff), (sel & edge, params.h_mortar)] \
+        if params.h_free_eff > params.h_mortar else [(sel, params.h_mortar)]
+    for sel_k, h0 in groups:
+        if not np.any(sel_k):
+            continue
+        d = fld.add("Distance")
+        fld.setNumbers(d, "CurvesList", line_tags[sel_k].tolist())
+        fld.setNumber(d, "Sampling", sampling(sel_k, h0))
+        th = fld.add("Threshold")
+        fld.setNumber(th, "InField", d)
+        fld.setNumber(th, "SizeMin", h0)
+        fld.setNumber(th, "SizeMax", params.h_stone)
+        fld.setNumber(th, "DistMin", 0.0)
+        fld.setNumber(th, "DistMax", (params.h_stone - h0) / slope)
+        fields.append(th)
     for k in np.unique(cls[cls >= 0]):
         hk = float(levels[k])
         d = fld.add("Distance")
@@ -373,6 +464,40 @@ def _size_fields(gmsh, on_stone, cls, levels, line_tags, length, params: MeshPar
     m = fld.add("Min")
     fld.setNumbers(m, "FieldsList", fields)
     fld.setAsBackgroundMesh(m)
+    return m
+
+
+def neck_points(graph, refs, seg_ids, cls, params: MeshParams) -> np.ndarray:
+    """Point ids of the free-surface vertices within 2 t of a bridge segment (the bridge necks).
+
+    A free-surface segment borders one meshed face only (air on the other
+    side) and does not lie on the window edge; its ends within 2 t of the
+    midpoint or an end of a bridge segment (``cls >= 0``) are the neck
+    corners, where mortar, air and stone meet or the mortar outline turns.
+    """
+    from scipy.spatial import cKDTree
+
+    if not np.any(cls >= 0):
+        return np.zeros(0, np.int64)
+    count = np.zeros(len(graph.segments), np.int64)
+    for rings in refs:
+        for r in rings:
+            np.add.at(count, np.abs(np.asarray(r)) - 1, 1)
+    seg = graph.segments[seg_ids]
+    pts = graph.points
+    w, h = graph.size
+    tol = 1e-9 * max(w, h)
+    xy = pts[seg]
+    on_win = (np.all(np.abs(xy[..., 0]) <= tol, axis=1) | np.all(np.abs(xy[..., 0] - w) <= tol, axis=1)
+              | np.all(np.abs(xy[..., 1]) <= tol, axis=1) | np.all(np.abs(xy[..., 1] - h) <= tol, axis=1))
+    free = (count[seg_ids] == 1) & ~on_win
+    cand = np.unique(seg[free])
+    if len(cand) == 0:
+        return cand
+    b = seg[cls >= 0]
+    ref = np.vstack([0.5 * (pts[b[:, 0]] + pts[b[:, 1]]), pts[b[:, 0]], pts[b[:, 1]]])
+    d, _ = cKDTree(ref).query(pts[cand], k=1, distance_upper_bound=2.0 * params.film)
+    return cand[np.isfinite(d)]
 
 
 def mesh_graph(graph, params: MeshParams):
@@ -383,7 +508,7 @@ def mesh_graph(graph, params: MeshParams):
     refs = face_segments(graph)
     used_seg = np.unique(np.concatenate([np.abs(np.asarray(r)) - 1 for rr in refs for r in rr]))
     used_pts = np.unique(graph.segments[used_seg])
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     with gmsh_session() as gmsh:
         geo = gmsh.model.geo
         opt = gmsh.option
@@ -402,7 +527,8 @@ def mesh_graph(graph, params: MeshParams):
         opt.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
         opt.setNumber("Mesh.MeshSizeFromPoints", 0)
         opt.setNumber("Mesh.MeshSizeFromCurvature", 0)
-        opt.setNumber("Mesh.MeshSizeMin", params.h_min_eff)
+        h_neck = params.neck * params.h_bridge if params.neck is not None else None
+        opt.setNumber("Mesh.MeshSizeMin", min(params.h_min_eff, h_neck or np.inf))
         opt.setNumber("Mesh.MeshSizeMax", params.h_stone)
         opt.setNumber("Mesh.Algorithm", params.algorithm)
         opt.setNumber("Mesh.ElementOrder", 1)
@@ -412,21 +538,49 @@ def mesh_graph(graph, params: MeshParams):
         seg = graph.segments[used_seg]
         on_stone = graph.on_stone[used_seg]
         cls, levels = bridge_classes(on_stone, graph.gap[used_seg], params)
-        size = segment_sizes(graph.points, seg, cls, levels, params)
+        edge = loaded_edge(graph.points, seg, graph.size[1], 1e-9 * max(graph.size))
+        size = segment_sizes(graph.points, seg, cls, levels, params,
+                             base_sizes(graph.points, seg, graph.size[1], params))
         length = np.linalg.norm(graph.points[seg[:, 1]] - graph.points[seg[:, 0]], axis=1)
         n_el = np.maximum(1, np.ceil(length / size - 0.2)).astype(int)
         ls = line_tags[used_seg]
-        for tag, n in zip(ls.tolist(), n_el.tolist()):
-            gmsh.model.mesh.setTransfiniteCurve(tag, n + 1)
-        _size_fields(gmsh, on_stone, cls, levels, ls, length, params)
-        t1 = time.perf_counter()
+        necks = neck_points(graph, refs, used_seg, cls, params) if h_neck is not None else np.zeros(0, np.int64)
+        graded = np.zeros(len(seg), bool)
+        if len(necks):
+            # pieces near a neck: graded by gmsh from the field (a uniform
+            # transfinite split at the neck size would refine whole pieces)
+            from scipy.spatial import cKDTree
+
+            reach = (params.h_bridge - h_neck) / params.grading + 1e-12
+            tree = cKDTree(graph.points[necks])
+            for q in (graph.points[seg[:, 0]], graph.points[seg[:, 1]]):
+                d, _ = tree.query(q, k=1, distance_upper_bound=reach)
+                graded |= np.isfinite(d)
+        for tag, n, gr in zip(ls.tolist(), n_el.tolist(), graded.tolist()):
+            if not gr:
+                gmsh.model.mesh.setTransfiniteCurve(tag, n + 1)
+        bg = _size_fields(gmsh, on_stone, cls, levels, ls, length, params, edge)
+        if len(necks):
+            fld = gmsh.model.mesh.field
+            d = fld.add("Distance")
+            fld.setNumbers(d, "PointsList", (necks + 1).tolist())
+            th = fld.add("Threshold")
+            fld.setNumber(th, "InField", d)
+            fld.setNumber(th, "SizeMin", h_neck)
+            fld.setNumber(th, "SizeMax", params.h_stone)
+            fld.setNumber(th, "DistMin", 0.0)
+            fld.setNumber(th, "DistMax", (params.h_stone - h_neck) / params.grading)
+            m0 = fld.add("Min")
+            fld.setNumbers(m0, "FieldsList", [th, bg])
+            fld.setAsBackgroundMesh(m0)
+        t1, c1 = time.perf_counter(), time.process_time()
         try:
             gmsh.model.mesh.generate(1)
-            t1b = time.perf_counter()
+            t1b, c1b = time.perf_counter(), time.process_time()
             gmsh.model.mesh.generate(2)
         except Exception as exc:  # gmsh raises a bare Exception on failure
             raise MeshError(f"gmsh failed to mesh the microstructure: {exc}") from exc
-        t2 = time.perf_counter()
+        t2, c2 = time.perf_counter(), time.process_time()
         ntags, ncoord, _ = gmsh.model.mesh.getNodes()
         coords = ncoord.reshape(-1, 3)[:, :2]
         tri_list, face_list = [], []
@@ -444,9 +598,11 @@ def mesh_graph(graph, params: MeshParams):
     lookup = np.zeros(int(ntags.max()) + 1, np.int64)
     lookup[ntags] = np.arange(len(ntags))
     tri = lookup[tri_tags]
-    t3 = time.perf_counter()
+    t3, c3 = time.perf_counter(), time.process_time()
+    # wall (time_*_s) and CPU (cpu_*_s: process time, all threads) seconds
     timings = {"time_gmsh_setup_s": t1 - t0, "time_gmsh_mesh_s": t2 - t1, "time_gmsh_1d_s": t1b - t1,
-               "time_gmsh_read_s": t3 - t2}
+               "time_gmsh_read_s": t3 - t2, "cpu_gmsh_setup_s": c1 - c0, "cpu_gmsh_1d_s": c1b - c1,
+               "cpu_gmsh_2d_s": c2 - c1b, "cpu_gmsh_read_s": c3 - c2}
     return coords, tri, face, timings
 
 
@@ -474,19 +630,19 @@ def mesh(packing, params: MeshParams | None = None) -> Mesh:
         Nothing links bottom to top, gmsh failed, or the quality bound failed.
     """
     params = params or MeshParams()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     # the geometry depends on the physical parameters only; element sizes
     # enter after it (segment split, size field)
     graph = build_geometry(packing, params.film, params.closing_eff, params.film_margin, params.snap,
-                           params.min_face_area)
+                           params.min_face_area, params.edge_snap_eff)
     total_area = float(np.sum(graph.face_areas()))
     present = np.unique(graph.particle[graph.particle >= 0])
     refs = face_segments(graph)
     keep = connected_faces(graph, refs, tol=1e-9 * max(graph.size))
-    g = split_segments(subgraph(graph, keep), params.h_mortar)
-    t1 = time.perf_counter()
+    g = split_for_sizes(subgraph(graph, keep), params)
+    t1, c1 = time.perf_counter(), time.process_time()
     pts, tri, face, timings = mesh_graph(g, params)
-    t2 = time.perf_counter()
+    t2, c2 = time.perf_counter(), time.process_time()
     # orientation
     p = pts[tri]
     sa = (p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1]) - (p[:, 2, 0] - p[:, 0, 0]) * (p[:, 1, 1] - p[:, 0, 1])
@@ -518,6 +674,9 @@ def mesh(packing, params: MeshParams | None = None) -> Mesh:
         **timings,
         "time_geometry_s": t1 - t0,
         "time_mesh_s": time.perf_counter() - t0,
+        "cpu_geometry_s": c1 - c0,
+        "cpu_mesh_s": time.process_time() - c0,
+        "cpu_post_s": time.process_time() - c2,
         "time_gmsh_s": t2 - t1,
         "n_nodes": m.n_nodes,
         "n_elements": m.n_elements,

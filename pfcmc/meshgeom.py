@@ -9,13 +9,16 @@ mesh built on it is conforming across stone/mortar and stone/stone interfaces.
 Pipeline (:func:`build_geometry`):
 
 1. stones = ``Packing.window_polygons()`` in window-local coordinates (origin
-   at the window's lower-left corner), snapped to a grid of ``snap`` mm
-   (merges vertices closer than that: drops tiny edges);
+   at the window's lower-left corner); vertices closer than ``edge_snap`` to
+   a window edge moved onto it (:func:`snap_to_window`: a face that grazes
+   the window edge would leave a sliver wedge there); snapped to a grid of
+   ``snap`` mm (merges vertices closer than that: drops tiny edges);
 2. overlaps between stones (rigid-body penetration) are given to the
    lower-index stone;
 3. coated region = union of films (``pfcmc.coating.coated_union``), closed
    morphologically with radius ``closing`` (fills the cusps and slivers of
-   air where two films barely touch), clipped to the window;
+   air where two films barely touch), clipped to the window, its vertices
+   within ``edge_snap`` of a window edge moved onto it;
 4. optional ``film_margin``: mortar kept only within that distance of the
    bridge zones (points within 2 t + snap of both stones of a pair closer
    than that, :func:`bridges`) and of the loaded edges (bottom and top of the
@@ -28,6 +31,7 @@ Pipeline (:func:`build_geometry`):
 """
 from __future__ import annotations
 
+import dataclasses
 import logging
 from dataclasses import dataclass, field
 
@@ -59,8 +63,9 @@ class PlanarGraph:
     particle : (n_faces,) int, stone id (index in Packing.polygons), -1 for mortar
     size : (width, height) of the window, mm
     origin : (xmin, ymin) of the window in packing coordinates, mm
-    gap : (m,) float, for each segment on a stone boundary the distance of its
-        midpoint to the nearest *other* stone (inf where none within 4 t), mm
+    gap : (m,) float, for each segment on a stone boundary its smallest
+        distance to the nearest *other* stone (inf where none within 4 t), mm
+        (:data:`GAP_FROM`)
     on_stone : (m,) bool, segment lies on a stone boundary
     info : dict of diagnostics (areas in mm^2, counts)
     stones : (k,) object array of the cleaned stone polygons (window-local),
@@ -101,11 +106,48 @@ def _explode(geoms, ids=None):
     """Split (Multi)Polygons / collections into Polygons; carry ids along."""
     geoms = np.asarray(geoms, dtype=object)
     parts, index = shapely.get_parts(geoms, return_index=True)
+    # collections nested in collections (make_valid returns a collection of
+    # a MultiPolygon and lines): flatten until only simple parts are left
+    while np.any(np.isin(shapely.get_type_id(parts), (4, 5, 6, 7))):
+        parts, sub = shapely.get_parts(parts, return_index=True)
+        index = index[sub]
     keep = shapely.get_type_id(parts) == 3  # Polygon
     parts, index = parts[keep], index[keep]
     if ids is None:
         return parts
     return parts, np.asarray(ids)[index]
+
+
+def snap_to_window(geoms, width: float, height: float, tol: float):
+    """Move every vertex closer than ``tol`` to a window edge (x = 0, x = width, y = 0, y = height) onto it.
+
+    Why: a stone face or film outline that meets the window edge at a grazing
+    angle alpha leaves a wedge of angle alpha between itself and the edge
+    (stones resting against the box wall, films of stones resting t from it:
+    contact_radius study, 0.04 degree over 3 mm), which no mesh can fill with
+    good elements. After the move a boundary closer than ``tol`` to the edge
+    lies on it; what is left meets the edge at alpha >= asin(tol / L) for a
+    face of length L. The material moved is a strip thinner than ``tol`` along
+    the edge (given to whichever side the face bounds); load paths are kept:
+    a stone or film touching the edge still touches it. Returns valid
+    polygonal geometries (the moved rings are repaired with make_valid).
+    """
+    if not (tol > 0):
+        return geoms
+
+    def move(c):
+        c = c.copy()
+        for col, val in ((0, 0.0), (0, width), (1, 0.0), (1, height)):
+            c[np.abs(c[:, col] - val) < tol, col] = val
+        return c
+
+    out = shapely.transform(geoms, move)
+    bad = ~shapely.is_valid(np.atleast_1d(np.asarray(out, dtype=object)))
+    if np.ndim(out) == 0:
+        return _polygonal(shapely.make_valid(out)) if bad[0] else out
+    out = np.asarray(out, dtype=object)
+    out[bad] = [_polygonal(shapely.make_valid(g)) for g in out[bad]]
+    return out
 
 
 def _polygonal(g):
@@ -194,7 +236,7 @@ def bridges(stones, ids, t: float, tol: float = 0.0):
 
 
 def coated_region(stones, ids, t: float, width: float, height: float, closing: float,
-                  film_margin: float | None, snap: float):
+                  film_margin: float | None, snap: float, edge_snap: float = 0.0):
     """Stones plus mortar, in window-local coordinates (see module doc, steps 3-4).
 
     Depends on the stones and the physical parameters only (t, closing,
@@ -238,17 +280,31 @@ def coated_region(stones, ids, t: float, width: float, height: float, closing: f
             stones_u,
         ])
         coated = coated.intersection(keep)
+    coated = snap_to_window(_polygonal(coated), width, height, edge_snap)
     coated = shapely.set_precision(_polygonal(coated), snap)
     return _polygonal(shapely.union(_polygonal(coated), stones_u, grid_size=snap))
 
 
-def _gaps(stones, ids, seg_mid, on_stone_owner, t):
-    """Distance of each stone-boundary segment midpoint to the nearest other stone (mm)."""
+#: what the bridge gap of a segment measures: "segment" (smallest distance of
+#: the whole segment to the other stone) or "midpoint" (of its midpoint)
+GAP_FROM = "segment"
+
+
+def _gaps(stones, ids, seg_mid, on_stone_owner, t, seg_ends=None):
+    """Distance of each stone-boundary segment to the nearest other stone (mm).
+
+    With ``seg_ends`` ((m, 2, 2) end points) and GAP_FROM "segment": the
+    smallest distance of the whole segment, so that a segment reaching into
+    a bridge only at one end is still a bridge segment; else its midpoint's.
+    """
     gap = np.full(len(seg_mid), np.inf)
     idx = np.flatnonzero(on_stone_owner >= 0)
     if len(idx) == 0:
         return gap
-    pts = shapely.points(seg_mid[idx])
+    if seg_ends is not None and GAP_FROM == "segment":
+        pts = shapely.linestrings(seg_ends[idx])
+    else:
+        pts = shapely.points(seg_mid[idx])
     tree = shapely.STRtree(stones)
     p, s = tree.query(pts, predicate="dwithin", distance=4.0 * t)
     own = on_stone_owner[idx[p]]
@@ -312,7 +368,7 @@ def planar_graph(stones, ids, coated, width: float, height: float, t: float,
     tol = snap
     m_i, b_i = btree.query(shapely.points(mid), predicate="dwithin", distance=tol)
     owner[m_i] = np.asarray(ids)[b_i]
-    gap = _gaps(np.asarray(stones, dtype=object), ids, mid, owner, t)
+    gap = _gaps(np.asarray(stones, dtype=object), ids, mid, owner, t, pts[seg])
     info = {
         "film_mm": float(t),
         "snap_mm": float(snap),
@@ -392,8 +448,12 @@ def subgraph(graph: PlanarGraph, keep: np.ndarray) -> PlanarGraph:
                        stones=graph.stones, stone_ids=graph.stone_ids)
 
 
-def split_segments(graph: PlanarGraph, max_length: float) -> PlanarGraph:
+def split_segments(graph: PlanarGraph, max_length) -> PlanarGraph:
     """Same faces with every segment longer than ``max_length`` (mm) cut in equal collinear pieces.
+
+    ``max_length``: one length, or one per segment of ``graph``.
+    ``info["split_parent"]`` of the result: the index in ``graph.segments`` of
+    each new segment's parent.
 
     The new points lie on the straight segments (no snapping), so the faces,
     their areas and their adjacency are unchanged: this only gives the mesher
@@ -401,13 +461,16 @@ def split_segments(graph: PlanarGraph, max_length: float) -> PlanarGraph:
     against ``graph.stones``) is local. It is the mesh stage's business and
     may use element sizes; :func:`build_geometry` never does.
     """
-    if not (max_length > 0):
-        raise MeshError(f"split_segments: max_length must be > 0 mm, got {max_length}")
+    max_length = np.broadcast_to(np.asarray(max_length, float), (len(graph.segments),))
+    if not np.all(max_length > 0):
+        raise MeshError(f"split_segments: max_length must be > 0 mm, got {np.min(max_length)}")
     pts, seg = graph.points, graph.segments
     length = np.linalg.norm(pts[seg[:, 1]] - pts[seg[:, 0]], axis=1)
     n = np.maximum(1, np.ceil(length / max_length * (1 - 1e-12))).astype(np.int64)
     if np.all(n == 1):
-        return graph
+        info = dict(graph.info)
+        info["split_parent"] = np.arange(len(seg))
+        return dataclasses.replace(graph, info=info)
     # new interior points, segment by segment
     k_tot = int(np.sum(n - 1))
     s_of = np.repeat(np.arange(len(seg)), n - 1)
@@ -459,23 +522,25 @@ def split_segments(graph: PlanarGraph, max_length: float) -> PlanarGraph:
         # pieces on a stone boundary whose owner was not found keep the parent's gap
         gap = graph.gap[parent].copy()
         found = owner >= 0
-        g_new = _gaps(graph.stones, graph.stone_ids, mid, owner, graph.info["film_mm"])
+        g_new = _gaps(graph.stones, graph.stone_ids, mid, owner, graph.info["film_mm"], all_pts[new_seg])
         gap[found] = g_new[found]
     else:
         gap = graph.gap[parent]
     info = dict(graph.info)
     info["n_segments_split"] = len(new_seg)
+    info["split_parent"] = parent
     return PlanarGraph(points=all_pts, segments=new_seg, loops=loops, phase=graph.phase,
                        particle=graph.particle, size=graph.size, origin=graph.origin, gap=gap,
                        on_stone=on_stone, info=info, stones=graph.stones, stone_ids=graph.stone_ids)
 
 
 def build_geometry(packing, film: float, closing: float, film_margin: float | None,
-                   snap: float, min_face_area: float) -> PlanarGraph:
+                   snap: float, min_face_area: float, edge_snap: float = 0.0) -> PlanarGraph:
     """Cleaned planar graph of the stones and mortar of ``packing``'s window.
 
     Parameters (all mm): ``film`` t, ``closing`` radius, ``film_margin`` (None:
-    keep all the coating), ``snap`` grid, ``min_face_area`` (mm^2). No
+    keep all the coating), ``snap`` grid, ``min_face_area`` (mm^2),
+    ``edge_snap`` (:func:`snap_to_window`; 0 leaves boundaries as they are). No
     element size enters: the mesh stage refines this one geometry
     (:func:`split_segments` then the size field), so refinement only refines.
     """
@@ -486,8 +551,9 @@ def build_geometry(packing, film: float, closing: float, film_margin: float | No
         raise GeometryError("no stone inside the window")
     polys = shapely.transform(np.asarray(polys, dtype=object), lambda c: c - np.array([xmin, ymin]))
     min_area = max(min_face_area, 0.0)
+    polys = snap_to_window(polys, w, h, edge_snap)
     ids, stones = clean_stones(ids, polys, snap, min_area)
-    coated = coated_region(stones, ids, film, w, h, closing, film_margin, snap)
+    coated = coated_region(stones, ids, film, w, h, closing, film_margin, snap, edge_snap)
     g = planar_graph(stones, ids, coated, w, h, film, min_face_area, snap, origin=(xmin, ymin))
     g.info.update({
         "stone_area_mm2": float(shapely.area(shapely.union_all(stones))),

@@ -22,14 +22,18 @@ window, cache (as in :mod:`pfcmc.bench.fem`); frequencies; levels (list of
 of film_margin values, mm, run at each level named in ``margin_levels``,
 default the finest; ``margin_level``: one name); mesh (extra MeshParams
 keywords for every level, e.g. ``min_angle``); extra (more {name, h_bridge,
-h_mortar, h_stone, orders} cases off the halving sequence: which size
-matters); presets (also run the
-named presets, which then get their measured error in the table).
+h_mortar, h_stone, orders, and any other MeshParams field: grading,
+h_free, neck, film_margin} cases off the halving sequence: which size
+matters); presets (also run the named presets, which then get their
+measured error in the table).
 
 Columns: err_ref_pct = 100 (|E*| - |E*|_ref) / |E*|_ref, maximum magnitude
 over the frequencies with its sign; err_rich_pct the same against the
-Richardson value; solve_3f_s the solve of all frequencies; peak_MiB the
-solving process's peak resident memory.
+Richardson value; solve_3f_s the solve of all frequencies (wall); mesh_s
+the mesh stage's wall and mesh_cpu_s its CPU seconds (the machine is shared:
+CPU is the comparable figure); peak_MiB the solving process's peak resident
+memory. Meshes are cached under ``cache`` by tag and parameters: clear the
+``mesh_*.pkl`` files there after a change of the mesh code.
 """
 from __future__ import annotations
 
@@ -88,10 +92,10 @@ def run(config: dict) -> pd.DataFrame:
                     for o in orders:
                         cases.append((lv["name"], fm, mm, FemParams(order=o), f"{lv['name']}_m{fm:g}"))
         for lv in config.get("extra", []):
-            mpar = MeshParams(h_bridge=lv["h_bridge"], h_mortar=lv["h_mortar"], h_stone=lv["h_stone"],
-                              **dict(config.get("mesh", {})))
+            kw = {**dict(config.get("mesh", {})), **{k: v for k, v in lv.items() if k not in ("name", "orders")}}
+            mpar = MeshParams(**kw)
             for o in lv.get("orders", [2]):
-                cases.append((lv["name"], None, mpar, FemParams(order=int(o)), lv["name"]))
+                cases.append((lv["name"], mpar.film_margin, mpar, FemParams(order=int(o)), lv["name"]))
         for name in config.get("presets", []):
             mpar, fp = preset(name)
             mpar = dataclasses.replace(mpar, **dict(config.get("mesh", {})))
@@ -102,8 +106,9 @@ def run(config: dict) -> pd.DataFrame:
             r = isolated_solve(m, fp, freqs)
             res.append(dict(
                 seed=seed, level=label, h_bridge=mpar.h_bridge, h_mortar=mpar.h_mortar, h_stone=mpar.h_stone,
-                film_margin=fm if fm is not None else np.nan, order=fp.order, n_elements=m.n_elements,
-                ndof=r["ndof"], mesh_s=round(mesh_s, 2), solve_3f_s=round(r["wall_s"], 2),
+                grading=mpar.grading, film_margin=fm if fm is not None else np.nan, order=fp.order,
+                n_elements=m.n_elements, ndof=r["ndof"], mesh_s=round(mesh_s, 2),
+                mesh_cpu_s=round(m.info.get("cpu_mesh_s", np.nan), 2), solve_3f_s=round(r["wall_s"], 2),
                 peak_MiB=round(r["peak_MiB"]), n_dropped=len(m.dropped_particles), E=np.array(r["E_abs"]),
             ))
             log.info("fidelity seed %d %s P%d: %s", seed, label, fp.order, res[-1]["E"])

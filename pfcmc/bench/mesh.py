@@ -2,8 +2,10 @@
 
 ``run(config)`` meshes ``samples`` microstructures with each mesh-parameter case
 of ``cases`` (dicts of :class:`pfcmc.mesh.MeshParams` fields) and returns one
-row per (case, sample): geometry and gmsh times (s), elements, nodes, smallest
-angle (degree), phase areas (mm^2), dropped stones and peak memory (MiB).
+row per (case, sample): geometry and gmsh times (wall s, and CPU s per part:
+geometry, gmsh setup + 1D, gmsh 2D, post-processing), elements, nodes,
+smallest angle (degree), phase areas (mm^2), dropped stones and peak memory
+(MiB). A case may carry a ``label`` (not a MeshParams field).
 
 Samples come from the deposition stage (``deposit`` in ``sources``:
 ``pfcmc.deposit.make_packing`` with the default generator, friction
@@ -95,7 +97,7 @@ def run(config: dict) -> pd.DataFrame:
     rows = []
     packs = _samples(config)
     for ci, case in enumerate(cases):
-        params = MeshParams(**case)
+        params = MeshParams(**{k: v for k, v in case.items() if k != "label"})
         for si, (src, p) in enumerate(packs):
             t0, c0 = time.perf_counter(), time.process_time()
             m = mesh(p, params)
@@ -103,7 +105,9 @@ def run(config: dict) -> pd.DataFrame:
             a = m.phase_areas()
             rows.append({
                 "case": ci,
-                **{k: case.get(k, getattr(params, k)) for k in ("h_bridge", "h_mortar", "h_stone", "film_margin")},
+                "label": case.get("label", ""),
+                **{k: case.get(k, getattr(params, k)) for k in ("h_bridge", "h_mortar", "h_stone", "grading",
+                                                                 "film_margin", "algorithm")},
                 "source": src,
                 "sample": si,
                 "stones": p.n,
@@ -111,6 +115,11 @@ def run(config: dict) -> pd.DataFrame:
                 "cpu_s": cpu,
                 "geometry_s": m.info["time_geometry_s"],
                 "gmsh_mesh_s": m.info["time_gmsh_mesh_s"],
+                # CPU seconds per part (the machine is shared: wall is inflated)
+                "cpu_geometry_s": m.info["cpu_geometry_s"],
+                "cpu_gmsh_setup_1d_s": m.info["cpu_gmsh_setup_s"] + m.info["cpu_gmsh_1d_s"],
+                "cpu_gmsh_2d_s": m.info["cpu_gmsh_2d_s"],
+                "cpu_post_s": m.info["cpu_post_s"],
                 "elements": m.n_elements,
                 "nodes": m.n_nodes,
                 "mortar_elements": int(np.sum(m.phase == 1)),
