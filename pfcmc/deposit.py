@@ -107,6 +107,11 @@ class DepositParams:
         of the smallest particle width [1]
     dt : time step [s]; None chooses it from the scene (see :func:`time_step`)
     iterations : solver iterations per step; None chooses it from the scene
+    adaptive_dt : False (default): one step for the whole run, from the
+        impact speed of a fall from the top of the set. True: after each
+        speed sample the step is re-chosen from the speed bound of the next
+        sample period, never below that step and never above the gravity cap
+        (see :func:`adaptive_step`). Opt-in, measured in results/bench_deposit.md
     settle_time : duration of the settling window [s]
     settle_speed : settling threshold on the windowed mean speed [mm/s];
         None means film / settle_time (or 1 % of the smallest width per
@@ -155,6 +160,7 @@ class DepositParams:
     courant: float = 0.5
     dt: float | None = None
     iterations: int | None = None
+    adaptive_dt: bool = False
     settle_time: float = 0.05
     settle_speed: float | None = None
     max_time: float = 2.0
@@ -189,6 +195,7 @@ class DepositParams:
         check(0 < float(self.courant) <= 2, "deposit.courant", self.courant, "0 < courant <= 2")
         if self.dt is not None:
             check(0 < float(self.dt) < 0.1, "deposit.dt", self.dt, "s, 0 < dt < 0.1, or None")
+        check(isinstance(self.adaptive_dt, (bool, np.bool_)), "deposit.adaptive_dt", self.adaptive_dt, "true or false")
         if self.iterations is not None:
             check(isinstance(self.iterations, (int, np.integer)) and 1 <= self.iterations <= 1000,
                   "deposit.iterations", self.iterations, "an integer in [1, 1000] or None")
@@ -271,6 +278,29 @@ def time_step(w_min: float, fall_height: float, params: DepositParams) -> float:
     dx = params.courant * w_min
     dt_g = math.sqrt(dx / GRAVITY_MM_S2)
     return min(dx / v, dt_g) if v > 0 else dt_g
+
+
+def adaptive_step_cap(slop: float) -> float:
+    """Largest adaptive step [s]: gravity alone moves a resting stone at most the
+    collision slop into its support per step, ``g dt^2 <= slop``, so a resting
+    contact is corrected inside the slop regime the fixed step has (at the
+    fixed step g dt^2 is a fifth of the slop in the Table 1 scenes)."""
+    return math.sqrt(max(float(slop), 1e-12) / GRAVITY_MM_S2)
+
+
+def adaptive_step(v_max: float, w_min: float, dt_min: float, dt_cap: float, params: DepositParams) -> float:
+    """Step [s] for the next sample period from the fastest point speed ``v_max`` [mm/s] just sampled.
+
+    The speed bound of the next period: an impact can make a stone at rest
+    faster than its striker by at most the factor (1 + e) (a light stone hit
+    by a heavy one), and gravity adds at most g x sample_every:
+    ``v = (1 + e) v_max + g sample_every``. The step keeps the fixed rule's
+    displacement bound ``courant * w_min`` at that speed, clipped to
+    [``dt_min`` (the fixed step), ``dt_cap`` (:func:`adaptive_step_cap`)].
+    """
+    v = (1.0 + float(params.restitution)) * float(v_max) + GRAVITY_MM_S2 * float(params.sample_every)
+    h = params.courant * w_min / max(v, 1e-12)
+    return float(min(max(h, dt_min), max(dt_cap, dt_min)))
 
 
 def solver_iterations(areas: np.ndarray, sizes: np.ndarray, params: DepositParams) -> int:
@@ -543,20 +573,30 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
     maxes: deque = deque(maxlen=n_window)
     steps, samples, settled = 0, 0, False
     max_pen_run, max_speed_run = 0.0, 0.0
-    while steps < max_steps:
-        k = min(per, max_steps - steps)
+    h, t_sim = dt, 0.0  # current step, simulated time
+    h_cap = adaptive_step_cap(slop) if params.adaptive_dt else dt
+    while (steps < max_steps) if not params.adaptive_dt else (t_sim < params.max_time * (1 - 1e-12)):
+        k = min(per, max_steps - steps) if not params.adaptive_dt else \
+            min(per, max(1, int(math.ceil((params.max_time - t_sim) / h))))
         for _ in range(k):
-            space.step(dt)
+            space.step(h)
         steps += k
+        t_sim += k * h
         samples += 1
         vel = np.array([tuple(b.velocity) for b in bodies]).reshape(-1, 2)
         om = np.array([b.angular_velocity for b in bodies])
         if not (np.all(np.isfinite(vel)) and np.all(np.isfinite(om))):
-            raise DepositionError(f"the rigid-body run diverged (non-finite velocity) at t = {steps * dt:.4f} s")
+            raise DepositionError(f"the rigid-body run diverged (non-finite velocity) at t = {t_sim:.4f} s")
         speed = np.hypot(vel[:, 0], vel[:, 1]) + np.abs(om) * radius
         means.append(float(speed.mean()))
         maxes.append(float(speed.max()))
         max_speed_run = max(max_speed_run, maxes[-1])
+        if params.adaptive_dt:
+            h_new = adaptive_step(maxes[-1], w_min, dt, h_cap, params)
+            if h_new != h:
+                h = h_new
+                space.collision_bias = (1.0 - BIAS_PER_STEP) ** (1.0 / h)
+                per = max(1, int(round(params.sample_every / h)))
         if samples % per_overlap == 0:
             max_pen_run = max(max_pen_run, _shell_penetration(bodies))
         if len(means) == n_window and np.mean(means) < v_settle and max(maxes) < 10 * v_settle:
@@ -588,7 +628,7 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
     max_core = float(core_depth.max()) if len(core_depth) else 0.0
     if not settled:
         log.warning("deposit: pile not settled after %.3f s simulated (residual mean speed %.3g mm/s > %.3g)",
-                    steps * dt, residual, v_settle)
+                    t_sim, residual, v_settle)
 
     # saw the window
     ww, wh = params.window
@@ -600,7 +640,7 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
     phi = stone_area / (W * max(surface, 1e-9))
     diag = DepositionDiagnostics(
         steps=steps,
-        simulated_time=steps * dt,
+        simulated_time=steps * dt if not params.adaptive_dt else t_sim,
         dt=dt,
         max_overlap=max_core,
         max_wall_penetration=wall_pen,

@@ -1,12 +1,17 @@
 # Wall and CPU time per gravimetric deposit (issue 3: goal 250 stones <= 1 s, 500 stones <= 3 s on one core),
-# with the overlap and settling figures at the time step the scene chooses. Sets from the generator
-# (Table 1 gradation, calibrated shapes, 100 x 300 mm box). The window is kept low (20 mm) so that every
-# case yields a packing; the timing covers the whole run (fall + settling).
+# with the overlap and settling figures. Sets from the generator (Table 1 gradation, calibrated shapes,
+# 100 x 300 mm box). The window is kept low (20 mm) so that every case yields a packing; the timing covers
+# the whole run (fall + settling).
 # Before/after (issue 9), same sets, same seeds, same process:
-#   before  = Hertel-Mehlhorn pieces ("hm") + Chipmunk's default bounding-box tree ("tree")
-#   after   = Hertel-Mehlhorn pieces + spatial hash (the defaults now)
-#   min     = fewest diagonal pieces ("min") + spatial hash (measured, not adopted: no gain)
-# The Hertel-Mehlhorn merge itself is the new plain-Python one in every case (same pieces as the old numpy one).
+#   fixed dt    = one time step for the whole run from the impact speed of a fall from the top of the set
+#                 (the default; Hertel-Mehlhorn pieces, spatial hash)
+#   adaptive dt = deposit.adaptive_dt: the step re-chosen after each speed sample from the measured
+#                 fastest point speed ((1 + e) v_max + g x sample period), same displacement bound
+#                 (courant x smallest width), never below the fixed step, never above sqrt(slop / g)
+# Frictionless piles (the case that needs the most solver effort, and creeps to the 2 s cap) check that
+# the larger steps do not let stones sink into each other.
+# The earlier before/after (bounding-box tree -> spatial hash, Hertel-Mehlhorn vs fewest pieces) is
+# in git history (commit ebff5d5, results/bench_deposit.md of that commit).
 kind: benchmark
 benchmark: deposit
 seeds: [0, 1, 2]
@@ -16,32 +21,9 @@ deposit:
   drop_height: 0.0
   window: [100.0, 20.0]
 cases:
-  - name: 250 stones, before (hm, tree)
-    n_particles: 250
-    decomposition: hm
-    broadphase: tree
-  - name: 250 stones, after (hm, hash)
-    n_particles: 250
-  - name: 250 stones, min + hash
-    n_particles: 250
-    decomposition: min
-  - name: 500 stones, before (hm, tree)
-    n_particles: 500
-    decomposition: hm
-    broadphase: tree
-  - name: 500 stones, after (hm, hash)
-    n_particles: 500
-  - name: 500 stones, min + hash
-    n_particles: 500
-    decomposition: min
-  - name: 500 stones, hulls, hash
-    n_particles: 500
-    shape_model: hull
-  - name: 500 stones, frictionless, before (hm, tree)
-    n_particles: 500
-    friction: 0.0
-    decomposition: hm
-    broadphase: tree
-  - name: 500 stones, frictionless, after (hm, hash)
-    n_particles: 500
-    friction: 0.0
+  - {name: "250 stones, fixed dt", n_particles: 250}
+  - {name: "250 stones, adaptive dt", n_particles: 250, adaptive_dt: true}
+  - {name: "500 stones, fixed dt", n_particles: 500}
+  - {name: "500 stones, adaptive dt", n_particles: 500, adaptive_dt: true}
+  - {name: "500 stones, frictionless, fixed dt", n_particles: 500, friction: 0.0}
+  - {name: "500 stones, frictionless, adaptive dt", n_particles: 500, friction: 0.0, adaptive_dt: true}

@@ -1,0 +1,90 @@
+"""Adaptive time step of the deposition stage (``DepositParams.adaptive_dt``).
+
+- The step rule: analytic values of :func:`adaptive_step` (speed bound
+  (1 + e) v + g T, displacement courant x w_min, clipped to [fixed step, cap])
+  and the cap g dt^2 = slop.
+- A 1 mm square dropped 200 mm onto the floor ends where the fixed-step run puts it (to
+  within the collision slop) in fewer steps, and the simulated time adds up.
+- Piles deposited with either step have the same packing fraction within
+  seed-to-seed noise (3 seeds) and core overlaps inside the tolerance.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from pfcmc import geometry as geo
+from pfcmc.aggregates import AggregateSet
+from pfcmc.deposit import DepositParams, adaptive_step, adaptive_step_cap, core_overlaps, deposit
+from pfcmc.deposit_sets import random_set
+from pfcmc.errors import ConfigError
+from pfcmc.units import GRAVITY_MM_S2
+
+
+def test_adaptive_step_rule():
+    p = DepositParams(restitution=0.3, courant=0.5, sample_every=0.005)
+    w = 1.0
+    # at rest: only gravity over one sample period bounds the speed
+    v0 = GRAVITY_MM_S2 * 0.005
+    assert adaptive_step(0.0, w, 1e-6, 1.0, p) == pytest.approx(0.5 * w / v0)
+    # moving: (1 + e) v + g T
+    assert adaptive_step(1000.0, w, 1e-6, 1.0, p) == pytest.approx(0.5 / (1.3 * 1000.0 + v0))
+    # clipped to the fixed step from below and the cap from above
+    assert adaptive_step(1e6, w, 2e-4, 1.0, p) == 2e-4
+    assert adaptive_step(0.0, w, 1e-6, 3e-4, p) == 3e-4
+    assert adaptive_step_cap(0.003) == pytest.approx(math.sqrt(0.003 / GRAVITY_MM_S2))
+    assert GRAVITY_MM_S2 * adaptive_step_cap(0.003) ** 2 == pytest.approx(0.003)
+    with pytest.raises(ConfigError):
+        DepositParams(adaptive_dt="yes")
+
+
+def _square(dh):
+    sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float) + [0.25, 0.0]
+    a = AggregateSet(vertices=(sq,), size=np.array([1.0]), size_class=np.zeros(1, np.int64), box=(1.5, 10.0),
+                     AI=np.zeros(1), FI=np.zeros(1), meta={})
+    return a, DepositParams(box_width=1.5, window=(1.5, 0.5), floor_margin=0.0, drop_height=dh, max_time=1.0)
+
+
+def test_dropped_square_rests_where_the_fixed_step_puts_it():
+    a, p = _square(200.0)  # impact at ~2 m/s: fixed step 2.5e-4 s, below the cap
+    fixed = deposit(a, p)
+    adap = deposit(a, DepositParams(**{**p.__dict__, "adaptive_dt": True}))
+    slop = 0.1 * p.film / 2
+    for pk in (fixed, adap):
+        assert pk.diagnostics.settled
+    y_f = np.asarray(fixed.polygons[0])[:, 1].min()
+    y_a = np.asarray(adap.polygons[0])[:, 1].min()
+    assert y_a == pytest.approx(y_f, abs=slop)
+    assert 0.5 * p.film < y_a < p.film + slop  # the core rests on its film, not through the floor
+    assert adap.diagnostics.steps < fixed.diagnostics.steps
+    # simulated time is the sum of the steps: at least steps x fixed step, at most steps x cap
+    d = adap.diagnostics
+    assert d.steps * d.dt <= d.simulated_time + 1e-12
+    assert d.simulated_time <= d.steps * max(adaptive_step_cap(slop), d.dt) + 1e-12
+
+
+def _fraction(pk, y0, y1):
+    band = shapely.box(0.0, y0, pk.box_width, y1)
+    return shapely.union_all(geo.to_shapely(pk.polygons)).intersection(band).area / band.area
+
+
+def test_adaptive_keeps_packing_fraction_and_overlaps():
+    W = 30.0
+    res = {False: [], True: []}
+    for seed in range(3):
+        aggs = random_set(60, 200 + seed, box_width=W, concave=True)
+        for ad in res:
+            p = DepositParams(box_width=W, window=(W, 4.0), floor_margin=2.0, max_time=0.8, friction=0.4,
+                              adaptive_dt=ad)
+            pk = deposit(aggs, p)
+            tol = p.tolerance(pk.diagnostics.min_width)
+            _, depth = core_overlaps(pk.polygons)
+            assert (depth.max() if len(depth) else 0.0) <= tol
+            assert pk.diagnostics.settled
+            res[ad].append(_fraction(pk, 3.0, pk.diagnostics.surface - 3.0))
+    a, b = np.array(res[False]), np.array(res[True])
+    noise = np.hypot(a.std(ddof=1), b.std(ddof=1)) / np.sqrt(len(a))
+    assert abs(a.mean() - b.mean()) < max(3 * noise, 0.01), res
