@@ -177,6 +177,12 @@ class MeshParams:
         Geometry faces smaller than this are dropped as debris, mm^2.
     algorithm : int
         gmsh 2D algorithm (5 Delaunay, 6 Frontal-Delaunay, 1 MeshAdapt).
+    bridge_gap : str
+        How a stone-boundary segment's bridge gap is measured: "segment" (the
+        smallest distance of the whole segment to the other stone: a segment
+        reaching into a bridge at one end is refined) or "midpoint" (the
+        earlier rule: bridge ends up to half a segment long were left coarse;
+        results/bench_fidelity.md measures both).
     neck : float or None
         Refinement at the bridge necks (the free-surface vertices within 2 t
         of a bridge: re-entrant corners where the stress is singular):
@@ -205,6 +211,7 @@ class MeshParams:
     edge_snap: float | None = None
     min_face_area: float = 1e-6
     algorithm: int = 6
+    bridge_gap: str = "segment"
     neck: float | None = None
     min_angle: float = 0.1
 
@@ -240,6 +247,8 @@ class MeshParams:
             raise ConfigError("mesh.min_face_area", self.min_face_area, ">= 0 mm^2")
         if self.algorithm not in (1, 5, 6):
             raise ConfigError("mesh.algorithm", self.algorithm, "one of {1, 5, 6}")
+        if self.bridge_gap not in ("segment", "midpoint"):
+            raise ConfigError("mesh.bridge_gap", self.bridge_gap, "'segment' or 'midpoint'")
         if self.neck is not None:
             nk = float(self.neck)
             if not (0 < nk <= 1):
@@ -634,7 +643,7 @@ def mesh(packing, params: MeshParams | None = None) -> Mesh:
     # the geometry depends on the physical parameters only; element sizes
     # enter after it (segment split, size field)
     graph = build_geometry(packing, params.film, params.closing_eff, params.film_margin, params.snap,
-                           params.min_face_area, params.edge_snap_eff)
+                           params.min_face_area, params.edge_snap_eff, params.bridge_gap)
     total_area = float(np.sum(graph.face_areas()))
     present = np.unique(graph.particle[graph.particle >= 0])
     refs = face_segments(graph)

@@ -287,21 +287,21 @@ def coated_region(stones, ids, t: float, width: float, height: float, closing: f
 
 #: what the bridge gap of a segment measures: "segment" (smallest distance of
 #: the whole segment to the other stone) or "midpoint" (of its midpoint)
-GAP_FROM = "segment"
+GAP_FROM = ("segment", "midpoint")
 
 
 def _gaps(stones, ids, seg_mid, on_stone_owner, t, seg_ends=None):
     """Distance of each stone-boundary segment to the nearest other stone (mm).
 
-    With ``seg_ends`` ((m, 2, 2) end points) and GAP_FROM "segment": the
-    smallest distance of the whole segment, so that a segment reaching into
-    a bridge only at one end is still a bridge segment; else its midpoint's.
+    With ``seg_ends`` ((m, 2, 2) end points): the smallest distance of the
+    whole segment, so that a segment reaching into a bridge only at one end
+    is still a bridge segment; without: its midpoint's.
     """
     gap = np.full(len(seg_mid), np.inf)
     idx = np.flatnonzero(on_stone_owner >= 0)
     if len(idx) == 0:
         return gap
-    if seg_ends is not None and GAP_FROM == "segment":
+    if seg_ends is not None:
         pts = shapely.linestrings(seg_ends[idx])
     else:
         pts = shapely.points(seg_mid[idx])
@@ -316,7 +316,7 @@ def _gaps(stones, ids, seg_mid, on_stone_owner, t, seg_ends=None):
 
 
 def planar_graph(stones, ids, coated, width: float, height: float, t: float,
-                 min_face_area: float, snap: float, origin=(0.0, 0.0)) -> PlanarGraph:
+                 min_face_area: float, snap: float, origin=(0.0, 0.0), gap_from: str = "segment") -> PlanarGraph:
     """Node all boundaries, polygonize, label faces (module doc, step 5)."""
     lines = list(shapely.boundary(np.asarray(stones, dtype=object)))
     lines.append(shapely.boundary(coated))
@@ -368,10 +368,11 @@ def planar_graph(stones, ids, coated, width: float, height: float, t: float,
     tol = snap
     m_i, b_i = btree.query(shapely.points(mid), predicate="dwithin", distance=tol)
     owner[m_i] = np.asarray(ids)[b_i]
-    gap = _gaps(np.asarray(stones, dtype=object), ids, mid, owner, t, pts[seg])
+    gap = _gaps(np.asarray(stones, dtype=object), ids, mid, owner, t, pts[seg] if gap_from == "segment" else None)
     info = {
         "film_mm": float(t),
         "snap_mm": float(snap),
+        "gap_from": gap_from,
         "n_points": len(pts),
         "n_segments": len(seg),
         "n_faces": len(faces),
@@ -522,7 +523,8 @@ def split_segments(graph: PlanarGraph, max_length) -> PlanarGraph:
         # pieces on a stone boundary whose owner was not found keep the parent's gap
         gap = graph.gap[parent].copy()
         found = owner >= 0
-        g_new = _gaps(graph.stones, graph.stone_ids, mid, owner, graph.info["film_mm"], all_pts[new_seg])
+        ends = all_pts[new_seg] if graph.info.get("gap_from", "segment") == "segment" else None
+        g_new = _gaps(graph.stones, graph.stone_ids, mid, owner, graph.info["film_mm"], ends)
         gap[found] = g_new[found]
     else:
         gap = graph.gap[parent]
@@ -535,12 +537,14 @@ def split_segments(graph: PlanarGraph, max_length) -> PlanarGraph:
 
 
 def build_geometry(packing, film: float, closing: float, film_margin: float | None,
-                   snap: float, min_face_area: float, edge_snap: float = 0.0) -> PlanarGraph:
+                   snap: float, min_face_area: float, edge_snap: float = 0.0,
+                   gap_from: str = "segment") -> PlanarGraph:
     """Cleaned planar graph of the stones and mortar of ``packing``'s window.
 
     Parameters (all mm): ``film`` t, ``closing`` radius, ``film_margin`` (None:
     keep all the coating), ``snap`` grid, ``min_face_area`` (mm^2),
-    ``edge_snap`` (:func:`snap_to_window`; 0 leaves boundaries as they are). No
+    ``edge_snap`` (:func:`snap_to_window`; 0 leaves boundaries as they are);
+    ``gap_from`` (:data:`GAP_FROM`: how a segment's bridge gap is measured). No
     element size enters: the mesh stage refines this one geometry
     (:func:`split_segments` then the size field), so refinement only refines.
     """
@@ -554,7 +558,9 @@ def build_geometry(packing, film: float, closing: float, film_margin: float | No
     polys = snap_to_window(polys, w, h, edge_snap)
     ids, stones = clean_stones(ids, polys, snap, min_area)
     coated = coated_region(stones, ids, film, w, h, closing, film_margin, snap, edge_snap)
-    g = planar_graph(stones, ids, coated, w, h, film, min_face_area, snap, origin=(xmin, ymin))
+    if gap_from not in GAP_FROM:
+        raise MeshError(f"gap_from must be one of {GAP_FROM}, got {gap_from!r}")
+    g = planar_graph(stones, ids, coated, w, h, film, min_face_area, snap, origin=(xmin, ymin), gap_from=gap_from)
     g.info.update({
         "stone_area_mm2": float(shapely.area(shapely.union_all(stones))),
         "coated_area_mm2": float(coated.area),

@@ -43,14 +43,15 @@ from .fem import FemParams
 from .mesh import MeshParams
 
 PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
-    # coarse P2 (level L0 of the fidelity study)
+    # level L0 sizes, size growth 1 (mm per mm) away from the boundaries
     "draft": (
-        MeshParams(h_bridge=0.08, h_mortar=0.5, h_stone=8.0),
+        MeshParams(h_bridge=0.08, h_mortar=0.5, h_stone=8.0, grading=1.0),
         FemParams(order=2),
     ),
-    # between levels L1 and L2 (sizes L1 / sqrt 2): aims at the 2 % goal
+    # level L1 sizes, size growth 1: half the 2 % budget of issue 5, the other
+    # half left for the sample-to-sample spread of the discretisation error
     "standard": (
-        MeshParams(h_bridge=0.028, h_mortar=0.18, h_stone=2.8),
+        MeshParams(h_bridge=0.04, h_mortar=0.25, h_stone=4.0, grading=1.0),
         FemParams(order=2),
     ),
     # level L2, the fidelity study's reference (finest affordable P2)

@@ -10,16 +10,29 @@ friction: 0.4
 drop_height: 0.0
 window: [30.0, 45.0]
 frequencies: [4.0, 10.0, 16.0]
+# the halving sequence (default size growth 0.5): the reference and Richardson
 levels:
   - {name: L0, h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0}
   - {name: L1, h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0}
   - {name: L2, h_bridge: 0.02, h_mortar: 0.125, h_stone: 2.0}
 orders: [1, 2]
-presets: [standard]
+presets: [draft, standard]   # reference = level L2
 margins: [0.5]
 # the film-margin cases run at every level: the margin's effect on |E*| is
 # read at the reference level (L2) and its convergence across levels
 margin_levels: [L0, L1, L2]
+# off the sequence (P2): what each mesh choice costs and buys
+extra:
+  # the previous standard (sizes of L1 / sqrt 2, growth 0.5) with the previous
+  # bridge rule (gap at segment midpoints: bridge ends left coarse), then the new rule
+  - {name: "old std, midpoint gap", h_bridge: 0.028, h_mortar: 0.18, h_stone: 2.8, bridge_gap: midpoint}
+  - {name: "old std sizes", h_bridge: 0.028, h_mortar: 0.18, h_stone: 2.8}
+  - {name: "old std sizes, g1", h_bridge: 0.028, h_mortar: 0.18, h_stone: 2.8, grading: 1.0}
+  - {name: "L1.4 g1", h_bridge: 0.056, h_mortar: 0.35, h_stone: 5.6, grading: 1.0}
+  # standard + coarse free stone faces / neck refinement / film margin
+  - {name: "std + h_free 0.5", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, h_free: 0.5}
+  - {name: "std + neck 0.25", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, neck: 0.25}
+  - {name: "std + margin 0.5", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, film_margin: 0.5}
 cache: results/bench_fidelity/cache
 # the mesher's sliver gate is off here: slivers are measured, not refused
 mesh: {min_angle: 0.0}

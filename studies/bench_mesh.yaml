@@ -1,4 +1,6 @@
-# Mesh-stage benchmark: wall/CPU time, elements and quality per 100 x 150 mm sample.
+# Mesh-stage benchmark: wall/CPU time (CPU per part: geometry, gmsh setup +
+# 1D, gmsh 2D, post-processing), elements and quality per 100 x 150 mm sample,
+# and for the presets the P2 solve of the full window (DOFs, solve s, memory).
 # Samples: a deposited window (pfcmc.deposit.make_packing, default generator,
 # friction 0.4; deposition time not counted) and a synthetic Voronoi stone
 # skeleton (pfcmc.bench.mesh.voronoi_packing): ~330 stones after 15 % voids,
@@ -13,14 +15,21 @@ stones: 400
 samples: 1
 seed: 1
 film: 0.06
+frequencies: [4.0, 10.0, 16.0]
+backend: auto          # PARDISO where the mkl package is installed, else SuperLU
 # deposited piles cached with the fem/fidelity benchmarks' (same make_packing call)
 cache: results/bench_fidelity/cache
-# min_angle gate off in every case: the smallest angle is measured, not
-# refused (film_margin cuts films at grazing angles: ~0.09 deg on the deposit;
-# the Voronoi skeleton reaches 0.01 deg); compare with the default gate 0.1
+# min_angle gate off in every case: the smallest angle is measured, not refused
 cases:
-  - {h_bridge: 0.06, h_mortar: 0.5, h_stone: 5.0, grading: 1.0, film_margin: 0.5, min_angle: 0.0}
-  - {h_bridge: 0.06, h_mortar: 0.5, h_stone: 5.0, grading: 1.0, min_angle: 0.0}
-  - {h_bridge: 0.12, h_mortar: 0.5, h_stone: 5.0, grading: 1.0, bridge_layers: 1, h_min: 0.03, film_margin: 0.5, min_angle: 0.0}
-  # pfcmc.presets "standard" mesh sizes (D2), default grading
-  - {h_bridge: 0.028, h_mortar: 0.18, h_stone: 2.8, min_angle: 0.0}
+  # before: the previous standard sizes and bridge rule, no window-edge snap
+  - {label: "previous standard (midpoint gap, no edge snap)", h_bridge: 0.028, h_mortar: 0.18, h_stone: 2.8,
+     bridge_gap: midpoint, edge_snap: 0.0, min_angle: 0.0}
+  # pfcmc.presets (draft, standard: growth 1; reference: growth 0.5)
+  - {label: "draft", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 1.0, min_angle: 0.0,
+     sources: [deposit], solve: true}
+  - {label: "standard", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, min_angle: 0.0, solve: true}
+  - {label: "standard, gmsh Delaunay (5)", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0,
+     algorithm: 5, min_angle: 0.0}
+  - {label: "standard + film_margin 0.5", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0,
+     film_margin: 0.5, min_angle: 0.0, sources: [deposit]}
+  - {label: "reference", h_bridge: 0.02, h_mortar: 0.125, h_stone: 2.0, min_angle: 0.0, sources: [deposit]}

@@ -48,7 +48,8 @@ def rotated_grid(n=2, m=3, s=3.0, gap=0.09, angle=0.8, seed=0, hair=True):
 
 def geometry(p, film_margin=None, **kw):
     mp = MeshParams(film_margin=film_margin, **kw)
-    return build_geometry(p, mp.film, mp.closing_eff, mp.film_margin, mp.snap, mp.min_face_area, mp.edge_snap_eff)
+    return build_geometry(p, mp.film, mp.closing_eff, mp.film_margin, mp.snap, mp.min_face_area, mp.edge_snap_eff,
+                          mp.bridge_gap)
 
 
 def _phase_particle_areas(m):

@@ -5,7 +5,12 @@ of ``cases`` (dicts of :class:`pfcmc.mesh.MeshParams` fields) and returns one
 row per (case, sample): geometry and gmsh times (wall s, and CPU s per part:
 geometry, gmsh setup + 1D, gmsh 2D, post-processing), elements, nodes,
 smallest angle (degree), phase areas (mm^2), dropped stones and peak memory
-(MiB). A case may carry a ``label`` (not a MeshParams field).
+(MiB). A case may carry a ``label``, ``sources`` (the subset of the
+config's sources it runs on) and ``solve: true`` (then, on deposited
+samples only, also the P2 solve
+of ``frequencies`` in a fresh process, backend ``config["backend"]``,
+default "auto": ndof, solve_3f_s wall, solve_peak_MiB, E_10Hz_MPa); none of
+them is a MeshParams field.
 
 Samples come from the deposition stage (``deposit`` in ``sources``:
 ``pfcmc.deposit.make_packing`` with the default generator, friction
@@ -90,15 +95,32 @@ def _samples(cfg: dict):
     return out
 
 
+def _solve_columns(m, case: dict, config: dict, freqs) -> dict:
+    """P2 DOFs, solve wall s (all frequencies) and peak MiB of a case with ``solve: true`` (NaN otherwise)."""
+    if not case.get("solve"):
+        return {"ndof": np.nan, "solve_3f_s": np.nan, "solve_peak_MiB": np.nan, "E_10Hz_MPa": np.nan}
+    from ..fem import FemParams  # noqa: PLC0415
+    from .fem import isolated_solve  # noqa: PLC0415
+
+    fp = FemParams(order=2, backend=config.get("backend", "auto"))
+    r = isolated_solve(m, fp, freqs)
+    e10 = r["E_abs"][freqs.index(10.0)] if 10.0 in freqs else np.nan
+    return {"ndof": r["ndof"], "solve_3f_s": r["wall_s"], "solve_peak_MiB": r["peak_MiB"], "E_10Hz_MPa": e10}
+
+
 def run(config: dict) -> pd.DataFrame:
     from ..mesh import MeshParams, mesh  # noqa: PLC0415
 
     cases = config.get("cases") or [{}]
     rows = []
     packs = _samples(config)
+    freqs = [float(f) for f in config.get("frequencies", [4.0, 10.0, 16.0])]
+    meta = ("label", "sources", "solve")
     for ci, case in enumerate(cases):
-        params = MeshParams(**{k: v for k, v in case.items() if k != "label"})
+        params = MeshParams(**{k: v for k, v in case.items() if k not in meta})
         for si, (src, p) in enumerate(packs):
+            if src not in case.get("sources", [src]):
+                continue
             t0, c0 = time.perf_counter(), time.process_time()
             m = mesh(p, params)
             wall, cpu = time.perf_counter() - t0, time.process_time() - c0
@@ -130,6 +152,7 @@ def run(config: dict) -> pd.DataFrame:
                 "dropped_stones": len(m.dropped_particles),
                 "dropped_mm2": m.dropped_area,
                 "peak_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+                **_solve_columns(m, case if src == "deposit" else {}, config, freqs),
             })
             log.info("case %d sample %d: %d elements in %.2f s", ci, si, m.n_elements, wall)
     return pd.DataFrame(rows)
