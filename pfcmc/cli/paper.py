@@ -23,6 +23,7 @@ def register(sub):
         q.add_argument("--out", required=True, help="output stem: writes <out>.md and <out>.csv")
         q.add_argument("--title", default="", help="title of the Markdown table")
         q.add_argument("--notes", default="", help="a paragraph placed under the title (Markdown)")
+        q.add_argument("--notes-file", default=None, help="a Markdown file placed under the title (after --notes)")
         q.add_argument("--partial", action="store_true",
                        help="assemble the Dataset from the sample records of a study folder (running or stopped)")
         if name == "sets":
@@ -48,6 +49,13 @@ def _main(args) -> int:
 
     ds = paper.partial_dataset(args.result) if args.partial else paper.open_result(args.result)
     notes = args.notes
+    if args.notes_file:
+        from pathlib import Path
+
+        try:
+            notes = (notes + "\n\n" + Path(args.notes_file).read_text()).strip()
+        except FileNotFoundError:
+            raise ConfigError("--notes-file", args.notes_file, "an existing Markdown file") from None
     if args.partial:
         n_done = int(paper.data.done_mask(ds).values.sum())
         notes = (f"Partial: tables from the {n_done} of {ds.sizes['set'] * ds.sizes['replicate']} samples "
