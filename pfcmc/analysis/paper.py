@@ -231,6 +231,8 @@ def _study_line(ds: xr.Dataset) -> str:
         parts.append(f"window {dep['window'][0]:g} x {dep['window'][1]:g} mm")
     if fem.get("preset"):
         parts.append(f"preset {fem['preset']}, plane {fem.get('plane', '?')}")
+    if ds.attrs.get("git_commit"):
+        parts.append(f"computed at commit {str(ds.attrs['git_commit'])[:10]}")
     return "; ".join(parts)
 
 
@@ -390,4 +392,9 @@ def partial_dataset(out_dir) -> xr.Dataset:
         raise ConfigError("result", str(out), "a study folder holding study.yaml (from `pfcmc run --out`)")
     p = plan(load_study(y))
     records = read_records(out, p.ids, seed=p.study.seed)
-    return assemble(p.study, p.sets, records, p.coord_names)
+    ds = assemble(p.study, p.sets, records, p.coord_names)
+    # the records do not store the commit that computed them: the assembling
+    # tree's commit would be misleading
+    ds.attrs.pop("git_commit", None)
+    ds.attrs["partial"] = 1
+    return ds
