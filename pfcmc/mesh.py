@@ -16,14 +16,26 @@ after it, by cutting its segments into equal collinear pieces no longer than
 the size field, so refining the sizes only refines one fixed geometry
 (tests/test_mesh_geometry.py).
 
-Size field (all mm): ``h_bridge`` within ``2 t`` of any stone-boundary segment
-that faces another stone closer than ``2 t`` (a mortar bridge), refined to
-``max(gap / bridge_layers, h_min)`` where the gap is thinner than
-``bridge_layers * h_bridge`` so that a thin bridge still gets
-``bridge_layers`` elements across; ``h_mortar`` on every other
-stone boundary and in free films; growing linearly with slope ``grading``
-to ``h_stone`` inside stones. P2 elements are made from this P1 mesh by the FEM
-stage.
+Size field (all mm): ``h_bridge`` on every stone-boundary segment that comes
+closer than ``2 t`` to another stone anywhere along it (a mortar bridge;
+``bridge_gap="segment"``, so a segment reaching into a bridge at one end is
+refined too), refined to ``max(gap / bridge_layers, h_min)`` where the gap is
+thinner than ``bridge_layers * h_bridge`` so that a thin bridge still gets
+``bridge_layers`` elements across; ``h_free`` (default ``h_mortar``) on the
+other stone boundaries and in free films, ``h_mortar`` on the fixed and loaded
+window edges; growing linearly with slope ``grading`` away from them (into
+stones up to ``h_stone``); optionally ``neck * h_bridge`` at the bridge necks.
+P2 elements are made from this P1 mesh by the FEM stage.
+
+What the sizes buy (results/bench_fidelity.md, 30 x 45 mm window): the
+bridges themselves converge early (h_bridge 0.028 -> 0.02 mm: no change of
+|E*|); the error sits in the stone boundary layers and stone interiors near
+the bridges (h_mortar, grading): the mortar's |E*| (2.5-4.4 GPa at 4-16 Hz)
+is only 2.5-4x below the stones' 10 GPa, so stones deform and a coarse free
+stone face (``h_free``) stiffens |E*| by several per cent. Before the
+segment rule, the ends of each bridge (up to half a segment) were meshed at
+the coarser boundary size: that, not the neck corners, was most of the
+discretisation error of the previous presets.
 """
 from __future__ import annotations
 

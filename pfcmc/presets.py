@@ -3,38 +3,49 @@
 =========  ==========================================================
 preset     meaning
 =========  ==========================================================
-draft      coarse P2 (fidelity level L0): trends, smoke tests
-standard   the default of studies; issue 5 goal: within 2 % of
-           ``reference`` |E*| (and <= 5 s per sample for three
-           frequencies on one core, <= 1.5 GB: see bench_fem for what
-           is reached)
-reference  finest affordable P2 (fidelity level L2, the reference)
+draft      level L0 sizes, size growth 1: trends, smoke tests
+standard   the default of studies: level L1 sizes, size growth 1;
+           issue 5 goal: within 2 % of ``reference`` |E*| (and <= 5 s
+           per sample for three frequencies on one core, <= 1.5 GB:
+           see results/bench_mesh.md for what is reached)
+reference  finest affordable P2 (fidelity level L2, growth 0.5)
 =========  ==========================================================
 
 Measured on a 30 x 45 mm window of the paper's pile (seed 0, Phi 0.4, DH 0;
-results/bench_fidelity.md, 2-core shared machine), after the mesh stage's
-geometry was made independent of the element sizes (issue 5):
+``pfcmc bench studies/bench_fidelity.yaml`` -> results/bench_fidelity.md,
+2-core shared machine, load 6-12), with bridge segments found from their
+whole length (``MeshParams.bridge_gap="segment"``):
 
-* P2 |E*| at 10 Hz: L0 125.1, L1 119.0, L2 115.5, standard 116.6 MPa:
-  monotone in h, observed order 0.8 (re-entrant corners at the bridge necks),
-  Richardson estimate ~110.7 MPa. ``standard`` is +1.0 % from ``reference``
-  (max over 4/10/16 Hz) and +5.8 % from the Richardson value; ``draft``
-  +8.9 % / +13 %; ``reference`` itself +4.8 % from the Richardson value.
-* P1 is far stiffer than P2 on the 60 um bridges: +54 % (L0), +27 % (L1),
-  +10 % (L2) against the P2 reference, so every preset is P2.
-* film_margin 0.5 mm changes P2 |E*| by -1.6 % at L2 (-1.9 % at L1), no
-  stone dropped (before the fix: -95 %).
-* Cost on that window (direct solver, 3 frequencies, one thread, loaded
-  machine): draft 54k DOFs, 2.4-4 s solve, 0.30 GB; standard 152k DOFs,
-  11-20 s, 0.75 GB; reference 242k DOFs, 33 s, 1.1 GB.
-* The paper's whole 100 x 150 mm window, measured before the geometry fix
-  (results/bench_fem.md, to be rerun): draft 527k DOFs, 26 s solve, 1.9 GB;
-  standard 1.56M DOFs, 77 s, 5.6 GB. The issue's goal for ``standard``
-  (<= 5 s, <= 1.5 GB per sample) is not reached.
+* P2 |E*| at 10 Hz: L0 116.89, L1 115.81, L2 115.20 MPa: monotone, observed
+  order 0.81, Richardson estimate ~114.3 MPa; ``reference`` (L2) is +0.8 %
+  from it (it was +4.8 % with the previous midpoint rule, which left the
+  ends of every bridge at the coarse boundary size).
+* ``standard``: +1.0 % from ``reference`` (max over 4/10/16 Hz), +1.8 % from
+  the Richardson value, 111k DOFs (the previous standard, 0.028/0.18/2.8 mm
+  growth 0.5 with the midpoint rule: +1.3 %, 154k DOFs). Half of the 2 % goal
+  is left for the sample-to-sample spread of the discretisation error, which
+  one window cannot measure; the next coarser candidate (sizes x 1.4) is
+  +1.7 % at 85k DOFs.
+* ``draft``: +2.2 % at 66k DOFs (previously +8.9 % at 54k).
+* What the sizes buy: h_bridge 0.028 -> 0.02 mm changes nothing (the bridges
+  converge early); the error sits in the stone boundary layers (h_mortar,
+  grading): the mortar's |E*| (2.5-4.4 GPa at 4-16 Hz) is only 2.5-4x below
+  the stones' 10 GPa, so stones deform. A coarse free stone face (h_free
+  0.5 mm) costs +0.5 % for -18 % DOFs; neck refinement (neck 0.25) buys
+  -0.27 % for +23 % DOFs: neither is in a preset.
+* P1 is far stiffer than P2: +21 % (L0), +13 % (L1), +7.7 % (L2) against the
+  P2 reference, so every preset is P2.
+* film_margin 0.5 mm changes P2 |E*| by -2.2 % at L2 (-2.4 % at L1, -2.9 % at
+  L0) and, with the whole-segment bridge rule, gives *more* elements, not
+  fewer (L2: 106k vs 69k): it is not in ``standard`` (it alone would use
+  the whole 2 % budget).
+* Cost on that window (3 frequencies, one thread, solver backend "auto",
+  loaded machine: wall seconds are inflated): draft 66k DOFs, 13 s solve,
+  0.41 GB; standard 111k DOFs, 29 s, 0.61 GB; reference 289k DOFs, 93 s,
+  1.3 GB. Mesh CPU: 1.4 / 2.5 / 4.9 s.
 * |E*| depends strongly on the mesh stage's closing radius (the meniscus
-  filled where two films meet): on that window at L0 P2, 10 Hz, closing 0:
-  6.4 MPa, 0.01 mm: 80.5 MPa, 0.03 mm (default t / 2): 125 MPa. It is a
-  physical parameter of the microstructure, not a fidelity knob.
+  filled where two films meet): it is a physical parameter of the
+  microstructure, not a fidelity knob (results/closing_radius*).
 """
 from __future__ import annotations
 
