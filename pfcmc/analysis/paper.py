@@ -246,7 +246,8 @@ def _compact_pairs(ds: xr.Dataset, pairs: pd.DataFrame, metrics=METRICS) -> pd.D
         out[f"|E*| {k} [MPa]"] = [_pm(m, s) for m, s in zip(pairs[f"E_mean_{k}"], pairs[f"E_std_{k}"])]
         out[f"n {k}"] = pairs[f"E_n_{k}"].astype(int)
         if f"inside_{f:g}Hz" in pairs:
-            out[f"in band {k}"] = np.where(pairs[f"inside_{f:g}Hz"], "yes", "no")
+            out[f"in band {k}"] = np.where(pairs[f"E_n_{k}"] == 0, "-",
+                                           np.where(pairs[f"inside_{f:g}Hz"], "yes", "no"))
     for m in metrics:
         if f"{m}_mean" in pairs:
             out[f"{m}"] = [_pm(a, b, "{:.3g}") for a, b in zip(pairs[f"{m}_mean"], pairs[f"{m}_std"])]
