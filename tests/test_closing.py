@@ -7,10 +7,11 @@ given closing against an independent shapely construction (closing 0 = the
 plain film union) and the monotonicity of a closing with a growing disk
 (mortar area and |E*| can only grow).
 
-Until pfcmc.study.identity.stage_inputs passes the field on, the schema
-refuses a set closing (otherwise the mesh stage would silently ignore it and
-two closings would share one cache entry); the fixture ``passes_closing``
-emulates that one-line change so that the rest can be tested either way.
+If pfcmc.study.identity.stage_inputs ever stops passing the field on, the
+schema refuses a set closing (otherwise the mesh stage would silently ignore
+it and two closings would share one cache entry). The fixture
+``passes_closing`` makes the tests that need the field independent of that
+(it adds the field only where stage_inputs does not).
 """
 from __future__ import annotations
 
