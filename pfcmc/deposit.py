@@ -111,7 +111,12 @@ class DepositParams:
         impact speed of a fall from the top of the set. True: after each
         speed sample the step is re-chosen from the speed bound of the next
         sample period, never below that step and never above the gravity cap
-        (see :func:`adaptive_step`). Opt-in, measured in results/bench_deposit.md
+        (see :func:`adaptive_step`). Opt-in. Measured (results/bench_deposit.md,
+        3 seeds, Phi 0.4): 250 stones -42 %, 500 stones -34 % CPU, packing
+        fraction and band fraction within seed noise, no core overlap.
+        Frictionless piles creep at the larger steps until stones sink into
+        each other (500 stones: core overlaps 0.06-0.12 mm against the
+        0.03 mm tolerance), so it is refused for friction 0
     settle_time : duration of the settling window [s]
     settle_speed : settling threshold on the windowed mean speed [mm/s];
         None means film / settle_time (or 1 % of the smallest width per
@@ -196,6 +201,9 @@ class DepositParams:
         if self.dt is not None:
             check(0 < float(self.dt) < 0.1, "deposit.dt", self.dt, "s, 0 < dt < 0.1, or None")
         check(isinstance(self.adaptive_dt, (bool, np.bool_)), "deposit.adaptive_dt", self.adaptive_dt, "true or false")
+        if self.adaptive_dt:
+            check(float(self.friction) > 0, "deposit.adaptive_dt", self.adaptive_dt,
+                  "false for frictionless piles (friction 0: measured core overlaps above tolerance)")
         if self.iterations is not None:
             check(isinstance(self.iterations, (int, np.integer)) and 1 <= self.iterations <= 1000,
                   "deposit.iterations", self.iterations, "an integer in [1, 1000] or None")

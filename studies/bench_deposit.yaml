@@ -9,7 +9,9 @@
 #                 fastest point speed ((1 + e) v_max + g x sample period), same displacement bound
 #                 (courant x smallest width), never below the fixed step, never above sqrt(slop / g)
 # Frictionless piles (the case that needs the most solver effort, and creeps to the 2 s cap) check that
-# the larger steps do not let stones sink into each other.
+# the larger steps do not let stones sink into each other: they do (core overlaps 0.06-0.12 mm against the
+# 0.03 mm tolerance), so adaptive_dt is now refused for friction 0 and this last case no longer runs
+# (its row in results/bench_deposit.md was measured before the guard).
 # The earlier before/after (bounding-box tree -> spatial hash, Hertel-Mehlhorn vs fewest pieces) is
 # in git history (commit ebff5d5, results/bench_deposit.md of that commit).
 kind: benchmark
@@ -26,4 +28,3 @@ cases:
   - {name: "500 stones, fixed dt", n_particles: 500}
   - {name: "500 stones, adaptive dt", n_particles: 500, adaptive_dt: true}
   - {name: "500 stones, frictionless, fixed dt", n_particles: 500, friction: 0.0}
-  - {name: "500 stones, frictionless, adaptive dt", n_particles: 500, friction: 0.0, adaptive_dt: true}

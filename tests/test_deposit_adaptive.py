@@ -39,6 +39,8 @@ def test_adaptive_step_rule():
     assert GRAVITY_MM_S2 * adaptive_step_cap(0.003) ** 2 == pytest.approx(0.003)
     with pytest.raises(ConfigError):
         DepositParams(adaptive_dt="yes")
+    with pytest.raises(ConfigError):  # frictionless piles sink at the larger steps (results/bench_deposit.md)
+        DepositParams(adaptive_dt=True, friction=0.0)
 
 
 def _square(dh):

@@ -14,6 +14,11 @@ Config keys (``studies/bench_scaling.yaml``):
   it; the child also runs under an address-space limit of twice it, so a run
   that would exceed it fails (``MemoryError``) instead of swapping the machine
 * ``mesh``: extra MeshParams keywords (e.g. ``min_angle: 0``)
+* ``cache`` (optional folder): generated sets and deposited piles are kept
+  there with the timings measured when they were made (key: generator and
+  deposition parameters, seed, the project's stage-cache version and the
+  pymunk version), so a rerun for the mesh and solve rows repeats neither; rows
+  taken from it say ``cached``
 
 Every stage of every case runs in a fresh spawned process with BLAS limited to
 one thread; ``<stage>_cpu_s`` is that process's CPU time for the stage
@@ -32,6 +37,8 @@ memory exponent) and ``fit_points`` how many sizes entered; a slope above
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import logging
 import math
 import multiprocessing as mp
@@ -183,6 +190,9 @@ def run(config: dict) -> pd.DataFrame:
     limit_mib = float(config.get("memory_limit_GiB", 6.0)) * 1024.0
     as_limit = int(2 * limit_mib * 2 ** 20)
     base = isolated("idle", None, os.devnull, {})["peak_MiB"]
+    cache = Path(config["cache"]) if config.get("cache") else None
+    if cache is not None:
+        cache.mkdir(parents=True, exist_ok=True)
     rows = []
     done: dict[str, list] = {s: [] for s in ("mesh", "solve")}  # (n, peak) measured so far
     with tempfile.TemporaryDirectory(prefix="pfcmc-scaling-") as tmp:
@@ -190,15 +200,28 @@ def run(config: dict) -> pd.DataFrame:
         for window in windows:
             dep, area, gen = _params(config, window)
             for seed in seeds:
-                row = {"case": f"{dep.window[0]:g}x{dep.window[1]:g}", "seed": seed, "window_mm": row_window(dep),
+                row = {"case": f"{dep.window[0]:g}x{dep.window[1]:g}", "seed": seed, "window_mm": row_window(dep), "cached": False,
                        "preset": pname, "baseline_MiB": round(base)}
                 files = {s: str(tmp / f"{s}.pkl") for s in STAGES}
                 # generate + deposit, retried with a bigger set when the pile is short (make_packing's rule)
                 for attempt in range(1, dep.max_attempts + 1):
-                    g = isolated("generate", None, files["generate"], {"gen": _sized(gen, area), "seed": seed})
-                    if "error" in g:
-                        break
-                    d = isolated("deposit", files["generate"], files["deposit"], {"dep": dep})
+                    gp = _sized(gen, area)
+                    key = _key([repr(gp), repr(dep), seed, _code_version()])
+                    hit = cache / f"pile_{key}.pkl" if cache else None
+                    if hit is not None and hit.exists():
+                        g, d, blobs = pickle.loads(hit.read_bytes())
+                        for s_, b in blobs.items():
+                            Path(files[s_]).write_bytes(b)
+                        row["cached"] = True
+                    else:
+                        g = isolated("generate", None, files["generate"], {"gen": gp, "seed": seed})
+                        if "error" in g:
+                            break
+                        d = isolated("deposit", files["generate"], files["deposit"], {"dep": dep})
+                        if hit is not None and "error" not in d:
+                            blobs = {s_: Path(files[s_]).read_bytes() for s_ in ("generate", "deposit")
+                                     if Path(files[s_]).exists()}
+                            hit.write_bytes(pickle.dumps((g, d, blobs)))
                     if "short" not in d:
                         break
                     area *= d["short"] * 1.05
@@ -250,6 +273,20 @@ def run(config: dict) -> pd.DataFrame:
                                 + ("met" if fit[f"{s}_cpu_s"] <= GOAL_EXPONENT else "missed"
                                    if np.isfinite(fit[f"{s}_cpu_s"]) else "n/a"))
     return pd.concat([df, pd.DataFrame([fit])], ignore_index=True)
+
+
+def _key(obj) -> str:
+    return hashlib.sha1(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def _code_version() -> str:
+    """The project's stage-cache version (:data:`pfcmc.study.identity.CACHE_VERSION`, bumped when
+    the generator's or the deposition's results change) and the pymunk version."""
+    import pymunk
+
+    from ..study.identity import CACHE_VERSION
+
+    return f"cache{CACHE_VERSION}-pymunk{pymunk.version}"
 
 
 def row_window(dep) -> str:
