@@ -18,5 +18,7 @@ stages: [generate, deposit, measure, mesh, solve]
 preset: draft
 frequency: 10.0
 memory_limit_GiB: 6
+parallel: 4              # cases side by side up to the mesh (wall time only); solves one at a time
 # the mesher's sliver gate is off here (as in bench_fem): slivers are measured, not refused
 mesh: {min_angle: 0.0}
+cache: results/bench_scaling/cache

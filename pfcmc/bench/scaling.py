@@ -14,6 +14,9 @@ Config keys (``studies/bench_scaling.yaml``):
   it; the child also runs under an address-space limit of twice it, so a run
   that would exceed it fails (``MemoryError``) instead of swapping the machine
 * ``mesh``: extra MeshParams keywords (e.g. ``min_angle: 0``)
+* ``parallel`` (default 1): cases run side by side in generate .. mesh (each
+  stage is still its own process with its own CPU clock); the solves always
+  run one at a time, smallest first, for the memory guard
 * ``cache`` (optional folder): generated sets and deposited piles are kept
   there with the timings measured when they were made (key: generator and
   deposition parameters, seed, the project's stage-cache version and the
@@ -193,76 +196,31 @@ def run(config: dict) -> pd.DataFrame:
     cache = Path(config["cache"]) if config.get("cache") else None
     if cache is not None:
         cache.mkdir(parents=True, exist_ok=True)
-    rows = []
-    done: dict[str, list] = {s: [] for s in ("mesh", "solve")}  # (n, peak) measured so far
+    ctx = dict(cache=cache, base=base, stages=stages, pname=pname, limit_mib=limit_mib, as_limit=as_limit,
+               args={"mesh": mesh_p, "fem": fem_p, "frequency": freq})
+    done: dict[str, list] = {s: [] for s in ("mesh", "solve")}  # (n, peak above baseline) measured so far
+    cases = [(w, seed) for w in windows for seed in seeds]
     with tempfile.TemporaryDirectory(prefix="pfcmc-scaling-") as tmp:
         tmp = Path(tmp)
-        for window in windows:
-            dep, area, gen = _params(config, window)
-            for seed in seeds:
-                row = {"case": f"{dep.window[0]:g}x{dep.window[1]:g}", "seed": seed, "window_mm": row_window(dep), "cached": False,
-                       "preset": pname, "baseline_MiB": round(base)}
-                files = {s: str(tmp / f"{s}.pkl") for s in STAGES}
-                # generate + deposit, retried with a bigger set when the pile is short (make_packing's rule)
-                for attempt in range(1, dep.max_attempts + 1):
-                    gp = _sized(gen, area)
-                    key = _key([repr(gp), repr(dep), seed, _code_version()])
-                    hit = cache / f"pile_{key}.pkl" if cache else None
-                    if hit is not None and hit.exists():
-                        g, d, blobs = pickle.loads(hit.read_bytes())
-                        for s_, b in blobs.items():
-                            Path(files[s_]).write_bytes(b)
-                        row["cached"] = True
-                    else:
-                        g = isolated("generate", None, files["generate"], {"gen": gp, "seed": seed})
-                        if "error" in g:
-                            break
-                        d = isolated("deposit", files["generate"], files["deposit"], {"dep": dep})
-                        if hit is not None and "error" not in d:
-                            blobs = {s_: Path(files[s_]).read_bytes() for s_ in ("generate", "deposit")
-                                     if Path(files[s_]).exists()}
-                            hit.write_bytes(pickle.dumps((g, d, blobs)))
-                    if "short" not in d:
-                        break
-                    area *= d["short"] * 1.05
-                if "error" in g:
-                    d = {"error": "no set"}
-                row["attempts"] = attempt
-                row["n_particles"] = g.get("n_particles")
-                for s, r in (("generate", g), ("deposit", d)):
-                    _put(row, s, r, base)
-                row.update({k: d.get(k) for k in ("settled", "iterations", "steps", "n_pieces")})
-                ok = "error" not in d and "short" not in d
-                for s, src in (("measure", "deposit"), ("mesh", "deposit"), ("solve", "mesh")):
-                    if s not in stages:
-                        continue
-                    if not ok or (s == "solve" and "error" in row.get("_mesh", {"error": 1})):
-                        row[f"{s}_note"] = "skipped: no input"
-                        continue
-                    if s in done:
-                        pred = predicted_peak(*zip(*done[s]), row["n_particles"]) + base if done[s] else 0.0
-                        if pred > limit_mib:
-                            row[f"{s}_note"] = f"skipped: predicted peak {pred / 1024:.1f} GiB > limit"
-                            if s == "mesh":
-                                row["_mesh"] = {"error": "skipped"}
-                            continue
-                    args = {"mesh": mesh_p, "fem": fem_p, "frequency": freq}
-                    r = isolated(s, files[src], files[s], args, as_limit if s in done else None)
-                    _put(row, s, r, base)
-                    if s == "measure" and "error" not in r:
-                        row["n_in_window"] = r["n_in_window"]
-                    if s == "mesh":
-                        row["_mesh"] = r
-                        row["n_elements"] = r.get("n_elements")
-                    if s == "solve":
-                        row.update(ndof=r.get("ndof"), E_MPa=round(r["E_MPa"], 2) if "E_MPa" in r else None)
-                    if s in done and "error" not in r:
-                        done[s].append((row["n_particles"], max(r["peak_MiB"] - base, 1.0)))
-                row.pop("_mesh", None)
-                row["load_avg_1min"] = round(os.getloadavg()[0], 1)
-                log.info("bench scaling: %s", row)
-                rows.append(row)
-    df = pd.DataFrame(rows)
+        # phase 1: generate, deposit, measure, mesh of every case (``parallel`` cases at a time: each stage is
+        # its own process and measures its own CPU time, so running cases side by side only shortens the wall)
+        par = int(config.get("parallel", 1))
+        job = lambda i_c: _phase1(cases[i_c[0]], tmp / f"case{i_c[0]}", config, ctx, done)  # noqa: E731
+        if par > 1:
+            from concurrent.futures import ThreadPoolExecutor
+
+            with ThreadPoolExecutor(par) as ex:
+                out = list(ex.map(job, enumerate(cases)))
+        else:
+            out = [job(ic) for ic in enumerate(cases)]
+        # phase 2: solves one at a time, smallest first, so the memory guard extrapolates from measured sizes
+        for row, files in sorted(out, key=lambda rf: rf[0].get("n_particles") or 0):
+            if "solve" in stages:
+                _run_stage("solve", "mesh", row, files, ctx, done)
+            row.pop("_mesh", None)
+            log.info("bench scaling: %s", row)
+        rows = [r for r, _ in out]
+    df = pd.DataFrame(rows).drop(columns=["_ok"], errors="ignore")
     fit = {"case": "fit", "seed": "all", "preset": pname}
     for s in stages:
         for col in (f"{s}_cpu_s", f"{s}_peak_MiB"):
@@ -273,6 +231,78 @@ def run(config: dict) -> pd.DataFrame:
                                 + ("met" if fit[f"{s}_cpu_s"] <= GOAL_EXPONENT else "missed"
                                    if np.isfinite(fit[f"{s}_cpu_s"]) else "n/a"))
     return pd.concat([df, pd.DataFrame([fit])], ignore_index=True)
+
+
+def _phase1(case, folder: Path, config: dict, ctx: dict, done: dict):
+    window, seed = case
+    folder.mkdir(parents=True, exist_ok=True)
+    cache, base = ctx["cache"], ctx["base"]
+    dep, area, gen = _params(config, window)
+    row = {"case": f"{dep.window[0]:g}x{dep.window[1]:g}", "seed": seed, "window_mm": row_window(dep),
+           "cached": False, "preset": ctx["pname"], "baseline_MiB": round(base)}
+    files = {s: str(folder / f"{s}.pkl") for s in STAGES}
+    # generate + deposit, retried with a bigger set when the pile is short (make_packing's rule)
+    for attempt in range(1, dep.max_attempts + 1):
+        gp = _sized(gen, area)
+        key = _key([repr(gp), repr(dep), seed, _code_version()])
+        hit = cache / f"pile_{key}.pkl" if cache else None
+        if hit is not None and hit.exists():
+            g, d, blobs = pickle.loads(hit.read_bytes())
+            for s_, b in blobs.items():
+                Path(files[s_]).write_bytes(b)
+            row["cached"] = True
+        else:
+            g = isolated("generate", None, files["generate"], {"gen": gp, "seed": seed})
+            if "error" in g:
+                break
+            d = isolated("deposit", files["generate"], files["deposit"], {"dep": dep})
+            if hit is not None and "error" not in d:
+                blobs = {s_: Path(files[s_]).read_bytes() for s_ in ("generate", "deposit")
+                         if Path(files[s_]).exists()}
+                hit.write_bytes(pickle.dumps((g, d, blobs)))
+        if "short" not in d:
+            break
+        area *= d["short"] * 1.05
+    if "error" in g:
+        d = {"error": "no set"}
+    row["attempts"] = attempt
+    row["n_particles"] = g.get("n_particles")
+    for s, r in (("generate", g), ("deposit", d)):
+        _put(row, s, r, base)
+    row.update({k: d.get(k) for k in ("settled", "iterations", "steps", "n_pieces")})
+    row["_ok"] = "error" not in d and "short" not in d
+    for s, src in (("measure", "deposit"), ("mesh", "deposit")):
+        _run_stage(s, src, row, files, ctx, done)
+    row["load_avg_1min"] = round(os.getloadavg()[0], 1)
+    return row, files
+
+
+def _run_stage(s: str, src: str, row: dict, files: dict, ctx: dict, done: dict) -> None:
+    if s not in ctx["stages"]:
+        return
+    if not row.get("_ok") or (s == "solve" and "error" in row.get("_mesh", {"error": 1})):
+        row[f"{s}_note"] = "skipped: no input"
+        return
+    base = ctx["base"]
+    if s in done and done[s]:
+        pts = sorted(p for p in done[s] if p[0] < row["n_particles"])
+        pred = predicted_peak(*zip(*pts), row["n_particles"]) + base if pts else 0.0
+        if pred > ctx["limit_mib"]:
+            row[f"{s}_note"] = f"skipped: predicted peak {pred / 1024:.1f} GiB > limit"
+            if s == "mesh":
+                row["_mesh"] = {"error": "skipped"}
+            return
+    r = isolated(s, files[src], files[s], ctx["args"], ctx["as_limit"] if s in done else None)
+    _put(row, s, r, base)
+    if s == "measure" and "error" not in r:
+        row["n_in_window"] = r["n_in_window"]
+    if s == "mesh":
+        row["_mesh"] = r
+        row["n_elements"] = r.get("n_elements")
+    if s == "solve":
+        row.update(ndof=r.get("ndof"), E_MPa=round(r["E_MPa"], 2) if "E_MPa" in r else None)
+    if s in done and "error" not in r:
+        done[s].append((row["n_particles"], max(r["peak_MiB"] - base, 1.0)))
 
 
 def _key(obj) -> str:
