@@ -101,7 +101,7 @@ class FemParams:
         preconditioner at every frequency (see :func:`solve_system`).
     backend : "auto" | "superlu" | "pardiso"
         Sparse direct solver (:mod:`pfcmc.linsolve`): "auto" is MKL PARDISO
-        when the ``mkl`` package is installed (5-20x faster, measured in
+        when the ``mkl`` package is installed (10-20x less CPU time, measured in
         results/bench_solver.md), else SciPy's SuperLU. With "direct" the
         ordering and symbolic analysis are computed once and reused at every
         frequency (same sparsity pattern).

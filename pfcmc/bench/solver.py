@@ -134,7 +134,8 @@ def ngsolve_modulus(mesh, frequencies, params=None, mortar=None, aggregate=None,
         return ngs.Sym(ngs.Grad(w))
 
     a = ngs.BilinearForm(fes, symmetric=True)
-    a += params.thickness * (2 * mu * ngs.InnerProduct(eps(u), eps(v)) + lam * ngs.Trace(eps(u)) * ngs.Trace(eps(v))) * ngs.dx
+    a += params.thickness * (2 * mu * ngs.InnerProduct(eps(u), eps(v))
+                             + lam * ngs.Trace(eps(u)) * ngs.Trace(eps(v))) * ngs.dx
     f = ngs.LinearForm(fes)
     f += -params.amplitude * params.thickness * v[1] * ngs.ds("top")
     f.Assemble()
