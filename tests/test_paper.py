@@ -186,3 +186,21 @@ def test_paired_ratios_cancel_the_replicate_effect():
     assert paper.set_summary(ds).loc[0, "E_std_10Hz"] > 100  # the replicate factor shows in the plain std
     with pytest.raises(ConfigError):
         paper.paired_ratios(ds, {"friction": 0.40})  # names three sets
+
+
+def test_partial_dataset_planned_with_another_replicate_count(tmp_path):
+    import yaml
+
+    from pfcmc.study import run
+    from test_study_fakes import fake_table, study_dict
+
+    out = tmp_path / "fake"
+    full = run(study_dict(), out, jobs=1, stages=fake_table())  # 2 replicates
+    (out / "study.yaml").write_text(yaml.safe_dump(study_dict(replicates=1)))  # a later run asked for 1
+    y = tmp_path / "full.yaml"
+    y.write_text(yaml.safe_dump(study_dict()))
+    one = paper.partial_dataset(out)
+    both = paper.partial_dataset(out, y)
+    assert one.sizes["replicate"] == 1 and both.sizes["replicate"] == 2
+    assert (both["status"].values == "done").all()
+    np.testing.assert_array_equal(both["E_abs"].values, full["E_abs"].values)

@@ -379,16 +379,19 @@ def require_modulus(ds: xr.Dataset) -> None:
         raise ConfigError("E_abs", None, "a study with FEM results (|E*|)")
 
 
-def partial_dataset(out_dir) -> xr.Dataset:
+def partial_dataset(out_dir, study=None) -> xr.Dataset:
     """The Dataset of a study folder assembled from the sample records there
     now (samples not yet run are 'pending'), without writing anything: tables
-    of a study still running, or of one stopped before its end."""
+    of a study still running, or of one stopped before its end. ``study``: a
+    study file to plan with instead of ``<out_dir>/study.yaml`` (e.g. the
+    full replicate count when the folder's last run asked for fewer; sample
+    ids do not depend on the replicate count)."""
     from ..study.runner import plan
     from ..study.schema import load_study
     from ..study.store import assemble, read_records
 
     out = Path(out_dir)
-    y = out / "study.yaml"
+    y = out / "study.yaml" if study is None else Path(study)
     if not y.exists():
         raise ConfigError("result", str(out), "a study folder holding study.yaml (from `pfcmc run --out`)")
     p = plan(load_study(y))

@@ -26,6 +26,8 @@ def register(sub):
         q.add_argument("--notes-file", default=None, help="a Markdown file placed under the title (after --notes)")
         q.add_argument("--partial", action="store_true",
                        help="assemble the Dataset from the sample records of a study folder (running or stopped)")
+        q.add_argument("--study", default=None, help="with --partial: plan with this study file instead of "
+                       "<result>/study.yaml (e.g. its full replicate count)")
         if name == "sets":
             q.add_argument("--mesh-areas", action="store_true",
                            help="add the meshed mortar area (%% of window) from <result>/cache/mesh (a study folder)")
@@ -47,7 +49,7 @@ def _main(args) -> int:
     from ..analysis.lab import LabTable, paper_lab
     from ..errors import ConfigError
 
-    ds = paper.partial_dataset(args.result) if args.partial else paper.open_result(args.result)
+    ds = paper.partial_dataset(args.result, args.study) if args.partial else paper.open_result(args.result)
     notes = args.notes
     if args.notes_file:
         from pathlib import Path
