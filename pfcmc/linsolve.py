@@ -21,7 +21,8 @@ Backends (:data:`BACKENDS`)
     package ``mkl``; ``pypardiso`` depends on it and is not used itself: it
     only does real matrices). Complex symmetric matrices use ``mtype = 6``
     (the upper triangle only, Bunch-Kaufman pivoting), real SPD ones
-    ``mtype = 2`` (Cholesky); METIS nested-dissection ordering; 0-based CSR.
+    ``mtype = 2`` (Cholesky); minimum-degree ordering (:data:`PARDISO_ORDERING`);
+    0-based CSR.
     The analysis (ordering + symbolic factorisation, phase 11) is reused by
     :class:`Solver` for matrices with the same pattern (only phase 22 runs).
     PARDISO never stops on a zero pivot: it perturbs it (``iparm[13]`` counts
@@ -148,6 +149,13 @@ def resolve(backend: str) -> str:
     return backend
 
 
+#: PARDISO fill-reducing ordering (iparm[1]): 0 = minimum degree, 2 = METIS
+#: nested dissection. Minimum degree gave 4-5 % less fill and a 3x cheaper
+#: analysis on the P2 meshes of deposited samples (55k to 1.5M DOFs,
+#: results/bench_solver_ordering.md), so it is the default.
+PARDISO_ORDERING = {"md": 0, "metis": 2}
+_PARDISO_ORDERING = PARDISO_ORDERING["md"]
+
 _PARDISO_ERRORS = {
     -1: "input inconsistent", -2: "not enough memory", -3: "reordering problem",
     -4: "zero pivot, numerical factorisation or iterative refinement problem",
@@ -175,7 +183,7 @@ class _Pardiso:
         self.iparm = np.zeros(64, np.int32)
         ip = self.iparm
         ip[0] = 1  # no solver defaults
-        ip[1] = 2  # METIS nested dissection
+        ip[1] = _PARDISO_ORDERING
         ip[7] = 0  # iterative refinement: automatic (only after perturbed pivots)
         ip[9] = 8 if self.mtype == 6 else 7  # pivot perturbation 1e-8 / 1e-7 (MKL defaults)
         ip[10] = 0  # no scaling (Hermitian part positive definite: not needed)

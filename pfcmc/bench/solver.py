@@ -15,7 +15,8 @@ Config keys (studies/bench_solver.yaml):
     frequencies : list of Hz
     cases : list of {window: [w, h] or null, presets: [...], backends: [...],
             threads: [...], analysis: ["fresh", "reuse"], strategies:
-            ["direct", "reuse"], ngsolve: bool}
+            ["direct", "reuse"], orderings: ["md", "metis"] (PARDISO; default
+            linsolve's), ngsolve: bool}
     mesh : extra MeshParams keywords (as bench_fem)
 
 Every row runs in a fresh spawned process (``peak_MiB`` is its peak
@@ -181,6 +182,7 @@ def _child(mesh_bytes, order: int, freqs, job: dict) -> dict:
     threads = int(job.get("threads", 1))
     os.environ["MKL_NUM_THREADS"] = str(threads)
     with threadpool_limits(threads):
+        from .. import linsolve
         from ..fem import FemParams, assemble, solve_system
         from ..linsolve import Solver
         from ..materials import paper_mortar
@@ -189,6 +191,8 @@ def _child(mesh_bytes, order: int, freqs, job: dict) -> dict:
             return {"peak_MiB": _rss_MiB()}
         m = pickle.loads(mesh_bytes)
         fp = FemParams(order=order)
+        if "ordering" in job:
+            linsolve._PARDISO_ORDERING = linsolve.PARDISO_ORDERING[job["ordering"]]
         if job["kind"] == "ngsolve":
             c0, t0 = _cpu(), time.perf_counter()
             E, info = ngsolve_modulus(m, freqs, fp, inverse=job.get("inverse", "sparsecholesky"))
@@ -266,12 +270,17 @@ def _jobs(case: dict) -> list[dict]:
             analyses = ["reuse"] if strategy == "reuse" else list(case.get("analysis", ["fresh", "reuse"]))
             if backend == "superlu" and strategy == "direct":
                 analyses = ["fresh"]  # SciPy's SuperLU cannot keep an analysis (pfcmc.linsolve)
+            orderings = list(case.get("orderings", [None])) if backend == "pardiso" else [None]
             for th in threads:
                 for an in analyses:
-                    if strategy == "reuse" and th != threads[0]:
-                        continue
-                    jobs.append({"kind": "linear", "strategy": strategy, "backend": backend, "threads": th,
-                                 "analysis": an})
+                    for order in orderings:
+                        if strategy == "reuse" and th != threads[0]:
+                            continue
+                        job = {"kind": "linear", "strategy": strategy, "backend": backend, "threads": th,
+                               "analysis": an}
+                        if order is not None:
+                            job["ordering"] = order
+                        jobs.append(job)
     if case.get("ngsolve", False):
         try:
             import ngsolve  # noqa: F401
@@ -317,6 +326,7 @@ def run(config: dict) -> pd.DataFrame:
                         "seed": seed, "window_mm": win, "preset": name, "order": fp.order,
                         "n_elements": m.n_elements, "ndof": r["ndof"], "strategy": job["strategy"],
                         "backend": job["backend"], "threads": job["threads"], "analysis": job["analysis"],
+                        **({"ordering": job["ordering"]} if "ordering" in job else {}),
                         "assemble_s": round(r["assemble_s"], 2),
                         "analyse_s": _r(r.get("analyse_s", np.nan)),
                         "factor_s": _r(r.get("factor_s", np.nan)),
