@@ -7,6 +7,8 @@
 # NGSolve (own P2 space, assembly and sparse Cholesky) on the same mesh.
 # Each row in a fresh process: peak_MiB includes the assembled system.
 # Rebuild: .venv/bin/pfcmc bench studies/bench_solver.yaml
+# results/bench_solver.md was measured with PARDISO's METIS ordering; the default
+# is minimum degree since (results/bench_solver_ordering.md: 5-20 % less CPU).
 kind: benchmark
 benchmark: solver
 seeds: [0]
