@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 #: bump when a stage's cached format or meaning changes
-CACHE_VERSION = 2  # 2: size-independent mesh geometry, spatial-hash deposition
+CACHE_VERSION = 3  # 2: size-independent mesh geometry, spatial-hash deposition; 3: whole-segment bridge rule, window-edge snap, new draft/standard sizes
 
 
 def _canon(obj):
