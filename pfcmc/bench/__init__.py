@@ -39,8 +39,11 @@ def load_config(path) -> dict:
 
 
 def available() -> list[str]:
+    """Benchmark kinds: the modules of this package that define ``run(cfg)`` (helpers such as
+    ``box2d_scene`` do not)."""
     here = Path(__file__).parent
-    return sorted(p.stem for p in here.glob("*.py") if not p.stem.startswith("_"))
+    return sorted(p.stem for p in here.glob("*.py")
+                  if not p.stem.startswith("_") and "\ndef run(" in p.read_text())
 
 
 def machine() -> str:
