@@ -5,7 +5,8 @@
 # procedure (LMGC90 dropped bare aggregates). Chosen before running it, on the
 # physical argument of results/closing_radius.md (a contact radius of t assumes
 # films that never thin at a contact); not a fit: the default stays t until a
-# study of both radii on full windows decides. Runs at the current mesh
+# study of both radii on full windows decides. Started 2026-12-14 and stopped (README: 2 of the first 3
+# frictionless windows failed the mesh quality gate; 8-9 min per window). Runs at the current mesh
 # (cache version 3), so compare it with paper_calibration.md knowing that
 # draft changed (+2.2 % from reference now, about +9 % then).
 # Calibration of the paper (paper.md, "Calibration in the paper"):
