@@ -457,9 +457,8 @@ def _size_fields(gmsh, on_stone, cls, levels, line_tags, length, params: MeshPar
     sel = on_stone if np.any(on_stone) else np.ones(len(line_tags), bool)
     groups = [(sel & ~edge, params.h_free_eff), (sel & edge, params.h_mortar)] \
         if params.h_free_eff > params.h_mortar else [(sel, params.h_mortar)]
-    for sel_k, h0 in groups:
-        if not np.any(sel_k):
-            continue
+    def graded(sel_k, h0):
+        """Size h0 on the selected curves, growing at ``grading`` to h_stone."""
         d = fld.add("Distance")
         fld.setNumbers(d, "CurvesList", line_tags[sel_k].tolist())
         fld.setNumber(d, "Sampling", sampling(sel_k, h0))
@@ -470,18 +469,12 @@ def _size_fields(gmsh, on_stone, cls, levels, line_tags, length, params: MeshPar
         fld.setNumber(th, "DistMin", 0.0)
         fld.setNumber(th, "DistMax", (params.h_stone - h0) / slope)
         fields.append(th)
+
+    for sel_k, h0 in groups:
+        if np.any(sel_k):
+            graded(sel_k, h0)
     for k in np.unique(cls[cls >= 0]):
-        hk = float(levels[k])
-        d = fld.add("Distance")
-        fld.setNumbers(d, "CurvesList", line_tags[cls == k].tolist())
-        fld.setNumber(d, "Sampling", sampling(cls == k, hk))
-        th = fld.add("Threshold")
-        fld.setNumber(th, "InField", d)
-        fld.setNumber(th, "SizeMin", hk)
-        fld.setNumber(th, "SizeMax", params.h_stone)
-        fld.setNumber(th, "DistMin", 0.0)
-        fld.setNumber(th, "DistMax", (params.h_stone - hk) / slope)
-        fields.append(th)
+        graded(cls == k, float(levels[k]))
     m = fld.add("Min")
     fld.setNumbers(m, "FieldsList", fields)
     fld.setAsBackgroundMesh(m)

@@ -14,12 +14,11 @@ import math
 
 import numpy as np
 import pytest
-import shapely
 
-from pfcmc import geometry as geo
 from pfcmc.aggregates import AggregateSet
-from pfcmc.deposit import DepositParams, adaptive_step, adaptive_step_cap, core_overlaps, deposit
-from pfcmc.deposit_sets import random_set
+from pfcmc.deposit import DepositParams, adaptive_step, adaptive_step_cap, deposit
+
+from _pile_compare import assert_same_packing
 from pfcmc.errors import ConfigError
 from pfcmc.units import GRAVITY_MM_S2
 
@@ -68,25 +67,5 @@ def test_dropped_square_rests_where_the_fixed_step_puts_it():
     assert d.simulated_time <= d.steps * max(adaptive_step_cap(slop), d.dt) + 1e-12
 
 
-def _fraction(pk, y0, y1):
-    band = shapely.box(0.0, y0, pk.box_width, y1)
-    return shapely.union_all(geo.to_shapely(pk.polygons)).intersection(band).area / band.area
-
-
 def test_adaptive_keeps_packing_fraction_and_overlaps():
-    W = 30.0
-    res = {False: [], True: []}
-    for seed in range(3):
-        aggs = random_set(60, 200 + seed, box_width=W, concave=True)
-        for ad in res:
-            p = DepositParams(box_width=W, window=(W, 4.0), floor_margin=2.0, max_time=0.8, friction=0.4,
-                              adaptive_dt=ad)
-            pk = deposit(aggs, p)
-            tol = p.tolerance(pk.diagnostics.min_width)
-            _, depth = core_overlaps(pk.polygons)
-            assert (depth.max() if len(depth) else 0.0) <= tol
-            assert pk.diagnostics.settled
-            res[ad].append(_fraction(pk, 3.0, pk.diagnostics.surface - 3.0))
-    a, b = np.array(res[False]), np.array(res[True])
-    noise = np.hypot(a.std(ddof=1), b.std(ddof=1)) / np.sqrt(len(a))
-    assert abs(a.mean() - b.mean()) < max(3 * noise, 0.01), res
+    assert_same_packing("adaptive_dt", (False, True))

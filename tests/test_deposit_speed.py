@@ -22,12 +22,13 @@ from pfcmc.deposit import (
     DepositParams,
     _space,
     add_particle,
-    core_overlaps,
     deposit,
     hash_cell_size,
     use_broadphase,
 )
 from pfcmc.deposit_sets import random_set
+
+from _pile_compare import assert_same_packing
 from pfcmc.errors import ConfigError, GeometryError
 
 
@@ -128,29 +129,9 @@ def test_hash_and_tree_find_the_same_contacts():
     assert hashed == tree
 
 
-def _fraction(pk, lo, hi):
-    band = shapely.box(0, lo, pk.box_width, hi)
-    return shapely.union_all(geo.to_shapely(pk.polygons)).intersection(band).area / band.area
-
-
 def test_hash_keeps_packing_fraction_and_overlaps():
     """Same sets, both broadphases: packing fractions agree within noise, overlaps in tolerance."""
-    W = 30.0
-    res = {"tree": [], "hash": []}
-    for seed in range(3):
-        aggs = random_set(60, 200 + seed, box_width=W, concave=True)
-        for bp in res:
-            p = DepositParams(box_width=W, window=(W, 4.0), floor_margin=2.0, max_time=0.8, friction=0.4,
-                              broadphase=bp)
-            pk = deposit(aggs, p)
-            tol = p.tolerance(pk.diagnostics.min_width)
-            _, depth = core_overlaps(pk.polygons)
-            assert (depth.max() if len(depth) else 0.0) <= tol
-            assert pk.diagnostics.settled
-            res[bp].append(_fraction(pk, 3.0, pk.diagnostics.surface - 3.0))
-    a, b = np.array(res["tree"]), np.array(res["hash"])
-    noise = np.hypot(a.std(ddof=1), b.std(ddof=1)) / np.sqrt(len(a))
-    assert abs(a.mean() - b.mean()) < max(3 * noise, 0.01), res
+    assert_same_packing("broadphase", ("tree", "hash"))
 
 
 # ---------------------------------------------------------------- fewest pieces

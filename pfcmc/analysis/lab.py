@@ -99,6 +99,20 @@ class LabTable:
             raise ConfigError("lab", d, "a mapping with frequency, mean and std lists") from None
 
 
+def lab_from_file(path, field: str = "--lab") -> LabTable:
+    """A laboratory table from a YAML file (:meth:`LabTable.from_mapping`);
+    ConfigError naming ``field`` when the file does not exist."""
+    import yaml
+
+    from ..errors import ConfigError
+
+    try:
+        with open(path) as fh:
+            return LabTable.from_mapping(yaml.safe_load(fh))
+    except FileNotFoundError:
+        raise ConfigError(field, path, "an existing YAML file") from None
+
+
 def paper_lab() -> LabTable:
     """The paper's laboratory table as printed (means 1294/1579/1596, std
     118/148/176 MPa at 4/10/16 Hz, 4 specimens)."""

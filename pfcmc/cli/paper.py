@@ -43,10 +43,9 @@ def register(sub):
 
 
 def _main(args) -> int:
-    import yaml
 
     from ..analysis import paper
-    from ..analysis.lab import LabTable, paper_lab
+    from ..analysis.lab import lab_from_file, paper_lab
     from ..errors import ConfigError
 
     ds = paper.partial_dataset(args.result, args.study) if args.partial else paper.open_result(args.result)
@@ -66,11 +65,7 @@ def _main(args) -> int:
         paper.require_modulus(ds)
         lab = paper_lab()
         if args.lab:
-            try:
-                with open(args.lab) as fh:
-                    lab = LabTable.from_mapping(yaml.safe_load(fh))
-            except FileNotFoundError:
-                raise ConfigError("--lab", args.lab, "an existing YAML file") from None
+            lab = lab_from_file(args.lab)
         md, csv = paper.write_band_tables(ds, args.out, args.title, lab, args.conf, notes)
     else:
         mesh = paper.mesh_areas(args.result) if args.mesh_areas else None

@@ -25,19 +25,12 @@ def _main(args) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
-    import yaml
-
-    from ..analysis.lab import LabTable, paper_lab
-    from ..errors import ConfigError
+    from ..analysis.lab import lab_from_file, paper_lab
     from ..report import ReportParams, build_report
 
     lab = paper_lab()
     if args.lab:
-        try:
-            with open(args.lab) as fh:
-                lab = LabTable.from_mapping(yaml.safe_load(fh))
-        except FileNotFoundError:
-            raise ConfigError("--lab", args.lab, "an existing YAML file") from None
+        lab = lab_from_file(args.lab)
     params = ReportParams(lab=lab, e_required=args.e_required, frequency=args.frequency, conf=args.conf,
                           target_cov=args.target_cov, n_boot=args.n_boot, n_boot_gof=args.n_boot_gof,
                           delta=not args.no_delta, seed=args.seed, figures=not args.no_figures)
