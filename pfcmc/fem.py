@@ -519,14 +519,10 @@ def _factor(K, backend: str = "superlu", threads: int | None = None):
     K = Ka + G Km with Ka, Km symmetric positive (semi)definite and
     Re G, Im G >= 0 has a positive-definite Hermitian part, so a symmetric
     factorisation without pivoting is stable (real SPD matrices as a special
-    case). The default stays SuperLU for callers that pass no backend
-    (:mod:`pfcmc.timedomain`).
+    case). Callers pass ``FemParams.backend``; the SuperLU default is for
+    direct calls only.
     """
     return factorize(K, backend, threads)
-
-
-def _direct(K, f, backend: str = "superlu", threads: int | None = None):
-    return _factor(K, backend, threads).solve(f)
 
 
 def solve_system(system: System, G: Sequence[complex], params: FemParams = FemParams()):
