@@ -514,6 +514,41 @@ def _shell_penetration(bodies) -> float:
 # ---------------------------------------------------------------------------
 # the stage
 # ---------------------------------------------------------------------------
+
+class SettleWindow:
+    """The settling rule of :func:`deposit`, shared with the Box2D comparison
+    (:mod:`pfcmc.bench.box2d_scene`) so both engines stop on the same test.
+
+    Each sample takes the bodies' speed bound ``|v| + |omega| r`` (``r`` the
+    body's largest vertex radius plus its film); the pile is settled when the
+    last ``n_window`` samples' mean speeds average below ``v_settle`` and no
+    sample's largest speed reached ``10 v_settle``. Speeds in mm/s.
+    """
+
+    def __init__(self, n_window: int, v_settle: float, radius: np.ndarray):
+        self.n_window, self.v_settle, self.radius = n_window, v_settle, radius
+        self.means: deque = deque(maxlen=n_window)
+        self.maxes: deque = deque(maxlen=n_window)
+        self.max_speed_run = 0.0
+
+    def sample(self, vel: np.ndarray, om: np.ndarray, t: float, engine: str = "rigid-body") -> bool:
+        """Record one sample at simulated time ``t`` [s]; whether the pile is settled.
+        DepositionError on non-finite velocities (a diverged run)."""
+        if not (np.all(np.isfinite(vel)) and np.all(np.isfinite(om))):
+            raise DepositionError(f"the {engine} run diverged (non-finite velocity) at t = {t:.4f} s")
+        speed = np.hypot(vel[:, 0], vel[:, 1]) + np.abs(om) * self.radius
+        self.means.append(float(speed.mean()))
+        self.maxes.append(float(speed.max()))
+        self.max_speed_run = max(self.max_speed_run, self.maxes[-1])
+        return (len(self.means) == self.n_window and np.mean(self.means) < self.v_settle
+                and max(self.maxes) < 10 * self.v_settle)
+
+    @property
+    def residual(self) -> float:
+        """Mean speed over the last window, mm/s."""
+        return float(np.mean(self.means))
+
+
 def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
     """Drop ``aggregates`` under gravity, let them settle and saw the window.
 
@@ -577,10 +612,9 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
     per_overlap = max(1, int(round(params.overlap_every / (per * dt))))
     n_window = max(1, int(math.ceil(params.settle_time / (per * dt))))
     max_steps = int(math.ceil(params.max_time / dt))
-    means: deque = deque(maxlen=n_window)
-    maxes: deque = deque(maxlen=n_window)
+    window = SettleWindow(n_window, v_settle, radius)
     steps, samples, settled = 0, 0, False
-    max_pen_run, max_speed_run = 0.0, 0.0
+    max_pen_run = 0.0
     h, t_sim = dt, 0.0  # current step, simulated time
     h_cap = adaptive_step_cap(slop) if params.adaptive_dt else dt
     while (steps < max_steps) if not params.adaptive_dt else (t_sim < params.max_time * (1 - 1e-12)):
@@ -593,27 +627,22 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
         samples += 1
         vel = np.array([tuple(b.velocity) for b in bodies]).reshape(-1, 2)
         om = np.array([b.angular_velocity for b in bodies])
-        if not (np.all(np.isfinite(vel)) and np.all(np.isfinite(om))):
-            raise DepositionError(f"the rigid-body run diverged (non-finite velocity) at t = {t_sim:.4f} s")
-        speed = np.hypot(vel[:, 0], vel[:, 1]) + np.abs(om) * radius
-        means.append(float(speed.mean()))
-        maxes.append(float(speed.max()))
-        max_speed_run = max(max_speed_run, maxes[-1])
+        now_settled = window.sample(vel, om, t_sim)
         if params.adaptive_dt:
-            h_new = adaptive_step(maxes[-1], w_min, dt, h_cap, params)
+            h_new = adaptive_step(window.maxes[-1], w_min, dt, h_cap, params)
             if h_new != h:
                 h = h_new
                 space.collision_bias = (1.0 - BIAS_PER_STEP) ** (1.0 / h)
                 per = max(1, int(round(params.sample_every / h)))
         if samples % per_overlap == 0:
             max_pen_run = max(max_pen_run, _shell_penetration(bodies))
-        if len(means) == n_window and np.mean(means) < v_settle and max(maxes) < 10 * v_settle:
+        if now_settled:
             settled = True
             break
     ke = float(0.5 * (mass * (vel ** 2).sum(axis=1) + inertia * om ** 2).sum())  # kg mm^2/s^2
     pen_end = _shell_penetration(bodies)
     max_pen_run = max(max_pen_run, pen_end)
-    residual = float(np.mean(means))
+    residual = window.residual
     pos, ang = _poses(bodies)
     polys = tuple(_world(locals_[i], pos[i], ang[i]) for i in range(n))
 
@@ -663,7 +692,7 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
         settle_speed=v_settle,
         max_shell_penetration=pen_end,
         max_shell_penetration_run=max_pen_run,
-        max_speed_run=max_speed_run,
+        max_speed_run=window.max_speed_run,
         kinetic_energy=ke * 1e-6,  # kg mm^2/s^2 -> J
         surface=surface,
         n_pieces=pieces,

@@ -47,7 +47,6 @@ from __future__ import annotations
 import logging
 import math
 import time
-from collections import deque
 
 import numpy as np
 import shapely
@@ -58,6 +57,7 @@ from ..decompose import convex_pieces, min_convex_pieces
 from ..deposit import (
     DepositParams,
     PileTooShort,
+    SettleWindow,
     core_overlaps,
     free_surface,
     min_width,
@@ -183,9 +183,8 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
     per = max(1, int(round(params.sample_every / dt)))
     n_window = max(1, int(math.ceil(params.settle_time / (per * dt))))
     max_steps = int(math.ceil(params.max_time / dt))
-    means: deque = deque(maxlen=n_window)
-    maxes: deque = deque(maxlen=n_window)
-    steps, settled, max_speed_run = 0, False, 0.0
+    window = SettleWindow(n_window, v_settle, radius)
+    steps, settled = 0, False
     while steps < max_steps:
         k = min(per, max_steps - steps)
         for _ in range(k):
@@ -193,13 +192,7 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
         steps += k
         vel = np.array([tuple(b.linearVelocity) for b in bodies]).reshape(-1, 2)
         om = np.array([b.angularVelocity for b in bodies])
-        if not (np.all(np.isfinite(vel)) and np.all(np.isfinite(om))):
-            raise DepositionError(f"the Box2D run diverged at t = {steps * dt:.4f} s")
-        speed = np.hypot(vel[:, 0], vel[:, 1]) + np.abs(om) * radius
-        means.append(float(speed.mean()))
-        maxes.append(float(speed.max()))
-        max_speed_run = max(max_speed_run, maxes[-1])
-        if len(means) == n_window and np.mean(means) < v_settle and max(maxes) < 10 * v_settle:
+        if window.sample(vel, om, steps * dt, engine="Box2D"):
             settled = True
             break
     polys = []
@@ -217,10 +210,10 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
         steps=steps, simulated_time=steps * dt, dt=dt,
         max_overlap=float(depth.max()) if len(depth) else 0.0,
         max_wall_penetration=float(max(-lo[0], hi[0] - W, -lo[1], 0.0)),
-        residual_speed=float(np.mean(means)), settled=settled,
+        residual_speed=window.residual, settled=settled,
         wall_time=time.perf_counter() - t0, cpu_time=time.process_time() - c0,
         iterations=iters, collision_slop=float(B.b2_linearSlop), overlap_tol=tol, settle_speed=v_settle,
-        max_shell_penetration=float("nan"), max_shell_penetration_run=float("nan"), max_speed_run=max_speed_run,
+        max_shell_penetration=float("nan"), max_shell_penetration_run=float("nan"), max_speed_run=window.max_speed_run,
         surface=surface, n_pieces=n_fix, min_width=w_min,
     )
     ww, wh = params.window
