@@ -7,11 +7,9 @@ given closing against an independent shapely construction (closing 0 = the
 plain film union) and the monotonicity of a closing with a growing disk
 (mortar area and |E*| can only grow).
 
-If pfcmc.study.identity.stage_inputs ever stops passing the field on, the
-schema refuses a set closing (otherwise the mesh stage would silently ignore
-it and two closings would share one cache entry). The fixture
-``passes_closing`` makes the tests that need the field independent of that
-(it adds the field only where stage_inputs does not).
+pfcmc.study.identity.stage_inputs hands a set closing to the mesh stage's
+key (otherwise the mesh stage would silently share one cache entry between
+two closings): tested on the real identity below.
 """
 from __future__ import annotations
 
@@ -21,28 +19,10 @@ import shapely
 
 from pfcmc.errors import ConfigError
 from pfcmc.mesh import PHASE_MORTAR
-from pfcmc.study import identity
-from pfcmc.study import schema as schema_mod
 from pfcmc.study.runner import plan
 from pfcmc.study.schema import Coating, parse_study
 from pfcmc.study.stages import mesh_real
 from test_mesh import T, packing
-
-_ORIGINAL = identity.stage_inputs
-
-
-def _with_closing(resolved, outputs, replicate):
-    out = _ORIGINAL(resolved, outputs, replicate)
-    c = resolved["coating"].get("closing")
-    if c is not None and "closing" not in out["mesh"]:
-        out["mesh"] = {**out["mesh"], "closing": c}
-    return out
-
-
-@pytest.fixture
-def passes_closing(monkeypatch):
-    monkeypatch.setattr(identity, "stage_inputs", _with_closing)
-
 
 def study(closing=None, grid=None):
     coat = {"thickness": T} if closing is None else {"thickness": T, "closing": closing}
@@ -62,25 +42,20 @@ def test_unset_closing_is_not_dumped_and_keeps_mesh_inputs():
     assert s.inputs["mesh"] == {"film": T, "preset": "draft"}
 
 
-def test_real_identity_either_passes_closing_or_the_schema_refuses_it():
-    if schema_mod._mesh_key_has_closing():
-        a, b = plan(study(0.0)).samples[0], plan(study(T)).samples[0]
-        assert a.keys["mesh"] != b.keys["mesh"]
-    else:
-        with pytest.raises(ConfigError) as e:
-            study(0.0)
-        assert e.value.field.startswith("coating")
-        assert "closing" in e.value.allowed
+def test_real_identity_passes_closing_to_the_mesh_key():
+    a, b = plan(study(0.0)).samples[0], plan(study(T)).samples[0]
+    assert a.keys["mesh"] != b.keys["mesh"]
+    assert a.inputs["mesh"]["closing"] == 0.0 and b.inputs["mesh"]["closing"] == T
 
 
 @pytest.mark.parametrize("bad", [-0.01, 10.0, "wide"])
-def test_invalid_closing_names_the_field(passes_closing, bad):
+def test_invalid_closing_names_the_field(bad):
     with pytest.raises(ConfigError) as e:
         study(bad)
     assert e.value.field == "coating.closing"
 
 
-def test_set_closing_enters_mesh_key_only(passes_closing):
+def test_set_closing_enters_mesh_key_only():
     p = plan(study(0.03, grid={"coating.closing": [0.0, 0.03, 0.06]}))
     s0, s1, s2 = p.samples
     assert [s.inputs["mesh"]["closing"] for s in p.samples] == [0.0, 0.03, 0.06]

@@ -144,13 +144,6 @@ class Coating(_Model):
         "To vary it in `parameters`, give a base value here (an unset closing is not a parameter path)",
     )
 
-    @model_validator(mode="after")
-    def _closing_reaches_the_mesh_key(self):
-        if self.closing is not None and not _mesh_key_has_closing():
-            raise ValueError("coating.closing is not passed to the mesh stage's cache key by "
-                             "pfcmc.study.identity.stage_inputs in this version; leave it unset (t / 2)")
-        return self
-
     @model_serializer(mode="wrap")
     def _dump(self, handler):
         # An unset closing is left out of the dump, so that a study which does
@@ -160,22 +153,6 @@ class Coating(_Model):
         if isinstance(d, dict) and d.get("closing", 0) is None:
             del d["closing"]
         return d
-
-
-def _mesh_key_has_closing() -> bool:
-    """Whether :func:`pfcmc.study.identity.stage_inputs` hands ``coating.closing``
-    to the mesh stage (and so to its cache key). A closing the mesh stage would
-    silently ignore, or that two studies would share one cache entry for,
-    must be refused rather than run."""
-    from . import identity
-
-    probe = {"mixture": {}, "deposition": {"box": [1.0, 1.0], "window": [1.0, 1.0]},
-             "coating": {"thickness": 0.06, "contact_tol": 0.0, "closing": 0.0123},
-             "fem": {"preset": "draft"}}
-    try:
-        return identity.stage_inputs(probe, {}, 0)["mesh"].get("closing") == 0.0123
-    except (KeyError, TypeError):
-        return False
 
 
 class Fem(_Model):
