@@ -91,15 +91,25 @@ class PlanarGraph:
 
     def face_polygons(self) -> list:
         """Faces as shapely polygons (window-local coordinates)."""
-        out = []
-        for rings in self.loops:
-            shell = self.points[rings[0]]
-            holes = [self.points[r] for r in rings[1:]]
-            out.append(shapely.Polygon(shell, holes))
-        return out
+        return list(self._face_polygon_array())
+
+    def _face_polygon_array(self) -> np.ndarray:
+        """Faces as an object array of polygons, built in two vectorised calls.
+
+        Same polygons, bit for bit, as ``shapely.Polygon(shell, holes)`` per face:
+        each ring gets its point coordinates and is closed by repeating its first point.
+        """
+        if not self.loops:
+            return np.empty(0, dtype=object)
+        rings = [r for rr in self.loops for r in rr]
+        ring_len = np.fromiter((len(r) for r in rings), np.int64, len(rings))
+        face_of_ring = np.repeat(np.arange(len(self.loops)), [len(rr) for rr in self.loops])
+        xy = self.points[np.concatenate(rings)]
+        lr = shapely.linearrings(xy, indices=np.repeat(np.arange(len(rings)), ring_len))
+        return shapely.polygons(lr, indices=face_of_ring)
 
     def face_areas(self) -> np.ndarray:
-        return shapely.area(np.array(self.face_polygons(), dtype=object))
+        return shapely.area(self._face_polygon_array())
 
 
 def _explode(geoms, ids=None):
@@ -236,7 +246,7 @@ def bridges(stones, ids, t: float, tol: float = 0.0):
 
 
 def coated_region(stones, ids, t: float, width: float, height: float, closing: float,
-                  film_margin: float | None, snap: float, edge_snap: float = 0.0):
+                  film_margin: float | None, snap: float, edge_snap: float = 0.0, stones_union=None):
     """Stones plus mortar, in window-local coordinates (see module doc, steps 3-4).
 
     Depends on the stones and the physical parameters only (t, closing,
@@ -255,9 +265,10 @@ def coated_region(stones, ids, t: float, width: float, height: float, closing: f
     bridge zone or loaded edge carries almost no load (issue 5); removing it
     is an approximation whose effect on |E*| the fidelity study measures.
     Every bridge zone is kept whole, so no bridge is cut from its stones.
+    ``stones_union``: ``shapely.union_all(stones)`` when the caller has it already.
     """
     win = shapely.box(0.0, 0.0, width, height)
-    stones_u = shapely.union_all(stones)
+    stones_u = shapely.union_all(stones) if stones_union is None else stones_union
     coated = coating.coated_union(list(stones), t, None)
     br = bridges(stones, ids, t, snap) if (closing > 0 or film_margin is not None) else None
     if closing > 0 and not br.is_empty:
@@ -315,6 +326,35 @@ def _gaps(stones, ids, seg_mid, on_stone_owner, t, seg_ends=None):
     return gap
 
 
+def _face_loops(faces, pts0: np.ndarray) -> list:
+    """Point ids (rows of ``pts0``, unique rows sorted as ``np.unique(axis=0)`` gives them) of each
+    face's exterior ring then holes, not closed; every ring vertex must be a row of ``pts0``.
+
+    One vectorised lookup: ``np.unique`` of the ring vertices stacked under ``pts0``
+    leaves ``pts0`` unchanged (same rows, same order; equal coordinates are equal
+    rows, as for a dict of coordinate tuples, -0.0 == 0.0), and its inverse indexes it.
+    """
+    if len(faces) == 0:
+        return []
+    rings, face_of_ring = shapely.get_rings(faces, return_index=True)
+    xy, ring_of = shapely.get_coordinates(rings, return_index=True)
+    n_ring = np.bincount(ring_of, minlength=len(rings))
+    last = np.cumsum(n_ring) - 1
+    open_ = np.ones(len(xy), bool)
+    open_[last] = False  # drop each ring's closing point
+    xy, ring_of = xy[open_], ring_of[open_]
+    u, inv = np.unique(np.vstack([pts0, xy]), axis=0, return_inverse=True)
+    inv = inv.ravel()
+    if len(u) != len(pts0):
+        raise KeyError("a face vertex is not a point of the noded linework")
+    ids = inv[len(pts0):].astype(np.int64)
+    bounds = np.cumsum(n_ring - 1)
+    loops = [[] for _ in range(len(faces))]
+    for r, f in enumerate(face_of_ring.tolist()):
+        loops[f].append(ids[bounds[r] - (n_ring[r] - 1):bounds[r]].copy())
+    return loops
+
+
 def planar_graph(stones, ids, coated, width: float, height: float, t: float,
                  min_face_area: float, snap: float, origin=(0.0, 0.0), gap_from: str = "segment") -> PlanarGraph:
     """Node all boundaries, polygonize, label faces (module doc, step 5)."""
@@ -350,15 +390,7 @@ def planar_graph(stones, ids, coated, width: float, height: float, t: float,
     n_air = int(np.sum(~keep))
     faces, phase, particle = faces[keep], phase[keep], particle[keep]
 
-    key = {tuple(p): i for i, p in enumerate(pts0.tolist())}
-    loops = []
-    for f in faces:
-        rings = [shapely.get_exterior_ring(f)] + list(shapely.get_interior_ring(f, np.arange(shapely.get_num_interior_rings(f))))
-        loop = []
-        for r in rings:
-            c = shapely.get_coordinates(r)[:-1]
-            loop.append(np.array([key[tuple(q)] for q in c.tolist()], dtype=np.int64))
-        loops.append(loop)
+    loops = _face_loops(faces, pts0)
 
     # which segments lie on a stone boundary, and whose
     mid = 0.5 * (pts[seg[:, 0]] + pts[seg[:, 1]])
@@ -390,9 +422,66 @@ def _segment_lookup(graph: PlanarGraph) -> dict:
     return {(int(a), int(b)): i for i, (a, b) in enumerate(graph.segments.tolist())}
 
 
+def _ring_edges(loops):
+    """All face rings concatenated: ``(u, v, ring_len)``, the edges ``u[k] -> v[k]`` of every ring
+    (each ring closed: its last point links back to its first), ring by ring, face by face."""
+    rings = [r for rr in loops for r in rr]
+    if not rings:
+        z = np.zeros(0, np.int64)
+        return z, z, z
+    ring_len = np.fromiter((len(r) for r in rings), np.int64, len(rings))
+    u = np.concatenate(rings).astype(np.int64, copy=False)
+    nxt = np.arange(1, len(u) + 1)
+    ends = np.cumsum(ring_len)
+    nxt[ends - 1] = ends - ring_len  # np.roll(r, -1) within each ring
+    return u, u[nxt], ring_len
+
+
+def _segment_index(segments: np.ndarray, n_points: int, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Index in ``segments`` of each undirected edge (u, v), as ``_segment_lookup`` finds it.
+
+    ``_segment_lookup`` keys each row as stored, (a, b), and is asked (min, max);
+    a key stored twice maps to its last row. Vectorised: rows keyed a * n + b, sorted
+    (stable), searched from the right. Raises KeyError for an edge that is no segment.
+    """
+    n = np.int64(max(int(n_points), 1))
+    seg = np.asarray(segments, dtype=np.int64).reshape(-1, 2)
+    keys = seg[:, 0] * n + seg[:, 1]
+    order = np.argsort(keys, kind="stable")
+    sk = keys[order]
+    q = np.minimum(u, v) * n + np.maximum(u, v)
+    pos = np.searchsorted(sk, q, side="right") - 1
+    ok = pos >= 0
+    ok[ok] = sk[pos[ok]] == q[ok]
+    if not np.all(ok):
+        k = int(np.flatnonzero(~ok)[0])
+        raise KeyError((int(min(u[k], v[k])), int(max(u[k], v[k]))))
+    return order[pos]
+
+
 def face_segments(graph: PlanarGraph, lookup: dict | None = None) -> list:
     """For each face and ring: signed segment references (index + 1, negative = reversed)."""
-    lookup = lookup or _segment_lookup(graph)
+    if lookup:
+        return _face_segments_dict(graph, lookup)
+    u, v, ring_len = _ring_edges(graph.loops)
+    if len(u) == 0:
+        return [[] for _ in graph.loops]
+    s = _segment_index(graph.segments, len(graph.points), u, v) + 1
+    ref = np.where(u < v, s, -s).tolist()
+    out, k, r = [], 0, 0
+    for rings in graph.loops:
+        fr = []
+        for _ in rings:
+            m = int(ring_len[r])
+            fr.append(ref[k:k + m])
+            k += m
+            r += 1
+        out.append(fr)
+    return out
+
+
+def _face_segments_dict(graph: PlanarGraph, lookup: dict) -> list:
+    """:func:`face_segments` with a caller's ``(a, b) -> index`` lookup (edge by edge)."""
     out = []
     for rings in graph.loops:
         fr = []
@@ -480,36 +569,37 @@ def split_segments(graph: PlanarGraph, max_length) -> PlanarGraph:
     frac = (k / n[s_of])[:, None]
     # a + (b - a) f: a coordinate shared by both ends (window edges) stays exact
     new_pts = pts[seg[s_of, 0]] + (pts[seg[s_of, 1]] - pts[seg[s_of, 0]]) * frac
-    new_ids = len(pts) + np.arange(k_tot)
-    chain = {}  # segment -> point ids from segments[s, 0] to segments[s, 1]
-    for s in np.flatnonzero(n > 1).tolist():
-        a, b = int(seg[s, 0]), int(seg[s, 1])
-        chain[s] = [a] + new_ids[first[s]:first[s] + n[s] - 1].tolist() + [b]
-    lookup = _segment_lookup(graph)
-    loops = []
+    n0 = len(pts)
+    # face rings: every edge u -> v of segment s gives u, then (chain of s cut in
+    # n[s] pieces) the n[s] - 1 new points in the direction u -> v
+    u, v, ring_len = _ring_edges(graph.loops)
+    s = _segment_index(seg, n0, u, v)
+    ne = n[s]
+    fwd = u == seg[s, 0]
+    e_of = np.repeat(np.arange(len(u)), ne)
+    j = np.arange(int(ne.sum())) - np.repeat(np.cumsum(ne) - ne, ne)
+    s_of_e = s[e_of]
+    inner = n0 + first[s_of_e] + np.where(fwd[e_of], j - 1, ne[e_of] - 1 - j)
+    ring_ids = np.where(j == 0, u[e_of], inner)
+    out_len = np.add.reduceat(ne, np.cumsum(ring_len) - ring_len) if len(ring_len) else ring_len
+    bounds = np.cumsum(out_len)
+    loops, r = [], 0
     for rings in graph.loops:
         out = []
-        for r in rings:
-            ids = []
-            for u, v in zip(r.tolist(), np.roll(r, -1).tolist()):
-                s = lookup[(u, v)] if u < v else lookup[(v, u)]
-                c = chain.get(s)
-                if c is None:
-                    ids.append(u)
-                else:
-                    ids.extend(c[:-1] if u == c[0] else c[::-1][:-1])
-            out.append(np.asarray(ids, dtype=np.int64))
+        for _ in rings:
+            out.append(ring_ids[bounds[r] - out_len[r]:bounds[r]].copy())
+            r += 1
         loops.append(out)
     all_pts = np.vstack([pts, new_pts])
-    pieces = []
-    for s in range(len(seg)):
-        c = chain.get(s)
-        if c is None:
-            pieces.append([[int(seg[s, 0]), int(seg[s, 1])]])
-        else:
-            pieces.append([[min(p, q), max(p, q)] for p, q in zip(c[:-1], c[1:])])
+    # pieces of segment s: c_k -> c_k+1 with c_0 = segments[s, 0], c_n = segments[s, 1] and
+    # c_k = the k-th new point; an uncut segment keeps its row, a piece is stored (min, max)
     parent = np.repeat(np.arange(len(seg)), n)
-    new_seg = np.asarray([p for pc in pieces for p in pc], dtype=np.int64)
+    kk = np.arange(len(parent)) - np.repeat(np.cumsum(n) - n, n)
+    a_node = np.where(kk == 0, seg[parent, 0], n0 + first[parent] + kk - 1)
+    b_node = np.where(kk == n[parent] - 1, seg[parent, 1], n0 + first[parent] + kk)
+    cut = (n > 1)[parent]
+    new_seg = np.stack([np.where(cut, np.minimum(a_node, b_node), a_node),
+                        np.where(cut, np.maximum(a_node, b_node), b_node)], axis=1).astype(np.int64)
     on_stone = graph.on_stone[parent]
     if graph.stones is not None:
         owner = np.full(len(new_seg), -1, dtype=np.int64)
@@ -557,12 +647,13 @@ def build_geometry(packing, film: float, closing: float, film_margin: float | No
     min_area = max(min_face_area, 0.0)
     polys = snap_to_window(polys, w, h, edge_snap)
     ids, stones = clean_stones(ids, polys, snap, min_area)
-    coated = coated_region(stones, ids, film, w, h, closing, film_margin, snap, edge_snap)
+    stones_u = shapely.union_all(stones)
+    coated = coated_region(stones, ids, film, w, h, closing, film_margin, snap, edge_snap, stones_union=stones_u)
     if gap_from not in GAP_FROM:
         raise MeshError(f"gap_from must be one of {GAP_FROM}, got {gap_from!r}")
     g = planar_graph(stones, ids, coated, w, h, film, min_face_area, snap, origin=(xmin, ymin), gap_from=gap_from)
     g.info.update({
-        "stone_area_mm2": float(shapely.area(shapely.union_all(stones))),
+        "stone_area_mm2": float(shapely.area(stones_u)),
         "coated_area_mm2": float(coated.area),
     })
     return g
