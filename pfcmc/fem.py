@@ -33,12 +33,23 @@ Efficiency
 Assumption (constant Poisson ratio, :mod:`pfcmc.materials`): every mortar
 elastic constant is ``G*(w)`` times a real number, so the stiffness is
 ``K(w) = K_agg + G*(w) K_mortar`` with ``K_mortar`` assembled once for a unit
-shear modulus; then either one factorisation per frequency
-(``solver="direct"``), or one real factorisation reused as the preconditioner
-of GMRES at every frequency (``solver="reuse"``). Measured
-(results/bench_fem.md): the direct route is 2-4x faster for three
-frequencies (GMRES needs 14-19 iterations, each two triangular solves), so it
-is the default; the reuse route would pay only for many frequencies.
+shear modulus; then one of
+
+* ``solver="sweep"`` (default): one *real* SPD factorisation of
+  ``Ka + c Km`` per group of frequencies and a Galerkin projection on the
+  Krylov space it generates (:mod:`pfcmc.sweep`): ~10 triangular solves for
+  three frequencies at 1e-10 agreement with the direct route, every
+  frequency accepted on its true residual; a group that does not converge
+  falls back to the direct route;
+* ``solver="direct"``: one complex factorisation per frequency;
+* ``solver="reuse"``: one real factorisation reused as the preconditioner of
+  GMRES at every frequency (14-19 iterations, each two triangular solves:
+  results/bench_fem.md).
+
+Measured on the full 100 x 150 mm window at ``standard`` (1.10 M DOFs, 4/10/16
+Hz, one core, PARDISO): the sweep's linear algebra takes 14 s CPU against
+23.5 s for three complex factorisations, with 1.6 GB less peak memory
+(no complex matrix is formed); results/bench_solver.md.
 The sparse direct solver is ``FemParams.backend`` (:mod:`pfcmc.linsolve`:
 SciPy SuperLU or MKL PARDISO for the complex symmetric matrix; "auto" picks
 PARDISO when the ``mkl`` package is installed); the direct route computes the
@@ -95,10 +106,12 @@ class FemParams:
         Bottom edge condition (see module docstring).
     top : "traction" | "platen"
     sides : "free" | "rollers"
-    solver : "direct" | "reuse"
-        One complex factorisation per frequency (default: measured faster,
-        results/bench_fem.md), or one real factorisation reused as the GMRES
-        preconditioner at every frequency (see :func:`solve_system`).
+    solver : "sweep" | "direct" | "reuse"
+        "sweep" (default): one real factorisation per group of frequencies
+        and a reduced-basis (Krylov) projection (:mod:`pfcmc.sweep`);
+        "direct": one complex factorisation per frequency; "reuse": one real
+        factorisation as the GMRES preconditioner at every frequency (see
+        :func:`solve_system`).
     backend : "auto" | "superlu" | "pardiso"
         Sparse direct solver (:mod:`pfcmc.linsolve`): "auto" is MKL PARDISO
         when the ``mkl`` package is installed (10-20x less CPU time, measured in
@@ -109,7 +122,15 @@ class FemParams:
         Threads of the PARDISO factorisation; None: ``MKL_NUM_THREADS``, else
         ``OMP_NUM_THREADS``, else 1 (one study worker per core).
     rtol : float
-        GMRES relative tolerance for ``solver="reuse"``.
+        GMRES relative tolerance for ``solver="reuse"``; for ``"sweep"`` the
+        relative change of the top displacement over the last basis vector
+        below which the residual is checked.
+    sweep_basis : int
+        Largest reduced basis of one frequency group (``"sweep"``); a group
+        not converged by then is solved by the direct route.
+    sweep_group_ratio : float
+        Largest ``max |G*| / min |G*|`` of the frequencies sharing one real
+        factorisation (``"sweep"``; far-apart moduli converge slowly).
     residual_tol : float
         Largest accepted relative residual ``|K u - f| / |f|`` of the solve.
     edge_tol : float
@@ -123,10 +144,12 @@ class FemParams:
     support: str = "fixed"
     top: str = "traction"
     sides: str = "free"
-    solver: str = "direct"
+    solver: str = "sweep"
     backend: str = "auto"
     threads: int | None = None
     rtol: float = 1e-9
+    sweep_basis: int = 40
+    sweep_group_ratio: float = 4.0
     residual_tol: float = 1e-6
     edge_tol: float = 1e-7
 
@@ -145,8 +168,13 @@ class FemParams:
             raise ConfigError("fem.top", self.top, "'traction' or 'platen'")
         if self.sides not in ("free", "rollers"):
             raise ConfigError("fem.sides", self.sides, "'free' or 'rollers'")
-        if self.solver not in ("direct", "reuse"):
-            raise ConfigError("fem.solver", self.solver, "'direct' or 'reuse'")
+        if self.solver not in ("sweep", "direct", "reuse"):
+            raise ConfigError("fem.solver", self.solver, "'sweep', 'direct' or 'reuse'")
+        if isinstance(self.sweep_basis, bool) or not isinstance(self.sweep_basis, int) or self.sweep_basis < 1:
+            raise ConfigError("fem.sweep_basis", self.sweep_basis, "an integer >= 1")
+        if not (isinstance(self.sweep_group_ratio, (int, float)) and np.isfinite(self.sweep_group_ratio)
+                and self.sweep_group_ratio >= 1):
+            raise ConfigError("fem.sweep_group_ratio", self.sweep_group_ratio, "a number >= 1")
         if self.backend not in BACKENDS:
             raise ConfigError("fem.backend", self.backend, f"one of {list(BACKENDS)}")
         if self.threads is not None and (isinstance(self.threads, bool) or not isinstance(self.threads, int)
@@ -540,6 +568,10 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     GMRES converges in a few tens of iterations whatever the mesh. A failed
     GMRES falls back to the direct solve.
 
+    ``solver="sweep"``: :func:`pfcmc.sweep.sweep` (one real factorisation per
+    group of frequencies, reduced-basis projection, true residual checked);
+    the frequencies of a group that does not converge go the direct route.
+
     Returns ``(u_red (nf, ndof) complex, info dict)``.
     """
     G = np.asarray(G, dtype=complex)
@@ -550,6 +582,28 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     backend = resolve(params.backend)
     direct = Solver(backend, params.threads, reuse=True)  # one analysis for every frequency
     t_fac, t_sol = [], []
+    todo = np.arange(len(G))
+    extra = {}
+    if params.solver == "sweep":
+        from .sweep import sweep
+
+        t0 = time.perf_counter()
+        r = sweep(system.Ka, system.Km, system.f, G, lambda K: _factor(K, backend, params.threads),
+                  outputs=system.m, rtol=params.rtol, residual_tol=params.residual_tol,
+                  max_basis=params.sweep_basis, group_ratio=params.sweep_group_ratio)
+        out[r.converged] = r.u[r.converged]
+        t_fac = [g["factor_s"] for g in r.groups]
+        t_sol = [time.perf_counter() - t0 - sum(t_fac)]
+        extra = {"sweep_groups": [{k: g[k] for k in ("shift", "basis", "converged", "triangular_solves")}
+                                  for g in r.groups]}
+        todo = np.flatnonzero(~r.converged)
+        if len(todo):
+            log.info("sweep not converged at %d of %d frequencies: direct solves", len(todo), len(G))
+    res_all = np.full(len(G), np.nan)
+    how_all = ["sweep"] * len(G)
+    iters_all = [0] * len(G)
+    if params.solver == "sweep":
+        res_all[r.converged] = r.residual[r.converged]
     if params.solver == "reuse":
         c = float(np.exp(np.mean(np.log(np.maximum(np.abs(G), 1e-300)))))
         t0 = time.perf_counter()
@@ -560,7 +614,8 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
             return lu.solve(np.asarray(v, complex))
 
         M = spla.LinearOperator(system.Ka.shape, matvec=prec, dtype=complex)
-    for k, g in enumerate(G):
+    for k in todo.tolist():
+        g = G[k]
         K = (system.Ka + g * system.Km).tocsr()
         if lu is None:
             t0 = time.perf_counter()
@@ -585,13 +640,15 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
                 log.info("GMRES with the reused factorisation did not converge; direct solve")
                 u = direct.factorize(K).solve(f)
                 how[-1] = "direct (gmres failed)"
-        res.append(_check_solution(K, u, f, params.residual_tol, f"G* = {g:.4g} MPa"))
+        res_all[k] = _check_solution(K, u, f, params.residual_tol, f"G* = {g:.4g} MPa")
+        how_all[k] = how[-1] + (" (sweep not converged)" if params.solver == "sweep" else "")
+        iters_all[k] = iters[-1]
         out[k] = u
     direct.release()
     if lu is not None:
         lu.release()
-    return out, {"gmres_iterations": iters, "relative_residual": res, "method": how, "backend": backend,
-                 "factor_s": t_fac, "triangular_solve_s": t_sol}
+    return out, {"gmres_iterations": iters_all, "relative_residual": res_all.tolist(), "method": how_all,
+                 "backend": backend, "factor_s": t_fac, "triangular_solve_s": t_sol, **extra}
 
 
 def _element_stress(system: System, u_full: np.ndarray, G: complex):

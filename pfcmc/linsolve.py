@@ -193,6 +193,7 @@ class _Pardiso:
         ip[34] = 1  # 0-based indices
         self._alive = False
         self.nnz_factor = 0
+        self._first = (A, U.data)  # the analysed matrix's values: its first factor() needs no new triangle
         self.analyse_s = self._call(11, U.data)
         self._alive = True
         self.nnz_factor = int(ip[17])
@@ -213,6 +214,9 @@ class _Pardiso:
 
     def _values(self, A):
         """Values of A's upper triangle in this instance's pattern (same pattern required)."""
+        first, self._first = self._first, None
+        if first is not None and first[0] is A:
+            return np.ascontiguousarray(first[1], dtype=self.dtype)
         U = self._upper(A)
         if U.nnz != len(self.indices) or not (np.array_equal(U.indptr, self.indptr)
                                                 and np.array_equal(U.indices, self.indices)):

@@ -1,0 +1,251 @@
+"""Frequency sweep by a reduced basis: ``(Ka + G Km) u = f`` for many scalars ``G`` at once.
+
+Why
+---
+With the constant-Poisson mortar (:mod:`pfcmc.materials`) the FEM stiffness at
+angular frequency ``w`` is ``K(w) = Ka + G*(w) Km``: one real matrix pencil and
+one complex scalar per frequency. The direct route factorises the complex
+``K(w)`` at every frequency (``fem.FemParams.solver="direct"``). Here one
+*real* SPD matrix ``K0 = Ka + c Km`` (``c > 0`` real) is factorised once
+(Cholesky: about a quarter of the flops and half the memory of one complex
+symmetric factorisation) and every frequency is solved in the Krylov space
+
+    V_k = span{b, A b, ..., A^(k-1) b},   A = K0^-1 Km,   b = K0^-1 f,
+
+by a Galerkin projection: ``(V^T Ka V + G V^T Km V) y = V^T f``, ``u = V y``
+(a k x k complex system per frequency). This is the moment-matching
+("Pade via Krylov", well-conditioned asymptotic waveform evaluation) method of
+structural acoustics frequency sweeps; the basis is real because ``K0``, ``Km``
+and ``f`` are.
+
+Convergence (why a handful of vectors suffice): the exact solution is
+``u(G) = (I + (G - c) A)^-1 b`` and the spectrum of ``c A`` lies in [0, 1]
+(generalised eigenvalues of ``c Km`` against ``Ka + c Km``). The error of the
+best polynomial of degree k in ``A`` is set by how far the pole
+``mu* = -1 / (G - c)`` is from [0, 1/c]; for the paper's mortar at 4-16 Hz
+(|G*| 0.89-1.59 GPa, phase 27-32 degree) and ``c`` their geometric mean the
+error falls about 6x per vector, and the compliance output ``f^T u`` (|E*|)
+converges at the square of that rate (Galerkin projection of a symmetric
+problem). Far-apart moduli converge slowly, so the frequencies are split into
+groups whose ``|G|`` span at most ``group_ratio``, one factorisation each.
+
+Stopping rule (nothing is trusted unchecked): the basis grows until the
+outputs changed by less than ``rtol`` (relative) over the last vector *and*
+the true relative residual ``|(Ka + G Km) u - f| / |f|`` of every frequency of
+the group is at most ``residual_tol`` (the acceptance test of the direct
+route too); a group that has not converged within ``max_basis`` vectors is
+solved by the caller's direct fallback. Measured on the 30 x 45 mm fidelity
+window at ``standard`` (111k DOFs, 4/10/16 Hz, shift 1,225 MPa): |E*| error
+against the complex direct solve 1.3e-3, 2.2e-5, 3.4e-7, 6.2e-9, 1.2e-10 at
+2..6 vectors, then the direct solve's own rounding (6e-11); the residual
+falls 7-8x per vector to 8e-7 at 10 vectors (displacement error 8e-10), with
+a rounding floor near 1e-9.
+
+Costs per group: one real factorisation, one triangular solve pair and two
+sparse matrix-vector products per basis vector, plus the residual checks;
+memory: the factor plus the n x k basis.
+"""
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ConfigError
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """Solutions of a sweep.
+
+    ``u`` (nf, n) complex, in the order of the input ``G``; ``converged`` (nf,)
+    bool (False: the caller must solve that one otherwise, ``u`` row is zero);
+    ``residual`` (nf,) relative residuals (nan where not converged);
+    ``groups``: per group a dict (shift c, basis size, indices, converged,
+    factor_s, triangular_solves).
+    """
+
+    u: np.ndarray
+    converged: np.ndarray
+    residual: np.ndarray
+    groups: list = field(default_factory=list)
+
+
+def frequency_groups(G: Sequence[complex], group_ratio: float) -> list[np.ndarray]:
+    """Split moduli into groups with ``max |G| / min |G| <= group_ratio`` (greedy, by |G|).
+
+    Returns index arrays into ``G``; groups are in increasing ``|G|``.
+    """
+    if not (np.isfinite(group_ratio) and group_ratio >= 1):
+        raise ConfigError("sweep.group_ratio", group_ratio, "a number >= 1")
+    a = np.abs(np.asarray(G, dtype=complex))
+    order = np.argsort(a, kind="stable")
+    groups, cur = [], []
+    for i in order:
+        if cur and a[i] > group_ratio * a[cur[0]]:
+            groups.append(np.array(cur, np.int64))
+            cur = []
+        cur.append(int(i))
+    if cur:
+        groups.append(np.array(cur, np.int64))
+    return groups
+
+
+def _matvec(A, x):
+    """Real sparse matrix times real or complex vector without upcasting the matrix."""
+    if np.iscomplexobj(x):
+        return A @ x.real + 1j * (A @ x.imag)
+    return A @ x
+
+
+def _residuals(Ka, Km, f, G, U):
+    """True relative residuals ``|(Ka + G Km) u - f| / |f|`` (sparse products)."""
+    nf = max(np.linalg.norm(f), 1e-300)
+    return np.array([np.linalg.norm(_matvec(Ka, u) + g * _matvec(Km, u) - f) / nf for g, u in zip(G, U)])
+
+
+def _basis_residuals(AV, MV, f, G, Y):
+    """The same residuals from ``AV = Ka V``, ``MV = Km V`` (dense n x k, exact up to rounding).
+
+    Real arithmetic on the real and imaginary parts (a real n x k matrix times
+    a complex vector would be copied to complex first).
+    """
+    nf = max(np.linalg.norm(f), 1e-300)
+    Yr, Yi = np.ascontiguousarray(Y.T.real), np.ascontiguousarray(Y.T.imag)
+    Ar, Ai, Mr, Mi = AV @ Yr, AV @ Yi, MV @ Yr, MV @ Yi
+    out = []
+    for j, g in enumerate(G):
+        re = Ar[:, j] - f + (g.real * Mr[:, j] - g.imag * Mi[:, j])
+        im = Ai[:, j] + (g.real * Mi[:, j] + g.imag * Mr[:, j])
+        out.append(np.sqrt(re @ re + im @ im) / nf)
+    return np.array(out)
+
+
+def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.ndarray | None = None,
+                rtol: float = 1e-9, residual_tol: float = 1e-6, max_basis: int = 40,
+                shift: float | None = None):
+    """Reduced-basis solve of one group of moduli (see the module docstring).
+
+    ``factorize(K0)`` returns an object with ``solve(b)`` and ``release()``
+    (:func:`pfcmc.linsolve.factorize`). ``outputs`` (n,) is the functional
+    whose convergence is watched (default ``f``). Returns
+    ``(U (ng, n) complex, converged bool, residuals (ng,), info dict)``.
+    """
+    import time
+
+    G = np.asarray(G, dtype=complex)
+    n = Ka.shape[0]
+    out = np.asarray(f if outputs is None else outputs, dtype=float)
+    c = float(np.exp(np.mean(np.log(np.abs(G))))) if shift is None else float(shift)
+    t0 = time.perf_counter()
+    F = factorize((Ka + c * Km).tocsr())
+    factor_s = time.perf_counter() - t0
+    cap = min(max_basis, n)
+    V = np.zeros((n, min(cap, 16)), order="F")
+    AV = np.zeros_like(V)  # Ka V and Km V: residuals without sparse products
+    MV = np.zeros_like(V)
+    Ar = np.zeros((cap, cap))
+    Mr = np.zeros((cap, cap))
+    fr = np.zeros(cap)
+    qr = np.zeros(cap)
+    k = 0
+    solves = 1
+    w = F.solve(f)
+    wnorm0 = np.linalg.norm(w)
+    q_prev = None
+    last, next_check, checks = None, 0, 0
+    U = np.zeros((len(G), n), complex)
+    res = np.full(len(G), np.nan)
+    converged = False
+    try:
+        while k < cap:
+            # two passes of classical Gram-Schmidt (numerically as good as modified GS, BLAS-2)
+            for _ in range(2):
+                if k:
+                    w = w - V[:, :k] @ (V[:, :k].T @ w)
+            nw = np.linalg.norm(w)
+            if nw <= 1e-13 * wnorm0:  # the Krylov space is invariant: the solution lies in it
+                log.debug("sweep: invariant Krylov space at %d vectors", k)
+                break
+            if k == V.shape[1]:
+                grow = np.zeros((n, min(V.shape[1], cap - k)))
+                V, AV, MV = (np.asfortranarray(np.hstack([X, grow])) for X in (V, AV, MV))
+            v = w / nw
+            V[:, k] = v
+            a, m = Ka @ v, Km @ v
+            AV[:, k], MV[:, k] = a, m
+            Ar[: k + 1, k] = Ar[k, : k + 1] = V[:, : k + 1].T @ a
+            Mr[: k + 1, k] = Mr[k, : k + 1] = V[:, : k + 1].T @ m
+            fr[k], qr[k] = v @ f, v @ out
+            k += 1
+            Y = np.array([np.linalg.solve(Ar[:k, :k] + g * Mr[:k, :k], fr[:k].astype(complex)) for g in G])
+            q = Y @ qr[:k]
+            if q_prev is not None and np.all(np.abs(q - q_prev) <= rtol * np.abs(q)) and k >= next_check:
+                res = _basis_residuals(AV[:, :k], MV[:, :k], f, G, Y)
+                checks += 1
+                r = float(res.max())
+                if r <= residual_tol:
+                    U = Y @ V[:, :k].T
+                    res = _residuals(Ka, Km, f, G, U)  # the acceptance test, on the sparse matrices
+                    converged = bool(np.all(res <= residual_tol))
+                    break
+                # the residual falls geometrically: skip the checks that cannot pass yet
+                if last is not None and r < last[1]:
+                    rate = (last[1] / r) ** (1.0 / (k - last[0]))
+                    next_check = k + max(1, int(np.ceil(np.log(r / residual_tol) / np.log(rate))) - 1)
+                last = (k, r)
+            q_prev = q
+            if k < cap:
+                w = F.solve(m)
+                solves += 1
+        if not converged:  # invariant space or cap reached: final check on what we have
+            Y = np.array([np.linalg.solve(Ar[:k, :k] + g * Mr[:k, :k], fr[:k].astype(complex)) for g in G]) \
+                if k else np.zeros((len(G), 0), complex)
+            U = Y @ V[:, :k].T if k else np.zeros((len(G), n), complex)
+            res = _residuals(Ka, Km, f, G, U)
+            converged = bool(np.all(res <= residual_tol))
+    finally:
+        F.release()
+    info = {"shift": c, "basis": int(k), "converged": converged, "factor_s": factor_s,
+            "triangular_solves": solves, "residual_checks": checks, "max_residual": float(np.nanmax(res)) if len(res) else 0.0}
+    return U, converged, res, info
+
+
+def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.ndarray | None = None,
+          rtol: float = 1e-9, residual_tol: float = 1e-6, max_basis: int = 40,
+          group_ratio: float = 4.0) -> SweepResult:
+    """Solve ``(Ka + G_k Km) u_k = f`` for every ``G_k`` by reduced bases (module docstring).
+
+    ``Ka``, ``Km``: real symmetric sparse, ``Ka + c Km`` positive definite for
+    ``c > 0``; ``G_k`` with ``Re G_k >= 0``, ``G_k != 0``.
+    """
+    G = np.asarray(G, dtype=complex)
+    if G.ndim != 1 or len(G) == 0 or not np.all(np.isfinite(G)) or np.any(np.abs(G) == 0):
+        raise ConfigError("G", G, "a non-empty sequence of finite, non-zero moduli")
+    if not (isinstance(max_basis, (int, np.integer)) and max_basis >= 1):
+        raise ConfigError("sweep.max_basis", max_basis, "an integer >= 1")
+    for name, v in (("rtol", rtol), ("residual_tol", residual_tol)):
+        if not (0 < v < 1):
+            raise ConfigError(f"sweep.{name}", v, "0 < value < 1")
+    n = Ka.shape[0]
+    U = np.zeros((len(G), n), complex)
+    conv = np.zeros(len(G), bool)
+    res = np.full(len(G), np.nan)
+    groups = []
+    for idx in frequency_groups(G, group_ratio):
+        u, ok, r, info = sweep_group(Ka, Km, f, G[idx], factorize, outputs=outputs, rtol=rtol,
+                                     residual_tol=residual_tol, max_basis=max_basis)
+        info["indices"] = idx.tolist()
+        groups.append(info)
+        if ok:
+            U[idx] = u
+            conv[idx] = True
+            res[idx] = r
+        else:
+            log.info("sweep: group |G| %.4g..%.4g MPa not converged in %d vectors (residual %.2g)",
+                     np.abs(G[idx]).min(), np.abs(G[idx]).max(), info["basis"], info["max_residual"])
+    return SweepResult(u=U, converged=conv, residual=res, groups=groups)

@@ -1,0 +1,150 @@
+"""Reduced-basis frequency sweep (pfcmc.sweep) against dense and direct solves."""
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from pfcmc import linsolve
+from pfcmc.errors import ConfigError
+from pfcmc.fem import FemParams, solve
+from pfcmc.materials import paper_mortar
+from pfcmc.sweep import frequency_groups, sweep
+
+
+def _pencil(n=120, seed=0, mortar_frac=0.4):
+    """A 1D two-phase chain (springs) fixed at one end: Ka (stone springs), Km (unit mortar springs)."""
+    rng = np.random.default_rng(seed)
+    k = rng.uniform(0.5, 2.0, n)
+    mortar = rng.random(n) < mortar_frac
+    ka = np.where(mortar, 0.0, 10.0 * k)
+    km = np.where(mortar, k, 0.0)
+
+    def chain(s):
+        d = s + np.append(s[1:], 0.0)
+        return sp.diags([d, -s[1:], -s[1:]], [0, 1, -1], format="csr")
+
+    # plus a weak coupling of every node to its second neighbour, so that the
+    # pencil is not tridiagonal (fill in the factor)
+    extra = sp.diags([np.full(n - 2, 0.1), np.full(n - 2, 0.1)], [2, -2], shape=(n, n))
+    lap2 = sp.diags(np.full(n, 0.4)) - extra
+    Ka = (chain(ka) + lap2).tocsr()
+    Km = chain(km).tocsr()
+    f = rng.normal(size=n)
+    return Ka, Km, f
+
+
+def _factor(K):
+    return linsolve.factorize(K, "superlu")
+
+
+def test_sweep_matches_dense_solves():
+    Ka, Km, f = _pencil()
+    G = paper_mortar().G_star(np.array([4.0, 10.0, 16.0])) / 100.0  # moduli comparable to the stone springs
+    r = sweep(Ka, Km, f, G, _factor, residual_tol=1e-10)
+    assert r.converged.all()
+    for g, u in zip(G, r.u):
+        ref = np.linalg.solve((Ka + g * Km).toarray(), f.astype(complex))
+        assert np.linalg.norm(u - ref) <= 1e-8 * np.linalg.norm(ref)
+    assert np.all(r.residual <= 1e-10)
+
+
+def test_sweep_wide_range_uses_groups_and_agrees():
+    Ka, Km, f = _pencil(seed=3)
+    freqs = np.array([0.01, 0.1, 1.0, 10.0, 100.0, 1000.0])
+    G = paper_mortar().G_star(freqs) / 100.0
+    r = sweep(Ka, Km, f, G, _factor, group_ratio=4.0)
+    assert len(r.groups) > 1
+    a = np.abs(G)
+    for grp in r.groups:
+        idx = grp["indices"]
+        assert a[idx].max() <= 4.0 * a[idx].min() + 1e-12
+    assert sorted(i for grp in r.groups for i in grp["indices"]) == list(range(len(G)))
+    assert r.converged.all()
+    for g, u in zip(G, r.u):
+        ref = np.linalg.solve((Ka + g * Km).toarray(), f.astype(complex))
+        assert np.linalg.norm(u - ref) <= 1e-6 * np.linalg.norm(ref)
+
+
+def test_sweep_invariant_space_when_mortar_is_absent():
+    """Km = 0: the first vector is the solution at every G (Krylov space invariant)."""
+    Ka, _, f = _pencil()
+    Km = sp.csr_matrix(Ka.shape)
+    r = sweep(Ka, Km, f, [1.0 + 1j, 5.0], _factor)
+    assert r.converged.all()
+    assert r.groups[0]["basis"] == 1
+    ref = np.linalg.solve(Ka.toarray(), f)
+    assert np.allclose(r.u, ref[None, :], rtol=1e-10, atol=1e-12 * np.abs(ref).max())
+
+
+def test_sweep_reports_non_convergence():
+    Ka, Km, f = _pencil()
+    G = np.array([1.0 + 0.5j, 3.0 + 1.0j])
+    r = sweep(Ka, Km, f, G, _factor, max_basis=1)
+    assert not r.converged.any()
+    assert np.all(np.isnan(r.residual))
+
+
+@pytest.mark.parametrize("ratio", [1.0, 2.0, 10.0])
+def test_frequency_groups_partition(ratio):
+    rng = np.random.default_rng(1)
+    G = rng.uniform(1, 100, 30) * np.exp(1j * rng.uniform(0, 1.4, 30))
+    groups = frequency_groups(G, ratio)
+    a = np.abs(G)
+    assert sorted(np.concatenate(groups).tolist()) == list(range(30))
+    for g in groups:
+        assert a[g].max() <= ratio * a[g].min() * (1 + 1e-12)
+    # groups in increasing |G|, and no two neighbouring groups could have been one
+    for g0, g1 in zip(groups, groups[1:]):
+        assert a[g0].max() <= a[g1].min()
+        assert a[g1].max() > ratio * a[g0].min()
+
+
+@pytest.mark.parametrize("kw", [dict(max_basis=0), dict(rtol=0.0), dict(residual_tol=2.0), dict(group_ratio=0.5)])
+def test_sweep_bad_parameters(kw):
+    Ka, Km, f = _pencil(n=10)
+    with pytest.raises(ConfigError):
+        sweep(Ka, Km, f, [1.0 + 1j], _factor, **kw)
+
+
+@pytest.mark.parametrize("kw", [dict(solver="cholesky"), dict(sweep_basis=0), dict(sweep_basis=2.5),
+                                dict(sweep_group_ratio=0.9)])
+def test_fem_params_sweep_validation(kw):
+    with pytest.raises(ConfigError):
+        FemParams(**kw)
+
+
+def _two_phase_mesh():
+    """A 10 x 12 mm block: stone disc-like polygon in mortar, structured triangles."""
+    from pfcmc.mesh import Mesh
+
+    nx, ny = 20, 24
+    x, y = np.meshgrid(np.linspace(0, 10, nx + 1), np.linspace(0, 12, ny + 1))
+    p = np.column_stack([x.ravel(), y.ravel()])
+    tri = []
+    for j in range(ny):
+        for i in range(nx):
+            a = j * (nx + 1) + i
+            b, c, d = a + 1, a + nx + 1, a + nx + 2
+            tri += [[a, b, d], [a, d, c]]
+    tri = np.array(tri)
+    cen = p[tri].mean(axis=1)
+    stone = np.hypot(cen[:, 0] - 5, cen[:, 1] - 6) < 3.5
+    phase = np.where(stone, 0, 1).astype(np.int8)
+    return Mesh(points=p, triangles=tri, phase=phase, particle=np.where(stone, 0, -1), window=(0, 0, 10, 12))
+
+
+@pytest.mark.parametrize("freqs", [[4.0, 10.0, 16.0], [0.01, 1.0, 100.0, 1000.0]])
+def test_fem_sweep_equals_direct(freqs):
+    m = _two_phase_mesh()
+    a = solve(m, freqs, FemParams(order=2, solver="direct"))
+    b = solve(m, freqs, FemParams(order=2, solver="sweep"))
+    assert np.allclose(b.E_star, a.E_star, rtol=1e-8, atol=0)
+    assert all(h == "sweep" for h in b.info["method"])
+    assert max(b.info["relative_residual"]) <= FemParams().residual_tol
+
+
+def test_fem_sweep_falls_back_to_direct():
+    m = _two_phase_mesh()
+    a = solve(m, [4.0, 16.0], FemParams(order=1, solver="direct"))
+    b = solve(m, [4.0, 16.0], FemParams(order=1, solver="sweep", sweep_basis=1))
+    assert all("sweep not converged" in h for h in b.info["method"])
+    assert np.allclose(b.E_star, a.E_star, rtol=1e-10, atol=0)
