@@ -326,11 +326,42 @@ def _gaps(stones, ids, seg_mid, on_stone_owner, t, seg_ends=None):
     return gap
 
 
+def _unique_rows(a: np.ndarray):
+    """``np.unique(a, axis=0, return_inverse=True)`` of an (n, 2) float array, inverse raveled.
+
+    Same rows, same (lexicographic: x, then y) order, same inverse; a stable
+    ``np.lexsort`` of the two columns instead of numpy's sort of a structured view
+    (several times faster). Equal values are equal rows either way; where the two
+    could differ (a -0.0 next to a 0.0, NaN) numpy's own ``np.unique`` is used.
+    """
+    a = np.asarray(a, dtype=np.float64)
+    if len(a) == 0 or np.isnan(a).any() or (np.signbit(a) & (a == 0)).any():
+        u, inv = np.unique(a, axis=0, return_inverse=True)
+        return u, inv.ravel()
+    order = np.lexsort((a[:, 1], a[:, 0]))
+    b = a[order]
+    new = np.empty(len(b), bool)
+    new[0] = True
+    new[1:] = (b[1:, 0] != b[:-1, 0]) | (b[1:, 1] != b[:-1, 1])
+    inv = np.empty(len(a), np.intp)
+    inv[order] = np.cumsum(new) - 1
+    return b[new], inv
+
+
+def _unique_pairs(seg: np.ndarray, n_points: int) -> np.ndarray:
+    """``np.unique(seg, axis=0)`` of an (m, 2) array of point ids in [0, n_points): the same
+    rows in the same lexicographic order, via one 1-D ``np.unique`` of ``a * n + b``."""
+    seg = np.asarray(seg, dtype=np.int64).reshape(-1, 2)
+    n = np.int64(max(int(n_points), 1))
+    k = np.unique(seg[:, 0] * n + seg[:, 1])
+    return np.stack([k // n, k % n], axis=1)
+
+
 def _face_loops(faces, pts0: np.ndarray) -> list:
     """Point ids (rows of ``pts0``, unique rows sorted as ``np.unique(axis=0)`` gives them) of each
     face's exterior ring then holes, not closed; every ring vertex must be a row of ``pts0``.
 
-    One vectorised lookup: ``np.unique`` of the ring vertices stacked under ``pts0``
+    One vectorised lookup: unique rows (:func:`_unique_rows`) of the ring vertices stacked under ``pts0``
     leaves ``pts0`` unchanged (same rows, same order; equal coordinates are equal
     rows, as for a dict of coordinate tuples, -0.0 == 0.0), and its inverse indexes it.
     """
@@ -343,8 +374,7 @@ def _face_loops(faces, pts0: np.ndarray) -> list:
     open_ = np.ones(len(xy), bool)
     open_[last] = False  # drop each ring's closing point
     xy, ring_of = xy[open_], ring_of[open_]
-    u, inv = np.unique(np.vstack([pts0, xy]), axis=0, return_inverse=True)
-    inv = inv.ravel()
+    u, inv = _unique_rows(np.vstack([pts0, xy]))
     if len(u) != len(pts0):
         raise KeyError("a face vertex is not a point of the noded linework")
     ids = inv[len(pts0):].astype(np.int64)
@@ -364,8 +394,7 @@ def planar_graph(stones, ids, coated, width: float, height: float, t: float,
     # the linework noded; distinct vertices are then at least ``snap`` apart
     noded = shapely.union_all([ls for g in lines for ls in shapely.get_parts(g)], grid_size=snap)
     coords, li = shapely.get_coordinates(shapely.get_parts(noded), return_index=True)
-    pts, inv = np.unique(coords, axis=0, return_inverse=True)
-    inv = inv.ravel()
+    pts, inv = _unique_rows(coords)
     pts0 = pts.copy()
     # the window size need not be a multiple of the grid: put the grid row /
     # column nearest to each window edge exactly on it (moves < snap / 2)
@@ -374,7 +403,7 @@ def planar_graph(stones, ids, coated, width: float, height: float, t: float,
     same = li[1:] == li[:-1]
     seg = np.stack([inv[:-1][same], inv[1:][same]], axis=1)
     seg = seg[seg[:, 0] != seg[:, 1]]
-    seg = np.unique(np.sort(seg, axis=1), axis=0)
+    seg = _unique_pairs(np.sort(seg, axis=1), len(pts))
     faces = _explode(shapely.get_parts(shapely.polygonize(list(shapely.get_parts(noded)))))
     areas = shapely.area(faces)
     n_small = int(np.sum(areas <= min_face_area))

@@ -193,3 +193,16 @@ def test_full_voronoi_window_identical():
     from pfcmc.bench.mesh import voronoi_packing
 
     assert_identical(voronoi_packing(400, seed=1), MeshParams())
+
+
+def test_unique_helpers_match_numpy():
+    """The sort helpers behind the points and segments give np.unique's rows, order and inverse."""
+    rng = np.random.default_rng(5)
+    a = np.round(rng.uniform(-1, 1, (2000, 2)), 2)  # many duplicates, ties in x
+    for arr in (a, np.vstack([a, [[0.0, -0.0], [-0.0, 0.0], [0.0, 0.0]]]), a[:0]):
+        u, inv = v1._unique_rows(arr)
+        u0, inv0 = np.unique(arr, axis=0, return_inverse=True)
+        _same_array(u, u0, "rows")
+        assert np.array_equal(inv, inv0.ravel())
+    s = rng.integers(0, 50, (3000, 2))
+    _same_array(v1._unique_pairs(s, 50), np.unique(s, axis=0).astype(np.int64), "pairs")
