@@ -68,6 +68,7 @@ import logging
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -364,9 +365,13 @@ class System:
     ``f`` the reduced load [N]; ``m`` the functional giving the mean top
     vertical displacement [mm] from ``u_red``; ``sigma`` the nominal mean
     top stress [MPa] (negative: compression); ``H`` the window height [mm].
+    ``skmesh``/``order``: the scikit-fem mesh and element order whose DOF
+    numbering ``P`` uses; :attr:`basis` (quadrature data, for the stress
+    fields) is built on first use only.
     """
 
-    basis: object
+    skmesh: object
+    order: int
     P: sp.csr_matrix
     Ka: sp.csr_matrix
     Km: sp.csr_matrix
@@ -384,6 +389,19 @@ class System:
     plane: str
     info: dict
 
+    @cached_property
+    def basis(self):
+        """scikit-fem ``Basis`` (vector P1/P2) on :attr:`skmesh`, same DOF numbering as ``P``."""
+        from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector
+
+        elem = ElementVector(ElementTriP1() if self.order == 1 else ElementTriP2())
+        return Basis(self.skmesh, elem, intorder=max(2 * (self.order - 1), 1))
+
+    def element_areas(self) -> np.ndarray:
+        q = self.points[self.triangles]
+        return 0.5 * np.abs((q[:, 1, 0] - q[:, 0, 0]) * (q[:, 2, 1] - q[:, 0, 1])
+                            - (q[:, 2, 0] - q[:, 0, 0]) * (q[:, 1, 1] - q[:, 0, 1]))
+
     def strain(self, u_red: np.ndarray) -> np.ndarray:
         """Mean axial strain eps = u_top / H (complex for complex u)."""
         return (self.m @ u_red) / self.H
@@ -392,41 +410,35 @@ class System:
         return self.sigma / self.strain(u_red)
 
 
-def _stiffness_pair(basis, phase, agg: tuple, mor: tuple, thickness: float):
-    """Stone stiffness and unit-shear-modulus mortar stiffness in one vectorised pass.
+def _edge_dofs_on(sk, order: int, nv: int, facets: np.ndarray, comps) -> np.ndarray:
+    """Vector DOFs (components ``comps``) of the vertices and (P2) edges of ``facets``."""
+    verts = np.unique(sk.facets[:, facets])
+    scal = [verts] if order == 1 else [verts, nv + np.asarray(facets, np.int64)]
+    s = np.concatenate(scal).astype(np.int64)
+    return np.unique(np.concatenate([2 * s + c for c in comps]))
 
-    Element matrices ``K_e = t * int (2 mu eps(phi_i):eps(phi_j) + lam div phi_i div phi_j)``
-    from the basis' quadrature (skfem) with numpy.einsum; ``agg`` and
-    ``mor`` are the (lambda, mu) pairs (MPa) of the two phases.
-    Returns (K_agg, K_mortar) as CSR matrices over all DOFs.
-    """
-    grads = np.stack([b[0].grad for b in basis.basis])  # (nb, 2, 2, ne, nq)
-    eps = 0.5 * (grads + grads.transpose(0, 2, 1, 3, 4))
-    div = grads[:, 0, 0] + grads[:, 1, 1]  # (nb, ne, nq)
-    dx = basis.dx
-    A1 = np.einsum("iabeq,jabeq,eq->eij", eps, eps, dx, optimize=True)
-    A2 = np.einsum("ieq,jeq,eq->eij", div, div, dx, optimize=True)
-    dofs = basis.element_dofs  # (nb, ne)
-    nb = dofs.shape[0]
-    N = basis.N
-    out = []
-    for ph, (lam, mu) in ((PHASE_AGGREGATE, agg), (PHASE_MORTAR, mor)):
-        e = np.flatnonzero(phase == ph)
-        if len(e) == 0:
-            out.append(sp.csr_matrix((N, N)))
-            continue
-        Ke = thickness * (2.0 * mu * A1[e] + lam * A2[e])
-        d = dofs[:, e]
-        rows = np.broadcast_to(d.T[:, :, None], (len(e), nb, nb)).ravel()
-        cols = np.broadcast_to(d.T[:, None, :], (len(e), nb, nb)).ravel()
-        out.append(sp.coo_matrix((Ke.ravel(), (rows, cols)), shape=(N, N)).tocsr())
-    return out[0], out[1]
+
+def _boundary_facets_on(sk, p, coord: int, value: float, tol: float) -> np.ndarray:
+    """Boundary facets with both ends on the line ``x_coord = value``."""
+    bnd = np.flatnonzero(sk.f2t[1] < 0)
+    fv = sk.facets[:, bnd]
+    on = (np.abs(p[fv[0], coord] - value) < tol) & (np.abs(p[fv[1], coord] - value) < tol)
+    return bnd[on]
 
 
 def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elastic | None = None,
              aggregate: Elastic | None = None) -> System:
-    """Assemble ``K_agg``, the unit-shear-modulus ``K_mortar`` and the load once."""
-    from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector, FacetBasis, LinearForm, MeshTri, asm
+    """Assemble ``K_agg``, the unit-shear-modulus ``K_mortar`` and the load once.
+
+    Element matrices by :mod:`pfcmc.elasticity` (exact on straight-sided
+    triangles, scikit-fem's DOF numbering), summed directly into the reduced
+    coordinates; the consistent load of the uniform top traction on a
+    straight edge of length L is exact: L/2 per vertex (P1), L/6 per vertex
+    and 2L/3 at the edge midpoint (P2).
+    """
+    from skfem import MeshTri
+
+    from .elasticity import assemble_stiffness, vector_dofs
 
     mortar = paper_mortar() if mortar is None else mortar
     aggregate = paper_aggregate() if aggregate is None else aggregate
@@ -446,73 +458,77 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
         pin = int(bottom_nodes[np.argmin(p[bottom_nodes, 0])])
     ncomp = _check_support(p, t, mesh, params, pin)
 
-    m = MeshTri(p.T.copy(), t.T.copy(), sort_t=False)
-    elem = ElementVector(ElementTriP1() if params.order == 1 else ElementTriP2())
-    intorder = 2 * (params.order - 1) if params.order > 1 else 1
-    basis = Basis(m, elem, intorder=max(intorder, 1))
-    ndof = basis.N
+    sk = MeshTri(p.T.copy(), t.T.copy(), sort_t=False)
+    order = params.order
+    nv = len(p)
+    ndof = 2 * nv if order == 1 else 2 * (nv + sk.facets.shape[1])
+    dofs = vector_dofs(nv, t, sk.t2f if order == 2 else None, order)
 
     lam_a = aggregate.G * lame_over_shear(aggregate.nu, params.plane)
     mu_a = aggregate.G
     lam_m1 = lame_over_shear(mortar.nu, params.plane)
-    Ka, Km = _stiffness_pair(basis, phase, (lam_a, mu_a), (lam_m1, 1.0), params.thickness)
 
-    top = m.facets_satisfying(lambda x: np.abs(x[1] - ymax) < tol, boundaries_only=True)
+    top = _boundary_facets_on(sk, p, 1, ymax, tol)
     if len(top) == 0:
         raise SolverError("no material on the top edge: nothing is loaded")
-    fn = m.facets[:, top]
-    L_top = float(np.sum(np.linalg.norm(p[fn[0]] - p[fn[1]], axis=1)))
-    fb = FacetBasis(m, elem, facets=top)
-    lvec = asm(LinearForm(lambda v, w: v[1]), fb) * params.thickness  # int_top v_y ds * t
+    fn = sk.facets[:, top]
+    Lf = np.linalg.norm(p[fn[0]] - p[fn[1]], axis=1)
+    L_top = float(Lf.sum())
+    lvec = np.zeros(ndof)  # int_top v_y ds * thickness, exact on straight edges
+    if order == 1:
+        np.add.at(lvec, 2 * fn[0] + 1, Lf / 2)
+        np.add.at(lvec, 2 * fn[1] + 1, Lf / 2)
+    else:
+        np.add.at(lvec, 2 * fn[0] + 1, Lf / 6)
+        np.add.at(lvec, 2 * fn[1] + 1, Lf / 6)
+        lvec[2 * (nv + top) + 1] += 2 * Lf / 3
+    lvec *= params.thickness
     F = params.amplitude * L_top * params.thickness  # N
 
-    # constraints -> reduction matrix P (u = P u_red)
-    fixed = []
-    bottom = m.facets_satisfying(lambda x: np.abs(x[1] - ymin) < tol, boundaries_only=True)
-    bd = basis.get_dofs(bottom)
-    if params.support == "fixed":
-        fixed.append(bd.all())
-    else:
-        fixed.append(bd.all("u^2"))
+    # constraints -> reduction map col (u = P u_red, P[i, col[i]] = 1)
+    bottom = _boundary_facets_on(sk, p, 1, ymin, tol)
+    fixed = [_edge_dofs_on(sk, order, nv, bottom, (0, 1) if params.support == "fixed" else (1,))]
+    if params.support != "fixed":
         fixed.append(np.array([2 * pin]))  # interleaved nodal DOFs: node k -> (2k, 2k+1)
     if params.sides == "rollers":
-        sides = m.facets_satisfying(
-            lambda x: (np.abs(x[0] - xmin) < params.edge_tol * W) | (np.abs(x[0] - xmax) < params.edge_tol * W),
-            boundaries_only=True,
-        )
-        fixed.append(basis.get_dofs(sides).all("u^1"))
+        tolx = params.edge_tol * W
+        sides = np.concatenate([_boundary_facets_on(sk, p, 0, xmin, tolx), _boundary_facets_on(sk, p, 0, xmax, tolx)])
+        fixed.append(_edge_dofs_on(sk, order, nv, sides, (0,)))
     fixed = np.unique(np.concatenate(fixed).astype(np.int64))
-    top_uy = np.unique(basis.get_dofs(top).all("u^2").astype(np.int64))
+    top_uy = _edge_dofs_on(sk, order, nv, top, (1,))
     if np.intersect1d(fixed, top_uy).size:
         raise SolverError("a top-edge DOF is also constrained: the window height is zero somewhere")
 
-    free = np.setdiff1d(np.arange(ndof), fixed)
+    is_free = np.ones(ndof, bool)
+    is_free[fixed] = False
+    col = -np.ones(ndof, np.int64)
     if params.top == "platen":
-        slaves = top_uy
-        indep = np.setdiff1d(free, slaves)
-        col = -np.ones(ndof, np.int64)
-        col[indep] = np.arange(len(indep))
-        master = len(indep)
-        col[slaves] = master
-        rows = np.flatnonzero(col >= 0)
-        P = sp.csr_matrix((np.ones(len(rows)), (rows, col[rows])), shape=(ndof, master + 1))
-        f = np.zeros(master + 1)
-        f[master] = -F
-        mfun = np.zeros(master + 1)
-        mfun[master] = 1.0
+        indep = is_free.copy()
+        indep[top_uy] = False
+        nind = int(indep.sum())
+        col[indep] = np.arange(nind)
+        col[top_uy] = nind  # every top vertical DOF tied to one master DOF
+        nred = nind + 1
+        f = np.zeros(nred)
+        f[nind] = -F
+        mfun = np.zeros(nred)
+        mfun[nind] = 1.0
     else:
-        P = sp.csr_matrix((np.ones(len(free)), (free, np.arange(len(free)))), shape=(ndof, len(free)))
-        f = -params.amplitude * (P.T @ lvec)
-        mfun = (P.T @ lvec) / (L_top * params.thickness)
-    if params.top == "platen":
-        Ka_r = (P.T @ Ka @ P).tocsr()
-        Km_r = (P.T @ Km @ P).tocsr()
-    else:  # P selects the free DOFs
-        Ka_r = Ka[free][:, free].tocsr()
-        Km_r = Km[free][:, free].tocsr()
+        nred = int(is_free.sum())
+        col[is_free] = np.arange(nred)
+    rows = np.flatnonzero(col >= 0)
+    P = sp.csr_matrix((np.ones(len(rows)), (rows, col[rows])), shape=(ndof, nred))
+    if params.top != "platen":
+        lr = lvec[is_free]
+        f = -params.amplitude * lr
+        mfun = lr / (L_top * params.thickness)
+
+    agg = phase == PHASE_AGGREGATE
+    Ka = assemble_stiffness(p, t[agg], dofs[agg], order, lam_a, mu_a, params.thickness, dof_map=col, n=nred)
+    Km = assemble_stiffness(p, t[~agg], dofs[~agg], order, lam_m1, 1.0, params.thickness, dof_map=col, n=nred)
     sigma = -F / (W * params.thickness)
     info = {
-        "ndof": int(P.shape[1]),
+        "ndof": int(nred),
         "n_nodes": int(len(p)),
         "n_elements": int(len(t)),
         "n_components": int(ncomp),
@@ -521,9 +537,9 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
         "L_top_mm": L_top,
         "force_N": F,
     }
-    log.debug("assembled %d reduced DOFs in %.3f s", P.shape[1], time.perf_counter() - t0)
+    log.debug("assembled %d reduced DOFs in %.3f s", nred, time.perf_counter() - t0)
     return System(
-        basis=basis, P=P, Ka=Ka_r, Km=Km_r, f=np.asarray(f, float), m=np.asarray(mfun, float),
+        skmesh=sk, order=order, P=P, Ka=Ka, Km=Km, f=np.asarray(f, float), m=np.asarray(mfun, float),
         sigma=sigma, H=H, points=p, triangles=t, phase=phase, particle=particle,
         lam_a=lam_a, mu_a=mu_a, lam_m_unit=lam_m1, plane=params.plane, info=info,
     )
@@ -727,7 +743,7 @@ def solve(mesh: Mesh, frequencies: Sequence[float], params: FemParams = FemParam
         t2 = time.perf_counter()
         stresses, vms, pstress, pvm = [], [], [], []
         pids = np.unique(system.particle[(system.phase == PHASE_AGGREGATE) & (system.particle >= 0)])
-        area = np.abs(system.basis.dx.sum(axis=-1))
+        area = system.element_areas()
         sel = (system.phase == PHASE_AGGREGATE) & (system.particle >= 0)
         idx = np.searchsorted(pids, system.particle[sel])
         wsum = np.bincount(idx, weights=area[sel], minlength=len(pids))

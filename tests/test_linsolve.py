@@ -99,12 +99,16 @@ def test_unsupported_fe_stiffness_raises(fe_system, backend):
     """No boundary condition: rigid-body modes, singular. Factorisation or the residual check must refuse it."""
     s, G, _, _ = fe_system
     mesh = checker_mesh()
-    from skfem import Basis, ElementTriP2, ElementVector, MeshTri
+    from skfem import MeshTri
 
-    from pfcmc.fem import _stiffness_pair
+    from pfcmc.elasticity import assemble_stiffness, vector_dofs
     m = MeshTri(mesh.points.T.copy(), mesh.triangles.T.copy())
-    basis = Basis(m, ElementVector(ElementTriP2()), intorder=2)
-    Ka, Km = _stiffness_pair(basis, mesh.phase, (s.lam_a, s.mu_a), (s.lam_m_unit, 1.0), 1.0)
+    t = m.t.T
+    dofs = vector_dofs(len(mesh.points), t, m.t2f, 2)
+    n = 2 * (len(mesh.points) + m.facets.shape[1])
+    agg = mesh.phase == 0
+    Ka = assemble_stiffness(mesh.points, t[agg], dofs[agg], 2, s.lam_a, s.mu_a, n=n)
+    Km = assemble_stiffness(mesh.points, t[~agg], dofs[~agg], 2, s.lam_m_unit, 1.0, n=n)
     K = (Ka + G * Km).tocsr()
     b = np.random.default_rng(2).standard_normal(K.shape[0]) + 0j  # not in the range of K
     with pytest.raises(SolverError):

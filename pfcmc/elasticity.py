@@ -1,0 +1,156 @@
+"""Isotropic linear-elastic stiffness on straight-sided Lagrange triangles (P1, P2), vectorised.
+
+Why this module: on straight-sided triangles the gradients of the P1/P2
+shape functions are the constant inverse Jacobian times the reference
+gradients, so every element matrix is an exact, fixed combination of a few
+reference integrals
+
+    int_e d_a phi_i d_b phi_j dx = |det J| sum_cd Jinv[c, a] Jinv[d, b] S_cd[i, j],
+    S_cd[i, j] = int_ref d_c phi^_i d_d phi^_j dxi
+
+(no quadrature loop, no basis values stored per element). The element
+matrix of ``2 mu eps(u):eps(v) + lam div u div v`` is then
+
+    K[(i, a), (j, b)] = lam D_ab[i, j] + mu (delta_ab (D_xx + D_yy)[i, j] + D_ba[i, j]).
+
+The global DOFs follow scikit-fem's numbering for ``ElementVector(ElementTriP1
+/ ElementTriP2)`` on ``MeshTri(p, t, sort_t=False)`` (vertex DOFs node-
+interleaved ``2 k + c``, then edge DOFs ``2 (n_vertices + facet) + c``), so the
+matrices are interchangeable with scikit-fem's own assembly, which
+tests/test_elasticity.py checks entry by entry, and scikit-fem's bases still
+serve the load vector and the stress fields. Measured on the full 100 x 150 mm
+window at ``standard`` (255k P2 elements): 7.5 s CPU for the previous
+scikit-fem quadrature assembly (basis 1.8 s, einsum 1 s, two sparse
+conversions, DOF elimination by fancy indexing 1.3 s), against the time
+recorded in results/bench_solver.md for this one.
+
+Entries can be mapped straight to reduced coordinates (``dof_map``: a DOF's
+column in the reduced system, -1 when eliminated, several DOFs on one column
+for a rigid tie), so ``P^T K P`` is assembled without forming ``K``.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+__all__ = ["reference_gradient_integrals", "element_gradient_integrals", "element_stiffness",
+           "vector_dofs", "assemble_stiffness"]
+
+# reference triangle (0,0), (1,0), (0,1); barycentric L0 = 1 - x - y, L1 = x, L2 = y
+_GRAD_L = np.array([[-1.0, -1.0], [1.0, 0.0], [0.0, 1.0]])  # d L_k / d (x, y)
+# P2 edge functions in scikit-fem's order: 4 L0 L1, 4 L1 L2, 4 L0 L2
+_P2_EDGES = ((0, 1), (1, 2), (0, 2))
+
+
+def _ref_grads(order: int, xi: np.ndarray) -> np.ndarray:
+    """Reference gradients ``(nb, 2, nq)`` of the P1/P2 basis at points ``xi`` (nq, 2)."""
+    L = np.stack([1.0 - xi[:, 0] - xi[:, 1], xi[:, 0], xi[:, 1]])  # (3, nq)
+    if order == 1:
+        return np.repeat(_GRAD_L[:, :, None], len(xi), axis=2)
+    g = [(4.0 * L[k] - 1.0)[None, :] * _GRAD_L[k][:, None] for k in range(3)]  # L(2L - 1)
+    g += [4.0 * (L[a][None, :] * _GRAD_L[b][:, None] + L[b][None, :] * _GRAD_L[a][:, None]) for a, b in _P2_EDGES]
+    return np.stack(g)
+
+
+def reference_gradient_integrals(order: int) -> np.ndarray:
+    """``S[c, d, i, j] = int_ref d_c phi_i d_d phi_j`` (2, 2, nb, nb), exact.
+
+    P2 gradients are linear, their products quadratic: the 3-point edge-midpoint
+    rule (degree 2) integrates them exactly.
+    """
+    xi = np.array([[0.5, 0.0], [0.5, 0.5], [0.0, 0.5]])
+    w = np.full(3, 1.0 / 6.0)
+    g = _ref_grads(order, xi)  # (nb, 2, nq)
+    return np.einsum("icq,jdq,q->cdij", g, g, w)
+
+
+def element_gradient_integrals(points: np.ndarray, triangles: np.ndarray, order: int):
+    """``D[e, a, b, i, j] = int_e d_a phi_i d_b phi_j dx`` (ne, 2, 2, nb, nb) and element areas."""
+    q = points[triangles]  # (ne, 3, 2)
+    J = np.stack([q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]], axis=2)  # J[e, a, c] = d x_a / d xi_c
+    det = J[:, 0, 0] * J[:, 1, 1] - J[:, 0, 1] * J[:, 1, 0]
+    inv = np.empty_like(J)  # inv[e, c, a] = d xi_c / d x_a
+    inv[:, 0, 0] = J[:, 1, 1] / det
+    inv[:, 0, 1] = -J[:, 0, 1] / det
+    inv[:, 1, 0] = -J[:, 1, 0] / det
+    inv[:, 1, 1] = J[:, 0, 0] / det
+    S = reference_gradient_integrals(order)
+    # T[e, a, b, c, d] = |det| inv[c, a] inv[d, b]; D = T : S
+    T = np.abs(det)[:, None, None, None, None] * inv.transpose(0, 2, 1)[:, :, None, :, None] \
+        * inv.transpose(0, 2, 1)[:, None, :, None, :]
+    nb = S.shape[-1]
+    D = (T.reshape(len(q), 4, 4) @ S.reshape(4, nb * nb)).reshape(len(q), 2, 2, nb, nb)
+    return D, 0.5 * np.abs(det)
+
+
+def element_stiffness(D: np.ndarray, lam, mu) -> np.ndarray:
+    """Element matrices ``(ne, 2 nb, 2 nb)``, local index ``2 i + a`` (basis i, component a).
+
+    ``lam``, ``mu`` scalars or (ne,) arrays [MPa]; per unit thickness.
+    """
+    ne, _, _, nb, _ = D.shape
+    lam = np.broadcast_to(np.asarray(lam, float), (ne,))[:, None, None]
+    mu = np.broadcast_to(np.asarray(mu, float), (ne,))[:, None, None]
+    lap = D[:, 0, 0] + D[:, 1, 1]
+    K = np.empty((ne, nb, 2, nb, 2))
+    for a in range(2):
+        for b in range(2):
+            blk = lam * D[:, a, b] + mu * D[:, b, a]
+            if a == b:
+                blk = blk + mu * lap
+            K[:, :, a, :, b] = blk
+    return K.reshape(ne, 2 * nb, 2 * nb)
+
+
+def vector_dofs(n_vertices: int, triangles: np.ndarray, t2f: np.ndarray | None, order: int) -> np.ndarray:
+    """Global vector DOFs of every element ``(ne, 2 nb)`` in local order ``2 i + a``.
+
+    ``t2f`` (3, ne): scikit-fem's element-to-facet map (needed for P2).
+    """
+    if order == 1:
+        s = np.asarray(triangles, np.int64)
+    else:
+        s = np.concatenate([np.asarray(triangles, np.int64), n_vertices + np.asarray(t2f, np.int64).T], axis=1)
+    return (2 * s[:, :, None] + np.arange(2)[None, None, :]).reshape(len(s), -1)
+
+
+def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: float = 1.0,
+                       dof_map: np.ndarray | None = None, n: int | None = None, chunk: int = 20000):
+    """Sparse stiffness ``sum_e thickness * K_e`` (CSR), optionally in reduced coordinates.
+
+    ``dofs`` (ne, 2 nb) from :func:`vector_dofs`; ``lam``, ``mu`` scalars or
+    per-element arrays. ``dof_map`` (N,): column of each global DOF in the
+    reduced system (-1: eliminated; entries on eliminated rows or columns are
+    dropped, entries of DOFs sharing a column summed: ``P^T K P`` for the 0/1
+    matrix ``P`` the map describes); ``n`` the reduced size. Elements are
+    processed ``chunk`` at a time to bound the temporary memory.
+    """
+    ne = len(triangles)
+    nloc = dofs.shape[1]
+    lam = np.broadcast_to(np.asarray(lam, float), (ne,))
+    mu = np.broadcast_to(np.asarray(mu, float), (ne,))
+    if dof_map is None:
+        n = int(dofs.max()) + 1 if n is None else n
+    rows, cols, vals = [], [], []
+    for s in range(0, ne, chunk):
+        e = slice(s, min(ne, s + chunk))
+        D, _ = element_gradient_integrals(points, triangles[e], order)
+        K = thickness * element_stiffness(D, lam[e], mu[e])
+        d = dofs[e] if dof_map is None else dof_map[dofs[e]]
+        r = np.broadcast_to(d[:, :, None], K.shape)
+        c = np.broadcast_to(d[:, None, :], K.shape)
+        if dof_map is not None:
+            keep = (r >= 0) & (c >= 0)
+            rows.append(r[keep].astype(np.int32))
+            cols.append(c[keep].astype(np.int32))
+            vals.append(K[keep])
+        else:
+            rows.append(r.ravel().astype(np.int32))
+            cols.append(c.ravel().astype(np.int32))
+            vals.append(K.ravel())
+    if not rows:
+        return sp.csr_matrix((n, n))
+    A = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+    A = A.tocsr()
+    A.sum_duplicates()
+    return A

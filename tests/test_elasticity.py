@@ -1,0 +1,119 @@
+"""pfcmc.elasticity against scikit-fem's own quadrature assembly, rigid-body modes and a patch test."""
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, MeshTri, asm
+from skfem.helpers import ddot, sym_grad, trace
+
+from pfcmc.elasticity import assemble_stiffness, reference_gradient_integrals, vector_dofs
+
+
+def _mesh(kind):
+    if kind == "structured":
+        m = MeshTri.init_tensor(np.linspace(0, 3, 5), np.linspace(0, 2, 4))
+    elif kind == "distorted":
+        m = MeshTri.init_tensor(np.linspace(0, 3, 7), np.linspace(0, 2, 6))
+        rng = np.random.default_rng(4)
+        p = m.p.copy()
+        inner = (p[0] > 0) & (p[0] < 3) & (p[1] > 0) & (p[1] < 2)
+        p[:, inner] += rng.uniform(-0.12, 0.12, (2, inner.sum()))
+        m = MeshTri(p, m.t)
+    else:  # sliver-ish elements and flipped orientation
+        p = np.array([[0, 0], [1, 0], [1, 1e-3], [0, 1], [2.5, 0.4]], float).T
+        t = np.array([[0, 1, 2], [0, 3, 2], [1, 4, 2]]).T
+        m = MeshTri(p, t, sort_t=False)
+    return m
+
+
+def _skfem_K(m, order, lam, mu):
+    e = ElementVector(ElementTriP1() if order == 1 else ElementTriP2())
+    b = Basis(m, e, intorder=2 * order)
+
+    @BilinearForm
+    def a(u, v, w):
+        eu, ev = sym_grad(u), sym_grad(v)
+        return 2 * w["mu"] * ddot(eu, ev) + w["lam"] * trace(eu) * trace(ev)
+
+    nq = b.X.shape[1]
+    L = np.repeat(np.asarray(lam, float)[:, None], nq, axis=1)
+    M = np.repeat(np.asarray(mu, float)[:, None], nq, axis=1)
+    return asm(a, b, lam=L, mu=M), b
+
+
+@pytest.mark.parametrize("kind", ["structured", "distorted", "slivers"])
+@pytest.mark.parametrize("order", [1, 2])
+def test_matches_skfem_quadrature_assembly(kind, order):
+    m = _mesh(kind)
+    ne = m.t.shape[1]
+    rng = np.random.default_rng(0)
+    lam = rng.uniform(0.5, 3.0, ne)
+    mu = rng.uniform(0.5, 2.0, ne)
+    ref, b = _skfem_K(m, order, lam, mu)
+    t = m.t.T
+    dofs = vector_dofs(m.p.shape[1], t, m.t2f if order == 2 else None, order)
+    assert np.array_equal(np.sort(dofs, axis=1), np.sort(b.element_dofs.T, axis=1))
+    K = assemble_stiffness(m.p.T, t, dofs, order, lam, mu, n=b.N)
+    assert abs(K - ref).max() <= 1e-12 * abs(ref).max()
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_rigid_body_modes_and_uniform_strain_energy(order):
+    m = _mesh("distorted")
+    t = m.t.T
+    dofs = vector_dofs(m.p.shape[1], t, m.t2f if order == 2 else None, order)
+    lam, mu = 1.7, 0.9
+    K = assemble_stiffness(m.p.T, t, dofs, order, lam, mu)
+    # node coordinates of every DOF (vertices, then edge midpoints for P2)
+    xy = m.p.T if order == 1 else np.vstack([m.p.T, m.p[:, m.facets].mean(axis=1).T])
+    x, y = xy[:, 0], xy[:, 1]
+
+    def field(ux, uy):
+        u = np.zeros(2 * len(xy))
+        u[0::2], u[1::2] = ux, uy
+        return u
+
+    for u in (field(np.ones_like(x), 0 * x), field(0 * x, np.ones_like(x)), field(-y, x)):
+        assert np.linalg.norm(K @ u) <= 1e-12 * np.linalg.norm(K.data) * np.linalg.norm(u)
+    # uniform strain exx = a, eyy = b, exy = c/2: energy u^T K u = area * (2 mu e:e + lam tr(e)^2)
+    a_, b_, c_ = 0.3, -0.2, 0.5
+    u = field(a_ * x + c_ * y, b_ * y)
+    e = np.array([[a_, c_ / 2], [c_ / 2, b_]])
+    area = 3.0 * 2.0
+    expect = area * (2 * mu * np.sum(e * e) + lam * np.trace(e) ** 2)
+    assert u @ (K @ u) == pytest.approx(expect, rel=1e-12)
+
+
+def test_reference_integrals_properties():
+    for order, nb in ((1, 3), (2, 6)):
+        S = reference_gradient_integrals(order)
+        assert S.shape == (2, 2, nb, nb)
+        # partition of unity: sum_i grad phi_i = 0 -> every row sum vanishes
+        assert np.allclose(S.sum(axis=3), 0, atol=1e-14)
+        # S_cd = S_dc^T and the Laplacian block is positive semi-definite with a 1D kernel (constants)
+        assert np.allclose(S[0, 1], S[1, 0].T)
+        w = np.linalg.eigvalsh(S[0, 0] + S[1, 1])
+        assert w[0] == pytest.approx(0, abs=1e-14) and w[1] > 1e-3
+
+
+def test_reduced_map_equals_ptkp():
+    m = _mesh("distorted")
+    t = m.t.T
+    dofs = vector_dofs(m.p.shape[1], t, m.t2f, 2)
+    N = int(dofs.max()) + 1
+    rng = np.random.default_rng(5)
+    col = np.arange(N)
+    col[rng.choice(N, 10, replace=False)] = -1  # eliminated
+    keep = col >= 0
+    col[keep] = np.arange(keep.sum())
+    tied = np.flatnonzero(keep)[:4]
+    col[tied] = col[tied[0]]  # four DOFs on one column (a rigid tie)
+    used = np.unique(col[col >= 0])
+    remap = -np.ones(N, np.int64)
+    remap[used] = np.arange(len(used))
+    col = np.where(col >= 0, remap[np.maximum(col, 0)], -1)
+    n = len(used)
+    K = assemble_stiffness(m.p.T, t, dofs, 2, 1.2, 0.8)
+    rows = np.flatnonzero(col >= 0)
+    P = sp.csr_matrix((np.ones(len(rows)), (rows, col[rows])), shape=(N, n))
+    Kr = assemble_stiffness(m.p.T, t, dofs, 2, 1.2, 0.8, dof_map=col, n=n)
+    assert abs(Kr - P.T @ K @ P).max() <= 1e-13 * abs(K).max()
