@@ -15,7 +15,7 @@ Config keys (studies/bench_solver.yaml):
     frequencies : list of Hz
     cases : list of {window: [w, h] or null, presets: [...], backends: [...],
             threads: [...], analysis: ["fresh", "reuse"], strategies:
-            ["direct", "reuse"], orderings: ["md", "metis"] (PARDISO; default
+            ["direct", "reuse", "sweep"], orderings: ["md", "metis"] (PARDISO; default
             linsolve's), ngsolve: bool}
     mesh : extra MeshParams keywords (as bench_fem)
 
@@ -23,7 +23,10 @@ Every row runs in a fresh spawned process (``peak_MiB`` is its peak
 resident set, the assembled system included; ``baseline_MiB`` an idle process).
 Times: ``analyse_s`` ordering + symbolic factorisation (once per row),
 ``factor_s`` numerical factorisations summed over the frequencies,
-``solve_s`` triangular solves (and GMRES) summed, ``linear_s`` = all of the
+``solve_s`` triangular solves (and GMRES, or the sweep's basis and
+projections) summed; for ``strategy: sweep`` (:mod:`pfcmc.sweep`)
+``factor_s`` includes the analysis and ``gmres_iters`` holds the basis size
+of each frequency group, ``linear_s`` = all of the
 linear algebra for the frequencies, ``cpu_s`` the process CPU time of it
 (user + system: more than ``linear_s`` when threads run in parallel).
 ``dE_rel`` is max over frequencies of ``| |E*| / |E*|_superlu - 1 |``.
@@ -208,11 +211,16 @@ def _child(mesh_bytes, order: int, freqs, job: dict) -> dict:
         rss_asm = _rss_MiB()
         c0, t0 = _cpu(), time.perf_counter()
         out = {"analyse_s": 0.0, "factor_s": 0.0, "solve_s": 0.0, "iters": "", "backend_MiB": np.nan}
-        if job["strategy"] == "reuse":  # one real SPD factorisation + GMRES (pfcmc.fem)
-            u, info = solve_system(s, G, FemParams(order=order, solver="reuse", backend=job["backend"],
+        if job["strategy"] in ("reuse", "sweep"):  # one real SPD factorisation + GMRES / reduced basis (pfcmc.fem)
+            u, info = solve_system(s, G, FemParams(order=order, solver=job["strategy"], backend=job["backend"],
                                                    threads=threads))
-            out["factor_s"] = float(sum(info["factor_s"]))
-            out["iters"] = "/".join(map(str, info["gmres_iterations"]))
+            out["factor_s"] = float(sum(info["factor_s"]))  # sweep: analysis included
+            if job["strategy"] == "reuse":
+                out["iters"] = "/".join(map(str, info["gmres_iterations"]))
+            else:
+                out["iters"] = "/".join(str(g["basis"]) for g in info["sweep_groups"])
+                if not all(g["converged"] for g in info["sweep_groups"]):
+                    out["iters"] += " (direct fallback)"
             E = [s.modulus(uk) for uk in u]
         else:
             solver = Solver(job["backend"], threads, reuse=job["analysis"] == "reuse")
@@ -237,7 +245,7 @@ def _child(mesh_bytes, order: int, freqs, job: dict) -> dict:
                 del F
             solver.release()
         out["linear_s"] = time.perf_counter() - t0
-        if job["strategy"] == "reuse":
+        if job["strategy"] in ("reuse", "sweep"):
             out["solve_s"] = out["linear_s"] - out["factor_s"]
         out.update(E=[complex(e) for e in E], ndof=int(s.Ka.shape[0]), assemble_s=assemble_s,
                    cpu_s=_cpu() - c0, assembled_MiB=rss_asm, peak_MiB=_rss_MiB())
@@ -267,14 +275,14 @@ def _jobs(case: dict) -> list[dict]:
                 log.warning("backend %s not available here: skipped", backend)
                 continue
             threads = [1] if backend == "superlu" else list(case.get("threads", [1, 2]))
-            analyses = ["reuse"] if strategy == "reuse" else list(case.get("analysis", ["fresh", "reuse"]))
+            analyses = ["reuse"] if strategy in ("reuse", "sweep") else list(case.get("analysis", ["fresh", "reuse"]))
             if backend == "superlu" and strategy == "direct":
                 analyses = ["fresh"]  # SciPy's SuperLU cannot keep an analysis (pfcmc.linsolve)
             orderings = list(case.get("orderings", [None])) if backend == "pardiso" else [None]
             for th in threads:
                 for an in analyses:
                     for order in orderings:
-                        if strategy == "reuse" and th != threads[0]:
+                        if strategy in ("reuse", "sweep") and th != threads[0]:
                             continue
                         job = {"kind": "linear", "strategy": strategy, "backend": backend, "threads": th,
                                "analysis": an}
