@@ -145,7 +145,7 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
     F = factorize((Ka + c * Km).tocsr())
     factor_s = time.perf_counter() - t0
     cap = min(max_basis, n)
-    V = np.zeros((n, min(cap, 16)), order="F")
+    V = np.zeros((n, min(cap, 12)), order="F")  # ~10 vectors for 3 frequencies (module doc)
     AV = np.zeros_like(V)  # Ka V and Km V: residuals without sparse products
     MV = np.zeros_like(V)
     Ar = np.zeros((cap, cap))
@@ -172,7 +172,7 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
                 log.debug("sweep: invariant Krylov space at %d vectors", k)
                 break
             if k == V.shape[1]:
-                grow = np.zeros((n, min(V.shape[1], cap - k)))
+                grow = np.zeros((n, min(4, cap - k)))
                 V, AV, MV = (np.asfortranarray(np.hstack([X, grow])) for X in (V, AV, MV))
             v = w / nw
             V[:, k] = v
