@@ -34,7 +34,7 @@ import numpy as np
 import scipy.sparse as sp
 
 __all__ = ["reference_gradient_integrals", "element_gradient_integrals", "element_stiffness",
-           "vector_dofs", "assemble_stiffness"]
+           "vector_dofs", "assemble_stiffness", "element_mean_gradients"]
 
 # reference triangle (0,0), (1,0), (0,1); barycentric L0 = 1 - x - y, L1 = x, L2 = y
 _GRAD_L = np.array([[-1.0, -1.0], [1.0, 0.0], [0.0, 1.0]])  # d L_k / d (x, y)
@@ -154,3 +154,26 @@ def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: 
     A = A.tocsr()
     A.sum_duplicates()
     return A
+
+
+def element_mean_gradients(points, triangles, dofs, order: int, u: np.ndarray) -> np.ndarray:
+    """Element means of the displacement gradient, ``(ne, 2, 2)``: ``[e, c, a] = mean d u_c / d x_a``.
+
+    Exact: the mean of ``grad phi_i`` over a straight triangle is the inverse
+    Jacobian times the reference mean (P1: ``grad L_k``; P2: ``grad L_k / 3``
+    at the vertices, ``4/3 (grad L_a + grad L_b)`` on the edges). ``u`` real
+    or complex, indexed by the global DOFs of ``dofs``.
+    """
+    xi = np.array([[0.5, 0.0], [0.5, 0.5], [0.0, 0.5]])
+    mref = _ref_grads(order, xi).mean(axis=2)  # (nb, 2): exact (gradients at most linear)
+    q = points[triangles]
+    J = np.stack([q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]], axis=2)
+    det = J[:, 0, 0] * J[:, 1, 1] - J[:, 0, 1] * J[:, 1, 0]
+    inv = np.empty_like(J)
+    inv[:, 0, 0] = J[:, 1, 1] / det
+    inv[:, 0, 1] = -J[:, 0, 1] / det
+    inv[:, 1, 0] = -J[:, 1, 0] / det
+    inv[:, 1, 1] = J[:, 0, 0] / det
+    gphi = np.einsum("ic,eca->eia", mref, inv)  # (ne, nb, 2) mean grad of each basis function
+    ue = np.asarray(u)[dofs].reshape(len(dofs), -1, 2)  # (ne, nb, component)
+    return np.einsum("eic,eia->eca", ue, gphi)

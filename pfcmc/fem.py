@@ -668,14 +668,12 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
 
 
 def _element_stress(system: System, u_full: np.ndarray, G: complex):
-    """Element-mean complex stress (sxx, syy, sxy, szz), MPa."""
-    b = system.basis
-    dx = b.dx  # (ne, nqp)
-    grads = []
-    for part in (u_full.real, u_full.imag):
-        gr = b.interpolate(part).grad  # (2, 2, ne, nqp)
-        grads.append(np.sum(gr * dx, axis=-1) / dx.sum(axis=-1))
-    g = grads[0] + 1j * grads[1]
+    """Element-mean complex stress (sxx, syy, sxy, szz), MPa (exact element means, :mod:`pfcmc.elasticity`)."""
+    from .elasticity import element_mean_gradients, vector_dofs
+
+    sk = system.skmesh
+    dofs = vector_dofs(len(system.points), system.triangles, sk.t2f if system.order == 2 else None, system.order)
+    g = element_mean_gradients(system.points, system.triangles, dofs, system.order, u_full).transpose(1, 2, 0)
     exx, eyy, exy = g[0, 0], g[1, 1], 0.5 * (g[0, 1] + g[1, 0])
     agg = system.phase == PHASE_AGGREGATE
     mu = np.where(agg, system.mu_a, G)

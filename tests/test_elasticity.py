@@ -117,3 +117,33 @@ def test_reduced_map_equals_ptkp():
     P = sp.csr_matrix((np.ones(len(rows)), (rows, col[rows])), shape=(N, n))
     Kr = assemble_stiffness(m.p.T, t, dofs, 2, 1.2, 0.8, dof_map=col, n=n)
     assert abs(Kr - P.T @ K @ P).max() <= 1e-13 * abs(K).max()
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_element_mean_gradients_match_skfem_interpolation(order):
+    from pfcmc.elasticity import element_mean_gradients
+
+    m = _mesh("distorted")
+    e = ElementVector(ElementTriP1() if order == 1 else ElementTriP2())
+    b = Basis(m, e, intorder=2 * order)
+    u = np.random.default_rng(7).normal(size=b.N) + 1j * np.random.default_rng(8).normal(size=b.N)
+    dofs = vector_dofs(m.p.shape[1], m.t.T, m.t2f if order == 2 else None, order)
+    got = element_mean_gradients(m.p.T, m.t.T, dofs, order, u)
+    dx = b.dx
+    for part, take in ((u.real, np.real), (u.imag, np.imag)):
+        gr = b.interpolate(part).grad  # (2, 2, ne, nq)
+        ref = (np.sum(gr * dx, axis=-1) / dx.sum(axis=-1)).transpose(2, 0, 1)
+        assert np.allclose(take(got), ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+
+
+def test_element_mean_gradients_exact_for_linear_field():
+    from pfcmc.elasticity import element_mean_gradients
+
+    m = _mesh("distorted")
+    xy = np.vstack([m.p.T, m.p[:, m.facets].mean(axis=1).T])
+    A = np.array([[0.3, -0.7], [1.1, 0.2]])
+    u = np.zeros(2 * len(xy))
+    u[0::2], u[1::2] = xy @ A[0], xy @ A[1]
+    dofs = vector_dofs(m.p.shape[1], m.t.T, m.t2f, 2)
+    got = element_mean_gradients(m.p.T, m.t.T, dofs, 2, u)
+    assert np.allclose(got, A[None], atol=1e-13)
