@@ -24,7 +24,13 @@ thinner than ``bridge_layers * h_bridge`` so that a thin bridge still gets
 ``bridge_layers`` elements across; ``h_free`` (default ``h_mortar``) on the
 other stone boundaries and in free films, ``h_mortar`` on the fixed and loaded
 window edges; growing linearly with slope ``grading`` away from them (into
-stones up to ``h_stone``); optionally ``neck * h_bridge`` at the bridge necks.
+stones up to ``h_stone``), and with slope ``bridge_grading`` (default
+``grading``) away from the bridge segments, along the boundaries and into the
+stones; optionally ``neck * h_bridge`` at the bridge necks. Along a geometry
+segment the 1D pieces are at most h_mortar long wherever any part of the
+segment is nearer a bridge than the growth reaches (``split_for_sizes``):
+boundary elements above h_mortar appear only on segments wholly far from the
+bridges.
 P2 elements are made from this P1 mesh by the FEM stage.
 
 What the sizes buy (results/bench_fidelity.md, 30 x 45 mm window): the
@@ -36,6 +42,15 @@ stone face (``h_free``) stiffens |E*| by several per cent. Before the
 segment rule, the ends of each bridge (up to half a segment) were meshed at
 the coarser boundary size: that, not the neck corners, was most of the
 discretisation error of the previous presets.
+
+Where the error sits (P2, fidelity window, strain energy per region at
+10 Hz): about three quarters of the strain energy is in the stones, most of
+it within 3 mm of a bridge (a bridge loads its stones like a strip load a
+bridge wide); the free film and the stones far from every bridge hold a
+few per cent. Hence ``bridge_grading`` (slow growth around the bridges)
+buys accuracy where ``h_bridge`` itself does not, and ``grading`` in the
+stone interiors and ``h_free`` matter less once the bridges' neighbourhood
+is graded slowly (results/bench_fidelity.md, ``extra`` rows).
 """
 from __future__ import annotations
 
@@ -175,6 +190,14 @@ class MeshParams:
         Smallest element size, mm; None -> h_bridge / 4.
     grading : float
         Growth rate of the element size away from boundaries (dh/dx, 1).
+    bridge_grading : float or None
+        Growth rate of the element size away from the bridge segments (into
+        the stones and along the stone boundaries), dh/dx; None -> grading.
+        A bridge loads its stones over a contact about a bridge wide, so the
+        stone's stress concentrates there and decays over a few bridge
+        widths (a strip load on a half-space), while far from the bridges it
+        is smooth: a slow growth near the bridges with a fast ``grading``
+        elsewhere puts the elements where the field varies.
     snap : float
         Coordinate grid of the geometry cleaning, mm (vertices closer merge).
     edge_snap : float or None
@@ -189,6 +212,11 @@ class MeshParams:
         Geometry faces smaller than this are dropped as debris, mm^2.
     algorithm : int
         gmsh 2D algorithm (5 Delaunay, 6 Frontal-Delaunay, 1 MeshAdapt).
+    smoothing : int
+        gmsh ``Mesh.Smoothing``: Laplacian smoothing passes after the 2D
+        mesh (gmsh's default 1). 0 skips them: with ``algorithm=5`` the 2D
+        step takes about 0.6x the CPU on the full window (results/bench_mesh.md)
+        at the same quality gate; 0..10.
     bridge_gap : str
         How a stone-boundary segment's bridge gap is measured: "segment" (the
         smallest distance of the whole segment to the other stone: a segment
@@ -219,10 +247,12 @@ class MeshParams:
     bridge_layers: int = 1
     h_min: float | None = None
     grading: float = 0.5
+    bridge_grading: float | None = None
     snap: float = 4e-3
     edge_snap: float | None = None
     min_face_area: float = 1e-6
     algorithm: int = 6
+    smoothing: int = 1
     bridge_gap: str = "segment"
     neck: float | None = None
     min_angle: float = 0.1
@@ -255,10 +285,21 @@ class MeshParams:
         if not (0 < g <= 2):
             raise ConfigError("mesh.grading", self.grading, "0 < grading <= 2")
         object.__setattr__(self, "grading", g)
+        if self.bridge_grading is not None:
+            try:
+                bg = float(self.bridge_grading)
+            except (TypeError, ValueError):
+                bg = float("nan")
+            if not (0 < bg <= 2):
+                raise ConfigError("mesh.bridge_grading", self.bridge_grading, "None or 0 < bridge_grading <= 2")
+            object.__setattr__(self, "bridge_grading", bg)
         if not (float(self.min_face_area) >= 0):
             raise ConfigError("mesh.min_face_area", self.min_face_area, ">= 0 mm^2")
         if self.algorithm not in (1, 5, 6):
             raise ConfigError("mesh.algorithm", self.algorithm, "one of {1, 5, 6}")
+        if not (isinstance(self.smoothing, (int, np.integer)) and not isinstance(self.smoothing, bool)
+                and 0 <= self.smoothing <= 10):
+            raise ConfigError("mesh.smoothing", self.smoothing, "an integer 0..10")
         if self.bridge_gap not in ("segment", "midpoint"):
             raise ConfigError("mesh.bridge_gap", self.bridge_gap, "'segment' or 'midpoint'")
         if self.neck is not None:
@@ -284,6 +325,10 @@ class MeshParams:
     @property
     def edge_snap_eff(self) -> float:
         return 0.5 * self.film if self.edge_snap is None else self.edge_snap
+
+    @property
+    def bridge_grading_eff(self) -> float:
+        return self.grading if self.bridge_grading is None else self.bridge_grading
 
     @property
     def h_min_eff(self) -> float:
@@ -411,11 +456,12 @@ def segment_sizes(points, segments, cls, levels, params: MeshParams, base=None) 
     mid = 0.5 * (points[segments[:, 0]] + points[segments[:, 1]])
     size = base.copy()
     hmax = float(base.max()) if len(base) else params.h_mortar
+    slope = params.bridge_grading_eff
     for k in np.unique(cls[cls >= 0]):
         tree = cKDTree(mid[cls == k])
         for q in (mid, points[segments[:, 0]], points[segments[:, 1]]):
-            d, _ = tree.query(q, k=1, distance_upper_bound=max(hmax - levels[k], 0.0) / params.grading)
-            size = np.minimum(size, np.where(np.isfinite(d), levels[k] + params.grading * d, np.inf))
+            d, _ = tree.query(q, k=1, distance_upper_bound=max(hmax - levels[k], 0.0) / slope)
+            size = np.minimum(size, np.where(np.isfinite(d), levels[k] + slope * d, np.inf))
     return size
 
 
@@ -457,8 +503,8 @@ def _size_fields(gmsh, on_stone, cls, levels, line_tags, length, params: MeshPar
     sel = on_stone if np.any(on_stone) else np.ones(len(line_tags), bool)
     groups = [(sel & ~edge, params.h_free_eff), (sel & edge, params.h_mortar)] \
         if params.h_free_eff > params.h_mortar else [(sel, params.h_mortar)]
-    def graded(sel_k, h0):
-        """Size h0 on the selected curves, growing at ``grading`` to h_stone."""
+    def graded(sel_k, h0, slope=slope):
+        """Size h0 on the selected curves, growing at ``slope`` to h_stone."""
         d = fld.add("Distance")
         fld.setNumbers(d, "CurvesList", line_tags[sel_k].tolist())
         fld.setNumber(d, "Sampling", sampling(sel_k, h0))
@@ -474,7 +520,7 @@ def _size_fields(gmsh, on_stone, cls, levels, line_tags, length, params: MeshPar
         if np.any(sel_k):
             graded(sel_k, h0)
     for k in np.unique(cls[cls >= 0]):
-        graded(cls == k, float(levels[k]))
+        graded(cls == k, float(levels[k]), params.bridge_grading_eff)
     m = fld.add("Min")
     fld.setNumbers(m, "FieldsList", fields)
     fld.setAsBackgroundMesh(m)
@@ -538,6 +584,7 @@ def mesh_graph(graph, params: MeshParams):
             loops = [geo.addCurveLoop(r) for r in rings]
             surf.append(geo.addPlaneSurface(loops))
         geo.synchronize()
+        c_ent = time.process_time()
         opt.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
         opt.setNumber("Mesh.MeshSizeFromPoints", 0)
         opt.setNumber("Mesh.MeshSizeFromCurvature", 0)
@@ -545,6 +592,7 @@ def mesh_graph(graph, params: MeshParams):
         opt.setNumber("Mesh.MeshSizeMin", min(params.h_min_eff, h_neck or np.inf))
         opt.setNumber("Mesh.MeshSizeMax", params.h_stone)
         opt.setNumber("Mesh.Algorithm", params.algorithm)
+        opt.setNumber("Mesh.Smoothing", params.smoothing)
         opt.setNumber("Mesh.ElementOrder", 1)
         opt.setNumber("Mesh.RecombineAll", 0)
         # 1D: our own discretisation (gmsh integrating the field along tens of
@@ -573,6 +621,7 @@ def mesh_graph(graph, params: MeshParams):
         for tag, n, gr in zip(ls.tolist(), n_el.tolist(), graded.tolist()):
             if not gr:
                 gmsh.model.mesh.setTransfiniteCurve(tag, n + 1)
+        c_tf = time.process_time()
         bg = _size_fields(gmsh, on_stone, cls, levels, ls, length, params, edge)
         if len(necks):
             fld = gmsh.model.mesh.field
@@ -616,7 +665,9 @@ def mesh_graph(graph, params: MeshParams):
     # wall (time_*_s) and CPU (cpu_*_s: process time, all threads) seconds
     timings = {"time_gmsh_setup_s": t1 - t0, "time_gmsh_mesh_s": t2 - t1, "time_gmsh_1d_s": t1b - t1,
                "time_gmsh_read_s": t3 - t2, "cpu_gmsh_setup_s": c1 - c0, "cpu_gmsh_1d_s": c1b - c1,
-               "cpu_gmsh_2d_s": c2 - c1b, "cpu_gmsh_read_s": c3 - c2}
+               "cpu_gmsh_2d_s": c2 - c1b, "cpu_gmsh_read_s": c3 - c2,
+               # parts of the setup: geometry entities, sizes + transfinite curves, size fields
+               "cpu_gmsh_entities_s": c_ent - c0, "cpu_gmsh_sizes_s": c_tf - c_ent, "cpu_gmsh_fields_s": c1 - c_tf}
     return coords, tri, face, timings
 
 
