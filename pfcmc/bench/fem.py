@@ -9,7 +9,7 @@ Config keys (studies/bench_fem.yaml):
             solvers; the time-domain row runs on the first case only)
     frequencies : list of Hz
     presets : list of preset names (pfcmc.presets)
-    solvers : list of "reuse" | "direct"
+    solvers : list of "sweep" | "reuse" | "direct"
     timedomain : {preset, steps_per_cycle, cycles, fit_cycles} or null
     mesh : extra MeshParams keywords applied to every preset (e.g. min_angle)
     cache : folder for deposited packings and meshes (pure functions of the
