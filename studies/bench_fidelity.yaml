@@ -33,6 +33,26 @@ extra:
   - {name: "std + h_free 0.5", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, h_free: 0.5}
   - {name: "std + neck 0.25", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, neck: 0.25}
   - {name: "std + margin 0.5", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, film_margin: 0.5}
+  # sizing study (M1, issue 5): growth away from the bridges (bridge_grading)
+  # separate from the stone-interior growth (grading), coarse free faces
+  - {name: "std + g2", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 2.0}
+  - {name: "std + h_free 1", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, h_free: 1.0}
+  - {name: "std + g2 bg0.5", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 2.0, bridge_grading: 0.5}
+  - {name: "hb0.12 g2 bg0.2 hf1", h_bridge: 0.12, h_mortar: 0.25, h_stone: 4.0, grading: 2.0, bridge_grading: 0.2,
+     h_free: 1.0}
+  - {name: "hb0.08 g2 bg0.25 hf1", h_bridge: 0.08, h_mortar: 0.25, h_stone: 4.0, grading: 2.0, bridge_grading: 0.25,
+     h_free: 1.0}
+  # the proposed lean standard, with neck refinement, and with gmsh Delaunay without smoothing
+  - {name: "lean: hb0.08 g2 bg0.5 hf1", h_bridge: 0.08, h_mortar: 0.25, h_stone: 4.0, grading: 2.0,
+     bridge_grading: 0.5, h_free: 1.0}
+  - {name: "lean + neck 0.125", h_bridge: 0.08, h_mortar: 0.25, h_stone: 4.0, grading: 2.0, bridge_grading: 0.5,
+     h_free: 1.0, neck: 0.125}
+  - {name: "lean, Delaunay no smoothing", h_bridge: 0.08, h_mortar: 0.25, h_stone: 4.0, grading: 2.0,
+     bridge_grading: 0.5, h_free: 1.0, algorithm: 5, smoothing: 0}
+  - {name: "std, Delaunay no smoothing", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, algorithm: 5,
+     smoothing: 0}
+  # film margin 1 mm at standard sizes: what the free coating beyond 1 mm of a bridge changes
+  - {name: "std + margin 1", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, film_margin: 1.0}
 cache: results/bench_fidelity/cache
 # the mesher's sliver gate is off here: slivers are measured, not refused
 mesh: {min_angle: 0.0}

@@ -30,6 +30,13 @@ cases:
   - {label: "standard", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, min_angle: 0.0, solve: true}
   - {label: "standard, gmsh Delaunay (5)", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0,
      algorithm: 5, min_angle: 0.0}
+  - {label: "standard, Delaunay (5), no smoothing", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0,
+     algorithm: 5, smoothing: 0, min_angle: 0.0, sources: [deposit]}
+  # proposed lean standard (bench_fidelity: +1.5 % at 0.72x the standard DOFs)
+  - {label: "lean standard", h_bridge: 0.08, h_mortar: 0.25, h_stone: 4.0, grading: 2.0, bridge_grading: 0.5,
+     h_free: 1.0, min_angle: 0.0, sources: [deposit], solve: true}
+  - {label: "lean standard, Delaunay (5), no smoothing", h_bridge: 0.08, h_mortar: 0.25, h_stone: 4.0, grading: 2.0,
+     bridge_grading: 0.5, h_free: 1.0, algorithm: 5, smoothing: 0, min_angle: 0.0, sources: [deposit]}
   - {label: "standard + film_margin 0.5", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0,
      film_margin: 0.5, min_angle: 0.0, sources: [deposit]}
   - {label: "reference", h_bridge: 0.02, h_mortar: 0.125, h_stone: 2.0, min_angle: 0.0, sources: [deposit]}

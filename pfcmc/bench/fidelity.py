@@ -23,8 +23,8 @@ of film_margin values, mm, run at each level named in ``margin_levels``,
 default the finest; ``margin_level``: one name); mesh (extra MeshParams
 keywords for every level, e.g. ``min_angle``); extra (more {name, h_bridge,
 h_mortar, h_stone, orders, and any other MeshParams field: grading,
-h_free, neck, film_margin} cases off the halving sequence: which size
-matters); presets (also run the named presets, which then get their
+bridge_grading, h_free, neck, film_margin, algorithm, smoothing} cases off
+the halving sequence: which size matters); presets (also run the named presets, which then get their
 measured error in the table).
 
 Columns: err_ref_pct = 100 (|E*| - |E*|_ref) / |E*|_ref, maximum magnitude
@@ -106,7 +106,9 @@ def run(config: dict) -> pd.DataFrame:
             r = isolated_solve(m, fp, freqs)
             res.append(dict(
                 seed=seed, level=label, h_bridge=mpar.h_bridge, h_mortar=mpar.h_mortar, h_stone=mpar.h_stone,
-                grading=mpar.grading, film_margin=fm if fm is not None else np.nan, order=fp.order,
+                grading=mpar.grading, bridge_grading=mpar.bridge_grading_eff, h_free=mpar.h_free_eff,
+                neck=mpar.neck if mpar.neck is not None else np.nan, algorithm=mpar.algorithm,
+                smoothing=mpar.smoothing, film_margin=fm if fm is not None else np.nan, order=fp.order,
                 n_elements=m.n_elements, ndof=r["ndof"], mesh_s=round(mesh_s, 2),
                 mesh_cpu_s=round(m.info.get("cpu_mesh_s", np.nan), 2), solve_3f_s=round(r["wall_s"], 2),
                 peak_MiB=round(r["peak_MiB"]), n_dropped=len(m.dropped_particles), E=np.array(r["E_abs"]),
