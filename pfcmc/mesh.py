@@ -180,6 +180,13 @@ class MeshParams:
         the loaded edges (None keeps the whole coating), mm. Every bridge zone
         is kept whole, so no load path is cut (results/bench_fidelity.md:
         film_margin 0.5 changes P2 |E*| by -1.6 %, no stone dropped).
+        film_margin 1.0 at standard sizes: -0.2 / -0.3 / -0.3 % at 4 / 10 /
+        16 Hz, but 1.5x the elements, because after the segment split 2.7x
+        the stone-boundary length is classed bridge (147 vs 54 mm on the
+        fidelity window): 69 mm of it are pieces whose true distance to the
+        other stones is >= 2 t + snap but whose ``gap`` says < 2 t (the
+        pieces' gaps of :func:`pfcmc.meshgeom.split_segments` with a margin),
+        so the kept films near the bridges are meshed at bridge size.
     closing : float or None
         Radius of the morphological closing of the film union inside the
         bridge zones (the meniscus where two films meet), mm; None -> t / 2.
@@ -197,7 +204,16 @@ class MeshParams:
         stone's stress concentrates there and decays over a few bridge
         widths (a strip load on a half-space), while far from the bridges it
         is smooth: a slow growth near the bridges with a fast ``grading``
-        elsewhere puts the elements where the field varies.
+        elsewhere puts the elements where the field varies. Measured (P2,
+        fidelity window, max error over 4/10/16 Hz against the L2 reference,
+        results/bench_fidelity.md): standard sizes with grading 2 alone
+        +2.3 % at 84k DOFs; with bridge_grading 0.5 +0.62 % at 137k (the
+        standard preset: +0.99 % at 111k); h_bridge 0.08, grading 2,
+        bridge_grading 0.5, h_free 1: +1.5 % at 80k. Every sizing measured
+        lies near one error-DOF curve (about error ~ DOFs^-0.85): the
+        growth rate near the bridges is what buys accuracy, not h_bridge
+        (0.04 -> 0.02 mm: no change), but no sizing reached 1 % with a
+        third of the standard DOFs.
     snap : float
         Coordinate grid of the geometry cleaning, mm (vertices closer merge).
     edge_snap : float or None
@@ -215,8 +231,14 @@ class MeshParams:
     smoothing : int
         gmsh ``Mesh.Smoothing``: Laplacian smoothing passes after the 2D
         mesh (gmsh's default 1). 0 skips them: with ``algorithm=5`` the 2D
-        step takes about 0.6x the CPU on the full window (results/bench_mesh.md)
-        at the same quality gate; 0..10.
+        step took 0.73x the CPU of the default (Frontal-Delaunay, 1 pass) on
+        the full window at standard sizes (9.9 vs 13.5 s, same machine
+        state; 5 % more elements, same smallest angle), and |E*| moved by
+        +0.07 % on the fidelity window (results/bench_mesh.md,
+        results/bench_fidelity.md); 0..10. The size field itself is about
+        25-40 % of the 2D CPU (gmsh without the field, sizes from the
+        boundary: 39 / 22 us per element for algorithms 6 / 5, against
+        52 / 37 with it).
     bridge_gap : str
         How a stone-boundary segment's bridge gap is measured: "segment" (the
         smallest distance of the whole segment to the other stone: a segment
