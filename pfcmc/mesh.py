@@ -55,6 +55,7 @@ is graded slowly (results/bench_fidelity.md, ``extra`` rows).
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import logging
 import threading
 import time
@@ -226,6 +227,17 @@ class MeshParams:
         (0.04 degree in a contact_radius sample, below the min_angle gate).
     min_face_area : float
         Geometry faces smaller than this are dropped as debris, mm^2.
+    graded_split : bool
+        Boundary pieces graded along a geometry segment: after the cut into
+        pieces no longer than h_mortar, consecutive non-bridge pieces of one
+        segment are merged while no longer than the size they want
+        (:func:`merge_pieces`), so the boundary size grows at
+        ``bridge_grading`` along a segment that reaches into a bridge at one
+        end instead of staying at h_mortar over its whole length. Off: the
+        previous rule (a segment is coarsened only when wholly far from the
+        bridges). Measured (P2, fidelity window): on the lean sizing 10 %
+        fewer boundary pieces, 80k -> 75k DOFs, error +1.5 -> +1.8 %: on the
+        same error-DOF curve as every other sizing, no gain; kept off.
     algorithm : int
         gmsh 2D algorithm (5 Delaunay, 6 Frontal-Delaunay, 1 MeshAdapt).
     smoothing : int
@@ -273,6 +285,7 @@ class MeshParams:
     snap: float = 4e-3
     edge_snap: float | None = None
     min_face_area: float = 1e-6
+    graded_split: bool = False
     algorithm: int = 6
     smoothing: int = 1
     bridge_gap: str = "segment"
@@ -319,6 +332,8 @@ class MeshParams:
             raise ConfigError("mesh.min_face_area", self.min_face_area, ">= 0 mm^2")
         if self.algorithm not in (1, 5, 6):
             raise ConfigError("mesh.algorithm", self.algorithm, "one of {1, 5, 6}")
+        if not isinstance(self.graded_split, (bool, np.bool_)):
+            raise ConfigError("mesh.graded_split", self.graded_split, "true or false")
         if not (isinstance(self.smoothing, (int, np.integer)) and not isinstance(self.smoothing, bool)
                 and 0 <= self.smoothing <= 10):
             raise ConfigError("mesh.smoothing", self.smoothing, "an integer 0..10")
@@ -494,17 +509,79 @@ def split_for_sizes(graph, params: MeshParams):
     each piece's bridge gap is local. With ``h_free > h_mortar``, a parent
     segment whose pieces all want a size above h_mortar (far from bridges) is
     cut again from scratch into pieces no longer than that smallest size.
+    With ``graded_split``, instead, consecutive non-bridge pieces of one
+    parent are merged while the merged piece is no longer than the size
+    every merged piece wants (:func:`merge_pieces`): the boundary then grows
+    along a segment that reaches into a bridge at one end.
     """
     g = split_segments(graph, params.h_mortar)
-    if params.h_free_eff <= params.h_mortar:
+    if params.h_free_eff <= params.h_mortar and not params.graded_split:
         return g
     cls, levels = bridge_classes(g.on_stone, g.gap, params)
     base = base_sizes(g.points, g.segments, g.size[1], params)
     size = segment_sizes(g.points, g.segments, cls, levels, params, base)
+    if params.graded_split:
+        return merge_pieces(g, size, cls)
     parent = g.info["split_parent"]
     want = np.full(len(graph.segments), np.inf)
     np.minimum.at(want, parent, size)
     return split_segments(graph, np.maximum(want, params.h_mortar))
+
+
+def merge_pieces(g, size, cls):
+    """Merge runs of consecutive collinear pieces of one parent segment (faces unchanged).
+
+    ``g``: the result of :func:`pfcmc.meshgeom.split_segments` (pieces of a
+    parent are consecutive rows, in order along it); ``size`` (mm) the size
+    each piece wants, ``cls`` its bridge class. A run grows while all its
+    pieces are non-bridge (``cls < 0``) and its length stays within the
+    smallest size its pieces want (relative slack 1e-9); the points between
+    merged pieces leave the face rings (they lie on the parent's straight
+    line: faces and areas are unchanged). A merged piece's gap is the
+    smallest of its pieces'.
+    """
+    parent = np.asarray(g.info["split_parent"])
+    seg = g.segments
+    L = np.linalg.norm(g.points[seg[:, 1]] - g.points[seg[:, 0]], axis=1)
+    n = len(seg)
+    same = np.zeros(n, bool)  # row i continues the parent of row i - 1
+    same[1:] = parent[1:] == parent[:-1]
+    start = np.ones(n, bool)
+    run_len, run_min = 0.0, np.inf
+    for i in range(n):  # a few thousand rows: a plain loop is fine
+        if same[i] and cls[i] < 0 and cls[i - 1] < 0:
+            lim = min(run_min, size[i])
+            if run_len + L[i] <= lim * (1 + 1e-9):
+                start[i] = False
+                run_len += L[i]
+                run_min = lim
+                continue
+        run_len, run_min = L[i], size[i]
+    if np.all(start):
+        return g
+    run = np.cumsum(start) - 1
+    n_run = int(run[-1]) + 1
+    # the point shared by rows i - 1 and i (same parent): removed when merged
+    inner = np.flatnonzero(~start)
+    a, b = seg[inner - 1], seg[inner]
+    shared = np.where((a[:, 0] == b[:, 0]) | (a[:, 0] == b[:, 1]), a[:, 0], a[:, 1])
+    removed = np.zeros(len(g.points), bool)
+    removed[shared] = True
+    # end points of each run: every end of its rows that is not removed
+    ends = seg.ravel()
+    keep_end = ~removed[ends]
+    run_of_end = np.repeat(run, 2)[keep_end]
+    ends = ends[keep_end]
+    order = np.argsort(run_of_end, kind="stable")
+    ends = ends[order].reshape(n_run, 2)
+    new_seg = np.sort(ends, axis=1).astype(np.int64)
+    gap = np.full(n_run, np.inf)
+    np.minimum.at(gap, run, g.gap)
+    first = np.flatnonzero(start)
+    loops = [[r[~removed[r]] for r in rings] for rings in g.loops]
+    info = dict(g.info)
+    info["split_parent"] = parent[first]
+    return dataclasses.replace(g, segments=new_seg, loops=loops, gap=gap, on_stone=g.on_stone[first], info=info)
 
 
 def _size_fields(gmsh, on_stone, cls, levels, line_tags, length, params: MeshParams, edge=None):

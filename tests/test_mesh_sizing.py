@@ -14,7 +14,9 @@ import pytest
 import shapely
 
 from pfcmc.errors import ConfigError
-from pfcmc.mesh import PHASE_AGGREGATE, PHASE_MORTAR, MeshParams, element_edges, mesh
+from pfcmc.mesh import (PHASE_AGGREGATE, PHASE_MORTAR, MeshParams, bridge_classes, element_edges, face_segments,
+                        mesh, split_for_sizes)
+from pfcmc.meshgeom import build_geometry, connected_faces, subgraph
 from test_mesh import FAST, T, packing
 
 # the sizing proposed for a leaner `standard` (results/bench_fidelity.md):
@@ -111,6 +113,32 @@ def test_stone_interior_sizes_follow_bridge_grading(vtf):
     assert np.any(cen[st, 1] > 0)  # the stones were meshed at all
 
 
+def test_graded_split_merges_free_pieces_only(vtf):
+    """graded_split: same faces and areas, fewer pieces, every ring edge still a
+    segment, no bridge piece merged, pieces within the coarse size, and the
+    stone-boundary sizes still bounded by the growth from the bridges."""
+    mp = MeshParams(**FAST, h_free=1.0, bridge_grading=0.5)
+    mg = dataclasses.replace(mp, graded_split=True)
+    g = build_geometry(vtf, mp.film, mp.closing_eff, mp.film_margin, mp.snap, mp.min_face_area, mp.edge_snap_eff,
+                       mp.bridge_gap)
+    g = subgraph(g, connected_faces(g, face_segments(g), tol=1e-9 * max(g.size)))
+    g0, g1 = split_for_sizes(g, mp), split_for_sizes(g, mg)
+    assert np.allclose(np.sort(g0.face_areas()), np.sort(g1.face_areas()), rtol=1e-12)
+    assert len(g1.segments) < len(g0.segments)
+    face_segments(g1)  # raises KeyError if a ring edge is no segment
+    L1 = np.linalg.norm(g1.points[g1.segments[:, 1]] - g1.points[g1.segments[:, 0]], axis=1)
+    assert L1.max() <= mp.h_free * (1 + 1e-9)
+    c0, _ = bridge_classes(g0.on_stone, g0.gap, mp)
+    c1, _ = bridge_classes(g1.on_stone, g1.gap, mg)
+    L0 = np.linalg.norm(g0.points[g0.segments[:, 1]] - g0.points[g0.segments[:, 0]], axis=1)
+    assert L1[c1 >= 0].sum() == pytest.approx(L0[c0 >= 0].sum(), rel=1e-9)  # bridge pieces untouched
+    m = mesh(vtf, mg)
+    L, mid = _stone_interface_edges(m)
+    d = shapely.distance(shapely.points(mid), _bridge_points(vtf))
+    assert np.all(L <= 1.25 * np.minimum(mp.h_bridge + mp.bridge_grading * d, mp.h_free) + 1e-9)
+    assert sum(m.phase_areas().values()) == pytest.approx(sum(mesh(vtf, mp).phase_areas().values()), rel=1e-9)
+
+
 def test_sizing_params_validation():
     for bad in (0.0, -1.0, 2.5, "x", float("nan")):
         with pytest.raises(ConfigError):
@@ -118,6 +146,9 @@ def test_sizing_params_validation():
     for bad in (-1, 11, 1.5, True, "1"):
         with pytest.raises(ConfigError):
             MeshParams(smoothing=bad)
+    for bad in (1, "yes", None):
+        with pytest.raises(ConfigError):
+            MeshParams(graded_split=bad)
     assert MeshParams(grading=0.7).bridge_grading_eff == 0.7
     assert MeshParams(grading=0.7, bridge_grading=0.3).bridge_grading_eff == 0.3
 
