@@ -155,7 +155,6 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
     k = 0
     solves = 1
     w = F.solve(f)
-    wnorm0 = np.linalg.norm(w)
     q_prev = None
     last, next_check, checks = None, 0, 0
     U = np.zeros((len(G), n), complex)
@@ -164,11 +163,12 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
     try:
         while k < cap:
             # two passes of classical Gram-Schmidt (numerically as good as modified GS, BLAS-2)
+            nw0 = np.linalg.norm(w)
             for _ in range(2):
                 if k:
                     w = w - V[:, :k] @ (V[:, :k].T @ w)
             nw = np.linalg.norm(w)
-            if nw <= 1e-13 * wnorm0:  # the Krylov space is invariant: the solution lies in it
+            if nw <= 1e-12 * nw0 or nw == 0.0:  # the Krylov space is invariant: the solution lies in it
                 log.debug("sweep: invariant Krylov space at %d vectors", k)
                 break
             if k == V.shape[1]:
@@ -178,8 +178,9 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
             V[:, k] = v
             a, m = Ka @ v, Km @ v
             AV[:, k], MV[:, k] = a, m
-            Ar[: k + 1, k] = Ar[k, : k + 1] = V[:, : k + 1].T @ a
-            Mr[: k + 1, k] = Mr[k, : k + 1] = V[:, : k + 1].T @ m
+            am = V[:, : k + 1].T @ np.column_stack([a, m])  # one pass over the basis
+            Ar[: k + 1, k] = Ar[k, : k + 1] = am[:, 0]
+            Mr[: k + 1, k] = Mr[k, : k + 1] = am[:, 1]
             fr[k], qr[k] = v @ f, v @ out
             k += 1
             Y = np.array([np.linalg.solve(Ar[:k, :k] + g * Mr[:k, :k], fr[:k].astype(complex)) for g in G])
