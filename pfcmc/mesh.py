@@ -30,7 +30,8 @@ stones; optionally ``neck * h_bridge`` at the bridge necks. Along a geometry
 segment the 1D pieces are at most h_mortar long wherever any part of the
 segment is nearer a bridge than the growth reaches (``split_for_sizes``):
 boundary elements above h_mortar appear only on segments wholly far from the
-bridges.
+bridges (unless ``graded_split``). Every P2 sizing measured lies near one
+error-DOF curve (results/bench_fidelity.md): the choices move along it.
 P2 elements are made from this P1 mesh by the FEM stage.
 
 What the sizes buy (results/bench_fidelity.md, 30 x 45 mm window): the
