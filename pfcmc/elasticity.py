@@ -115,7 +115,8 @@ def vector_dofs(n_vertices: int, triangles: np.ndarray, t2f: np.ndarray | None, 
 
 
 def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: float = 1.0,
-                       dof_map: np.ndarray | None = None, n: int | None = None, chunk: int = 20000):
+                       dof_map: np.ndarray | None = None, n: int | None = None, chunk: int = 20000,
+                       upper: bool = False):
     """Sparse stiffness ``sum_e thickness * K_e`` (CSR), optionally in reduced coordinates.
 
     ``dofs`` (ne, 2 nb) from :func:`vector_dofs`; ``lam``, ``mu`` scalars or
@@ -123,7 +124,10 @@ def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: 
     reduced system (-1: eliminated; entries on eliminated rows or columns are
     dropped, entries of DOFs sharing a column summed: ``P^T K P`` for the 0/1
     matrix ``P`` the map describes); ``n`` the reduced size. Elements are
-    processed ``chunk`` at a time to bound the temporary memory.
+    processed ``chunk`` at a time to bound the temporary memory. ``upper``:
+    only the upper triangle (diagonal included) of the symmetric result,
+    about half the entries to sort and store (what PARDISO factorises;
+    :func:`pfcmc.linsolve.symmetric_matvec` multiplies with it).
     """
     ne = len(triangles)
     nloc = dofs.shape[1]
@@ -139,8 +143,10 @@ def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: 
         d = dofs[e] if dof_map is None else dof_map[dofs[e]]
         r = np.broadcast_to(d[:, :, None], K.shape)
         c = np.broadcast_to(d[:, None, :], K.shape)
-        if dof_map is not None:
-            keep = (r >= 0) & (c >= 0)
+        if dof_map is not None or upper:
+            keep = (r >= 0) & (c >= 0) if dof_map is not None else np.ones(K.shape, bool)
+            if upper:
+                keep &= r <= c
             rows.append(r[keep].astype(np.int32))
             cols.append(c[keep].astype(np.int32))
             vals.append(K[keep])

@@ -76,7 +76,7 @@ import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
 from .errors import ConfigError, SolverError
-from .linsolve import BACKENDS, Solver, factorize, resolve
+from .linsolve import BACKENDS, Solver, factorize, full_from_upper, resolve, symmetric_matvec
 from .materials import Elastic, Prony, lame_over_shear, paper_aggregate, paper_mortar
 from .mesh import PHASE_AGGREGATE, PHASE_MORTAR, Mesh
 
@@ -361,7 +361,10 @@ def _check_support(p, t, mesh: Mesh, params: FemParams, pin_node: int | None):
 class System:
     """The assembled, reduced linear system of one mesh (no frequency yet).
 
-    ``K(G) = Ka + G * Km`` in reduced coordinates ``u = P @ u_red``;
+    ``K(G) = Ka + G * Km`` in reduced coordinates ``u = P @ u_red``, stored
+    as the upper triangles ``Ka_upper``, ``Km_upper`` (diagonal included:
+    what the solvers use); :attr:`Ka`, :attr:`Km` give the whole matrices
+    (built on first use);
     ``f`` the reduced load [N]; ``m`` the functional giving the mean top
     vertical displacement [mm] from ``u_red``; ``sigma`` the nominal mean
     top stress [MPa] (negative: compression); ``H`` the window height [mm].
@@ -373,8 +376,8 @@ class System:
     skmesh: object
     order: int
     P: sp.csr_matrix
-    Ka: sp.csr_matrix
-    Km: sp.csr_matrix
+    Ka_upper: sp.csr_matrix
+    Km_upper: sp.csr_matrix
     f: np.ndarray
     m: np.ndarray
     sigma: float
@@ -388,6 +391,16 @@ class System:
     lam_m_unit: float
     plane: str
     info: dict
+
+    @cached_property
+    def Ka(self) -> sp.csr_matrix:
+        """Stone stiffness, whole symmetric matrix (reduced coordinates)."""
+        return full_from_upper(self.Ka_upper)
+
+    @cached_property
+    def Km(self) -> sp.csr_matrix:
+        """Unit-shear-modulus mortar stiffness, whole symmetric matrix (reduced coordinates)."""
+        return full_from_upper(self.Km_upper)
 
     @cached_property
     def basis(self):
@@ -524,8 +537,10 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
         mfun = lr / (L_top * params.thickness)
 
     agg = phase == PHASE_AGGREGATE
-    Ka = assemble_stiffness(p, t[agg], dofs[agg], order, lam_a, mu_a, params.thickness, dof_map=col, n=nred)
-    Km = assemble_stiffness(p, t[~agg], dofs[~agg], order, lam_m1, 1.0, params.thickness, dof_map=col, n=nred)
+    Ka = assemble_stiffness(p, t[agg], dofs[agg], order, lam_a, mu_a, params.thickness, dof_map=col, n=nred,
+                            upper=True)
+    Km = assemble_stiffness(p, t[~agg], dofs[~agg], order, lam_m1, 1.0, params.thickness, dof_map=col, n=nred,
+                            upper=True)
     sigma = -F / (W * params.thickness)
     info = {
         "ndof": int(nred),
@@ -539,7 +554,7 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     }
     log.debug("assembled %d reduced DOFs in %.3f s", nred, time.perf_counter() - t0)
     return System(
-        skmesh=sk, order=order, P=P, Ka=Ka, Km=Km, f=np.asarray(f, float), m=np.asarray(mfun, float),
+        skmesh=sk, order=order, P=P, Ka_upper=Ka, Km_upper=Km, f=np.asarray(f, float), m=np.asarray(mfun, float),
         sigma=sigma, H=H, points=p, triangles=t, phase=phase, particle=particle,
         lam_a=lam_a, mu_a=mu_a, lam_m_unit=lam_m1, plane=params.plane, info=info,
     )
@@ -548,16 +563,18 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
 # ----------------------------------------------------------------------------
 # solve
 # ----------------------------------------------------------------------------
-def _check_solution(K, u, f, tol, what):
+def _check_solution(K, u, f, tol, what, upper: bool = False):
+    """Relative residual of ``K u = f`` (``upper``: K holds its upper triangle); SolverError above ``tol``."""
     if not np.all(np.isfinite(u)):
         raise SolverError(f"non-finite displacement at {what}: the system is singular")
-    r = np.linalg.norm(K @ u - f) / max(np.linalg.norm(f), 1e-300)
+    Ku = symmetric_matvec(K, u) if upper else K @ u
+    r = np.linalg.norm(Ku - f) / max(np.linalg.norm(f), 1e-300)
     if not np.isfinite(r) or r > tol:
         raise SolverError(f"relative residual {r:.3g} > {tol:g} at {what}: ill-conditioned or singular system")
     return r
 
 
-def _factor(K, backend: str = "superlu", threads: int | None = None):
+def _factor(K, backend: str = "superlu", threads: int | None = None, upper: bool = False):
     """Factorise K (:func:`pfcmc.linsolve.factorize`); SolverError if singular.
 
     K = Ka + G Km with Ka, Km symmetric positive (semi)definite and
@@ -566,7 +583,7 @@ def _factor(K, backend: str = "superlu", threads: int | None = None):
     case). Callers pass ``FemParams.backend``; the SuperLU default is for
     direct calls only.
     """
-    return factorize(K, backend, threads)
+    return factorize(K, backend, threads, upper)
 
 
 def solve_system(system: System, G: Sequence[complex], params: FemParams = FemParams()):
@@ -591,7 +608,7 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     Returns ``(u_red (nf, ndof) complex, info dict)``.
     """
     G = np.asarray(G, dtype=complex)
-    out = np.zeros((len(G), system.Ka.shape[0]), complex)
+    out = np.zeros((len(G), system.Ka_upper.shape[0]), complex)
     iters, res, how = [], [], []
     f = system.f.astype(complex)
     lu = None
@@ -604,8 +621,8 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
         from .sweep import sweep
 
         t0 = time.perf_counter()
-        r = sweep(system.Ka, system.Km, system.f, G, lambda K: _factor(K, backend, params.threads),
-                  outputs=system.m, rtol=params.rtol, residual_tol=params.residual_tol,
+        r = sweep(system.Ka_upper, system.Km_upper, system.f, G,
+                  lambda K: _factor(K, backend, params.threads, upper=True), outputs=system.m, upper=True, rtol=params.rtol, residual_tol=params.residual_tol,
                   max_basis=params.sweep_basis, group_ratio=params.sweep_group_ratio)
         out[r.converged] = r.u[r.converged]
         t_fac = [g["factor_s"] for g in r.groups]
@@ -623,7 +640,7 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     if params.solver == "reuse":
         c = float(np.exp(np.mean(np.log(np.maximum(np.abs(G), 1e-300)))))
         t0 = time.perf_counter()
-        lu = _factor((system.Ka + c * system.Km).tocsr(), backend, params.threads)
+        lu = _factor((system.Ka_upper + c * system.Km_upper).tocsr(), backend, params.threads, upper=True)
         t_fac.append(time.perf_counter() - t0)
 
         def prec(v):  # real factor, complex vector: real and imaginary parts in one call
@@ -632,10 +649,10 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
         M = spla.LinearOperator(system.Ka.shape, matvec=prec, dtype=complex)
     for k in todo.tolist():
         g = G[k]
-        K = (system.Ka + g * system.Km).tocsr()
+        K = (system.Ka_upper + g * system.Km_upper).tocsr()  # upper triangle
         if lu is None:
             t0 = time.perf_counter()
-            F = direct.factorize(K)
+            F = direct.factorize(K, upper=True)
             t1 = time.perf_counter()
             u = F.solve(f)
             t_fac.append(t1 - t0)
@@ -648,15 +665,16 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
             def cb(_):
                 count[0] += 1
 
-            u, status = spla.gmres(K, f, x0=prec(f), M=M, rtol=params.rtol, atol=0.0, restart=100,
+            A = spla.LinearOperator(K.shape, matvec=lambda x, K=K: symmetric_matvec(K, x), dtype=complex)
+            u, status = spla.gmres(A, f, x0=prec(f), M=M, rtol=params.rtol, atol=0.0, restart=100,
                                    maxiter=3, callback=cb, callback_type="pr_norm")
             iters.append(count[0])
             how.append("gmres")
             if status != 0 or not np.all(np.isfinite(u)):
                 log.info("GMRES with the reused factorisation did not converge; direct solve")
-                u = direct.factorize(K).solve(f)
+                u = direct.factorize(K, upper=True).solve(f)
                 how[-1] = "direct (gmres failed)"
-        res_all[k] = _check_solution(K, u, f, params.residual_tol, f"G* = {g:.4g} MPa")
+        res_all[k] = _check_solution(K, u, f, params.residual_tol, f"G* = {g:.4g} MPa", upper=True)
         how_all[k] = how[-1] + (" (sweep not converged)" if params.solver == "sweep" else "")
         iters_all[k] = iters[-1]
         out[k] = u

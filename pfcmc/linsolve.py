@@ -165,10 +165,42 @@ _PARDISO_ERRORS = {
 }
 
 
-class _Pardiso:
-    """One PARDISO instance (its ``pt`` handle): analysis once, factorisations, solves."""
+def full_from_upper(U) -> sp.csr_matrix:
+    """The symmetric matrix whose upper triangle (diagonal included) is ``U``."""
+    U = sp.csr_matrix(U)
+    return (U + sp.triu(U, k=1, format="csr").T).tocsr()
 
-    def __init__(self, A: sp.spmatrix, threads: int):
+
+def symmetric_matvec(U, x, diag=None):
+    """``A @ x`` for the symmetric ``A`` stored as its upper triangle ``U`` (no full copy).
+
+    ``diag``: ``U.diagonal()`` if already known.
+    """
+    d = U.diagonal() if diag is None else diag
+    if np.iscomplexobj(x) and not np.iscomplexobj(U.data):
+        return symmetric_matvec(U, x.real, d) + 1j * symmetric_matvec(U, x.imag, d)
+    return U @ x + U.T @ x - d * x
+
+
+def _is_sorted_upper(U) -> bool:
+    """CSR, every row starting with its stored diagonal entry, no entry below it, sorted."""
+    if not sp.isspmatrix_csr(U) or U.shape[0] != U.shape[1] or not U.has_sorted_indices:
+        return False
+    n = U.shape[0]
+    if np.any(np.diff(U.indptr) == 0):
+        return False
+    return bool(np.array_equal(U.indices[U.indptr[:-1]], np.arange(n)))
+
+
+class _Pardiso:
+    """One PARDISO instance (its ``pt`` handle): analysis once, factorisations, solves.
+
+    ``upper=True``: ``A`` is already the sorted upper triangle with every
+    diagonal entry stored (:func:`pfcmc.elasticity.assemble_stiffness` with
+    ``upper=True``); it is checked and used as is (else converted).
+    """
+
+    def __init__(self, A: sp.spmatrix, threads: int, upper: bool = False):
         self.lib = _load_mkl()
         if self.lib is None:
             raise ConfigError("backend", "pardiso", f"one available here: {available()}")
@@ -177,6 +209,7 @@ class _Pardiso:
         self.dtype = np.complex128 if self.complex else np.float64
         self.mtype = 6 if self.complex else 2  # complex symmetric / real SPD
         self.n = A.shape[0]
+        self.upper = upper
         U = self._upper(A)
         self.indptr, self.indices = U.indptr.astype(np.int32), U.indices.astype(np.int32)
         self.pt = np.zeros(64, np.int64)
@@ -200,6 +233,8 @@ class _Pardiso:
 
     def _upper(self, A):
         """Upper triangle in CSR with every diagonal entry stored (PARDISO needs them), sorted."""
+        if getattr(self, "upper", False) and _is_sorted_upper(A):
+            return A
         A = sp.csr_matrix(A)
         if A.shape[0] != A.shape[1]:
             raise SolverError(f"matrix is not square: {A.shape}")
@@ -323,8 +358,8 @@ class Factor:
 class _SuperLUFactor(Factor):
     backend = "superlu"
 
-    def __init__(self, K):
-        K = sp.csc_matrix(K)
+    def __init__(self, K, upper: bool = False):
+        K = sp.csc_matrix(full_from_upper(K) if upper else K)
         if K.shape[0] != K.shape[1]:
             raise SolverError(f"matrix is not square: {K.shape}")
         if not np.all(np.isfinite(K.data)):
@@ -352,10 +387,10 @@ class _SuperLUFactor(Factor):
 class _PardisoFactor(Factor):
     backend = "pardiso"
 
-    def __init__(self, K, threads, handle: _Pardiso | None = None):
+    def __init__(self, K, threads, handle: _Pardiso | None = None, upper: bool = False):
         self.n = K.shape[0]
         reused = handle is not None
-        self.h = handle if reused else _Pardiso(K, threads)
+        self.h = handle if reused else _Pardiso(K, threads, upper)
         self.analyse_s = 0.0 if reused else self.h.analyse_s
         self.factor_s = self.h.factor(K)
         self.nnz_factor = self.h.nnz_factor
@@ -370,17 +405,18 @@ class _PardisoFactor(Factor):
         self.h.release()
 
 
-def factorize(K, backend: str = "auto", threads: int | None = None) -> Factor:
+def factorize(K, backend: str = "auto", threads: int | None = None, upper: bool = False) -> Factor:
     """Factorise the sparse square matrix ``K`` (complex symmetric or real SPD).
 
     Returns a :class:`Factor` with ``.solve(b)``. ``backend`` in
     :data:`BACKENDS`; ``threads`` for PARDISO (None: :func:`default_threads`).
+    ``upper``: ``K`` holds only the upper triangle of the symmetric matrix.
     Raises SolverError on a singular matrix, ConfigError on a bad backend.
     """
     name = resolve(backend)
     if name == "superlu":
-        return _SuperLUFactor(K)
-    return _PardisoFactor(K, _threads(threads))
+        return _SuperLUFactor(K, upper)
+    return _PardisoFactor(K, _threads(threads), upper=upper)
 
 
 class Solver:
@@ -409,17 +445,18 @@ class Solver:
         self._pattern = (key, K.indptr.copy(), K.indices.copy())
         return False
 
-    def factorize(self, K) -> Factor:
+    def factorize(self, K, upper: bool = False) -> Factor:
         K = sp.csr_matrix(K)
         K.sort_indices()
         if self.backend == "superlu":
-            return _SuperLUFactor(K)
+            return _SuperLUFactor(K, upper)
         same = self.reuse and self._same_pattern(K)
-        if same and self._h is not None and self._h.complex == np.iscomplexobj(K.data) and self._h._alive:
+        if same and self._h is not None and self._h.complex == np.iscomplexobj(K.data) and self._h._alive \
+                and self._h.upper == upper:
             return _PardisoFactor(K, self.threads, handle=self._h)
         if self._h is not None:
             self._h.release()
-        f = _PardisoFactor(K, self.threads)
+        f = _PardisoFactor(K, self.threads, upper=upper)
         self._h = f.h if self.reuse else None
         return f
 

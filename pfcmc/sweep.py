@@ -95,37 +95,47 @@ def frequency_groups(G: Sequence[complex], group_ratio: float) -> list[np.ndarra
     return groups
 
 
-def _matvec(A, x):
-    """Real sparse matrix times real or complex vector without upcasting the matrix."""
-    if np.iscomplexobj(x):
-        return A @ x.real + 1j * (A @ x.imag)
-    return A @ x
+class _Sym:
+    """Matrix-vector products with a real symmetric sparse matrix, stored whole or as its upper triangle."""
+
+    def __init__(self, A, upper: bool):
+        self.A, self.upper = A, upper
+        self.d = A.diagonal() if upper else None
+
+    def __matmul__(self, x):
+        if np.iscomplexobj(x):
+            return self @ x.real + 1j * (self @ x.imag)
+        if self.upper:
+            return self.A @ x + self.A.T @ x - self.d * x
+        return self.A @ x
 
 
-def _residuals(Ka, Km, f, G, U):
-    """True relative residuals ``|(Ka + G Km) u - f| / |f|`` (sparse products)."""
-    nf = max(np.linalg.norm(f), 1e-300)
-    return np.array([np.linalg.norm(_matvec(Ka, u) + g * _matvec(Km, u) - f) / nf for g, u in zip(G, U)])
+def _combine(Y, V):
+    """``Y @ V`` for complex ``Y`` (ng, k) and real rows ``V`` (k, n), in real arithmetic."""
+    return (np.ascontiguousarray(Y.real) @ V) + 1j * (np.ascontiguousarray(Y.imag) @ V)
 
 
 def _basis_residuals(AV, MV, f, G, Y):
-    """The same residuals from ``AV = Ka V``, ``MV = Km V`` (dense n x k, exact up to rounding).
+    """The same residuals from ``AV = (Ka V)^T``, ``MV = (Km V)^T`` (k x n rows, exact up to rounding).
 
-    Real arithmetic on the real and imaginary parts (a real n x k matrix times
-    a complex vector would be copied to complex first).
+    Real arithmetic on the real and imaginary parts (a real matrix times a
+    complex vector would be copied to complex first); the basis is stored as
+    rows so that every product is a wide (ng x k) @ (k x n) multiplication
+    (OpenBLAS was 20x slower on the tall (n x k) @ (k x ng) form).
     """
     nf = max(np.linalg.norm(f), 1e-300)
-    Yr, Yi = np.ascontiguousarray(Y.T.real), np.ascontiguousarray(Y.T.imag)
-    Ar, Ai, Mr, Mi = AV @ Yr, AV @ Yi, MV @ Yr, MV @ Yi
+    Yr, Yi = np.ascontiguousarray(Y.real), np.ascontiguousarray(Y.imag)
+    Ar, Ai, Mr, Mi = Yr @ AV, Yi @ AV, Yr @ MV, Yi @ MV  # (ng, n)
     out = []
     for j, g in enumerate(G):
-        re = Ar[:, j] - f + (g.real * Mr[:, j] - g.imag * Mi[:, j])
-        im = Ai[:, j] + (g.real * Mi[:, j] + g.imag * Mr[:, j])
+        re = Ar[j] - f + (g.real * Mr[j] - g.imag * Mi[j])
+        im = Ai[j] + (g.real * Mi[j] + g.imag * Mr[j])
         out.append(np.sqrt(re @ re + im @ im) / nf)
     return np.array(out)
 
 
 def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.ndarray | None = None,
+                upper: bool = False,
                 rtol: float = 1e-9, residual_tol: float = 1e-6, max_basis: int = 40,
                 shift: float | None = None):
     """Reduced-basis solve of one group of moduli (see the module docstring).
@@ -142,11 +152,12 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
     out = np.asarray(f if outputs is None else outputs, dtype=float)
     c = float(np.exp(np.mean(np.log(np.abs(G))))) if shift is None else float(shift)
     t0 = time.perf_counter()
-    F = factorize((Ka + c * Km).tocsr())
+    F = factorize((Ka + c * Km).tocsr())  # upper triangles add to the upper triangle
+    Ka, Km = _Sym(Ka, upper), _Sym(Km, upper)
     factor_s = time.perf_counter() - t0
     cap = min(max_basis, n)
-    V = np.zeros((n, min(cap, 12)), order="F")  # ~10 vectors for 3 frequencies (module doc)
-    AV = np.zeros_like(V)  # Ka V and Km V: residuals without sparse products
+    V = np.zeros((min(cap, 12), n))  # basis vectors as rows; ~10 for 3 frequencies (module doc)
+    AV = np.zeros_like(V)  # rows Ka v and Km v: residuals without sparse products
     MV = np.zeros_like(V)
     Ar = np.zeros((cap, cap))
     Mr = np.zeros((cap, cap))
@@ -166,19 +177,19 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
             nw0 = np.linalg.norm(w)
             for _ in range(2):
                 if k:
-                    w = w - V[:, :k] @ (V[:, :k].T @ w)
+                    w = w - V[:k].T @ (V[:k] @ w)
             nw = np.linalg.norm(w)
             if nw <= 1e-12 * nw0 or nw == 0.0:  # the Krylov space is invariant: the solution lies in it
                 log.debug("sweep: invariant Krylov space at %d vectors", k)
                 break
-            if k == V.shape[1]:
-                grow = np.zeros((n, min(4, cap - k)))
-                V, AV, MV = (np.asfortranarray(np.hstack([X, grow])) for X in (V, AV, MV))
+            if k == V.shape[0]:
+                grow = np.zeros((min(4, cap - k), n))
+                V, AV, MV = (np.vstack([X, grow]) for X in (V, AV, MV))
             v = w / nw
-            V[:, k] = v
+            V[k] = v
             a, m = Ka @ v, Km @ v
-            AV[:, k], MV[:, k] = a, m
-            am = V[:, : k + 1].T @ np.column_stack([a, m])  # one pass over the basis
+            AV[k], MV[k] = a, m
+            am = V[: k + 1] @ np.column_stack([a, m])  # one pass over the basis
             Ar[: k + 1, k] = Ar[k, : k + 1] = am[:, 0]
             Mr[: k + 1, k] = Mr[k, : k + 1] = am[:, 1]
             fr[k], qr[k] = v @ f, v @ out
@@ -186,13 +197,12 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
             Y = np.array([np.linalg.solve(Ar[:k, :k] + g * Mr[:k, :k], fr[:k].astype(complex)) for g in G])
             q = Y @ qr[:k]
             if q_prev is not None and np.all(np.abs(q - q_prev) <= rtol * np.abs(q)) and k >= next_check:
-                res = _basis_residuals(AV[:, :k], MV[:, :k], f, G, Y)
+                res = _basis_residuals(AV[:k], MV[:k], f, G, Y)
                 checks += 1
                 r = float(res.max())
-                if r <= residual_tol:
-                    U = Y @ V[:, :k].T
-                    res = _residuals(Ka, Km, f, G, U)  # the acceptance test, on the sparse matrices
-                    converged = bool(np.all(res <= residual_tol))
+                if r <= residual_tol:  # AV, MV hold the sparse products: this is the true residual
+                    U = _combine(Y, V[:k])
+                    converged = True
                     break
                 # the residual falls geometrically: skip the checks that cannot pass yet
                 if last is not None and r < last[1]:
@@ -206,8 +216,8 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
         if not converged:  # invariant space or cap reached: final check on what we have
             Y = np.array([np.linalg.solve(Ar[:k, :k] + g * Mr[:k, :k], fr[:k].astype(complex)) for g in G]) \
                 if k else np.zeros((len(G), 0), complex)
-            U = Y @ V[:, :k].T if k else np.zeros((len(G), n), complex)
-            res = _residuals(Ka, Km, f, G, U)
+            U = _combine(Y, V[:k]) if k else np.zeros((len(G), n), complex)
+            res = _basis_residuals(AV[:k], MV[:k], f, G, Y) if k else np.ones(len(G))
             converged = bool(np.all(res <= residual_tol))
     finally:
         F.release()
@@ -217,12 +227,15 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
 
 
 def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.ndarray | None = None,
+          upper: bool = False,
           rtol: float = 1e-9, residual_tol: float = 1e-6, max_basis: int = 40,
           group_ratio: float = 4.0) -> SweepResult:
     """Solve ``(Ka + G_k Km) u_k = f`` for every ``G_k`` by reduced bases (module docstring).
 
     ``Ka``, ``Km``: real symmetric sparse, ``Ka + c Km`` positive definite for
-    ``c > 0``; ``G_k`` with ``Re G_k >= 0``, ``G_k != 0``.
+    ``c > 0``; ``G_k`` with ``Re G_k >= 0``, ``G_k != 0``. ``upper``: the
+    matrices hold only their upper triangles (``factorize`` then receives the
+    upper triangle of ``Ka + c Km``).
     """
     G = np.asarray(G, dtype=complex)
     if G.ndim != 1 or len(G) == 0 or not np.all(np.isfinite(G)) or np.any(np.abs(G) == 0):
@@ -238,7 +251,7 @@ def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.n
     res = np.full(len(G), np.nan)
     groups = []
     for idx in frequency_groups(G, group_ratio):
-        u, ok, r, info = sweep_group(Ka, Km, f, G[idx], factorize, outputs=outputs, rtol=rtol,
+        u, ok, r, info = sweep_group(Ka, Km, f, G[idx], factorize, outputs=outputs, upper=upper, rtol=rtol,
                                      residual_tol=residual_tol, max_basis=max_basis)
         info["indices"] = idx.tolist()
         groups.append(info)

@@ -175,3 +175,22 @@ def test_fem_solve_same_modulus_with_every_backend(strategy):
         r = solve(mesh, freqs, FemParams(order=2, backend=backend, solver=strategy))
         assert r.info["backend"] == backend
         np.testing.assert_allclose(r.E_star, ref.E_star, rtol=1e-8)
+
+
+def test_upper_triangle_helpers():
+    import scipy.sparse as sp
+
+    rng = np.random.default_rng(3)
+    A = sp.random(40, 40, density=0.2, random_state=4)
+    A = (A + A.T + 40 * sp.eye(40)).tocsr()
+    U = sp.triu(A, format="csr")
+    U.sort_indices()
+    assert linsolve._is_sorted_upper(U)
+    assert not linsolve._is_sorted_upper(A.tocsr())  # entries below the diagonal
+    assert abs(linsolve.full_from_upper(U) - A).max() < 1e-14
+    x = rng.normal(size=40) + 1j * rng.normal(size=40)
+    assert np.allclose(linsolve.symmetric_matvec(U, x), A @ x, rtol=1e-13)
+    b = rng.normal(size=40)
+    for backend in linsolve.available():
+        xu = linsolve.factorize(U, backend, upper=True).solve(b)
+        assert np.allclose(A @ xu, b, rtol=1e-10)

@@ -148,3 +148,13 @@ def test_fem_sweep_falls_back_to_direct():
     b = solve(m, [4.0, 16.0], FemParams(order=1, solver="sweep", sweep_basis=1))
     assert all("sweep not converged" in h for h in b.info["method"])
     assert np.allclose(b.E_star, a.E_star, rtol=1e-10, atol=0)
+
+
+def test_sweep_on_upper_triangles_equals_full():
+    Ka, Km, f = _pencil(seed=5)
+    G = paper_mortar().G_star(np.array([4.0, 16.0])) / 100.0
+    full = sweep(Ka, Km, f, G, _factor)
+    up = sweep(sp.triu(Ka, format="csr"), sp.triu(Km, format="csr"), f, G,
+               lambda K: linsolve.factorize(K, "superlu", upper=True), upper=True)
+    assert up.converged.all()
+    assert np.allclose(up.u, full.u, rtol=1e-10, atol=1e-12 * np.abs(full.u).max())
