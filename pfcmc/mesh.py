@@ -244,11 +244,11 @@ class MeshParams:
     smoothing : int
         gmsh ``Mesh.Smoothing``: Laplacian smoothing passes after the 2D
         mesh (gmsh's default 1). 0 skips them: with ``algorithm=5`` the 2D
-        step took 0.73x the CPU of the default (Frontal-Delaunay, 1 pass) on
-        the full window at standard sizes (9.9 vs 13.5 s, same machine
-        state; 5 % more elements, same smallest angle), and |E*| moved by
-        +0.07 % on the fidelity window (results/bench_mesh.md,
-        results/bench_fidelity.md); 0..10. The size field itself is about
+        step took 0.73-0.86x the CPU of the default (Frontal-Delaunay, 1
+        pass) on the full window at standard sizes (9.9 vs 13.5 s back to
+        back; 10.4 vs 12.1 s in results/bench_mesh.md; 5 % more elements,
+        same smallest angle; 0.80x at the lean sizing), and |E*| moved by
+        +0.07 % on the fidelity window (results/bench_fidelity.md); 0..10. The size field itself is about
         25-40 % of the 2D CPU (gmsh without the field, sizes from the
         boundary: 39 / 22 us per element for algorithms 6 / 5, against
         52 / 37 with it).
