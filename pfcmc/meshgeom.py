@@ -17,7 +17,8 @@ Pipeline (:func:`build_geometry`):
    lower-index stone;
 3. coated region = union of films (``pfcmc.coating.coated_union``), closed
    morphologically with radius ``closing`` (fills the cusps and slivers of
-   air where two films barely touch), clipped to the window, its vertices
+   air where two films barely touch; computed bridge zone by bridge zone,
+   :func:`_closing_added`), clipped to the window, its vertices
    within ``edge_snap`` of a window edge moved onto it;
 4. optional ``film_margin``: mortar kept only within that distance of the
    bridge zones (points within 2 t + snap of both stones of a pair closer
@@ -245,6 +246,67 @@ def bridges(stones, ids, t: float, tol: float = 0.0):
     return shapely.difference(shapely.union_all(zone), shapely.union_all(st[used]))
 
 
+def _closing_added(stones, ids, t: float, closing: float, snap: float):
+    """What the closing of radius ``closing`` adds to the coated region inside the bridge zones, zone by zone.
+
+    For every bridge pair i (:func:`bridge_pairs`) with zone Z_i (the lens of
+    :func:`bridges`, stones not removed: the result lies outside the coated
+    region C, which holds every stone): ``(closing(S_i) ∩ Z_i) - S_i``, where
+    S_i is C inside B_i, the bounding box of Z_i grown by 2 ``closing`` + 4
+    ``snap``. The pieces are united with ``disjoint_subset_union_all``.
+
+    Why it is the global result (exact arithmetic): whether a point x belongs
+    to the closing of a set A (dilation by r, then erosion by r) depends only
+    on A within 2 r of x: x is in the erosion iff the disc D(x, r) lies in the
+    dilation, and whether a point y of D(x, r) is in the dilation depends on A
+    within D(y, r) ⊂ D(x, 2 r). For x in Z_i that disc lies inside B_i, where
+    S_i = C, so closing(S_i) and closing(C) agree on Z_i; and S_i = C on Z_i.
+    The union over i is therefore ``(closing(C) - C) ∩ union_i Z_i``, what the
+    previous global formulation (one closing of C near all the bridges, then
+    ``- C ∩ bridges``) added. The 4 ``snap`` beyond 2 r keep the box edges
+    away from the polygonal buffers' chords. S_i is computed as the films of
+    the stones within t of B_i (the same region as C there), clipped to B_i:
+    small geometries, independent of the window size, instead of overlays of
+    the window-wide coating (~12k vertices, ~300 holes on a full window).
+
+    In floating point GEOS orders the overlays differently, so the graph is the
+    same only up to snap rounding. Measured against the global code (frozen
+    copy tests/test_mesh_geometry_v0.py; tests/test_mesh_geometry_identity.py,
+    results/bench_meshgeom.md): the added region equals the global closing of
+    the whole coated region to ~1e-13 mm^2 inside the old bridge region and
+    reaches less than 1 um beyond it (the old ``union_all`` of the zones is
+    quantised by GEOS's robustness fallback); on the full 100 x 150 mm
+    deposited windows 3-4 of ~22k points differ, the linework moves by at most
+    1 snap, the mortar area by ~7e-7 relative; the fidelity window (30 x 45 mm)
+    is unchanged point for point and face for face; |E*| on a full window
+    (draft preset, P2) changed by -2.1e-5 relative, 0 on the fidelity window.
+    build_geometry of a full window: 3.9 -> 1.7 s CPU. Returns a (Multi)Polygon
+    or None.
+    """
+    pairs = bridge_pairs(stones, ids, t, snap)
+    if len(pairs) == 0:
+        return None
+    st = np.asarray(stones, dtype=object)
+    r = (2.0 * t + snap) / np.cos(np.pi / (4 * _ZONE_QUAD_SEGS))
+    used = np.unique(pairs)
+    buf = np.empty(len(st), dtype=object)
+    buf[used] = shapely.buffer(st[used], r, quad_segs=_ZONE_QUAD_SEGS)
+    zone = shapely.intersection(buf[pairs[:, 0]], buf[pairs[:, 1]])
+    b = shapely.bounds(zone)
+    m = 2.0 * closing + 4.0 * snap
+    boxes = shapely.box(b[:, 0] - m, b[:, 1] - m, b[:, 2] + m, b[:, 3] + m)
+    q = coating.QUAD_SEGS
+    i, s = shapely.STRtree(st).query(boxes, predicate="dwithin", distance=t)
+    has = np.unique(i)  # every box holds its own pair's stones: all of them
+    films = shapely.buffer(shapely.geometrycollections(st[s], indices=i)[has], t, quad_segs=q, join_style="round")
+    local = shapely.intersection(films, boxes[has])
+    closed = shapely.buffer(shapely.buffer(local, closing, quad_segs=q), -closing, quad_segs=q)
+    add = shapely.difference(shapely.intersection(closed, zone[has]), local)
+    add = _explode(add[~shapely.is_empty(add)])
+    add = add[shapely.area(add) > 0]
+    return shapely.disjoint_subset_union_all(add) if len(add) else None
+
+
 def coated_region(stones, ids, t: float, width: float, height: float, closing: float,
                   film_margin: float | None, snap: float, edge_snap: float = 0.0, stones_union=None):
     """Stones plus mortar, in window-local coordinates (see module doc, steps 3-4).
@@ -268,19 +330,15 @@ def coated_region(stones, ids, t: float, width: float, height: float, closing: f
     ``stones_union``: ``shapely.union_all(stones)`` when the caller has it already.
     """
     win = shapely.box(0.0, 0.0, width, height)
-    stones_u = shapely.union_all(stones) if stones_union is None else stones_union
+    stones_u = shapely.disjoint_subset_union_all(stones) if stones_union is None else stones_union
     coated = coating.coated_union(list(stones), t, None)
-    br = bridges(stones, ids, t, snap) if (closing > 0 or film_margin is not None) else None
-    if closing > 0 and not br.is_empty:
-        # work on the neighbourhood of the bridges only (cheap), add only
-        # inside the bridge zones
-        near = br.buffer(2.0 * closing, quad_segs=coating.QUAD_SEGS)
-        local = coated.intersection(near)
-        closed = local.buffer(closing, quad_segs=coating.QUAD_SEGS).buffer(-closing, quad_segs=coating.QUAD_SEGS)
-        added = closed.difference(coated).intersection(br)
-        coated = coated.union(added)
+    if closing > 0:
+        added = _closing_added(stones, ids, t, closing, snap)
+        if added is not None:
+            coated = coated.union(added)
     coated = coated.intersection(win)
     if film_margin is not None:
+        br = bridges(stones, ids, t, snap)
         keep = shapely.union_all([
             br.buffer(film_margin, quad_segs=coating.QUAD_SEGS) if not br.is_empty else shapely.Polygon(),
             shapely.box(0.0, 0.0, width, min(film_margin, height)),
@@ -676,7 +734,8 @@ def build_geometry(packing, film: float, closing: float, film_margin: float | No
     min_area = max(min_face_area, 0.0)
     polys = snap_to_window(polys, w, h, edge_snap)
     ids, stones = clean_stones(ids, polys, snap, min_area)
-    stones_u = shapely.union_all(stones)
+    # clean stones are interior-disjoint: one union per group of touching stones
+    stones_u = shapely.disjoint_subset_union_all(stones)
     coated = coated_region(stones, ids, film, w, h, closing, film_margin, snap, edge_snap, stones_union=stones_u)
     if gap_from not in GAP_FROM:
         raise MeshError(f"gap_from must be one of {GAP_FROM}, got {gap_from!r}")
