@@ -53,21 +53,27 @@ from .errors import ConfigError
 from .fem import FemParams
 from .mesh import MeshParams
 
+#: gmsh 2D algorithm of every preset: Delaunay (5) without Laplacian smoothing
+#: passes: 0.73-0.86x the 2D CPU of Frontal-Delaunay (6) with one pass, 5 %
+#: more elements, the same smallest angle and |E*| within 0.1 %
+#: (results/bench_mesh.md, results/bench_fidelity.md)
+_GMSH = dict(algorithm=5, smoothing=0)
+
 PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
     # level L0 sizes, size growth 1 (mm per mm) away from the boundaries
     "draft": (
-        MeshParams(h_bridge=0.08, h_mortar=0.5, h_stone=8.0, grading=1.0),
+        MeshParams(h_bridge=0.08, h_mortar=0.5, h_stone=8.0, grading=1.0, **_GMSH),
         FemParams(order=2),
     ),
     # level L1 sizes, size growth 1: half the 2 % budget of issue 5, the other
     # half left for the sample-to-sample spread of the discretisation error
     "standard": (
-        MeshParams(h_bridge=0.04, h_mortar=0.25, h_stone=4.0, grading=1.0),
+        MeshParams(h_bridge=0.04, h_mortar=0.25, h_stone=4.0, grading=1.0, **_GMSH),
         FemParams(order=2),
     ),
     # level L2, the fidelity study's reference (finest affordable P2)
     "reference": (
-        MeshParams(h_bridge=0.02, h_mortar=0.125, h_stone=2.0),
+        MeshParams(h_bridge=0.02, h_mortar=0.125, h_stone=2.0, **_GMSH),
         FemParams(order=2),
     ),
 }

@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 #: bump when a stage's cached format or meaning changes
-CACHE_VERSION = 3  # 2: size-independent mesh geometry, spatial-hash deposition; 3: whole-segment bridge rule, window-edge snap, new draft/standard sizes
+CACHE_VERSION = 4  # 2: size-independent mesh geometry, spatial-hash deposition; 3: whole-segment bridge rule, window-edge snap, new draft/standard sizes; 4: closing per bridge zone (geometry equal up to snap-scale reordering), presets mesh with gmsh Delaunay without smoothing
 
 
 def _canon(obj):
