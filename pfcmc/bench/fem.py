@@ -75,7 +75,11 @@ def mesh_for(packing, mesh_params, cfg: dict, tag: str):
     from ..mesh import mesh
 
     cache = Path(cfg.get("cache", "results/bench_fem/cache"))
-    fn = cache / f"mesh_{tag}_{_key([packing.window, dataclasses.asdict(mesh_params)])}.pkl"
+    # the packing itself enters the key (its stones' coordinates), not only its window:
+    # piles of different seeds share the same window
+    stones = hashlib.sha1(b"".join(np.ascontiguousarray(np.asarray(q, float)).tobytes()
+                                   for q in packing.polygons)).hexdigest()[:12]
+    fn = cache / f"mesh_{tag}_{_key([packing.window, dataclasses.asdict(mesh_params), stones])}.pkl"
     if fn.exists():
         m, dt = pickle.loads(fn.read_bytes())
         return m, dt
