@@ -280,8 +280,9 @@ def _closing_added(stones, ids, t: float, closing: float, snap: float):
     1 snap, the mortar area by ~7e-7 relative; the fidelity window (30 x 45 mm)
     is unchanged point for point and face for face; |E*| on a full window
     (draft preset, P2) changed by -2.1e-5 relative, 0 on the fidelity window.
-    build_geometry of a full window: 3.9 -> 1.7 s CPU. Returns a (Multi)Polygon
-    or None.
+    build_geometry of a full deposited window: 3.9-4.0 -> 1.8-1.9 s CPU
+    (results/bench_meshgeom.md, 2 shared cores at load ~2). Returns a
+    (Multi)Polygon or None.
     """
     pairs = bridge_pairs(stones, ids, t, snap)
     if len(pairs) == 0:
@@ -330,7 +331,7 @@ def coated_region(stones, ids, t: float, width: float, height: float, closing: f
     ``stones_union``: ``shapely.union_all(stones)`` when the caller has it already.
     """
     win = shapely.box(0.0, 0.0, width, height)
-    stones_u = shapely.disjoint_subset_union_all(stones) if stones_union is None else stones_union
+    stones_u = shapely.union_all(stones) if stones_union is None else stones_union
     coated = coating.coated_union(list(stones), t, None)
     if closing > 0:
         added = _closing_added(stones, ids, t, closing, snap)
@@ -734,8 +735,11 @@ def build_geometry(packing, film: float, closing: float, film_margin: float | No
     min_area = max(min_face_area, 0.0)
     polys = snap_to_window(polys, w, h, edge_snap)
     ids, stones = clean_stones(ids, polys, snap, min_area)
-    # clean stones are interior-disjoint: one union per group of touching stones
-    stones_u = shapely.disjoint_subset_union_all(stones)
+    # not disjoint_subset_union_all: cleaned stones may still overlap by sub-grid slivers (the overlap
+    # removal is snap-rounded; 3 pairs, 8e-4 mm^2, on a 400-cell Voronoi window), which breaks its
+    # precondition; with film_margin the stones' union shapes the bare stone edges (measured: stone
+    # faces 0.35 mm^2 off the frozen code's on that window)
+    stones_u = shapely.union_all(stones)
     coated = coated_region(stones, ids, film, w, h, closing, film_margin, snap, edge_snap, stones_union=stones_u)
     if gap_from not in GAP_FROM:
         raise MeshError(f"gap_from must be one of {GAP_FROM}, got {gap_from!r}")

@@ -3,7 +3,11 @@
 # (build_geometry; face areas; face_segments + connected_faces + subgraph;
 # split_segments at h_mortar), current code against the frozen previous
 # implementation (tests/test_mesh_geometry_v0.py, commit 4872a7d), with a
-# bit-identity check of every output. Samples: the deposited piles 0 and 1 of
+# bit-identity check of every output and, since the zone-by-zone closing
+# (not bit-identical), the tolerance comparison of
+# pfcmc.bench.meshgeom.tolerance_failures (within_tolerance) and its measures:
+# points in one graph only, max vertex displacement, linework (Hausdorff)
+# distance, mortar / stone symmetric-difference areas, gap mismatches. Samples: the deposited piles 0 and 1 of
 # the fem/fidelity benchmarks (friction 0.4, drop height 0; full 100 x 150 mm
 # window and the fidelity study's 30 x 45 mm sub-window) and a 400-cell
 # Voronoi skeleton (pfcmc.bench.mesh.voronoi_packing). One core, CPU seconds;

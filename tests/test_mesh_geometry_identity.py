@@ -56,6 +56,10 @@ DIAG = DepositionDiagnostics(steps=0, simulated_time=0.0, dt=0.0, max_overlap=0.
 #   films meet at cusps of a few degrees (test_bounds_see_a_missing_meniscus).
 # - differing area <= that distance x length of the unshared segments: differences must be strips that
 #   thin; a face dropped, kept or relabelled on shared linework has zero unshared length.
+# - stone faces differ by <= 2 snap^2 per point not in both graphs: the stones are identical, so a stone face
+#   can only change where the final snap rounding bends its edge to a hot pixel that moved (a pixel diagonal
+#   squared each). This caught the stones' union taken with disjoint_subset_union_all, whose precondition
+#   sub-grid overlaps left by cleaning break (0.35 mm^2 of stone faces off, 400-cell Voronoi, film_margin 0.5).
 # - mortar difference <= MORTAR_REL = 2e-3 of the mortar area: |E*| follows the mortar area at most about
 #   one to one, so the noise takes at most a tenth of the 2 % budget (measured: <= 1.03e-3, 20 x 30 mm
 #   skeleton with film_margin 0.5; <= 2.1e-4 without; 7e-7 on deposited full windows).
@@ -206,10 +210,11 @@ def test_full_window_matches(seed, margin):
 
 
 @pytest.mark.slow
-def test_full_voronoi_window_matches():
+@pytest.mark.parametrize("seed, margin", [(1, None), (0, 0.5)])
+def test_full_voronoi_window_matches(seed, margin):
     from pfcmc.bench.mesh import voronoi_packing
 
-    assert_close(voronoi_packing(400, seed=1), MeshParams())
+    assert_close(voronoi_packing(400, seed=seed), MeshParams(film_margin=margin))
 
 
 def test_bounds_see_a_missing_meniscus():

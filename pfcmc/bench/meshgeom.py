@@ -245,6 +245,11 @@ def tolerance_failures(d: dict, snap: float) -> list:
     - ``mortar_symdiff + stone_symdiff <= (bound above) * unshared_length``: what differs must be
       strips that thin between segments that only one graph has. A face labelled otherwise, or
       dropped as air or debris or by connectivity, lies on shared linework with a positive area.
+    - ``stone_symdiff <= 2 snap^2 * (points_only_ref + points_only_new)``: the stones are the same
+      (checked below); a stone face can only differ where the final snap rounding bends a stone edge
+      to a hot pixel that moved, i.e. by at most a pixel's diagonal squared per point that is not in
+      both graphs. Catches stone faces shaped by something that differs (e.g. a stones' union that
+      fills sub-grid slivers differently: 0.35 mm^2 on a 400-cell Voronoi window with film_margin).
     - ``mortar_symdiff <= 2e-3 mortar area``: |E*| moves at most about one to one with the mortar area
       (the mortar carries the load in series with the stones), so geometry noise may take at most a
       tenth of the 2 % budget (measured: at most 1.03e-3 on a 20 x 30 mm skeleton with film_margin 0.5,
@@ -266,6 +271,9 @@ def tolerance_failures(d: dict, snap: float) -> list:
     if not area <= h * d["unshared_length_mm"]:
         out.append(f"regions differ by {area:.3g} mm^2, more than strips {h:.3g} mm wide along the "
                    f"{d['unshared_length_mm']:.3g} mm of unshared segments")
+    moved = d["points_only_ref"] + d["points_only_new"]
+    if not d["stone_symdiff_mm2"] <= 2.0 * snap**2 * moved:
+        out.append(f"stone faces differ by {d['stone_symdiff_mm2']:.3g} mm^2, more than {moved} moved points explain")
     if not d["mortar_symdiff_mm2"] <= MORTAR_REL * d["mortar_area_mm2"]:
         out.append(f"mortar differs by {d['mortar_symdiff_mm2']:.3g} of {d['mortar_area_mm2']:.3g} mm^2")
     return out
