@@ -24,14 +24,16 @@ cases:
   # before: the previous standard sizes and bridge rule, no window-edge snap
   - {label: "previous standard (midpoint gap, no edge snap)", h_bridge: 0.028, h_mortar: 0.18, h_stone: 2.8,
      bridge_gap: midpoint, edge_snap: 0.0, min_angle: 0.0}
-  # pfcmc.presets (draft, standard: growth 1; reference: growth 0.5)
-  - {label: "draft", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 1.0, min_angle: 0.0,
-     sources: [deposit], solve: true}
-  - {label: "standard", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, min_angle: 0.0, solve: true}
-  - {label: "standard, gmsh Delaunay (5)", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0,
-     algorithm: 5, min_angle: 0.0}
-  - {label: "standard, Delaunay (5), no smoothing", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0,
-     algorithm: 5, smoothing: 0, min_angle: 0.0, sources: [deposit]}
+  # pfcmc.presets (draft, standard: growth 1; reference: growth 0.5; all gmsh Delaunay (5) without smoothing)
+  - {label: "draft", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 1.0, algorithm: 5, smoothing: 0,
+     min_angle: 0.0, sources: [deposit], solve: true}
+  - {label: "standard", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, algorithm: 5, smoothing: 0,
+     min_angle: 0.0, solve: true}
+  # the gmsh settings before: Frontal-Delaunay (6) with one smoothing pass; Delaunay (5) with one pass
+  - {label: "standard sizes, Frontal-Delaunay (6), smoothing 1", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0,
+     grading: 1.0, min_angle: 0.0}
+  - {label: "standard sizes, Delaunay (5), smoothing 1", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0,
+     algorithm: 5, min_angle: 0.0, sources: [deposit]}
   # proposed lean standard (bench_fidelity: +1.5 % at 0.72x the standard DOFs)
   - {label: "lean standard", h_bridge: 0.08, h_mortar: 0.25, h_stone: 4.0, grading: 2.0, bridge_grading: 0.5,
      h_free: 1.0, min_angle: 0.0, sources: [deposit], solve: true}
@@ -39,4 +41,4 @@ cases:
      bridge_grading: 0.5, h_free: 1.0, algorithm: 5, smoothing: 0, min_angle: 0.0, sources: [deposit]}
   - {label: "standard + film_margin 0.5", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0,
      film_margin: 0.5, min_angle: 0.0, sources: [deposit]}
-  - {label: "reference", h_bridge: 0.02, h_mortar: 0.125, h_stone: 2.0, min_angle: 0.0, sources: [deposit]}
+  - {label: "reference", algorithm: 5, smoothing: 0, h_bridge: 0.02, h_mortar: 0.125, h_stone: 2.0, min_angle: 0.0, sources: [deposit]}
