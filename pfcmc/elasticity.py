@@ -21,8 +21,8 @@ tests/test_elasticity.py checks entry by entry, and scikit-fem's bases still
 serve the load vector and the stress fields. Measured on the full 100 x 150 mm
 window at ``standard`` (255k P2 elements): 7.5 s CPU for the previous
 scikit-fem quadrature assembly (basis 1.8 s, einsum 1 s, two sparse
-conversions, DOF elimination by fancy indexing 1.3 s), against the time
-recorded in results/bench_solver.md for this one.
+conversions, DOF elimination by fancy indexing 1.3 s), against 3.4 s for
+this one with upper triangles only (results/bench_sweep.md).
 
 Entries can be mapped straight to reduced coordinates (``dof_map``: a DOF's
 column in the reduced system, -1 when eliminated, several DOFs on one column
@@ -64,22 +64,28 @@ def reference_gradient_integrals(order: int) -> np.ndarray:
     return np.einsum("icq,jdq,q->cdij", g, g, w)
 
 
-def element_gradient_integrals(points: np.ndarray, triangles: np.ndarray, order: int):
-    """``D[e, a, b, i, j] = int_e d_a phi_i d_b phi_j dx`` (ne, 2, 2, nb, nb) and element areas."""
+def _inverse_jacobians(points: np.ndarray, triangles: np.ndarray):
+    """``(inv, det)``: ``inv[e, c, a] = d xi_c / d x_a`` of the affine map of each triangle, and its Jacobian."""
     q = points[triangles]  # (ne, 3, 2)
     J = np.stack([q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]], axis=2)  # J[e, a, c] = d x_a / d xi_c
     det = J[:, 0, 0] * J[:, 1, 1] - J[:, 0, 1] * J[:, 1, 0]
-    inv = np.empty_like(J)  # inv[e, c, a] = d xi_c / d x_a
+    inv = np.empty_like(J)
     inv[:, 0, 0] = J[:, 1, 1] / det
     inv[:, 0, 1] = -J[:, 0, 1] / det
     inv[:, 1, 0] = -J[:, 1, 0] / det
     inv[:, 1, 1] = J[:, 0, 0] / det
+    return inv, det
+
+
+def element_gradient_integrals(points: np.ndarray, triangles: np.ndarray, order: int):
+    """``D[e, a, b, i, j] = int_e d_a phi_i d_b phi_j dx`` (ne, 2, 2, nb, nb) and element areas."""
+    inv, det = _inverse_jacobians(points, triangles)
     S = reference_gradient_integrals(order)
     # T[e, a, b, c, d] = |det| inv[c, a] inv[d, b]; D = T : S
     T = np.abs(det)[:, None, None, None, None] * inv.transpose(0, 2, 1)[:, :, None, :, None] \
         * inv.transpose(0, 2, 1)[:, None, :, None, :]
     nb = S.shape[-1]
-    D = (T.reshape(len(q), 4, 4) @ S.reshape(4, nb * nb)).reshape(len(q), 2, 2, nb, nb)
+    D = (T.reshape(len(det), 4, 4) @ S.reshape(4, nb * nb)).reshape(len(det), 2, 2, nb, nb)
     return D, 0.5 * np.abs(det)
 
 
@@ -172,14 +178,7 @@ def element_mean_gradients(points, triangles, dofs, order: int, u: np.ndarray) -
     """
     xi = np.array([[0.5, 0.0], [0.5, 0.5], [0.0, 0.5]])
     mref = _ref_grads(order, xi).mean(axis=2)  # (nb, 2): exact (gradients at most linear)
-    q = points[triangles]
-    J = np.stack([q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]], axis=2)
-    det = J[:, 0, 0] * J[:, 1, 1] - J[:, 0, 1] * J[:, 1, 0]
-    inv = np.empty_like(J)
-    inv[:, 0, 0] = J[:, 1, 1] / det
-    inv[:, 0, 1] = -J[:, 0, 1] / det
-    inv[:, 1, 0] = -J[:, 1, 0] / det
-    inv[:, 1, 1] = J[:, 0, 0] / det
+    inv, _ = _inverse_jacobians(points, triangles)
     gphi = np.einsum("ic,eca->eia", mref, inv)  # (ne, nb, 2) mean grad of each basis function
     ue = np.asarray(u)[dofs].reshape(len(dofs), -1, 2)  # (ne, nb, component)
     return np.einsum("eic,eia->eca", ue, gphi)

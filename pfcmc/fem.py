@@ -46,10 +46,10 @@ shear modulus; then one of
   GMRES at every frequency (14-19 iterations, each two triangular solves:
   results/bench_fem.md).
 
-Measured on the full 100 x 150 mm window at ``standard`` (1.10 M DOFs, 4/10/16
-Hz, one core, PARDISO): the sweep's linear algebra takes 14 s CPU against
-23.5 s for three complex factorisations, with 1.6 GB less peak memory
-(no complex matrix is formed); results/bench_solver.md.
+Measured on the full 100 x 150 mm window at ``standard`` (1.15 M DOFs, 4/10/16
+Hz, one core, PARDISO, results/bench_sweep.md): the sweep's linear algebra
+takes 8.1 s CPU against 15.1 s for three complex factorisations, peak
+memory 2.0 against 3.5 GB (no complex matrix is formed).
 The sparse direct solver is ``FemParams.backend`` (:mod:`pfcmc.linsolve`:
 SciPy SuperLU or MKL PARDISO for the complex symmetric matrix; "auto" picks
 PARDISO when the ``mkl`` package is installed); the direct route computes the
