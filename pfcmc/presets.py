@@ -39,10 +39,16 @@ whole length (``MeshParams.bridge_gap="segment"``):
   L0) and, with the whole-segment bridge rule, gives *more* elements, not
   fewer (L2: 106k vs 69k): it is not in ``standard`` (it alone would use
   the whole 2 % budget).
-* Cost on that window (3 frequencies, one thread, solver backend "auto",
-  loaded machine: wall seconds are inflated): draft 66k DOFs, 13 s solve,
-  0.41 GB; standard 111k DOFs, 29 s, 0.61 GB; reference 289k DOFs, 93 s,
-  1.3 GB. Mesh CPU: 1.4 / 2.5 / 4.9 s.
+* Spread over samples (``pfcmc bench studies/bench_fidelity_spread.yaml``,
+  the 30 x 45 mm window of three piles, each against its own L2, gmsh
+  Delaunay without smoothing as below): standard +1.05 / +1.72 / +0.81 %,
+  draft +2.59 / +2.46 / +1.84 %. A leaner sizing (+1.5 % on pile 0 at 0.72x
+  the DOFs) is +2.25 % on pile 1: the half of the budget kept was needed.
+* Cost (results/bench_fem.md, sweep solver, one thread, nearly idle
+  machine): on the 30 x 45 window draft 70k DOFs 0.5 s for three
+  frequencies, standard 117k DOFs 0.8 s; on the full 100 x 150 window draft
+  0.70 M DOFs, mesh 7.2 s + solve 6.2 s, 1.3 GB; standard 1.15 M DOFs, mesh
+  11.0 s + solve 9.6 s, 2.0 GB (issue 5's 5 s / 1.5 GB: not met).
 * |E*| depends strongly on the mesh stage's closing radius (the meniscus
   filled where two films meet): it is a physical parameter of the
   microstructure, not a fidelity knob (results/closing_radius*).
