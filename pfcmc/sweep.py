@@ -54,6 +54,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import ConfigError
+from .linsolve import symmetric_matvec
 
 log = logging.getLogger(__name__)
 
@@ -95,19 +96,12 @@ def frequency_groups(G: Sequence[complex], group_ratio: float) -> list[np.ndarra
     return groups
 
 
-class _Sym:
-    """Matrix-vector products with a real symmetric sparse matrix, stored whole or as its upper triangle."""
-
-    def __init__(self, A, upper: bool):
-        self.A, self.upper = A, upper
-        self.d = A.diagonal() if upper else None
-
-    def __matmul__(self, x):
-        if np.iscomplexobj(x):
-            return self @ x.real + 1j * (self @ x.imag)
-        if self.upper:
-            return self.A @ x + self.A.T @ x - self.d * x
-        return self.A @ x
+def _product(A, upper: bool):
+    """``x -> A @ x`` for a real symmetric sparse matrix stored whole or as its upper triangle."""
+    if not upper:
+        return lambda x: A @ x
+    d = A.diagonal()
+    return lambda x: symmetric_matvec(A, x, d)
 
 
 def _combine(Y, V):
@@ -153,7 +147,7 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
     c = float(np.exp(np.mean(np.log(np.abs(G))))) if shift is None else float(shift)
     t0 = time.perf_counter()
     F = factorize((Ka + c * Km).tocsr())  # upper triangles add to the upper triangle
-    Ka, Km = _Sym(Ka, upper), _Sym(Km, upper)
+    mul_a, mul_m = _product(Ka, upper), _product(Km, upper)
     factor_s = time.perf_counter() - t0
     cap = min(max_basis, n)
     V = np.zeros((min(cap, 12), n))  # basis vectors as rows; ~10 for 3 frequencies (module doc)
@@ -187,7 +181,7 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
                 V, AV, MV = (np.vstack([X, grow]) for X in (V, AV, MV))
             v = w / nw
             V[k] = v
-            a, m = Ka @ v, Km @ v
+            a, m = mul_a(v), mul_m(v)
             AV[k], MV[k] = a, m
             am = V[: k + 1] @ np.column_stack([a, m])  # one pass over the basis
             Ar[: k + 1, k] = Ar[k, : k + 1] = am[:, 0]
