@@ -369,8 +369,9 @@ class System:
     vertical displacement [mm] from ``u_red``; ``sigma`` the nominal mean
     top stress [MPa] (negative: compression); ``H`` the window height [mm].
     ``skmesh``/``order``: the scikit-fem mesh and element order whose DOF
-    numbering ``P`` uses; :attr:`basis` (quadrature data, for the stress
-    fields) is built on first use only.
+    numbering ``P`` uses; :attr:`basis` (scikit-fem quadrature data, for
+    post-processing ``P @ u`` with scikit-fem in a notebook; pfcmc's own
+    stresses do not need it) is built on first use only.
     """
 
     skmesh: object

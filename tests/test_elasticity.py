@@ -147,3 +147,20 @@ def test_element_mean_gradients_exact_for_linear_field():
     dofs = vector_dofs(m.p.shape[1], m.t.T, m.t2f, 2)
     got = element_mean_gradients(m.p.T, m.t.T, dofs, 2, u)
     assert np.allclose(got, A[None], atol=1e-13)
+
+
+def test_system_basis_numbering_matches_the_assembly():
+    """System.basis (for notebooks) uses the same DOF numbering as P: skfem's own stiffness equals P^T K P."""
+    from pfcmc.fem import FemParams, assemble
+    from tests.test_sweep import _two_phase_mesh
+
+    mesh = _two_phase_mesh()
+    s = assemble(mesh, FemParams(order=2))
+    b = s.basis
+    mu = np.where(s.phase == 0, s.mu_a, 1.0)
+    lam = np.where(s.phase == 0, s.lam_a, s.lam_m_unit)
+    K, _ = _skfem_K(s.skmesh, 2, lam, mu)
+    ref = (s.P.T @ (K * FemParams().thickness) @ s.P).tocsr()
+    Kfull = s.Ka + s.Km
+    assert abs(Kfull - ref).max() <= 1e-10 * abs(ref).max()
+    assert b.N == s.P.shape[0]
