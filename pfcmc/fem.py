@@ -609,8 +609,8 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     Returns ``(u_red (nf, ndof) complex, info dict)``.
     """
     G = np.asarray(G, dtype=complex)
-    out = np.zeros((len(G), system.Ka_upper.shape[0]), complex)
-    iters, res, how = [], [], []
+    n = system.Ka_upper.shape[0]
+    out = np.zeros((len(G), n), complex)
     f = system.f.astype(complex)
     lu = None
     backend = resolve(params.backend)
@@ -618,14 +618,19 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     t_fac, t_sol = [], []
     todo = np.arange(len(G))
     extra = {}
+    res_all = np.full(len(G), np.nan)
+    how_all = ["sweep"] * len(G)
+    iters_all = [0] * len(G)
     if params.solver == "sweep":
         from .sweep import sweep
 
         t0 = time.perf_counter()
         r = sweep(system.Ka_upper, system.Km_upper, system.f, G,
-                  lambda K: _factor(K, backend, params.threads, upper=True), outputs=system.m, upper=True, rtol=params.rtol, residual_tol=params.residual_tol,
-                  max_basis=params.sweep_basis, group_ratio=params.sweep_group_ratio)
+                  lambda K: _factor(K, backend, params.threads, upper=True), outputs=system.m, upper=True,
+                  rtol=params.rtol, residual_tol=params.residual_tol, max_basis=params.sweep_basis,
+                  group_ratio=params.sweep_group_ratio)
         out[r.converged] = r.u[r.converged]
+        res_all[r.converged] = r.residual[r.converged]
         t_fac = [g["factor_s"] for g in r.groups]
         t_sol = [time.perf_counter() - t0 - sum(t_fac)]
         extra = {"sweep_groups": [{k: g[k] for k in ("shift", "basis", "converged", "triangular_solves")}
@@ -633,11 +638,6 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
         todo = np.flatnonzero(~r.converged)
         if len(todo):
             log.info("sweep not converged at %d of %d frequencies: direct solves", len(todo), len(G))
-    res_all = np.full(len(G), np.nan)
-    how_all = ["sweep"] * len(G)
-    iters_all = [0] * len(G)
-    if params.solver == "sweep":
-        res_all[r.converged] = r.residual[r.converged]
     if params.solver == "reuse":
         c = float(np.exp(np.mean(np.log(np.maximum(np.abs(G), 1e-300)))))
         t0 = time.perf_counter()
@@ -647,7 +647,7 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
         def prec(v):  # real factor, complex vector: real and imaginary parts in one call
             return lu.solve(np.asarray(v, complex))
 
-        M = spla.LinearOperator(system.Ka.shape, matvec=prec, dtype=complex)
+        M = spla.LinearOperator((n, n), matvec=prec, dtype=complex)
     for k in todo.tolist():
         g = G[k]
         K = (system.Ka_upper + g * system.Km_upper).tocsr()  # upper triangle
@@ -658,8 +658,7 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
             u = F.solve(f)
             t_fac.append(t1 - t0)
             t_sol.append(time.perf_counter() - t1)
-            iters.append(0)
-            how.append("direct")
+            n_it, method = 0, "direct"
         else:
             count = [0]
 
@@ -669,15 +668,14 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
             A = spla.LinearOperator(K.shape, matvec=lambda x, K=K: symmetric_matvec(K, x), dtype=complex)
             u, status = spla.gmres(A, f, x0=prec(f), M=M, rtol=params.rtol, atol=0.0, restart=100,
                                    maxiter=3, callback=cb, callback_type="pr_norm")
-            iters.append(count[0])
-            how.append("gmres")
+            n_it, method = count[0], "gmres"
             if status != 0 or not np.all(np.isfinite(u)):
                 log.info("GMRES with the reused factorisation did not converge; direct solve")
                 u = direct.factorize(K, upper=True).solve(f)
-                how[-1] = "direct (gmres failed)"
+                method = "direct (gmres failed)"
         res_all[k] = _check_solution(K, u, f, params.residual_tol, f"G* = {g:.4g} MPa", upper=True)
-        how_all[k] = how[-1] + (" (sweep not converged)" if params.solver == "sweep" else "")
-        iters_all[k] = iters[-1]
+        how_all[k] = method + (" (sweep not converged)" if params.solver == "sweep" else "")
+        iters_all[k] = n_it
         out[k] = u
     direct.release()
     if lu is not None:

@@ -48,6 +48,7 @@ memory: the factor plus the n x k basis.
 from __future__ import annotations
 
 import logging
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -104,6 +105,12 @@ def _product(A, upper: bool):
     return lambda x: symmetric_matvec(A, x, d)
 
 
+def _reduced_solutions(A, M, b, G) -> np.ndarray:
+    """Solutions ``(ng, k)`` of the projected systems ``(A + G_j M) y_j = b``."""
+    b = b.astype(complex)
+    return np.array([np.linalg.solve(A + g * M, b) for g in G])
+
+
 def _combine(Y, V):
     """``Y @ V`` for complex ``Y`` (ng, k) and real rows ``V`` (k, n), in real arithmetic."""
     return (np.ascontiguousarray(Y.real) @ V) + 1j * (np.ascontiguousarray(Y.imag) @ V)
@@ -137,18 +144,17 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
     ``factorize(K0)`` returns an object with ``solve(b)`` and ``release()``
     (:func:`pfcmc.linsolve.factorize`). ``outputs`` (n,) is the functional
     whose convergence is watched (default ``f``). Returns
-    ``(U (ng, n) complex, converged bool, residuals (ng,), info dict)``.
+    ``(U (ng, n) complex, converged bool, residuals (ng,), info dict)``;
+    ``U`` is zero unless converged.
     """
-    import time
-
     G = np.asarray(G, dtype=complex)
     n = Ka.shape[0]
     out = np.asarray(f if outputs is None else outputs, dtype=float)
     c = float(np.exp(np.mean(np.log(np.abs(G))))) if shift is None else float(shift)
     t0 = time.perf_counter()
     F = factorize((Ka + c * Km).tocsr())  # upper triangles add to the upper triangle
-    mul_a, mul_m = _product(Ka, upper), _product(Km, upper)
     factor_s = time.perf_counter() - t0
+    mul_a, mul_m = _product(Ka, upper), _product(Km, upper)
     cap = min(max_basis, n)
     V = np.zeros((min(cap, 12), n))  # basis vectors as rows; ~10 for 3 frequencies (module doc)
     AV = np.zeros_like(V)  # rows Ka v and Km v: residuals without sparse products
@@ -188,7 +194,7 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
             Mr[: k + 1, k] = Mr[k, : k + 1] = am[:, 1]
             fr[k], qr[k] = v @ f, v @ out
             k += 1
-            Y = np.array([np.linalg.solve(Ar[:k, :k] + g * Mr[:k, :k], fr[:k].astype(complex)) for g in G])
+            Y = _reduced_solutions(Ar[:k, :k], Mr[:k, :k], fr[:k], G)
             q = Y @ qr[:k]
             if q_prev is not None and np.all(np.abs(q - q_prev) <= rtol * np.abs(q)) and k >= next_check:
                 res = _basis_residuals(AV[:k], MV[:k], f, G, Y)
@@ -207,16 +213,16 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
             if k < cap:
                 w = F.solve(m)
                 solves += 1
-        if not converged:  # invariant space or cap reached: final check on what we have
-            Y = np.array([np.linalg.solve(Ar[:k, :k] + g * Mr[:k, :k], fr[:k].astype(complex)) for g in G]) \
-                if k else np.zeros((len(G), 0), complex)
-            U = _combine(Y, V[:k]) if k else np.zeros((len(G), n), complex)
-            res = _basis_residuals(AV[:k], MV[:k], f, G, Y) if k else np.ones(len(G))
+        if not converged and k:  # invariant space or cap reached: final check on what we have
+            Y = _reduced_solutions(Ar[:k, :k], Mr[:k, :k], fr[:k], G)
+            res = _basis_residuals(AV[:k], MV[:k], f, G, Y)
             converged = bool(np.all(res <= residual_tol))
+            if converged:
+                U = _combine(Y, V[:k])
     finally:
         F.release()
-    info = {"shift": c, "basis": int(k), "converged": converged, "factor_s": factor_s,
-            "triangular_solves": solves, "residual_checks": checks, "max_residual": float(np.nanmax(res)) if len(res) else 0.0}
+    info = {"shift": c, "basis": int(k), "converged": converged, "factor_s": factor_s, "triangular_solves": solves,
+            "residual_checks": checks, "max_residual": float(np.nanmax(res)) if np.any(np.isfinite(res)) else np.nan}
     return U, converged, res, info
 
 
