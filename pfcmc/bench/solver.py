@@ -226,13 +226,13 @@ def _child(mesh_bytes, order: int, freqs, job: dict) -> dict:
             solver = Solver(job["backend"], threads, reuse=job["analysis"] == "reuse")
             E = []
             for g in G:
-                K = (s.Ka + g * s.Km).tocsr()
+                K = (s.Ka_upper + g * s.Km_upper).tocsr()  # upper triangle, as pfcmc.fem's direct route
                 t1 = time.perf_counter()
-                F = solver.factorize(K)
+                F = solver.factorize(K, upper=True)
                 t2 = time.perf_counter()
                 u = F.solve(f)
                 t3 = time.perf_counter()
-                r = np.linalg.norm(K @ u - f) / np.linalg.norm(f)
+                r = np.linalg.norm(linsolve.symmetric_matvec(K, u) - f) / np.linalg.norm(f)
                 if not r < 1e-6:
                     raise RuntimeError(f"residual {r:g}")
                 out["analyse_s"] += F.analyse_s
@@ -247,7 +247,7 @@ def _child(mesh_bytes, order: int, freqs, job: dict) -> dict:
         out["linear_s"] = time.perf_counter() - t0
         if job["strategy"] in ("reuse", "sweep"):
             out["solve_s"] = out["linear_s"] - out["factor_s"]
-        out.update(E=[complex(e) for e in E], ndof=int(s.Ka.shape[0]), assemble_s=assemble_s,
+        out.update(E=[complex(e) for e in E], ndof=int(s.Ka_upper.shape[0]), assemble_s=assemble_s,
                    cpu_s=_cpu() - c0, assembled_MiB=rss_asm, peak_MiB=_rss_MiB())
         return out
 
