@@ -21,8 +21,8 @@ tests/test_elasticity.py checks entry by entry, and scikit-fem's bases still
 serve the load vector and the stress fields. Measured on the full 100 x 150 mm
 window at ``standard`` (255k P2 elements): 7.5 s CPU for the previous
 scikit-fem quadrature assembly (basis 1.8 s, einsum 1 s, two sparse
-conversions, DOF elimination by fancy indexing 1.3 s), against 3.4 s for
-this one with upper triangles only (results/bench_sweep.md).
+conversions, DOF elimination by fancy indexing 1.3 s), against 3.4-4.8 s
+for this one with upper triangles only (results/bench_sweep.md, two runs).
 
 Entries can be mapped straight to reduced coordinates (``dof_map``: a DOF's
 column in the reduced system, -1 when eliminated, several DOFs on one column

@@ -48,8 +48,8 @@ shear modulus; then one of
 
 Measured on the full 100 x 150 mm window at ``standard`` (1.15 M DOFs, 4/10/16
 Hz, one core, PARDISO, results/bench_sweep.md): the sweep's linear algebra
-takes 8.1 s CPU against 15.1 s for three complex factorisations, peak
-memory 2.0 against 3.5 GB (no complex matrix is formed).
+takes 10.6 s CPU against 21.3 s for three complex factorisations, peak
+memory 2.0 against 2.5 GB (no complex matrix is formed).
 The sparse direct solver is ``FemParams.backend`` (:mod:`pfcmc.linsolve`:
 SciPy SuperLU or MKL PARDISO for the complex symmetric matrix; "auto" picks
 PARDISO when the ``mkl`` package is installed); the direct route computes the

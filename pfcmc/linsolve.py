@@ -233,7 +233,7 @@ class _Pardiso:
 
     def _upper(self, A):
         """Upper triangle in CSR with every diagonal entry stored (PARDISO needs them), sorted."""
-        if getattr(self, "upper", False) and _is_sorted_upper(A):
+        if self.upper and _is_sorted_upper(A):
             return A
         A = sp.csr_matrix(A)
         if A.shape[0] != A.shape[1]:
