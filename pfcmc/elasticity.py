@@ -1,6 +1,6 @@
-"""Isotropic linear-elastic stiffness on straight-sided Lagrange triangles (P1, P2), vectorised.
+"""Isotropic linear-elastic stiffness on straight-sided Lagrange triangles (P1, P2, P3), vectorised.
 
-Why this module: on straight-sided triangles the gradients of the P1/P2
+Why this module: on straight-sided triangles the gradients of the P1/P2/P3
 shape functions are the constant inverse Jacobian times the reference
 gradients, so every element matrix is an exact, fixed combination of a few
 reference integrals
@@ -24,6 +24,18 @@ scikit-fem quadrature assembly (basis 1.8 s, einsum 1 s, two sparse
 conversions, DOF elimination by fancy indexing 1.3 s), against 3.4-4.8 s
 for this one with upper triangles only (results/bench_sweep.md, two runs).
 
+P3 (cubic, 10 nodes: vertices, two points per edge at 1/3 and 2/3, the
+centroid bubble ``27 L0 L1 L2``) is numbered by pfcmc, not scikit-fem (whose
+P3 edge DOFs need the sorted-vertex mesh, ``sort_t=True``): vertex DOFs
+``2 k + c``, edge DOFs ``2 (n_vertices + 2 facet + j) + c`` with ``j = 0``
+the point nearer the facet's lower-numbered vertex. The bubble is
+condensed out element by element (static condensation, exact: it couples
+to nothing outside its element and carries no load; the element mean of
+its gradient is zero, so element-mean stresses do not need it either):
+``K_c = K_bb - K_bi K_ii^-1 K_ib``. A mortar element's matrix is ``G*(w)``
+times its unit-modulus matrix, so its condensed matrix is ``G*(w)`` times
+the condensed unit matrix: condensation commutes with the frequency.
+
 Entries can be mapped straight to reduced coordinates (``dof_map``: a DOF's
 column in the reduced system, -1 when eliminated, several DOFs on one column
 for a rigid tie), so ``P^T K P`` is assembled without forming ``K``.
@@ -34,32 +46,62 @@ import numpy as np
 import scipy.sparse as sp
 
 __all__ = ["reference_gradient_integrals", "element_gradient_integrals", "element_stiffness",
-           "vector_dofs", "assemble_stiffness", "element_mean_gradients"]
+           "condense_bubble", "element_matrices", "vector_dofs", "assemble_stiffness", "element_mean_gradients"]
 
 # reference triangle (0,0), (1,0), (0,1); barycentric L0 = 1 - x - y, L1 = x, L2 = y
 _GRAD_L = np.array([[-1.0, -1.0], [1.0, 0.0], [0.0, 1.0]])  # d L_k / d (x, y)
-# P2 edge functions in scikit-fem's order: 4 L0 L1, 4 L1 L2, 4 L0 L2
+# edges in scikit-fem's order (P2 functions 4 L0 L1, 4 L1 L2, 4 L0 L2; P3 points along each)
 _P2_EDGES = ((0, 1), (1, 2), (0, 2))
+#: basis functions per element (scalar), and those kept after condensing the P3 bubble
+N_BASIS = {1: 3, 2: 6, 3: 10}
+N_KEPT = {1: 3, 2: 6, 3: 9}
 
 
 def _ref_grads(order: int, xi: np.ndarray) -> np.ndarray:
-    """Reference gradients ``(nb, 2, nq)`` of the P1/P2 basis at points ``xi`` (nq, 2)."""
+    """Reference gradients ``(nb, 2, nq)`` of the P1/P2/P3 basis at points ``xi`` (nq, 2).
+
+    P3 in scikit-fem's local order: vertices, then per edge (a, b) of
+    :data:`_P2_EDGES` the points at 1/3 from a, 1/3 from b
+    (``9/2 L_a L_b (3 L_a - 1)``, ``9/2 L_a L_b (3 L_b - 1)``), then the bubble.
+    """
     L = np.stack([1.0 - xi[:, 0] - xi[:, 1], xi[:, 0], xi[:, 1]])  # (3, nq)
+    G = _GRAD_L[:, :, None]  # (3, 2, 1)
     if order == 1:
-        return np.repeat(_GRAD_L[:, :, None], len(xi), axis=2)
-    g = [(4.0 * L[k] - 1.0)[None, :] * _GRAD_L[k][:, None] for k in range(3)]  # L(2L - 1)
-    g += [4.0 * (L[a][None, :] * _GRAD_L[b][:, None] + L[b][None, :] * _GRAD_L[a][:, None]) for a, b in _P2_EDGES]
+        return np.repeat(G, len(xi), axis=2)
+    if order == 2:
+        g = [(4.0 * L[k] - 1.0) * G[k] for k in range(3)]  # L(2L - 1)
+        g += [4.0 * (L[a] * G[b] + L[b] * G[a]) for a, b in _P2_EDGES]
+        return np.stack(g)
+    # P3: d[L (3L - 1)(3L - 2) / 2] = (27 L^2 - 18 L + 2) / 2 dL
+    g = [0.5 * (27.0 * L[k] ** 2 - 18.0 * L[k] + 2.0) * G[k] for k in range(3)]
+    for a, b in _P2_EDGES:
+        for near, far in ((a, b), (b, a)):  # 9/2 L_n L_f (3 L_n - 1)
+            g.append(4.5 * ((6.0 * L[near] - 1.0) * L[far] * G[near] + L[near] * (3.0 * L[near] - 1.0) * G[far]))
+    g.append(27.0 * (L[1] * L[2] * G[0] + L[0] * L[2] * G[1] + L[0] * L[1] * G[2]))
     return np.stack(g)
+
+
+def _triangle_rule(degree: int):
+    """Points (nq, 2) and weights of a reference-triangle rule exact to ``degree`` (scikit-fem's)."""
+    from skfem.quadrature import get_quadrature
+    from skfem.refdom import RefTri
+
+    X, W = get_quadrature(RefTri, degree)
+    return X.T, W
 
 
 def reference_gradient_integrals(order: int) -> np.ndarray:
     """``S[c, d, i, j] = int_ref d_c phi_i d_d phi_j`` (2, 2, nb, nb), exact.
 
-    P2 gradients are linear, their products quadratic: the 3-point edge-midpoint
-    rule (degree 2) integrates them exactly.
+    The gradients have degree ``order - 1``, their products ``2 (order - 1)``:
+    a rule of that degree integrates them exactly (P2: the edge-midpoint
+    rule; P3: a degree-4 rule).
     """
-    xi = np.array([[0.5, 0.0], [0.5, 0.5], [0.0, 0.5]])
-    w = np.full(3, 1.0 / 6.0)
+    if order <= 2:
+        xi = np.array([[0.5, 0.0], [0.5, 0.5], [0.0, 0.5]])
+        w = np.full(3, 1.0 / 6.0)
+    else:
+        xi, w = _triangle_rule(2 * (order - 1))
     g = _ref_grads(order, xi)  # (nb, 2, nq)
     return np.einsum("icq,jdq,q->cdij", g, g, w)
 
@@ -108,16 +150,56 @@ def element_stiffness(D: np.ndarray, lam, mu) -> np.ndarray:
     return K.reshape(ne, 2 * nb, 2 * nb)
 
 
-def vector_dofs(n_vertices: int, triangles: np.ndarray, t2f: np.ndarray | None, order: int) -> np.ndarray:
+def vector_dofs(n_vertices: int, triangles: np.ndarray, t2f: np.ndarray | None, order: int,
+                facets: np.ndarray | None = None) -> np.ndarray:
     """Global vector DOFs of every element ``(ne, 2 nb)`` in local order ``2 i + a``.
 
-    ``t2f`` (3, ne): scikit-fem's element-to-facet map (needed for P2).
+    ``t2f`` (3, ne): scikit-fem's element-to-facet map (P2, P3); ``facets``
+    (2, n_facets): each facet's vertices, lower-numbered first (P3: it sets
+    which edge point is ``j = 0``). P3 returns the 18 DOFs kept after
+    condensing the bubble (module docstring).
     """
+    tri = np.asarray(triangles, np.int64)
     if order == 1:
-        s = np.asarray(triangles, np.int64)
+        s = tri
+    elif order == 2:
+        s = np.concatenate([tri, n_vertices + np.asarray(t2f, np.int64).T], axis=1)
     else:
-        s = np.concatenate([np.asarray(triangles, np.int64), n_vertices + np.asarray(t2f, np.int64).T], axis=1)
+        t2f = np.asarray(t2f, np.int64)
+        cols = [tri]
+        for k, (a, b) in enumerate(_P2_EDGES):
+            f = t2f[k]
+            # local point nearer a is the facet's j = 0 point when a is the facet's first vertex
+            a_first = tri[:, a] == np.asarray(facets)[0, f]
+            base = n_vertices + 2 * f
+            cols.append(np.column_stack([np.where(a_first, base, base + 1), np.where(a_first, base + 1, base)]))
+        s = np.concatenate(cols, axis=1)
     return (2 * s[:, :, None] + np.arange(2)[None, None, :]).reshape(len(s), -1)
+
+
+def condense_bubble(K: np.ndarray) -> np.ndarray:
+    """Static condensation of the last two local DOFs (the P3 bubble): ``(ne, 20, 20) -> (ne, 18, 18)``.
+
+    ``K_bb - K_bi K_ii^-1 K_ib``; ``K_ii`` (2 x 2) is the bubble's own
+    stiffness, positive definite for positive moduli (the bubble vanishes on
+    the boundary: no rigid motion in its span).
+    """
+    Kbb, Kbi, Kii = K[:, :-2, :-2], K[:, :-2, -2:], K[:, -2:, -2:]
+    det = Kii[:, 0, 0] * Kii[:, 1, 1] - Kii[:, 0, 1] * Kii[:, 1, 0]
+    inv = np.empty_like(Kii)
+    inv[:, 0, 0] = Kii[:, 1, 1] / det
+    inv[:, 1, 1] = Kii[:, 0, 0] / det
+    inv[:, 0, 1] = -Kii[:, 0, 1] / det
+    inv[:, 1, 0] = -Kii[:, 1, 0] / det
+    X = Kbi @ inv  # (ne, 18, 2)
+    return Kbb - X @ Kbi.transpose(0, 2, 1)
+
+
+def element_matrices(points, triangles, order: int, lam, mu, thickness: float = 1.0) -> np.ndarray:
+    """Element stiffness matrices ``(ne, 2 nk, 2 nk)`` on the kept DOFs (P3: bubble condensed)."""
+    D, _ = element_gradient_integrals(points, triangles, order)
+    K = thickness * element_stiffness(D, lam, mu)
+    return condense_bubble(K) if order == 3 else K
 
 
 def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: float = 1.0,
@@ -144,8 +226,7 @@ def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: 
     rows, cols, vals = [], [], []
     for s in range(0, ne, chunk):
         e = slice(s, min(ne, s + chunk))
-        D, _ = element_gradient_integrals(points, triangles[e], order)
-        K = thickness * element_stiffness(D, lam[e], mu[e])
+        K = element_matrices(points, triangles[e], order, lam[e], mu[e], thickness)
         d = dofs[e] if dof_map is None else dof_map[dofs[e]]
         r = np.broadcast_to(d[:, :, None], K.shape)
         c = np.broadcast_to(d[:, None, :], K.shape)
@@ -173,11 +254,14 @@ def element_mean_gradients(points, triangles, dofs, order: int, u: np.ndarray) -
 
     Exact: the mean of ``grad phi_i`` over a straight triangle is the inverse
     Jacobian times the reference mean (P1: ``grad L_k``; P2: ``grad L_k / 3``
-    at the vertices, ``4/3 (grad L_a + grad L_b)`` on the edges). ``u`` real
-    or complex, indexed by the global DOFs of ``dofs``.
+    at the vertices, ``4/3 (grad L_a + grad L_b)`` on the edges; P3: the
+    gradients are quadratic, which the edge-midpoint rule averages exactly,
+    and the bubble's mean gradient is zero, so its DOFs are not needed).
+    ``u`` real or complex, indexed by the global DOFs of ``dofs``.
     """
     xi = np.array([[0.5, 0.0], [0.5, 0.5], [0.0, 0.5]])
-    mref = _ref_grads(order, xi).mean(axis=2)  # (nb, 2): exact (gradients at most linear)
+    nb = dofs.shape[1] // 2
+    mref = _ref_grads(order, xi).mean(axis=2)[:nb]  # (nb, 2): exact (gradients at most quadratic)
     inv, _ = _inverse_jacobians(points, triangles)
     gphi = np.einsum("ic,eca->eia", mref, inv)  # (ne, nb, 2) mean grad of each basis function
     ue = np.asarray(u)[dofs].reshape(len(dofs), -1, 2)  # (ne, nb, component)

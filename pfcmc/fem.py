@@ -92,8 +92,9 @@ class FemParams:
 
     Attributes
     ----------
-    order : 1 or 2
-        Lagrange triangle order (P1: 3-node, P2: 6-node; straight sides).
+    order : 1, 2 or 3
+        Lagrange triangle order (P1: 3-node, P2: 6-node, P3: 10-node with its
+        centroid bubble condensed element by element; straight sides).
     plane : "strain" | "stress"
         2D idealisation. Plane strain is the default (the paper's Abaqus
         elements were CPE3R/CPE4R); plane stress uses ``thickness``.
@@ -155,8 +156,8 @@ class FemParams:
     edge_tol: float = 1e-7
 
     def __post_init__(self):
-        if self.order not in (1, 2):
-            raise ConfigError("fem.order", self.order, "1 or 2")
+        if self.order not in (1, 2, 3):
+            raise ConfigError("fem.order", self.order, "1, 2 or 3")
         if self.plane not in ("strain", "stress"):
             raise ConfigError("fem.plane", self.plane, "'strain' or 'stress'")
         for name in ("thickness", "amplitude"):
@@ -264,16 +265,18 @@ def _edges(tri: np.ndarray):
     return uniq, inv.reshape(3, -1).T
 
 
-def edge_components(triangles: np.ndarray) -> tuple[int, np.ndarray]:
+def edge_components(triangles: np.ndarray, eid: np.ndarray | None = None) -> tuple[int, np.ndarray]:
     """Connected components of the element graph through shared edges.
 
     Two triangles that share only a vertex are in different components (a
-    hinge transmits no moment, so such a link is a mechanism).
+    hinge transmits no moment, so such a link is a mechanism). ``eid``: the
+    element-to-edge map of :func:`_edges` when already computed.
     Returns ``(n_components, labels (n_elements,))``.
     """
     tri = np.asarray(triangles)
     ne = len(tri)
-    _, eid = _edges(tri)
+    if eid is None:
+        _, eid = _edges(tri)
     flat = eid.ravel()
     elem = np.repeat(np.arange(ne), 3)
     inc = sp.csr_matrix((np.ones(len(flat)), (elem, flat)))
@@ -314,12 +317,11 @@ def _clean_mesh(mesh: Mesh, params: FemParams):
     return p, t
 
 
-def _check_support(p, t, mesh: Mesh, params: FemParams, pin_node: int | None):
-    """Raise SolverError unless every edge-connected component is held."""
+def _check_support(p, t, edges, eid, mesh: Mesh, params: FemParams, pin_node: int | None):
+    """Raise SolverError unless every edge-connected component is held (``edges, eid``: :func:`_edges`)."""
     xmin, ymin, xmax, ymax = mesh.window
     tol = params.edge_tol * (ymax - ymin)
-    ncomp, lab = edge_components(t)
-    edges, eid = _edges(t)
+    ncomp, lab = edge_components(t, eid)
     # boundary edges: used by exactly one element
     cnt = np.bincount(eid.ravel(), minlength=len(edges))
     bnd = cnt == 1
@@ -368,14 +370,20 @@ class System:
     ``f`` the reduced load [N]; ``m`` the functional giving the mean top
     vertical displacement [mm] from ``u_red``; ``sigma`` the nominal mean
     top stress [MPa] (negative: compression); ``H`` the window height [mm].
-    ``skmesh``/``order``: the scikit-fem mesh and element order whose DOF
-    numbering ``P`` uses; :attr:`basis` (scikit-fem quadrature data, for
-    post-processing ``P @ u`` with scikit-fem in a notebook; pfcmc's own
-    stresses do not need it) is built on first use only.
+    ``order``: the element order; ``facets`` (2, n_facets) the mesh edges
+    (lower-numbered vertex first, sorted) and ``t2f`` (3, n_elements) each
+    element's edges (local edges (0, 1), (1, 2), (0, 2)): scikit-fem's own
+    facet numbering, so that for P1/P2 the DOF numbering of ``P`` is
+    scikit-fem's; :attr:`skmesh` and :attr:`basis` (scikit-fem quadrature
+    data, for post-processing ``P @ u`` with scikit-fem in a notebook; pfcmc's
+    own stresses do not need them) are built on first use only. P3 uses
+    pfcmc's numbering with the bubble condensed (:mod:`pfcmc.elasticity`):
+    no scikit-fem basis.
     """
 
-    skmesh: object
     order: int
+    facets: np.ndarray
+    t2f: np.ndarray
     P: sp.csr_matrix
     Ka_upper: sp.csr_matrix
     Km_upper: sp.csr_matrix
@@ -404,12 +412,27 @@ class System:
         return full_from_upper(self.Km_upper)
 
     @cached_property
+    def skmesh(self):
+        """scikit-fem ``MeshTri`` of the mesh (vertex order kept: same facets as :attr:`facets`)."""
+        from skfem import MeshTri
+
+        return MeshTri(self.points.T.copy(), self.triangles.T.copy(), sort_t=False)
+
+    @cached_property
     def basis(self):
         """scikit-fem ``Basis`` (vector P1/P2) on :attr:`skmesh`, same DOF numbering as ``P``."""
         from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector
 
+        if self.order == 3:
+            raise SolverError("no scikit-fem basis for order 3: pfcmc numbers P3 itself, bubble condensed")
         elem = ElementVector(ElementTriP1() if self.order == 1 else ElementTriP2())
         return Basis(self.skmesh, elem, intorder=max(2 * (self.order - 1), 1))
+
+    def element_dofs(self) -> np.ndarray:
+        """Global (unreduced) vector DOFs of every element, ``(ne, 2 nb)`` (:func:`pfcmc.elasticity.vector_dofs`)."""
+        from .elasticity import vector_dofs
+
+        return vector_dofs(len(self.points), self.triangles, self.t2f, self.order, self.facets)
 
     def element_areas(self) -> np.ndarray:
         q = self.points[self.triangles]
@@ -424,20 +447,23 @@ class System:
         return self.sigma / self.strain(u_red)
 
 
-def _edge_dofs_on(sk, order: int, nv: int, facets: np.ndarray, comps) -> np.ndarray:
-    """Vector DOFs (components ``comps``) of the vertices and (P2) edges of ``facets``."""
-    verts = np.unique(sk.facets[:, facets])
-    scal = [verts] if order == 1 else [verts, nv + np.asarray(facets, np.int64)]
+def _edge_dofs_on(edges, order: int, nv: int, sel: np.ndarray, comps) -> np.ndarray:
+    """Vector DOFs (components ``comps``) of the vertices and (P2, P3) edge nodes of edges ``sel``."""
+    sel = np.asarray(sel, np.int64)
+    scal = [np.unique(edges[sel])]
+    if order == 2:
+        scal.append(nv + sel)
+    elif order == 3:
+        scal += [nv + 2 * sel, nv + 2 * sel + 1]
     s = np.concatenate(scal).astype(np.int64)
     return np.unique(np.concatenate([2 * s + c for c in comps]))
 
 
-def _boundary_facets_on(sk, p, coord: int, value: float, tol: float) -> np.ndarray:
-    """Boundary facets with both ends on the line ``x_coord = value``."""
-    bnd = np.flatnonzero(sk.f2t[1] < 0)
-    fv = sk.facets[:, bnd]
-    on = (np.abs(p[fv[0], coord] - value) < tol) & (np.abs(p[fv[1], coord] - value) < tol)
-    return bnd[on]
+def _boundary_edges_on(edges, boundary, p, coord: int, value: float, tol: float) -> np.ndarray:
+    """Boundary edges (ids into ``edges``) with both ends on the line ``x_coord = value``."""
+    fv = edges[boundary]
+    on = (np.abs(p[fv[:, 0], coord] - value) < tol) & (np.abs(p[fv[:, 1], coord] - value) < tol)
+    return boundary[on]
 
 
 def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elastic | None = None,
@@ -448,10 +474,9 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     triangles, scikit-fem's DOF numbering), summed directly into the reduced
     coordinates; the consistent load of the uniform top traction on a
     straight edge of length L is exact: L/2 per vertex (P1), L/6 per vertex
-    and 2L/3 at the edge midpoint (P2).
+    and 2L/3 at the edge midpoint (P2), L/8 per vertex and 3L/8 at each edge
+    point (P3: Simpson's 3/8 rule, exact for cubics).
     """
-    from skfem import MeshTri
-
     from .elasticity import assemble_stiffness, vector_dofs
 
     mortar = paper_mortar() if mortar is None else mortar
@@ -470,46 +495,47 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
         if len(bottom_nodes) == 0:
             raise SolverError("no mesh node on the bottom edge: nothing is supported")
         pin = int(bottom_nodes[np.argmin(p[bottom_nodes, 0])])
-    ncomp = _check_support(p, t, mesh, params, pin)
+    edges, eid = _edges(t)  # scikit-fem's facet numbering (sorted unique vertex pairs)
+    ncomp = _check_support(p, t, edges, eid, mesh, params, pin)
+    boundary = np.flatnonzero(np.bincount(eid.ravel(), minlength=len(edges)) == 1)
+    facets, t2f = edges.T, eid.T  # local edges (0, 1), (1, 2), (2, 0) = scikit-fem's (0, 1), (1, 2), (0, 2)
 
-    sk = MeshTri(p.T.copy(), t.T.copy(), sort_t=False)
     order = params.order
     nv = len(p)
-    ndof = 2 * nv if order == 1 else 2 * (nv + sk.facets.shape[1])
-    dofs = vector_dofs(nv, t, sk.t2f if order == 2 else None, order)
+    ndof = 2 * (nv + (order - 1) * len(edges))  # vertices, then order - 1 nodes per edge
+    dofs = vector_dofs(nv, t, t2f, order, facets)
 
     lam_a = aggregate.G * lame_over_shear(aggregate.nu, params.plane)
     mu_a = aggregate.G
     lam_m1 = lame_over_shear(mortar.nu, params.plane)
 
-    top = _boundary_facets_on(sk, p, 1, ymax, tol)
+    top = _boundary_edges_on(edges, boundary, p, 1, ymax, tol)
     if len(top) == 0:
         raise SolverError("no material on the top edge: nothing is loaded")
-    fn = sk.facets[:, top]
+    fn = edges[top].T
     Lf = np.linalg.norm(p[fn[0]] - p[fn[1]], axis=1)
     L_top = float(Lf.sum())
     lvec = np.zeros(ndof)  # int_top v_y ds * thickness, exact on straight edges
-    if order == 1:
-        np.add.at(lvec, 2 * fn[0] + 1, Lf / 2)
-        np.add.at(lvec, 2 * fn[1] + 1, Lf / 2)
-    else:
-        np.add.at(lvec, 2 * fn[0] + 1, Lf / 6)
-        np.add.at(lvec, 2 * fn[1] + 1, Lf / 6)
-        lvec[2 * (nv + top) + 1] += 2 * Lf / 3
+    w_end, w_in = {1: (1 / 2, None), 2: (1 / 6, 2 / 3), 3: (1 / 8, 3 / 8)}[order]
+    np.add.at(lvec, 2 * fn[0] + 1, w_end * Lf)
+    np.add.at(lvec, 2 * fn[1] + 1, w_end * Lf)
+    for j in range(order - 1):  # edge nodes: one row per edge each
+        lvec[2 * (nv + (order - 1) * top + j) + 1] += w_in * Lf
     lvec *= params.thickness
     F = params.amplitude * L_top * params.thickness  # N
 
     # constraints -> reduction map col (u = P u_red, P[i, col[i]] = 1)
-    bottom = _boundary_facets_on(sk, p, 1, ymin, tol)
-    fixed = [_edge_dofs_on(sk, order, nv, bottom, (0, 1) if params.support == "fixed" else (1,))]
+    bottom = _boundary_edges_on(edges, boundary, p, 1, ymin, tol)
+    fixed = [_edge_dofs_on(edges, order, nv, bottom, (0, 1) if params.support == "fixed" else (1,))]
     if params.support != "fixed":
         fixed.append(np.array([2 * pin]))  # interleaved nodal DOFs: node k -> (2k, 2k+1)
     if params.sides == "rollers":
         tolx = params.edge_tol * W
-        sides = np.concatenate([_boundary_facets_on(sk, p, 0, xmin, tolx), _boundary_facets_on(sk, p, 0, xmax, tolx)])
-        fixed.append(_edge_dofs_on(sk, order, nv, sides, (0,)))
+        sides = np.concatenate([_boundary_edges_on(edges, boundary, p, 0, xmin, tolx),
+                                _boundary_edges_on(edges, boundary, p, 0, xmax, tolx)])
+        fixed.append(_edge_dofs_on(edges, order, nv, sides, (0,)))
     fixed = np.unique(np.concatenate(fixed).astype(np.int64))
-    top_uy = _edge_dofs_on(sk, order, nv, top, (1,))
+    top_uy = _edge_dofs_on(edges, order, nv, top, (1,))
     if np.intersect1d(fixed, top_uy).size:
         raise SolverError("a top-edge DOF is also constrained: the window height is zero somewhere")
 
@@ -555,7 +581,7 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     }
     log.debug("assembled %d reduced DOFs in %.3f s", nred, time.perf_counter() - t0)
     return System(
-        skmesh=sk, order=order, P=P, Ka_upper=Ka, Km_upper=Km, f=np.asarray(f, float), m=np.asarray(mfun, float),
+        order=order, facets=facets, t2f=t2f, P=P, Ka_upper=Ka, Km_upper=Km, f=np.asarray(f, float), m=np.asarray(mfun, float),
         sigma=sigma, H=H, points=p, triangles=t, phase=phase, particle=particle,
         lam_a=lam_a, mu_a=mu_a, lam_m_unit=lam_m1, plane=params.plane, info=info,
     )
@@ -686,10 +712,9 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
 
 def _element_stress(system: System, u_full: np.ndarray, G: complex):
     """Element-mean complex stress (sxx, syy, sxy, szz), MPa (exact element means, :mod:`pfcmc.elasticity`)."""
-    from .elasticity import element_mean_gradients, vector_dofs
+    from .elasticity import element_mean_gradients
 
-    sk = system.skmesh
-    dofs = vector_dofs(len(system.points), system.triangles, sk.t2f if system.order == 2 else None, system.order)
+    dofs = system.element_dofs()
     g = element_mean_gradients(system.points, system.triangles, dofs, system.order, u_full).transpose(1, 2, 0)
     exx, eyy, exy = g[0, 0], g[1, 1], 0.5 * (g[0, 1] + g[1, 0])
     agg = system.phase == PHASE_AGGREGATE

@@ -164,3 +164,116 @@ def test_system_basis_numbering_matches_the_assembly():
     Kfull = s.Ka + s.Km
     assert abs(Kfull - ref).max() <= 1e-10 * abs(ref).max()
     assert b.N == s.P.shape[0]
+
+
+# ---------------------------------------------------------------------------
+# P3 (bubble condensed): against scikit-fem's ElementTriP3 on a sorted-vertex
+# mesh (where its edge DOFs are conforming), condensed there globally
+# ---------------------------------------------------------------------------
+def _p3_points(m):
+    """Location of each pfcmc P3 scalar node: vertices, then per facet the points at 1/3 and 2/3 from facets[0]."""
+    a, b = m.p[:, m.facets[0]].T, m.p[:, m.facets[1]].T
+    edge = np.empty((2 * m.facets.shape[1], 2))
+    edge[0::2] = (2 * a + b) / 3
+    edge[1::2] = (a + 2 * b) / 3
+    return np.vstack([m.p.T, edge])
+
+
+def _p3_skfem_condensed(m, lam, mu):
+    """scikit-fem's P3 stiffness, interior DOFs condensed, permuted to pfcmc's numbering."""
+    from scipy.spatial import cKDTree
+    from skfem import ElementTriP3
+
+    e = ElementVector(ElementTriP3())
+    b = Basis(m, e, intorder=4)
+
+    @BilinearForm
+    def a(u, v, w):
+        eu, ev = sym_grad(u), sym_grad(v)
+        return 2 * w["mu"] * ddot(eu, ev) + w["lam"] * trace(eu) * trace(ev)
+
+    nq = b.X.shape[1]
+    K = asm(a, b, lam=np.repeat(lam[:, None], nq, axis=1), mu=np.repeat(mu[:, None], nq, axis=1)).tocsr()
+    pts = _p3_points(m)
+    perm = -np.ones(2 * len(pts), np.int64)  # pfcmc DOF -> skfem DOF
+    tree = cKDTree(pts)
+    for comp, idx in enumerate(b.split_indices()):
+        d, k = tree.query(b.doflocs[:, idx].T)
+        on = d < 1e-12
+        perm[2 * k[on] + comp] = idx[on]
+    assert np.all(perm >= 0)
+    inner = np.setdiff1d(np.arange(b.N), perm)
+    assert len(inner) == 2 * m.t.shape[1]  # one bubble per element
+    Kbb, Kbi, Kii = K[perm][:, perm], K[perm][:, inner], K[inner][:, inner]
+    import scipy.sparse.linalg as spla
+
+    return (Kbb - Kbi @ spla.spsolve(Kii.tocsc(), Kbi.T.tocsc())).toarray()
+
+
+@pytest.mark.parametrize("kind", ["structured", "distorted", "slivers"])
+def test_p3_matches_skfem_after_condensation(kind):
+    m = _mesh(kind)
+    m = MeshTri(m.p, m.t)  # sorted vertices: scikit-fem's P3 is conforming there
+    ne = m.t.shape[1]
+    rng = np.random.default_rng(1)
+    lam, mu = rng.uniform(0.5, 3.0, ne), rng.uniform(0.5, 2.0, ne)
+    ref = _p3_skfem_condensed(m, lam, mu)
+    # pfcmc on the same mesh with its vertices in another order per element (orientation handled)
+    t = m.t.T[:, [0, 2, 1]] if kind != "slivers" else m.t.T[:, [1, 2, 0]]
+    m2 = MeshTri(m.p, t.T.copy(), sort_t=False)
+    assert np.array_equal(m2.facets, m.facets)
+    dofs = vector_dofs(m.p.shape[1], t, m2.t2f, 3, facets=m2.facets)
+    K = assemble_stiffness(m.p.T, t, dofs, 3, lam, mu, n=ref.shape[0]).toarray()
+    assert np.abs(K - ref).max() <= 1e-10 * np.abs(ref).max()
+
+
+def test_p3_rigid_body_modes_and_uniform_strain_energy():
+    m = _mesh("distorted")
+    t = m.t.T
+    dofs = vector_dofs(m.p.shape[1], t, m.t2f, 3, facets=m.facets)
+    lam, mu = 1.7, 0.9
+    K = assemble_stiffness(m.p.T, t, dofs, 3, lam, mu)
+    xy = _p3_points(m)
+    x, y = xy[:, 0], xy[:, 1]
+
+    def field(ux, uy):
+        u = np.zeros(2 * len(xy))
+        u[0::2], u[1::2] = ux, uy
+        return u
+
+    for u in (field(np.ones_like(x), 0 * x), field(0 * x, np.ones_like(x)), field(-y, x)):
+        assert np.linalg.norm(K @ u) <= 1e-11 * np.linalg.norm(K.data) * np.linalg.norm(u)
+    # a uniform strain does not excite the bubble (its mean gradient is zero): the condensed energy is exact
+    a_, b_, c_ = 0.3, -0.2, 0.5
+    u = field(a_ * x + c_ * y, b_ * y)
+    e = np.array([[a_, c_ / 2], [c_ / 2, b_]])
+    expect = 3.0 * 2.0 * (2 * mu * np.sum(e * e) + lam * np.trace(e) ** 2)
+    assert u @ (K @ u) == pytest.approx(expect, rel=1e-11)
+
+
+def test_p3_reference_integrals_and_mean_gradients():
+    from pfcmc.elasticity import element_mean_gradients
+
+    S = reference_gradient_integrals(3)
+    assert S.shape == (2, 2, 10, 10)
+    assert np.allclose(S.sum(axis=3), 0, atol=1e-13)
+    w = np.linalg.eigvalsh(S[0, 0] + S[1, 1])
+    assert w[0] == pytest.approx(0, abs=1e-13) and w[1] > 1e-3
+    # a cubic field is interpolated exactly: element-mean gradients equal the exact means of grad f
+    m = _mesh("distorted")
+    f = lambda x, y: x ** 3 - 2 * x * y ** 2 + 0.5 * y
+    grad = lambda x, y: np.array([3 * x ** 2 - 2 * y ** 2, -4 * x * y + 0.5])
+    xq, wq = np.array([[1 / 6, 1 / 6], [2 / 3, 1 / 6], [1 / 6, 2 / 3]]), np.full(3, 1 / 3)  # degree 2 (grad f quadratic)
+    q = m.p.T[m.t.T]  # (ne, 3, 2)
+    X = q[:, 0, None, :] + xq[None, :, 0, None] * (q[:, 1] - q[:, 0])[:, None] \
+        + xq[None, :, 1, None] * (q[:, 2] - q[:, 0])[:, None]  # (ne, 3, 2)
+    ref = np.einsum("q,cnq->nc", wq, grad(X[..., 0], X[..., 1]))
+    xy = _p3_points(m)
+    u = np.zeros(2 * len(xy))
+    u[0::2] = f(xy[:, 0], xy[:, 1])
+    u[1::2] = -f(xy[:, 1], xy[:, 0])
+    dofs = vector_dofs(m.p.shape[1], m.t.T, m.t2f, 3, facets=m.facets)
+    got = element_mean_gradients(m.p.T, m.t.T, dofs, 3, u)
+    assert np.allclose(got[:, 0, :], ref, rtol=1e-11, atol=1e-11)
+    ref_y = -np.einsum("q,cnq->nc", wq, grad(X[..., 1], X[..., 0]))[:, ::-1]
+    assert np.allclose(got[:, 1, :], ref_y, rtol=1e-11, atol=1e-11)

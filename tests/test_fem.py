@@ -59,7 +59,7 @@ def phases_moduli(f, plane, fn):
 
 
 # ---- analytic cases ----------------------------------------------------------
-@pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.parametrize("order", [1, 2, 3])
 @pytest.mark.parametrize("plane", ["stress", "strain"])
 def test_homogeneous_block_rollers(order, plane):
     mesh = grid(5, 7)
@@ -93,7 +93,7 @@ def test_platen_equals_traction_for_homogeneous_block():
 
 
 @pytest.mark.parametrize("plane", ["stress", "strain"])
-@pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.parametrize("order", [1, 2, 3])
 def test_series_layers_give_reuss(plane, order):
     """Horizontal layers, rollers on bottom and both sides, traction on top.
 
@@ -112,7 +112,7 @@ def test_series_layers_give_reuss(plane, order):
 
 
 @pytest.mark.parametrize("plane", ["stress", "strain"])
-@pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.parametrize("order", [1, 2, 3])
 def test_parallel_strips_give_voigt(plane, order):
     """Vertical strips, bottom rollers, rigid platen on top, free sides.
 
@@ -203,7 +203,7 @@ def test_low_frequency_thin_bridges_finite_and_bounded():
     fm = a[mesh.phase == 1].sum() / a.sum()
     f = np.array([0.01, 10.0])
     assert abs(MORTAR.G_star(0.01)) < STONE.G / 100
-    for order in (1, 2):
+    for order in (1, 2, 3):
         r = solve(mesh, f, FemParams(order=order), mortar=MORTAR, aggregate=STONE, fields=True)
         assert np.all(np.isfinite(r.E_star)) and np.all(np.isfinite(r.von_mises))
         Ea, Em = phases_moduli(f, "strain", uniaxial_stress_modulus)
@@ -263,7 +263,7 @@ def test_unsupported_rollers_component_raises():
 
 
 def test_config_validation():
-    for kw in (dict(order=3), dict(plane="axi"), dict(thickness=0.0), dict(support="pinned"), dict(solver="cg")):
+    for kw in (dict(order=4), dict(order=0), dict(plane="axi"), dict(thickness=0.0), dict(support="pinned"), dict(solver="cg")):
         with pytest.raises(ConfigError):
             FemParams(**kw)
     with pytest.raises(ConfigError):
@@ -298,11 +298,26 @@ def test_error_decreases_with_refinement():
     assert solve(grid(4, 6), [10.0], FemParams(order=1), aggregate=STONE).E_abs[0] > ref
 
 
-def test_p2_never_stiffer_than_p1_on_the_same_mesh():
-    """Elastic phases: the P2 space contains the P1 space, so its compliance is larger (E smaller)."""
+def test_higher_order_never_stiffer_on_the_same_mesh():
+    """Elastic phases: P1 in P2 in P3 (bubble condensed: the same compliance), so E falls with the order."""
     mortar = Elastic(E=500.0, nu=0.4)
     for seed in range(3):
         mesh = checkerboard(seed, nx=12, ny=18)
-        e1 = solve(mesh, [10.0], FemParams(order=1), mortar=mortar, aggregate=STONE).E_abs[0]
-        e2 = solve(mesh, [10.0], FemParams(order=2), mortar=mortar, aggregate=STONE).E_abs[0]
-        assert e2 < e1
+        e1, e2, e3 = (solve(mesh, [10.0], FemParams(order=k), mortar=mortar, aggregate=STONE).E_abs[0]
+                      for k in (1, 2, 3))
+        assert e3 < e2 < e1
+
+
+def test_p3_converges_faster_than_p2_on_a_two_phase_block():
+    """Checkerboard of stone and soft mortar (re-entrant corners): P3 error below P2's on every mesh, both falling."""
+    mortar = Elastic(E=500.0, nu=0.4)
+
+    def E(order, n):
+        return solve(checkerboard(0, nx=4 * n, ny=6 * n, cx=4, cy=6), [10.0], FemParams(order=order),
+                     mortar=mortar, aggregate=STONE).E_abs[0]
+
+    ref = E(3, 16)
+    e2 = np.array([abs(E(2, n) / ref - 1) for n in (1, 2, 4)])
+    e3 = np.array([abs(E(3, n) / ref - 1) for n in (1, 2, 4)])
+    assert np.all(np.diff(e2) < 0) and np.all(np.diff(e3) < 0)
+    assert np.all(e3 < e2)

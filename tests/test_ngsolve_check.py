@@ -1,6 +1,6 @@
 """Independent FE code: NGSolve on the same mesh gives the same |E*| as pfcmc.fem.
 
-NGSolve's own P1/P2 spaces, assembly, Dirichlet handling and sparse Cholesky
+NGSolve's own P1/P2/P3 spaces, assembly, Dirichlet handling and sparse Cholesky
 (pfcmc.bench.solver.ngsolve_modulus) share nothing with scikit-fem and
 pfcmc.linsolve but the mesh, the materials and the definition of |E*|; on
 straight-sided triangles both integrate the stiffness exactly, so the two
@@ -16,7 +16,7 @@ from pfcmc.fem import FemParams, solve  # noqa: E402
 from test_linsolve import checker_mesh  # noqa: E402
 
 
-@pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.parametrize("order", [1, 2, 3])
 @pytest.mark.parametrize("plane", ["strain", "stress"])
 def test_ngsolve_same_modulus_on_the_same_mesh(order, plane):
     mesh = checker_mesh(nx=8, ny=12, seed=3)
@@ -24,7 +24,9 @@ def test_ngsolve_same_modulus_on_the_same_mesh(order, plane):
     freqs = [0.01, 4.0, 16.0]
     ours = solve(mesh, freqs, fp)
     E, info = ngsolve_modulus(mesh, freqs, fp)
-    assert info["ndof"] == ours.info["ndof"]
+    # P3: NGSolve keeps the element bubbles (2 DOFs per element) that pfcmc condenses
+    bubbles = 2 * mesh.n_elements if order == 3 else 0
+    assert info["ndof"] - bubbles == ours.info["ndof"]
     np.testing.assert_allclose(E, ours.E_star, rtol=1e-6)
 
 

@@ -11,11 +11,13 @@ from test_fem import checkerboard, grid, uniaxial_stress_modulus
 TD = TimeDomainParams(steps_per_cycle=100, cycles=4, fit_cycles=1)
 
 
+@pytest.mark.parametrize("order", [1, 3])
 @pytest.mark.parametrize("f", [0.01, 10.0])
-def test_time_domain_matches_frequency_domain(f):
+def test_time_domain_matches_frequency_domain(f, order):
+    """Also for P3: its condensed bubble holds in the time domain too (mortar forces are a scalar filter of Km u)."""
     mesh = checkerboard(1, nx=12, ny=18)
-    ref = solve(mesh, [f])
-    x = solve_time_domain(mesh, f, td=TD)
+    ref = solve(mesh, [f], FemParams(order=order))
+    x = solve_time_domain(mesh, f, FemParams(order=order), td=TD)
     assert x.E_abs == pytest.approx(ref.E_abs[0], rel=1e-2)
     assert x.phase_angle == pytest.approx(ref.phase_angle[0], abs=0.2)
     assert x.fit_rms < 1e-3
