@@ -42,6 +42,8 @@ for a rigid tie), so ``P^T K P`` is assembled without forming ``K``.
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -182,7 +184,7 @@ def condense_bubble(K: np.ndarray) -> np.ndarray:
 
     ``K_bb - K_bi K_ii^-1 K_ib``; ``K_ii`` (2 x 2) is the bubble's own
     stiffness, positive definite for positive moduli (the bubble vanishes on
-    the boundary: no rigid motion in its span).
+    the boundary: no rigid motion in its span); its inverse in closed form.
     """
     Kbb, Kbi, Kii = K[:, :-2, :-2], K[:, :-2, -2:], K[:, -2:, -2:]
     det = Kii[:, 0, 0] * Kii[:, 1, 1] - Kii[:, 0, 1] * Kii[:, 1, 0]
@@ -191,15 +193,75 @@ def condense_bubble(K: np.ndarray) -> np.ndarray:
     inv[:, 1, 1] = Kii[:, 0, 0] / det
     inv[:, 0, 1] = -Kii[:, 0, 1] / det
     inv[:, 1, 0] = -Kii[:, 1, 0] / det
-    X = Kbi @ inv  # (ne, 18, 2)
-    return Kbb - X @ Kbi.transpose(0, 2, 1)
+    return Kbb - (Kbi @ inv) @ Kbi.transpose(0, 2, 1)
+
+
+@lru_cache(maxsize=None)
+def _stiffness_maps(order: int):
+    """``(M_lam, M_mu)``, each ``(16, (2 nb)^2)``: the element matrix (module docstring) is linear in
+    ``C[e, (a, b, c, d)] = |det J| Jinv[c, a] Jinv[d, b]``, ``K_e = C_e @ (lam M_lam + mu M_mu)``."""
+    S = reference_gradient_integrals(order)
+    nb = S.shape[-1]
+    Ml = np.zeros((2, 2, 2, 2, nb, 2, nb, 2))
+    Mm = np.zeros_like(Ml)
+    for a in range(2):
+        for b in range(2):
+            for c in range(2):
+                for d in range(2):
+                    Ml[a, b, c, d, :, a, :, b] += S[c, d]  # lam D_ab in block (a, b)
+                    Mm[a, b, c, d, :, b, :, a] += S[c, d]  # mu D_ba in block (a, b)
+                    if a == b:  # mu (D_xx + D_yy) in the diagonal blocks
+                        for k in range(2):
+                            Mm[a, b, c, d, :, k, :, k] += S[c, d]
+    shape = (16, (2 * nb) ** 2)
+    return Ml.reshape(shape), Mm.reshape(shape)
 
 
 def element_matrices(points, triangles, order: int, lam, mu, thickness: float = 1.0) -> np.ndarray:
-    """Element stiffness matrices ``(ne, 2 nk, 2 nk)`` on the kept DOFs (P3: bubble condensed)."""
-    D, _ = element_gradient_integrals(points, triangles, order)
-    K = thickness * element_stiffness(D, lam, mu)
+    """Element stiffness matrices ``(ne, 2 nk, 2 nk)`` on the kept DOFs (P3: bubble condensed).
+
+    One ``(ne, 16) @ (16, (2 nb)^2)`` product per material parameter
+    (:func:`_stiffness_maps`), equal to :func:`element_stiffness` of
+    :func:`element_gradient_integrals` (tests/test_elasticity.py).
+    """
+    inv, det = _inverse_jacobians(points, triangles)
+    ne = len(det)
+    it = inv.transpose(0, 2, 1).reshape(ne, 4)  # [a, c] -> inv[c, a]
+    C = (it[:, :, None] * it[:, None, :]).reshape(ne, 2, 2, 2, 2).transpose(0, 1, 3, 2, 4).reshape(ne, 16)
+    C *= (thickness * np.abs(det))[:, None]  # C[e, (a, b, c, d)] = |det| inv[c, a] inv[d, b]
+    Ml, Mm = _stiffness_maps(order)
+    lam, mu = np.asarray(lam, float), np.asarray(mu, float)
+    if lam.ndim == 0 and mu.ndim == 0:
+        K = C @ (float(lam) * Ml + float(mu) * Mm)
+    else:
+        lam, mu = np.broadcast_to(lam, (ne,)), np.broadcast_to(mu, (ne,))
+        K = lam[:, None] * (C @ Ml) + mu[:, None] * (C @ Mm)
+    nb2 = int(round(np.sqrt(K.shape[1])))
+    K = K.reshape(ne, nb2, nb2)
     return condense_bubble(K) if order == 3 else K
+
+
+def _upper_entries(K: np.ndarray, d: np.ndarray):
+    """Rows, columns and values of the upper-triangle contributions (``row <= col``) of element matrices.
+
+    ``K`` (ne, m, m) symmetric, ``d`` (ne, m) their global columns (-1:
+    eliminated). The local upper triangle ``i <= j`` holds every distinct
+    entry; ``K_ij`` goes to ``(min, max)`` of its two columns (its mirror
+    ``K_ji`` would land below the diagonal). A local off-diagonal pair on one
+    column (a rigid tie) stands for both ``K_ij`` and ``K_ji`` and counts twice.
+    """
+    m = d.shape[1]
+    iu, ju = np.triu_indices(m)
+    r, c = d[:, iu], d[:, ju]
+    vals = K[:, iu, ju]
+    lo, hi = np.minimum(r, c), np.maximum(r, c)
+    tie = (lo == hi) & (iu != ju)[None, :]
+    if tie.any():
+        vals = np.where(tie, 2.0 * vals, vals)
+    keep = lo >= 0
+    if not keep.all():
+        return lo[keep], hi[keep], vals[keep]
+    return lo.ravel(), hi.ravel(), vals.ravel()
 
 
 def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: float = 1.0,
@@ -218,29 +280,30 @@ def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: 
     :func:`pfcmc.linsolve.symmetric_matvec` multiplies with it).
     """
     ne = len(triangles)
-    nloc = dofs.shape[1]
-    lam = np.broadcast_to(np.asarray(lam, float), (ne,))
-    mu = np.broadcast_to(np.asarray(mu, float), (ne,))
+    lam = np.asarray(lam, float)
+    mu = np.asarray(mu, float)
     if dof_map is None:
         n = int(dofs.max()) + 1 if n is None else n
     rows, cols, vals = [], [], []
     for s in range(0, ne, chunk):
         e = slice(s, min(ne, s + chunk))
-        K = element_matrices(points, triangles[e], order, lam[e], mu[e], thickness)
+        K = element_matrices(points, triangles[e], order, lam if lam.ndim == 0 else lam[e],
+                             mu if mu.ndim == 0 else mu[e], thickness)
         d = dofs[e] if dof_map is None else dof_map[dofs[e]]
-        r = np.broadcast_to(d[:, :, None], K.shape)
-        c = np.broadcast_to(d[:, None, :], K.shape)
-        if dof_map is not None or upper:
-            keep = (r >= 0) & (c >= 0) if dof_map is not None else np.ones(K.shape, bool)
-            if upper:
-                keep &= r <= c
-            rows.append(r[keep].astype(np.int32))
-            cols.append(c[keep].astype(np.int32))
-            vals.append(K[keep])
+        if upper:
+            r, c, v = _upper_entries(K, d)
+        elif dof_map is not None:
+            r = np.broadcast_to(d[:, :, None], K.shape)
+            c = np.broadcast_to(d[:, None, :], K.shape)
+            keep = (r >= 0) & (c >= 0)
+            r, c, v = r[keep], c[keep], K[keep]
         else:
-            rows.append(r.ravel().astype(np.int32))
-            cols.append(c.ravel().astype(np.int32))
-            vals.append(K.ravel())
+            r = np.broadcast_to(d[:, :, None], K.shape).ravel()
+            c = np.broadcast_to(d[:, None, :], K.shape).ravel()
+            v = K.ravel()
+        rows.append(r.astype(np.int32))
+        cols.append(c.astype(np.int32))
+        vals.append(v)
     if not rows:
         return sp.csr_matrix((n, n))
     A = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))

@@ -277,3 +277,43 @@ def test_p3_reference_integrals_and_mean_gradients():
     assert np.allclose(got[:, 0, :], ref, rtol=1e-11, atol=1e-11)
     ref_y = -np.einsum("q,cnq->nc", wq, grad(X[..., 1], X[..., 0]))[:, ::-1]
     assert np.allclose(got[:, 1, :], ref_y, rtol=1e-11, atol=1e-11)
+
+
+@pytest.mark.parametrize("order", [1, 2, 3])
+def test_element_matrices_equal_the_gradient_integral_route(order):
+    """The (ne, 16) @ (16, m^2) product route equals lam D_ab + mu (delta_ab lap + D_ba) built from D."""
+    from pfcmc.elasticity import condense_bubble, element_gradient_integrals, element_matrices, element_stiffness
+
+    m = _mesh("distorted")
+    p, t = m.p.T, m.t.T
+    rng = np.random.default_rng(3)
+    lam, mu = rng.uniform(0.5, 3.0, len(t)), rng.uniform(0.5, 2.0, len(t))
+    D, _ = element_gradient_integrals(p, t, order)
+    for lm in ((lam, mu), (1.3, 0.7)):
+        ref = 2.5 * element_stiffness(D, *lm)
+        if order == 3:
+            ref = condense_bubble(ref)
+        got = element_matrices(p, t, order, *lm, thickness=2.5)
+        assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+@pytest.mark.parametrize("order", [2, 3])
+def test_upper_triangle_with_ties_equals_triu_of_ptkp(order):
+    m = _mesh("distorted")
+    t = m.t.T
+    dofs = vector_dofs(m.p.shape[1], t, m.t2f, order, facets=m.facets)
+    N = int(dofs.max()) + 1
+    rng = np.random.default_rng(6)
+    col = -np.ones(N, np.int64)
+    free = np.sort(rng.choice(N, N - 12, replace=False))
+    col[free] = rng.permutation(len(free))
+    tied = free[:5]
+    col[tied] = col[tied[0]]  # a rigid tie: several DOFs on one column
+    used = np.unique(col[col >= 0])
+    remap = -np.ones(N, np.int64)
+    remap[used] = np.arange(len(used))
+    col = np.where(col >= 0, remap[np.maximum(col, 0)], -1)
+    n = len(used)
+    full = assemble_stiffness(m.p.T, t, dofs, order, 1.2, 0.8, dof_map=col, n=n)
+    up = assemble_stiffness(m.p.T, t, dofs, order, 1.2, 0.8, dof_map=col, n=n, upper=True)
+    assert abs(up - sp.triu(full)).max() <= 1e-13 * abs(full).max()

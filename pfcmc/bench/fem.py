@@ -29,6 +29,7 @@ import json
 import logging
 import multiprocessing as mp
 import pickle
+import re
 import resource
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -79,7 +80,8 @@ def mesh_for(packing, mesh_params, cfg: dict, tag: str):
     # piles of different seeds share the same window
     stones = hashlib.sha1(b"".join(np.ascontiguousarray(np.asarray(q, float)).tobytes()
                                    for q in packing.polygons)).hexdigest()[:12]
-    fn = cache / f"mesh_{tag}_{_key([packing.window, dataclasses.asdict(mesh_params), stones])}.pkl"
+    safe = re.sub(r"[^A-Za-z0-9_.-]+", "_", tag)  # case names may hold '/' or spaces
+    fn = cache / f"mesh_{safe}_{_key([packing.window, dataclasses.asdict(mesh_params), stones, tag])}.pkl"
     if fn.exists():
         m, dt = pickle.loads(fn.read_bytes())
         return m, dt
