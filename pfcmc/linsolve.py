@@ -25,6 +25,15 @@ Backends (:data:`BACKENDS`)
     0-based CSR.
     The analysis (ordering + symbolic factorisation, phase 11) is reused by
     :class:`Solver` for matrices with the same pattern (only phase 22 runs).
+    Real SPD matrices whose entries come in 2 x 2 node blocks (the two
+    displacement components of each node next to each other, as the
+    reduced FEM systems with both components of a constrained node fixed)
+    are handed over in 2 x 2 block CSR (``iparm[36] = 2``, see
+    :func:`_block_upper`): PARDISO then orders and analyses the node graph,
+    a quarter of the entries. Measured on the full 100 x 150 mm window at
+    ``standard`` (P3, 1.29 M DOFs, one thread): analysis 3.3-3.6 -> 1.25 s
+    CPU and its permanent memory 749 -> 254 MiB, the same fill (70 M
+    entries), factorisation about equal, a triangular solve 0.18 -> 0.27 s.
     PARDISO never stops on a zero pivot: it perturbs it (``iparm[13]`` counts
     them). For the matrices above no pivot is that small unless the matrix is
     singular, so any perturbed pivot raises :class:`SolverError`.
@@ -192,6 +201,38 @@ def _is_sorted_upper(U) -> bool:
     return bool(np.array_equal(U.indices[U.indptr[:-1]], np.arange(n)))
 
 
+#: smallest share of stored entries in the 2 x 2 blocks (diagonal blocks: 3 of 4 in
+#: the upper triangle) for the block format; below it the padding costs more than
+#: the smaller graph saves
+BLOCK_FILL_MIN = 0.95
+
+
+def _block_upper(U: sp.csr_matrix):
+    """2 x 2 block upper triangle of the sorted upper-triangle CSR ``U`` (even size), or None.
+
+    Returns ``(indptr, indices, values (nb, 2, 2) row-major)`` with every
+    diagonal block whole (its lower entry mirrored from the upper one), or
+    None when fewer than :data:`BLOCK_FILL_MIN` of the block entries would be
+    stored ones (the DOFs are not paired by node).
+    """
+    n = U.shape[0]
+    if n % 2 or n == 0:
+        return None
+    B = U.tobsr(blocksize=(2, 2))
+    nblk = B.indptr[-1]
+    ndiag = n // 2
+    if U.nnz < BLOCK_FILL_MIN * (4 * nblk - ndiag):
+        return None
+    B.sort_indices()
+    rows = np.repeat(np.arange(n // 2), np.diff(B.indptr))
+    if np.any(B.indices < rows) or not np.array_equal(B.indices[B.indptr[:-1]], np.arange(n // 2)):
+        return None  # not an upper triangle with every diagonal block stored
+    data = np.array(B.data)
+    first = B.indptr[:-1]  # diagonal block = first block of each block row
+    data[first, 1, 0] = data[first, 0, 1]
+    return B.indptr.astype(np.int32), B.indices.astype(np.int32), data
+
+
 class _Pardiso:
     """One PARDISO instance (its ``pt`` handle): analysis once, factorisations, solves.
 
@@ -211,7 +252,12 @@ class _Pardiso:
         self.n = A.shape[0]
         self.upper = upper
         U = self._upper(A)
-        self.indptr, self.indices = U.indptr.astype(np.int32), U.indices.astype(np.int32)
+        blocks = _block_upper(U) if not self.complex else None
+        self.block = 2 if blocks is not None else 1
+        if blocks is not None:
+            self.indptr, self.indices, vals = blocks[0], blocks[1], blocks[2].ravel()
+        else:
+            self.indptr, self.indices, vals = U.indptr.astype(np.int32), U.indices.astype(np.int32), U.data
         self.pt = np.zeros(64, np.int64)
         self.iparm = np.zeros(64, np.int32)
         ip = self.iparm
@@ -224,12 +270,13 @@ class _Pardiso:
         ip[17] = -1  # report nnz(L)
         ip[20] = 1  # Bunch-Kaufman 1x1/2x2 pivots (mtype 6)
         ip[34] = 1  # 0-based indices
+        ip[36] = 2 if self.block == 2 else 0  # 2 x 2 block CSR
         self._alive = False
         self.nnz_factor = 0
-        self._first = (A, U.data)  # the analysed matrix's values: its first factor() needs no new triangle
-        self.analyse_s = self._call(11, U.data)
+        self._first = (A, vals)  # the analysed matrix's values: its first factor() needs no new triangle
+        self.analyse_s = self._call(11, vals)
         self._alive = True
-        self.nnz_factor = int(ip[17])
+        self.nnz_factor = int(ip[17]) * self.block ** 2  # entries (blocks of 4 in block format)
 
     def _upper(self, A):
         """Upper triangle in CSR with every diagonal entry stored (PARDISO needs them), sorted."""
@@ -253,10 +300,18 @@ class _Pardiso:
         if first is not None and first[0] is A:
             return np.ascontiguousarray(first[1], dtype=self.dtype)
         U = self._upper(A)
-        if U.nnz != len(self.indices) or not (np.array_equal(U.indptr, self.indptr)
-                                                and np.array_equal(U.indices, self.indices)):
+        if self.block == 2:
+            blocks = _block_upper(U)
+            if blocks is None:
+                raise ValueError("matrix pattern differs from the analysed one")
+            indptr, indices, data = blocks
+            data = data.ravel()
+        else:
+            indptr, indices, data = U.indptr, U.indices, U.data
+        if len(indices) != len(self.indices) or not (np.array_equal(indptr, self.indptr)
+                                                     and np.array_equal(indices, self.indices)):
             raise ValueError("matrix pattern differs from the analysed one")
-        return np.ascontiguousarray(U.data, dtype=self.dtype)
+        return np.ascontiguousarray(data, dtype=self.dtype)
 
     def _call(self, phase, a, b=None, x=None, nrhs=1):
         lib = self.lib
@@ -272,7 +327,7 @@ class _Pardiso:
         try:
             lib.pardiso(self.pt.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)), ctypes.byref(i32(1)),
                         ctypes.byref(i32(1)), ctypes.byref(i32(self.mtype)), ctypes.byref(i32(phase)),
-                        ctypes.byref(i32(self.n)), a.ctypes.data,
+                        ctypes.byref(i32(self.n // self.block)), a.ctypes.data,
                         self.indptr.ctypes.data_as(ctypes.POINTER(i32)),
                         self.indices.ctypes.data_as(ctypes.POINTER(i32)),
                         perm.ctypes.data_as(ctypes.POINTER(i32)), ctypes.byref(i32(nrhs)),

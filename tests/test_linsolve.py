@@ -194,3 +194,45 @@ def test_upper_triangle_helpers():
     for backend in linsolve.available():
         xu = linsolve.factorize(U, backend, upper=True).solve(b)
         assert np.allclose(A @ xu, b, rtol=1e-10)
+
+
+@needs_pardiso
+@pytest.mark.parametrize("kw", [dict(), dict(support="rollers", top="platen")])
+def test_pardiso_block_format_for_node_paired_spd_systems(kw):
+    """Fixed bottom: every node keeps both DOFs, PARDISO gets 2 x 2 blocks; rollers + platen tie: plain CSR.
+
+    Both must solve the real SPD system to round-off (against the dense solve),
+    from the upper triangle, with one or several right-hand sides.
+    """
+    s = assemble(checker_mesh(), FemParams(order=3, **kw))
+    A = (s.Ka_upper + 3.0 * s.Km_upper).tocsr()
+    full = linsolve.full_from_upper(A).toarray()
+    h = linsolve._Pardiso(A, 1, upper=True)
+    assert h.block == (2 if not kw else 1)
+    h.factor(A)
+    rng = np.random.default_rng(2)
+    B = rng.standard_normal((A.shape[0], 2))
+    X = h.solve(B)
+    assert rel(X, np.linalg.solve(full, B)) < 1e-10
+    assert h.nnz_factor > A.nnz  # scalar entries of the factor, blocks counted as 4
+    h.release()
+
+
+def test_block_upper_mirrors_diagonal_blocks_and_refuses_unpaired():
+    rng = np.random.default_rng(4)
+    node = (sp.random(5, 5, density=0.4, random_state=5) + sp.eye(5)).toarray() != 0
+    node = node | node.T
+    Sb = np.kron(node, np.ones((2, 2))) * rng.uniform(0.5, 1.5, (10, 10))
+    Sb = Sb + Sb.T + 10 * np.eye(10)  # symmetric, node-paired pattern
+    U = sp.triu(sp.csr_matrix(Sb), format="csr")
+    U.sort_indices()
+    indptr, indices, data = linsolve._block_upper(U)
+    D = sp.bsr_matrix((data, indices, indptr), shape=(10, 10)).toarray()
+    assert np.allclose(np.triu(D), np.triu(Sb))  # the upper triangle, unchanged
+    assert np.allclose([D[2 * i + 1, 2 * i] for i in range(5)], [Sb[2 * i + 1, 2 * i] for i in range(5)])
+    assert np.allclose(np.tril(D, -1)[np.kron(np.eye(5), np.ones((2, 2))) == 0], 0)  # nothing else below
+    # a pattern that does not come in node pairs is refused, as is an odd size
+    P = sp.triu(sp.diags([4.0] * 10) + sp.diags([1.0] * 7, 3) + sp.diags([1.0] * 7, -3), format="csr")
+    P.sort_indices()
+    assert linsolve._block_upper(P) is None
+    assert linsolve._block_upper(sp.triu(sp.eye(9), format="csr")) is None
