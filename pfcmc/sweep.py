@@ -116,23 +116,82 @@ def _combine(Y, V):
     return (np.ascontiguousarray(Y.real) @ V) + 1j * (np.ascontiguousarray(Y.imag) @ V)
 
 
-def _basis_residuals(AV, MV, f, G, Y):
-    """The same residuals from ``AV = (Ka V)^T``, ``MV = (Km V)^T`` (k x n rows, exact up to rounding).
+class _Basis:
+    """The orthonormal Krylov basis, its sparse products and its projections.
 
-    Real arithmetic on the real and imaginary parts (a real matrix times a
-    complex vector would be copied to complex first); the basis is stored as
-    rows so that every product is a wide (ng x k) @ (k x n) multiplication
-    (OpenBLAS was 20x slower on the tall (n x k) @ (k x ng) form).
+    ``V`` holds the basis vectors as rows and ``W`` the products as
+    interleaved rows ``Ka v_0, Km v_0, Ka v_1, ...``: every product with them
+    is a wide ``(rows x 2k) @ (2k x n)`` multiplication (OpenBLAS was 20x
+    slower on the tall ``(n x k) @ (k x ng)`` form) over contiguous rows, and
+    the residuals of all frequencies are one such product (:meth:`residuals`).
+    ``Ar = V^T Ka V``, ``Mr = V^T Km V``, ``fr = V^T f``, ``qr = V^T out``.
     """
-    nf = max(np.linalg.norm(f), 1e-300)
-    Yr, Yi = np.ascontiguousarray(Y.real), np.ascontiguousarray(Y.imag)
-    Ar, Ai, Mr, Mi = Yr @ AV, Yi @ AV, Yr @ MV, Yi @ MV  # (ng, n)
-    out = []
-    for j, g in enumerate(G):
-        re = Ar[j] - f + (g.real * Mr[j] - g.imag * Mi[j])
-        im = Ai[j] + (g.real * Mi[j] + g.imag * Mr[j])
-        out.append(np.sqrt(re @ re + im @ im) / nf)
-    return np.array(out)
+
+    def __init__(self, Ka, Km, f, out, upper: bool, cap: int):
+        n = Ka.shape[0]
+        self.f, self.out, self.cap, self.k = f, out, cap, 0
+        self.mul_a, self.mul_m = _product(Ka, upper), _product(Km, upper)
+        rows = min(cap, 12)  # ~10 vectors for 3 frequencies (module doc); grown by 4 rows when full
+        self.V = np.zeros((rows, n))
+        self.W = np.zeros((2 * rows, n))
+        self.Ar, self.Mr = np.zeros((cap, cap)), np.zeros((cap, cap))
+        self.fr, self.qr = np.zeros(cap), np.zeros(cap)
+
+    def add(self, w) -> bool:
+        """Orthogonalise ``w`` against the basis and append it; False if it lies in the basis' span."""
+        k, V = self.k, self.V
+        nw0 = np.linalg.norm(w)
+        for _ in range(2):  # two passes of classical Gram-Schmidt (as good as modified GS, BLAS-2)
+            if k:
+                w = w - V[:k].T @ (V[:k] @ w)
+        nw = np.linalg.norm(w)
+        if nw <= 1e-12 * nw0 or nw == 0.0:  # the Krylov space is invariant: the solution lies in it
+            return False
+        if k == V.shape[0]:
+            grow = min(4, self.cap - k)
+            self.V = V = np.vstack([V, np.zeros((grow, V.shape[1]))])
+            self.W = np.vstack([self.W, np.zeros((2 * grow, V.shape[1]))])
+        v = V[k]
+        np.divide(w, nw, out=v)
+        W = self.W
+        W[2 * k], W[2 * k + 1] = self.mul_a(v), self.mul_m(v)
+        am = V[: k + 1] @ W[2 * k: 2 * k + 2].T  # (k+1, 2): one pass over the basis
+        self.Ar[: k + 1, k] = self.Ar[k, : k + 1] = am[:, 0]
+        self.Mr[: k + 1, k] = self.Mr[k, : k + 1] = am[:, 1]
+        self.fr[k], self.qr[k] = v @ self.f, v @ self.out
+        self.k = k + 1
+        return True
+
+    @property
+    def last_m(self):
+        """``Km v`` of the newest vector (the next right-hand side)."""
+        return self.W[2 * self.k - 1]
+
+    def solutions(self, G) -> np.ndarray:
+        """Galerkin coefficients ``Y`` (ng, k) of every modulus."""
+        k = self.k
+        return _reduced_solutions(self.Ar[:k, :k], self.Mr[:k, :k], self.fr[:k], G)
+
+    def residuals(self, Y, G) -> np.ndarray:
+        """True relative residuals ``|f - (Ka + G Km) V^T y| / |f|`` from the stored products.
+
+        Row ``2j`` (``2j+1``) of ``C`` combines the rows of ``W`` into the
+        real (imaginary) part of ``(Ka + G_j Km) V^T y_j``: coefficients
+        ``Re y, Re(G y)`` (``Im y, Im(G y)``) on ``Ka v_i, Km v_i``. Exact up
+        to rounding: ``W`` holds the sparse products themselves.
+        """
+        k = self.k
+        GY = G[:, None] * Y
+        C = np.empty((2 * len(G), 2 * k))
+        C[0::2, 0::2], C[0::2, 1::2] = Y.real, GY.real
+        C[1::2, 0::2], C[1::2, 1::2] = Y.imag, GY.imag
+        R = C @ self.W[: 2 * k]
+        R[0::2] -= self.f
+        r2 = np.einsum("ij,ij->i", R, R)
+        return np.sqrt(r2[0::2] + r2[1::2]) / max(np.linalg.norm(self.f), 1e-300)
+
+    def combine(self, Y):
+        return _combine(Y, self.V[: self.k])
 
 
 def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.ndarray | None = None,
@@ -154,54 +213,27 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
     t0 = time.perf_counter()
     F = factorize((Ka + c * Km).tocsr())  # upper triangles add to the upper triangle
     factor_s = time.perf_counter() - t0
-    mul_a, mul_m = _product(Ka, upper), _product(Km, upper)
-    cap = min(max_basis, n)
-    V = np.zeros((min(cap, 12), n))  # basis vectors as rows; ~10 for 3 frequencies (module doc)
-    AV = np.zeros_like(V)  # rows Ka v and Km v: residuals without sparse products
-    MV = np.zeros_like(V)
-    Ar = np.zeros((cap, cap))
-    Mr = np.zeros((cap, cap))
-    fr = np.zeros(cap)
-    qr = np.zeros(cap)
-    k = 0
-    solves = 1
+    B = _Basis(Ka, Km, f, out, upper, min(max_basis, n))
+    solves, checks = 1, 0
     w = F.solve(f)
-    q_prev = None
-    last, next_check, checks = None, 0, 0
+    q_prev, last, next_check = None, None, 0
     U = np.zeros((len(G), n), complex)
     res = np.full(len(G), np.nan)
     converged = False
     try:
-        while k < cap:
-            # two passes of classical Gram-Schmidt (numerically as good as modified GS, BLAS-2)
-            nw0 = np.linalg.norm(w)
-            for _ in range(2):
-                if k:
-                    w = w - V[:k].T @ (V[:k] @ w)
-            nw = np.linalg.norm(w)
-            if nw <= 1e-12 * nw0 or nw == 0.0:  # the Krylov space is invariant: the solution lies in it
-                log.debug("sweep: invariant Krylov space at %d vectors", k)
+        while B.k < B.cap:
+            if not B.add(w):
+                log.debug("sweep: invariant Krylov space at %d vectors", B.k)
                 break
-            if k == V.shape[0]:
-                grow = np.zeros((min(4, cap - k), n))
-                V, AV, MV = (np.vstack([X, grow]) for X in (V, AV, MV))
-            v = w / nw
-            V[k] = v
-            a, m = mul_a(v), mul_m(v)
-            AV[k], MV[k] = a, m
-            am = V[: k + 1] @ np.column_stack([a, m])  # one pass over the basis
-            Ar[: k + 1, k] = Ar[k, : k + 1] = am[:, 0]
-            Mr[: k + 1, k] = Mr[k, : k + 1] = am[:, 1]
-            fr[k], qr[k] = v @ f, v @ out
-            k += 1
-            Y = _reduced_solutions(Ar[:k, :k], Mr[:k, :k], fr[:k], G)
-            q = Y @ qr[:k]
+            k = B.k
+            Y = B.solutions(G)
+            q = Y @ B.qr[:k]
             if q_prev is not None and np.all(np.abs(q - q_prev) <= rtol * np.abs(q)) and k >= next_check:
-                res = _basis_residuals(AV[:k], MV[:k], f, G, Y)
+                res = B.residuals(Y, G)
                 checks += 1
                 r = float(res.max())
-                if r <= residual_tol:  # AV, MV hold the sparse products: this is the true residual
-                    U = _combine(Y, V[:k])
+                if r <= residual_tol:
+                    U = B.combine(Y)
                     converged = True
                     break
                 # the residual falls geometrically: skip the checks that cannot pass yet
@@ -210,18 +242,18 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
                     next_check = k + max(1, int(np.ceil(np.log(r / residual_tol) / np.log(rate))) - 1)
                 last = (k, r)
             q_prev = q
-            if k < cap:
-                w = F.solve(m)
+            if k < B.cap:
+                w = F.solve(B.last_m)
                 solves += 1
-        if not converged and k:  # invariant space or cap reached: final check on what we have
-            Y = _reduced_solutions(Ar[:k, :k], Mr[:k, :k], fr[:k], G)
-            res = _basis_residuals(AV[:k], MV[:k], f, G, Y)
+        if not converged and B.k:  # invariant space or cap reached: final check on what we have
+            Y = B.solutions(G)
+            res = B.residuals(Y, G)
             converged = bool(np.all(res <= residual_tol))
             if converged:
-                U = _combine(Y, V[:k])
+                U = B.combine(Y)
     finally:
         F.release()
-    info = {"shift": c, "basis": int(k), "converged": converged, "factor_s": factor_s, "triangular_solves": solves,
+    info = {"shift": c, "basis": int(B.k), "converged": converged, "factor_s": factor_s, "triangular_solves": solves,
             "residual_checks": checks, "max_residual": float(np.nanmax(res)) if np.any(np.isfinite(res)) else np.nan}
     return U, converged, res, info
 

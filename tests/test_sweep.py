@@ -7,7 +7,7 @@ from pfcmc import linsolve
 from pfcmc.errors import ConfigError
 from pfcmc.fem import FemParams, solve
 from pfcmc.materials import paper_mortar
-from pfcmc.sweep import frequency_groups, sweep
+from pfcmc.sweep import frequency_groups, sweep, sweep_group
 
 
 def _pencil(n=120, seed=0, mortar_frac=0.4):
@@ -45,6 +45,17 @@ def test_sweep_matches_dense_solves():
         ref = np.linalg.solve((Ka + g * Km).toarray(), f.astype(complex))
         assert np.linalg.norm(u - ref) <= 1e-8 * np.linalg.norm(ref)
     assert np.all(r.residual <= 1e-10)
+
+
+def test_reported_residuals_are_the_true_residuals():
+    """The residuals from the stored products equal |f - (Ka + G Km) u| / |f| recomputed from u."""
+    Ka, Km, f = _pencil(seed=2)
+    G = paper_mortar().G_star(np.array([4.0, 10.0, 16.0])) / 100.0
+    U, ok, res, info = sweep_group(Ka, Km, f, G, _factor, residual_tol=1e-3)  # stops early: residuals ~1e-4
+    assert ok and info["basis"] < 10
+    ref = [np.linalg.norm((Ka + g * Km) @ u - f) / np.linalg.norm(f) for g, u in zip(G, U)]
+    assert np.all(res > 1e-8)  # far above rounding: the comparison is meaningful
+    assert np.allclose(res, ref, rtol=1e-8, atol=0)
 
 
 def test_sweep_wide_range_uses_groups_and_agrees():
