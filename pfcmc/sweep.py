@@ -29,21 +29,62 @@ converges at the square of that rate (Galerkin projection of a symmetric
 problem). Far-apart moduli converge slowly, so the frequencies are split into
 groups whose ``|G|`` span at most ``group_ratio``, one factorisation each.
 
-Stopping rule (nothing is trusted unchecked): the basis grows until the
-outputs changed by less than ``rtol`` (relative) over the last vector *and*
-the true relative residual ``|(Ka + G Km) u - f| / |f|`` of every frequency of
-the group is at most ``residual_tol`` (the acceptance test of the direct
-route too); a group that has not converged within ``max_basis`` vectors is
-solved by the caller's direct fallback. Measured on the 30 x 45 mm fidelity
-window at ``standard`` (111k DOFs, 4/10/16 Hz, shift 1,225 MPa): |E*| error
-against the complex direct solve 1.3e-3, 2.2e-5, 3.4e-7, 6.2e-9, 1.2e-10 at
-2..6 vectors, then the direct solve's own rounding (6e-11); the residual
-falls 7-8x per vector to 8e-7 at 10 vectors (displacement error 8e-10), with
-a rounding floor near 1e-9.
+Stopping rule (nothing is trusted unchecked): by default the basis grows
+until the outputs changed by less than ``rtol`` (relative) over the last
+vector *and* the true relative residual ``|(Ka + G Km) u - f| / |f|`` of every
+frequency of the group is at most ``residual_tol`` (the acceptance test of
+the direct route too; computed from the stored sparse products, one
+``(2 ng x 2k) @ (2k x n)`` product for all frequencies); with ``energy_tol``
+the group is accepted instead when the certified energy-norm error bound
+below is at most ``energy_tol`` for every frequency (the true residual is
+still computed and returned). A group that has not converged within
+``max_basis`` vectors is solved by the caller's direct fallback. Measured on
+the 30 x 45 mm fidelity window at ``standard`` (111k DOFs, 4/10/16 Hz, shift
+1,225 MPa): |E*| error against the complex direct solve 1.3e-3, 2.2e-5,
+3.4e-7, 6.2e-9, 1.2e-10 at 2..6 vectors, then the direct solve's own rounding
+(6e-11); the residual falls 7-8x per vector to 8e-7 at 10 vectors
+(displacement error 8e-10), with a rounding floor near 1e-9.
+
+Error bounds (``energy_tol``)
+-----------------------------
+``A = K0^-1 Km`` is self-adjoint in the ``K0`` inner product and ``K(G) =
+K0 (I + (G - c) A)``, so with the residual ``r`` of the Galerkin solution
+``u_k`` and ``z = K0^-1 r`` (``|x|_K0^2 = x^H K0 x``):
+
+    |u - u_k|_K0 <= kappa |z|_K0,   |f^T (u - u_k)| = |r^T K^-1 r| <= kappa |z|_K0^2,
+    kappa(G) = max over lam in [0, 1] of 1 / |1 + lam (G/c - 1)| = 1 / dist(0, segment [1, G/c])
+
+(the spectrum of ``c A`` lies in [0, 1]; the second identity is Galerkin
+orthogonality ``V^T r = 0`` and ``K`` symmetric); kappa is 1.38 at 4 Hz and
+1.0 at 10 and 16 Hz for the paper's mortar and ``c`` their geometric mean.
+``|z|_K0^2 = z^H r`` costs no solve: the Gram-Schmidt coefficients of the
+solves already done give the Arnoldi relation ``A V = [V; v]^T H`` (``v``
+the next basis vector, one triangular solve beyond the basis), so ``z =
+[V; v]^T s`` with ``s = beta e1 - [y; 0] - (G - c) H y``, and ``z^H r``
+needs ``V^T r`` (the small Galerkin residual) and ``v^T r`` (one pass over
+the stored products). Bounds relative to ``|u|_K0`` and ``|f^T u|`` follow
+with the computed values less the bound in the denominator. Meaning: the
+``K0`` norm is the strain energy with mortar shear modulus ``c``, so a
+relative energy error ``eta`` is a relative error ``eta`` of the strain and
+stress fields in the energy-weighted L2 norm over the window (a global
+norm: single elements can be worse); the compliance ``f^T u`` is the output
+of :mod:`pfcmc.fem` (its top-displacement functional is parallel to ``f``
+for both top conditions), so the relative error of |E*| is at most the
+compliance bound, about ``eta^2``. Exactness: exact arithmetic on the
+computed triangular solves; the recurrence for ``z`` differs from a direct
+solve of ``r`` by about 2e-9 ``|b|`` (rounding of the solves, full window),
+so tolerances far above that are certified. Measured on the full 100 x 150
+mm window at ``standard`` (1.27 M DOFs, 4/10/16 Hz, shift 1,225 MPa, one
+core, PARDISO): bound over the true energy error (against the complex direct
+solves) 1.02-1.19 at 5-10 vectors; ``energy_tol`` 1e-6 stops at 8 vectors (9
+solves; bounds 2.9e-7 energy, 8e-14 compliance; true residual 3.4e-5;
+|E*| equal to the direct route's to 4e-10, its own rounding) where the
+residual criterion 1e-6 needs 10; 1e-5 stops at 7, 3e-5 at 6 (energy bound
+1.3e-5, compliance 1.5e-10).
 
 Costs per group: one real factorisation, one triangular solve pair and two
-sparse matrix-vector products per basis vector, plus the residual checks;
-memory: the factor plus the n x k basis.
+sparse matrix-vector products per basis vector, plus the checks; memory: the
+factor, the n x k basis and its 2k products.
 """
 from __future__ import annotations
 
@@ -111,6 +152,28 @@ def _reduced_solutions(A, M, b, G) -> np.ndarray:
     return np.array([np.linalg.solve(A + g * M, b) for g in G])
 
 
+def _kappa(p: complex) -> float:
+    """``max |1 / (1 + lam (p - 1))|`` over ``lam`` in [0, 1]: one over the distance from 0 to the segment [1, p]."""
+    d = p - 1.0
+    t = 0.0 if d == 0 else min(1.0, max(0.0, -d.real / abs(d) ** 2))
+    dist = abs(1.0 + t * d)
+    return np.inf if dist == 0 else 1.0 / dist
+
+
+def _next_check(last, k: int, r: float, tol: float):
+    """``(next k to check, (k, r))``: a criterion falling geometrically skips the checks that cannot pass yet.
+
+    The rate is measured between the last two checks; one vector of margin
+    (a check costs less than a basis vector), so a criterion that speeds up
+    is not overshot.
+    """
+    nxt = k + 1
+    if last is not None and r < last[1]:
+        rate = (last[1] / r) ** (1.0 / (k - last[0]))
+        nxt = k + max(1, int(np.ceil(np.log(r / tol) / np.log(rate))) - 1)
+    return nxt, (k, r)
+
+
 def _combine(Y, V):
     """``Y @ V`` for complex ``Y`` (ng, k) and real rows ``V`` (k, n), in real arithmetic."""
     return (np.ascontiguousarray(Y.real) @ V) + 1j * (np.ascontiguousarray(Y.imag) @ V)
@@ -136,23 +199,40 @@ class _Basis:
         self.W = np.zeros((2 * rows, n))
         self.Ar, self.Mr = np.zeros((cap, cap)), np.zeros((cap, cap))
         self.fr, self.qr = np.zeros(cap), np.zeros(cap)
+        self.H, self.beta = np.zeros((cap + 1, cap)), 0.0  # Arnoldi coefficients of K0^-1 Km
 
-    def add(self, w) -> bool:
-        """Orthogonalise ``w`` against the basis and append it; False if it lies in the basis' span."""
+    def orthonormalise(self, w):
+        """``w`` orthogonalised against the basis and normalised, or None if it lies in the basis' span.
+
+        Records the Arnoldi column: for ``w = K0^-1 Km v_(k-1)``,
+        ``w = V h + |w_perp| v_new`` gives column ``k-1`` of ``H`` (``A V = V H``
+        on the basis plus the new vector); for the first vector ``beta = |w|``.
+        """
         k, V = self.k, self.V
         nw0 = np.linalg.norm(w)
+        h = np.zeros(k)
         for _ in range(2):  # two passes of classical Gram-Schmidt (as good as modified GS, BLAS-2)
             if k:
-                w = w - V[:k].T @ (V[:k] @ w)
+                hk = V[:k] @ w
+                w = w - V[:k].T @ hk
+                h += hk
         nw = np.linalg.norm(w)
         if nw <= 1e-12 * nw0 or nw == 0.0:  # the Krylov space is invariant: the solution lies in it
-            return False
+            return None
+        if k:
+            self.H[:k, k - 1], self.H[k, k - 1] = h, nw
+        else:
+            self.beta = nw
+        return w / nw
+
+    def extend(self, v):
+        """Append the orthonormalised ``v``: its sparse products and projections."""
+        k, V = self.k, self.V
         if k == V.shape[0]:
             grow = min(4, self.cap - k)
             self.V = V = np.vstack([V, np.zeros((grow, V.shape[1]))])
             self.W = np.vstack([self.W, np.zeros((2 * grow, V.shape[1]))])
-        v = V[k]
-        np.divide(w, nw, out=v)
+        V[k] = v
         W = self.W
         W[2 * k], W[2 * k + 1] = self.mul_a(v), self.mul_m(v)
         am = V[: k + 1] @ W[2 * k: 2 * k + 2].T  # (k+1, 2): one pass over the basis
@@ -160,7 +240,34 @@ class _Basis:
         self.Mr[: k + 1, k] = self.Mr[k, : k + 1] = am[:, 1]
         self.fr[k], self.qr[k] = v @ self.f, v @ self.out
         self.k = k + 1
-        return True
+
+    def error_bounds(self, Y, G, c: float, v):
+        """Certified relative errors of the Galerkin solutions: energy norm and compliance.
+
+        ``v``: the next orthonormalised vector (its Arnoldi column recorded).
+        Returns ``(energy (ng,), compliance (ng,))``: bounds on
+        ``|u - u_k|_K0 / |u|_K0`` and ``|f^T (u - u_k)| / |f^T u|``
+        (module docstring, "Error bounds").
+        """
+        k = self.k
+        W = self.W[: 2 * k]
+        Y0 = np.hstack([Y, np.zeros((len(G), 1))])
+        S = -Y0 - (G - c)[:, None] * (Y @ self.H[: k + 1, :k].T)
+        S[:, 0] += self.beta  # s = beta e1 - [y; 0] - (G - c) H y: K0^-1 r = [V; v]^T s
+        Ar, Mr = self.Ar[:k, :k], self.Mr[:k, :k]
+        Vr = self.fr[:k] - Y @ Ar - G[:, None] * (Y @ Mr)  # V^T r (Galerkin: ~0)
+        pv = W @ v
+        vr = v @ self.f - Y @ pv[0::2] - G * (Y @ pv[1::2])  # v^T r
+        zeta2 = np.abs(np.einsum("ij,ij->i", S[:, :k].conj(), Vr) + S[:, k].conj() * vr)  # r^H K0^-1 r
+        u2 = np.real(np.einsum("ij,jl,il->i", Y.conj(), Ar + c * Mr, Y))  # |u_k|_K0^2
+        kap = np.array([_kappa(g / c) for g in G])
+        e = kap * np.sqrt(zeta2)
+        comp = kap * zeta2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            energy = np.where(e < np.sqrt(u2), e / (np.sqrt(u2) - e), np.inf)
+            fu = np.abs(Y @ self.fr[:k])
+            compliance = np.where(comp < fu, comp / (fu - comp), np.inf)
+        return energy, compliance
 
     @property
     def last_m(self):
@@ -196,13 +303,15 @@ class _Basis:
 
 def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.ndarray | None = None,
                 upper: bool = False,
-                rtol: float = 1e-9, residual_tol: float = 1e-6, max_basis: int = 40,
-                shift: float | None = None):
+                rtol: float = 1e-9, residual_tol: float = 1e-6, energy_tol: float | None = None,
+                max_basis: int = 40, shift: float | None = None):
     """Reduced-basis solve of one group of moduli (see the module docstring).
 
     ``factorize(K0)`` returns an object with ``solve(b)`` and ``release()``
     (:func:`pfcmc.linsolve.factorize`). ``outputs`` (n,) is the functional
-    whose convergence is watched (default ``f``). Returns
+    whose convergence is watched (default ``f``). ``energy_tol``: None accepts
+    on the true residual (``residual_tol``); a number accepts on the
+    certified energy-norm error bound instead (module docstring). Returns
     ``(U (ng, n) complex, converged bool, residuals (ng,), info dict)``;
     ``U`` is zero unless converged.
     """
@@ -215,67 +324,76 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
     factor_s = time.perf_counter() - t0
     B = _Basis(Ka, Km, f, out, upper, min(max_basis, n))
     solves, checks = 1, 0
-    w = F.solve(f)
+    v = B.orthonormalise(F.solve(f))
     q_prev, last, next_check = None, None, 0
     U = np.zeros((len(G), n), complex)
     res = np.full(len(G), np.nan)
+    bounds = (res, res)
     converged = False
     try:
-        while B.k < B.cap:
-            if not B.add(w):
-                log.debug("sweep: invariant Krylov space at %d vectors", B.k)
-                break
+        while v is not None:
+            B.extend(v)
             k = B.k
             Y = B.solutions(G)
             q = Y @ B.qr[:k]
-            if q_prev is not None and np.all(np.abs(q - q_prev) <= rtol * np.abs(q)) and k >= next_check:
+            settled = q_prev is not None and np.all(np.abs(q - q_prev) <= rtol * np.abs(q))
+            q_prev = q
+            if energy_tol is None and settled and k >= next_check:
                 res = B.residuals(Y, G)
                 checks += 1
-                r = float(res.max())
-                if r <= residual_tol:
-                    U = B.combine(Y)
+                if res.max() <= residual_tol:
                     converged = True
                     break
-                # the residual falls geometrically: skip the checks that cannot pass yet
-                if last is not None and r < last[1]:
-                    rate = (last[1] / r) ** (1.0 / (k - last[0]))
-                    next_check = k + max(1, int(np.ceil(np.log(r / residual_tol) / np.log(rate))) - 1)
-                last = (k, r)
-            q_prev = q
-            if k < B.cap:
-                w = F.solve(B.last_m)
-                solves += 1
+                next_check, last = _next_check(last, k, float(res.max()), residual_tol)
+            if k == B.cap:
+                break
+            v = B.orthonormalise(F.solve(B.last_m))
+            solves += 1
+            if energy_tol is not None and v is not None and k >= next_check:
+                bounds = B.error_bounds(Y, G, c, v)
+                checks += 1
+                if bounds[0].max() <= energy_tol:
+                    res = B.residuals(Y, G)  # reported: the true residual of the accepted solution
+                    converged = True
+                    break
+                next_check, last = _next_check(last, k, float(bounds[0].max()), energy_tol)
         if not converged and B.k:  # invariant space or cap reached: final check on what we have
             Y = B.solutions(G)
             res = B.residuals(Y, G)
             converged = bool(np.all(res <= residual_tol))
-            if converged:
-                U = B.combine(Y)
+        if converged:
+            U = B.combine(Y)
     finally:
         F.release()
     info = {"shift": c, "basis": int(B.k), "converged": converged, "factor_s": factor_s, "triangular_solves": solves,
-            "residual_checks": checks, "max_residual": float(np.nanmax(res)) if np.any(np.isfinite(res)) else np.nan}
+            "residual_checks": checks, "max_residual": float(np.nanmax(res)) if np.any(np.isfinite(res)) else np.nan,
+            "energy_bound": bounds[0].tolist(), "compliance_bound": bounds[1].tolist()}
     return U, converged, res, info
 
 
 def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.ndarray | None = None,
           upper: bool = False,
-          rtol: float = 1e-9, residual_tol: float = 1e-6, max_basis: int = 40,
+          rtol: float = 1e-9, residual_tol: float = 1e-6, energy_tol: float | None = None, max_basis: int = 40,
           group_ratio: float = 4.0) -> SweepResult:
     """Solve ``(Ka + G_k Km) u_k = f`` for every ``G_k`` by reduced bases (module docstring).
 
     ``Ka``, ``Km``: real symmetric sparse, ``Ka + c Km`` positive definite for
     ``c > 0``; ``G_k`` with ``Re G_k >= 0``, ``G_k != 0``. ``upper``: the
     matrices hold only their upper triangles (``factorize`` then receives the
-    upper triangle of ``Ka + c Km``).
+    upper triangle of ``Ka + c Km``). ``energy_tol``: None accepts every
+    group on its true residual (``residual_tol``), a number on the certified
+    energy-norm error bound (module docstring, "Error bounds").
     """
     G = np.asarray(G, dtype=complex)
     if G.ndim != 1 or len(G) == 0 or not np.all(np.isfinite(G)) or np.any(np.abs(G) == 0):
         raise ConfigError("G", G, "a non-empty sequence of finite, non-zero moduli")
     if not (isinstance(max_basis, (int, np.integer)) and max_basis >= 1):
         raise ConfigError("sweep.max_basis", max_basis, "an integer >= 1")
-    for name, v in (("rtol", rtol), ("residual_tol", residual_tol)):
-        if not (0 < v < 1):
+    tols = [("rtol", rtol), ("residual_tol", residual_tol)]
+    if energy_tol is not None:
+        tols.append(("energy_tol", energy_tol))
+    for name, v in tols:
+        if not (isinstance(v, (int, float)) and 0 < v < 1):
             raise ConfigError(f"sweep.{name}", v, "0 < value < 1")
     n = Ka.shape[0]
     U = np.zeros((len(G), n), complex)
@@ -284,7 +402,7 @@ def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.n
     groups = []
     for idx in frequency_groups(G, group_ratio):
         u, ok, r, info = sweep_group(Ka, Km, f, G[idx], factorize, outputs=outputs, upper=upper, rtol=rtol,
-                                     residual_tol=residual_tol, max_basis=max_basis)
+                                     residual_tol=residual_tol, energy_tol=energy_tol, max_basis=max_basis)
         info["indices"] = idx.tolist()
         groups.append(info)
         if ok:

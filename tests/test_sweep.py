@@ -58,6 +58,33 @@ def test_reported_residuals_are_the_true_residuals():
     assert np.allclose(res, ref, rtol=1e-8, atol=0)
 
 
+def _energy_errors(Ka, Km, f, G, U, c):
+    """Dense reference: relative K0-norm errors and relative compliance errors of the rows of U."""
+    K0 = (Ka + c * Km).toarray()
+    ref = np.array([np.linalg.solve((Ka + g * Km).toarray(), f.astype(complex)) for g in G])
+    E = ref - U
+    energy = np.sqrt(np.real(np.einsum("ij,jk,ik->i", E.conj(), K0, E) / np.einsum("ij,jk,ik->i", ref.conj(), K0, ref)))
+    return energy, np.abs(E @ f) / np.abs(ref @ f)
+
+
+@pytest.mark.parametrize("seed", [0, 2])
+@pytest.mark.parametrize("tol", [1e-2, 1e-4, 1e-6, 1e-8])
+def test_energy_bound_certifies_the_error(seed, tol):
+    """Accepted on the energy bound: the dense error is below the bound, the bound below the tolerance."""
+    Ka, Km, f = _pencil(seed=seed)
+    G = paper_mortar().G_star(np.array([4.0, 10.0, 16.0])) / 100.0
+    U, ok, res, info = sweep_group(Ka, Km, f, G, _factor, energy_tol=tol)
+    assert ok
+    energy, compliance = _energy_errors(Ka, Km, f, G, U, info["shift"])
+    bound = np.array(info["energy_bound"])
+    assert np.all(energy <= bound) and np.all(bound <= tol)
+    cb = np.array(info["compliance_bound"])
+    sure = cb > 1e-12  # the dense reference's own rounding is ~1e-15 relative
+    assert np.all(compliance[sure] <= cb[sure])
+    ref_res = [np.linalg.norm((Ka + g * Km) @ u - f) / np.linalg.norm(f) for g, u in zip(G, U)]
+    assert np.allclose(res, ref_res, rtol=1e-6, atol=1e-14)  # the reported residual is the true one
+
+
 def test_sweep_wide_range_uses_groups_and_agrees():
     Ka, Km, f = _pencil(seed=3)
     freqs = np.array([0.01, 0.1, 1.0, 10.0, 100.0, 1000.0])
@@ -109,7 +136,8 @@ def test_frequency_groups_partition(ratio):
         assert a[g1].max() > ratio * a[g0].min()
 
 
-@pytest.mark.parametrize("kw", [dict(max_basis=0), dict(rtol=0.0), dict(residual_tol=2.0), dict(group_ratio=0.5)])
+@pytest.mark.parametrize("kw", [dict(max_basis=0), dict(rtol=0.0), dict(residual_tol=2.0), dict(group_ratio=0.5),
+                                dict(energy_tol=0.0), dict(energy_tol=1.5)])
 def test_sweep_bad_parameters(kw):
     Ka, Km, f = _pencil(n=10)
     with pytest.raises(ConfigError):
@@ -151,6 +179,25 @@ def test_fem_sweep_equals_direct(freqs):
     assert np.allclose(b.E_star, a.E_star, rtol=1e-8, atol=0)
     assert all(h == "sweep" for h in b.info["method"])
     assert max(b.info["relative_residual"]) <= FemParams().residual_tol
+
+
+def test_fem_system_energy_criterion_equals_direct():
+    """The fem system swept with the energy criterion: |E*| equal to the direct route's, and fewer
+    vectors than the residual criterion at the same tolerance (the residual is dominated by stiff modes)."""
+    from pfcmc.fem import assemble
+
+    m = _two_phase_mesh()
+    freqs = [4.0, 10.0, 16.0]
+    a = solve(m, freqs, FemParams(order=2, solver="direct"))
+    s = assemble(m, FemParams(order=2))
+    G = paper_mortar().G_star(np.array(freqs))
+    kw = dict(outputs=s.m, upper=True, residual_tol=1e-6)
+    args = (s.Ka_upper, s.Km_upper, s.f, G, lambda K: linsolve.factorize(K, "superlu", upper=True))
+    r = sweep(*args, energy_tol=1e-6, **kw)
+    assert r.converged.all()
+    E = np.array([s.modulus(u) for u in r.u])
+    assert np.allclose(E, a.E_star, rtol=1e-8, atol=0)
+    assert r.groups[0]["basis"] < sweep(*args, **kw).groups[0]["basis"]
 
 
 def test_fem_sweep_falls_back_to_direct():
