@@ -85,11 +85,15 @@ def test_energy_bound_certifies_the_error(seed, tol):
     assert np.allclose(res, ref_res, rtol=1e-6, atol=1e-14)  # the reported residual is the true one
 
 
-def test_sweep_wide_range_uses_groups_and_agrees():
+CRITERIA = [dict(), dict(energy_tol=1e-8)]  # the residual criterion, the energy bound
+
+
+@pytest.mark.parametrize("crit", CRITERIA)
+def test_sweep_wide_range_uses_groups_and_agrees(crit):
     Ka, Km, f = _pencil(seed=3)
     freqs = np.array([0.01, 0.1, 1.0, 10.0, 100.0, 1000.0])
     G = paper_mortar().G_star(freqs) / 100.0
-    r = sweep(Ka, Km, f, G, _factor, group_ratio=4.0)
+    r = sweep(Ka, Km, f, G, _factor, group_ratio=4.0, **crit)
     assert len(r.groups) > 1
     a = np.abs(G)
     for grp in r.groups:
@@ -102,21 +106,23 @@ def test_sweep_wide_range_uses_groups_and_agrees():
         assert np.linalg.norm(u - ref) <= 1e-6 * np.linalg.norm(ref)
 
 
-def test_sweep_invariant_space_when_mortar_is_absent():
+@pytest.mark.parametrize("crit", CRITERIA)
+def test_sweep_invariant_space_when_mortar_is_absent(crit):
     """Km = 0: the first vector is the solution at every G (Krylov space invariant)."""
     Ka, _, f = _pencil()
     Km = sp.csr_matrix(Ka.shape)
-    r = sweep(Ka, Km, f, [1.0 + 1j, 5.0], _factor)
+    r = sweep(Ka, Km, f, [1.0 + 1j, 5.0], _factor, **crit)
     assert r.converged.all()
     assert r.groups[0]["basis"] == 1
     ref = np.linalg.solve(Ka.toarray(), f)
     assert np.allclose(r.u, ref[None, :], rtol=1e-10, atol=1e-12 * np.abs(ref).max())
 
 
-def test_sweep_reports_non_convergence():
+@pytest.mark.parametrize("crit", CRITERIA)
+def test_sweep_reports_non_convergence(crit):
     Ka, Km, f = _pencil()
     G = np.array([1.0 + 0.5j, 3.0 + 1.0j])
-    r = sweep(Ka, Km, f, G, _factor, max_basis=1)
+    r = sweep(Ka, Km, f, G, _factor, max_basis=1, **crit)
     assert not r.converged.any()
     assert np.all(np.isnan(r.residual))
 
@@ -208,11 +214,12 @@ def test_fem_sweep_falls_back_to_direct():
     assert np.allclose(b.E_star, a.E_star, rtol=1e-10, atol=0)
 
 
-def test_sweep_on_upper_triangles_equals_full():
+@pytest.mark.parametrize("crit", CRITERIA)
+def test_sweep_on_upper_triangles_equals_full(crit):
     Ka, Km, f = _pencil(seed=5)
     G = paper_mortar().G_star(np.array([4.0, 16.0])) / 100.0
-    full = sweep(Ka, Km, f, G, _factor)
+    full = sweep(Ka, Km, f, G, _factor, **crit)
     up = sweep(sp.triu(Ka, format="csr"), sp.triu(Km, format="csr"), f, G,
-               lambda K: linsolve.factorize(K, "superlu", upper=True), upper=True)
+               lambda K: linsolve.factorize(K, "superlu", upper=True), upper=True, **crit)
     assert up.converged.all()
     assert np.allclose(up.u, full.u, rtol=1e-10, atol=1e-12 * np.abs(full.u).max())
