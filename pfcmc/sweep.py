@@ -109,7 +109,8 @@ class SweepResult:
     bool (False: the caller must solve that one otherwise, ``u`` row is zero);
     ``residual`` (nf,) relative residuals (nan where not converged);
     ``groups``: per group a dict (shift c, basis size, indices, converged,
-    factor_s, triangular_solves, residual_checks, max_residual, and with
+    factor_s, triangular_solves, residual_checks (evaluations of the
+    stopping criterion), max_residual, and with
     ``energy_tol`` the last computed energy_bound and compliance_bound per
     frequency, nan otherwise).
     """
