@@ -76,11 +76,14 @@ solve of ``r`` by about 2e-9 ``|b|`` (rounding of the solves, full window),
 so tolerances far above that are certified. Measured on the full 100 x 150
 mm window at ``standard`` (1.27 M DOFs, 4/10/16 Hz, shift 1,225 MPa, one
 core, PARDISO): bound over the true energy error (against the complex direct
-solves) 1.02-1.19 at 5-10 vectors; ``energy_tol`` 1e-6 stops at 8 vectors (9
+solves) 1.01-1.19 at 5-10 vectors; ``energy_tol`` 1e-6 stops at 8 vectors (9
 solves; bounds 2.9e-7 energy, 8e-14 compliance; true residual 3.4e-5;
 |E*| equal to the direct route's to 4e-10, its own rounding) where the
 residual criterion 1e-6 needs 10; 1e-5 stops at 7, 3e-5 at 6 (energy bound
-1.3e-5, compliance 1.5e-10).
+1.3e-5, compliance 1.5e-10). CPU of the basis loop after the factorisation
+(same window, 1-min load 2.0-2.4): 2.5-2.8 s on the residual (10 solves,
+4 checks), 2.2-2.3 s at ``energy_tol`` 1e-6, 2.0-2.1 s at 1e-5, 1.6-1.8 s
+at 3e-5.
 
 Costs per group: one real factorisation, one triangular solve pair and two
 sparse matrix-vector products per basis vector, plus the checks; memory: the
