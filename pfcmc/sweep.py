@@ -29,21 +29,65 @@ converges at the square of that rate (Galerkin projection of a symmetric
 problem). Far-apart moduli converge slowly, so the frequencies are split into
 groups whose ``|G|`` span at most ``group_ratio``, one factorisation each.
 
-Stopping rule (nothing is trusted unchecked): the basis grows until the
-outputs changed by less than ``rtol`` (relative) over the last vector *and*
-the true relative residual ``|(Ka + G Km) u - f| / |f|`` of every frequency of
-the group is at most ``residual_tol`` (the acceptance test of the direct
-route too); a group that has not converged within ``max_basis`` vectors is
-solved by the caller's direct fallback. Measured on the 30 x 45 mm fidelity
-window at ``standard`` (111k DOFs, 4/10/16 Hz, shift 1,225 MPa): |E*| error
-against the complex direct solve 1.3e-3, 2.2e-5, 3.4e-7, 6.2e-9, 1.2e-10 at
-2..6 vectors, then the direct solve's own rounding (6e-11); the residual
-falls 7-8x per vector to 8e-7 at 10 vectors (displacement error 8e-10), with
-a rounding floor near 1e-9.
+Stopping rule (nothing is trusted unchecked): by default the basis grows
+until the outputs changed by less than ``rtol`` (relative) over the last
+vector *and* the true relative residual ``|(Ka + G Km) u - f| / |f|`` of every
+frequency of the group is at most ``residual_tol`` (the acceptance test of
+the direct route too; computed from the stored sparse products, one
+``(2 ng x 2k) @ (2k x n)`` product for all frequencies); with ``energy_tol``
+the group is accepted instead when the certified energy-norm error bound
+below is at most ``energy_tol`` for every frequency (the true residual is
+still computed and returned). A group that has not converged within
+``max_basis`` vectors is solved by the caller's direct fallback. Measured on
+the 30 x 45 mm fidelity window at ``standard`` (111k DOFs, 4/10/16 Hz, shift
+1,225 MPa): |E*| error against the complex direct solve 1.3e-3, 2.2e-5,
+3.4e-7, 6.2e-9, 1.2e-10 at 2..6 vectors, then the direct solve's own rounding
+(6e-11); the residual falls 7-8x per vector to 8e-7 at 10 vectors
+(displacement error 8e-10), with a rounding floor near 1e-9.
+
+Error bounds (``energy_tol``)
+-----------------------------
+``A = K0^-1 Km`` is self-adjoint in the ``K0`` inner product and ``K(G) =
+K0 (I + (G - c) A)``, so with the residual ``r`` of the Galerkin solution
+``u_k`` and ``z = K0^-1 r`` (``|x|_K0^2 = x^H K0 x``):
+
+    |u - u_k|_K0 <= kappa |z|_K0,   |f^T (u - u_k)| = |r^T K^-1 r| <= kappa |z|_K0^2,
+    kappa(G) = max over lam in [0, 1] of 1 / |1 + lam (G/c - 1)| = 1 / dist(0, segment [1, G/c])
+
+(the spectrum of ``c A`` lies in [0, 1]; the second identity is Galerkin
+orthogonality ``V^T r = 0`` and ``K`` symmetric); kappa is 1.38 at 4 Hz and
+1.0 at 10 and 16 Hz for the paper's mortar and ``c`` their geometric mean.
+``|z|_K0^2 = z^H r`` costs no solve: the Gram-Schmidt coefficients of the
+solves already done give the Arnoldi relation ``A V = [V; v]^T H`` (``v``
+the next basis vector, one triangular solve beyond the basis), so ``z =
+[V; v]^T s`` with ``s = beta e1 - [y; 0] - (G - c) H y``, and ``z^H r``
+needs ``V^T r`` (the small Galerkin residual) and ``v^T r`` (one pass over
+the stored products). Bounds relative to ``|u|_K0`` and ``|f^T u|`` follow
+with the computed values less the bound in the denominator. Meaning: the
+``K0`` norm is the strain energy with mortar shear modulus ``c``, so a
+relative energy error ``eta`` is a relative error ``eta`` of the strain and
+stress fields in the energy-weighted L2 norm over the window (a global
+norm: single elements can be worse); the compliance ``f^T u`` is the output
+of :mod:`pfcmc.fem` (its top-displacement functional is parallel to ``f``
+for both top conditions), so the relative error of |E*| is at most the
+compliance bound, about ``eta^2``. Exactness: exact arithmetic on the
+computed triangular solves; the recurrence for ``z`` differs from a direct
+solve of ``r`` by about 2e-9 ``|b|`` (rounding of the solves, full window),
+so tolerances far above that are certified. Measured on the full 100 x 150
+mm window at ``standard`` (1.27 M DOFs, 4/10/16 Hz, shift 1,225 MPa, one
+core, PARDISO): bound over the true energy error (against the complex direct
+solves) 1.01-1.19 at 5-10 vectors; ``energy_tol`` 1e-6 stops at 8 vectors (9
+solves; bounds 2.9e-7 energy, 8e-14 compliance; true residual 3.4e-5;
+|E*| equal to the direct route's to 4e-10, its own rounding) where the
+residual criterion 1e-6 needs 10; 1e-5 stops at 7, 3e-5 at 6 (energy bound
+1.3e-5, compliance 1.5e-10). CPU of the basis loop after the factorisation
+(same window, 1-min load 2.0-2.4): 2.5-2.8 s on the residual (10 solves,
+4 checks), 2.2-2.3 s at ``energy_tol`` 1e-6, 2.0-2.1 s at 1e-5, 1.6-1.8 s
+at 3e-5.
 
 Costs per group: one real factorisation, one triangular solve pair and two
-sparse matrix-vector products per basis vector, plus the residual checks;
-memory: the factor plus the n x k basis.
+sparse matrix-vector products per basis vector, plus the checks; memory: the
+factor, the n x k basis and its 2k products.
 """
 from __future__ import annotations
 
@@ -68,7 +112,10 @@ class SweepResult:
     bool (False: the caller must solve that one otherwise, ``u`` row is zero);
     ``residual`` (nf,) relative residuals (nan where not converged);
     ``groups``: per group a dict (shift c, basis size, indices, converged,
-    factor_s, triangular_solves).
+    factor_s, triangular_solves, residual_checks (evaluations of the
+    stopping criterion), max_residual, and with
+    ``energy_tol`` the last computed energy_bound and compliance_bound per
+    frequency, nan otherwise).
     """
 
     u: np.ndarray
@@ -111,39 +158,166 @@ def _reduced_solutions(A, M, b, G) -> np.ndarray:
     return np.array([np.linalg.solve(A + g * M, b) for g in G])
 
 
+def _kappa(p: complex) -> float:
+    """``max |1 / (1 + lam (p - 1))|`` over ``lam`` in [0, 1]: one over the distance from 0 to the segment [1, p]."""
+    d = p - 1.0
+    t = 0.0 if d == 0 else min(1.0, max(0.0, -d.real / abs(d) ** 2))
+    dist = abs(1.0 + t * d)
+    return np.inf if dist == 0 else 1.0 / dist
+
+
+def _next_check(last, k: int, r: float, tol: float):
+    """``(next k to check, (k, r))``: a criterion falling geometrically skips the checks that cannot pass yet.
+
+    The rate is measured between the last two checks; one vector of margin
+    (a check costs less than a basis vector), so a criterion that speeds up
+    is not overshot.
+    """
+    nxt = k + 1
+    if last is not None and r < last[1]:
+        rate = (last[1] / r) ** (1.0 / (k - last[0]))
+        nxt = k + max(1, int(np.ceil(np.log(r / tol) / np.log(rate))) - 1)
+    return nxt, (k, r)
+
+
 def _combine(Y, V):
     """``Y @ V`` for complex ``Y`` (ng, k) and real rows ``V`` (k, n), in real arithmetic."""
     return (np.ascontiguousarray(Y.real) @ V) + 1j * (np.ascontiguousarray(Y.imag) @ V)
 
 
-def _basis_residuals(AV, MV, f, G, Y):
-    """The same residuals from ``AV = (Ka V)^T``, ``MV = (Km V)^T`` (k x n rows, exact up to rounding).
+class _Basis:
+    """The orthonormal Krylov basis, its sparse products and its projections.
 
-    Real arithmetic on the real and imaginary parts (a real matrix times a
-    complex vector would be copied to complex first); the basis is stored as
-    rows so that every product is a wide (ng x k) @ (k x n) multiplication
-    (OpenBLAS was 20x slower on the tall (n x k) @ (k x ng) form).
+    ``V`` holds the basis vectors as rows and ``W`` the products as
+    interleaved rows ``Ka v_0, Km v_0, Ka v_1, ...``: every product with them
+    is a wide ``(rows x 2k) @ (2k x n)`` multiplication (OpenBLAS was 20x
+    slower on the tall ``(n x k) @ (k x ng)`` form) over contiguous rows, and
+    the residuals of all frequencies are one such product (:meth:`residuals`).
+    ``Ar = V^T Ka V``, ``Mr = V^T Km V``, ``fr = V^T f``, ``qr = V^T out``.
     """
-    nf = max(np.linalg.norm(f), 1e-300)
-    Yr, Yi = np.ascontiguousarray(Y.real), np.ascontiguousarray(Y.imag)
-    Ar, Ai, Mr, Mi = Yr @ AV, Yi @ AV, Yr @ MV, Yi @ MV  # (ng, n)
-    out = []
-    for j, g in enumerate(G):
-        re = Ar[j] - f + (g.real * Mr[j] - g.imag * Mi[j])
-        im = Ai[j] + (g.real * Mi[j] + g.imag * Mr[j])
-        out.append(np.sqrt(re @ re + im @ im) / nf)
-    return np.array(out)
+
+    def __init__(self, Ka, Km, f, out, upper: bool, cap: int):
+        n = Ka.shape[0]
+        self.f, self.out, self.cap, self.k = f, out, cap, 0
+        self.mul_a, self.mul_m = _product(Ka, upper), _product(Km, upper)
+        rows = min(cap, 12)  # ~10 vectors for 3 frequencies (module doc); grown by 4 rows when full
+        self.V = np.zeros((rows, n))
+        self.W = np.zeros((2 * rows, n))
+        self.Ar, self.Mr = np.zeros((cap, cap)), np.zeros((cap, cap))
+        self.fr, self.qr = np.zeros(cap), np.zeros(cap)
+        self.H, self.beta = np.zeros((cap + 1, cap)), 0.0  # Arnoldi coefficients of K0^-1 Km
+
+    def orthonormalise(self, w):
+        """``w`` orthogonalised against the basis and normalised, or None if it lies in the basis' span.
+
+        Records the Arnoldi column: for ``w = K0^-1 Km v_(k-1)``,
+        ``w = V h + |w_perp| v_new`` gives column ``k-1`` of ``H`` (``A V = V H``
+        on the basis plus the new vector); for the first vector ``beta = |w|``.
+        """
+        k, V = self.k, self.V
+        nw0 = np.linalg.norm(w)
+        h = np.zeros(k)
+        for _ in range(2):  # two passes of classical Gram-Schmidt (as good as modified GS, BLAS-2)
+            if k:
+                hk = V[:k] @ w
+                w = w - V[:k].T @ hk
+                h += hk
+        nw = np.linalg.norm(w)
+        if nw <= 1e-12 * nw0 or nw == 0.0:  # the Krylov space is invariant: the solution lies in it
+            return None
+        if k:
+            self.H[:k, k - 1], self.H[k, k - 1] = h, nw
+        else:
+            self.beta = nw
+        return w / nw
+
+    def extend(self, v):
+        """Append the orthonormalised ``v``: its sparse products and projections."""
+        k, V = self.k, self.V
+        if k == V.shape[0]:
+            grow = min(4, self.cap - k)
+            self.V = V = np.vstack([V, np.zeros((grow, V.shape[1]))])
+            self.W = np.vstack([self.W, np.zeros((2 * grow, V.shape[1]))])
+        V[k] = v
+        W = self.W
+        W[2 * k], W[2 * k + 1] = self.mul_a(v), self.mul_m(v)
+        am = V[: k + 1] @ W[2 * k: 2 * k + 2].T  # (k+1, 2): one pass over the basis
+        self.Ar[: k + 1, k] = self.Ar[k, : k + 1] = am[:, 0]
+        self.Mr[: k + 1, k] = self.Mr[k, : k + 1] = am[:, 1]
+        self.fr[k], self.qr[k] = v @ self.f, v @ self.out
+        self.k = k + 1
+
+    def error_bounds(self, Y, G, c: float, v):
+        """Certified relative errors of the Galerkin solutions: energy norm and compliance.
+
+        ``v``: the next orthonormalised vector (its Arnoldi column recorded).
+        Returns ``(energy (ng,), compliance (ng,))``: bounds on
+        ``|u - u_k|_K0 / |u|_K0`` and ``|f^T (u - u_k)| / |f^T u|``
+        (module docstring, "Error bounds").
+        """
+        k = self.k
+        W = self.W[: 2 * k]
+        Y0 = np.hstack([Y, np.zeros((len(G), 1))])
+        S = -Y0 - (G - c)[:, None] * (Y @ self.H[: k + 1, :k].T)
+        S[:, 0] += self.beta  # s = beta e1 - [y; 0] - (G - c) H y: K0^-1 r = [V; v]^T s
+        Ar, Mr = self.Ar[:k, :k], self.Mr[:k, :k]
+        Vr = self.fr[:k] - Y @ Ar - G[:, None] * (Y @ Mr)  # V^T r (Galerkin: ~0)
+        pv = W @ v
+        vr = v @ self.f - Y @ pv[0::2] - G * (Y @ pv[1::2])  # v^T r
+        zeta2 = np.abs(np.einsum("ij,ij->i", S[:, :k].conj(), Vr) + S[:, k].conj() * vr)  # r^H K0^-1 r
+        u2 = np.real(np.einsum("ij,jl,il->i", Y.conj(), Ar + c * Mr, Y))  # |u_k|_K0^2
+        kap = np.array([_kappa(g / c) for g in G])
+        e = kap * np.sqrt(zeta2)
+        comp = kap * zeta2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            energy = np.where(e < np.sqrt(u2), e / (np.sqrt(u2) - e), np.inf)
+            fu = np.abs(Y @ self.fr[:k])
+            compliance = np.where(comp < fu, comp / (fu - comp), np.inf)
+        return energy, compliance
+
+    @property
+    def last_m(self):
+        """``Km v`` of the newest vector (the next right-hand side)."""
+        return self.W[2 * self.k - 1]
+
+    def solutions(self, G) -> np.ndarray:
+        """Galerkin coefficients ``Y`` (ng, k) of every modulus."""
+        k = self.k
+        return _reduced_solutions(self.Ar[:k, :k], self.Mr[:k, :k], self.fr[:k], G)
+
+    def residuals(self, Y, G) -> np.ndarray:
+        """True relative residuals ``|f - (Ka + G Km) V^T y| / |f|`` from the stored products.
+
+        Row ``2j`` (``2j+1``) of ``C`` combines the rows of ``W`` into the
+        real (imaginary) part of ``(Ka + G_j Km) V^T y_j``: coefficients
+        ``Re y, Re(G y)`` (``Im y, Im(G y)``) on ``Ka v_i, Km v_i``. Exact up
+        to rounding: ``W`` holds the sparse products themselves.
+        """
+        k = self.k
+        GY = G[:, None] * Y
+        C = np.empty((2 * len(G), 2 * k))
+        C[0::2, 0::2], C[0::2, 1::2] = Y.real, GY.real
+        C[1::2, 0::2], C[1::2, 1::2] = Y.imag, GY.imag
+        R = C @ self.W[: 2 * k]
+        R[0::2] -= self.f
+        r2 = np.einsum("ij,ij->i", R, R)
+        return np.sqrt(r2[0::2] + r2[1::2]) / max(np.linalg.norm(self.f), 1e-300)
+
+    def combine(self, Y):
+        return _combine(Y, self.V[: self.k])
 
 
 def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.ndarray | None = None,
                 upper: bool = False,
-                rtol: float = 1e-9, residual_tol: float = 1e-6, max_basis: int = 40,
-                shift: float | None = None):
+                rtol: float = 1e-9, residual_tol: float = 1e-6, energy_tol: float | None = None,
+                max_basis: int = 40, shift: float | None = None):
     """Reduced-basis solve of one group of moduli (see the module docstring).
 
     ``factorize(K0)`` returns an object with ``solve(b)`` and ``release()``
     (:func:`pfcmc.linsolve.factorize`). ``outputs`` (n,) is the functional
-    whose convergence is watched (default ``f``). Returns
+    whose convergence is watched (default ``f``). ``energy_tol``: None accepts
+    on the true residual (``residual_tol``); a number accepts on the
+    certified energy-norm error bound instead (module docstring). Returns
     ``(U (ng, n) complex, converged bool, residuals (ng,), info dict)``;
     ``U`` is zero unless converged.
     """
@@ -154,96 +328,78 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
     t0 = time.perf_counter()
     F = factorize((Ka + c * Km).tocsr())  # upper triangles add to the upper triangle
     factor_s = time.perf_counter() - t0
-    mul_a, mul_m = _product(Ka, upper), _product(Km, upper)
-    cap = min(max_basis, n)
-    V = np.zeros((min(cap, 12), n))  # basis vectors as rows; ~10 for 3 frequencies (module doc)
-    AV = np.zeros_like(V)  # rows Ka v and Km v: residuals without sparse products
-    MV = np.zeros_like(V)
-    Ar = np.zeros((cap, cap))
-    Mr = np.zeros((cap, cap))
-    fr = np.zeros(cap)
-    qr = np.zeros(cap)
-    k = 0
-    solves = 1
-    w = F.solve(f)
-    q_prev = None
-    last, next_check, checks = None, 0, 0
+    B = _Basis(Ka, Km, f, out, upper, min(max_basis, n))
+    solves, checks = 1, 0
+    v = B.orthonormalise(F.solve(f))
+    q_prev, last, next_check = None, None, 0
     U = np.zeros((len(G), n), complex)
     res = np.full(len(G), np.nan)
+    bounds = (res, res)
     converged = False
     try:
-        while k < cap:
-            # two passes of classical Gram-Schmidt (numerically as good as modified GS, BLAS-2)
-            nw0 = np.linalg.norm(w)
-            for _ in range(2):
-                if k:
-                    w = w - V[:k].T @ (V[:k] @ w)
-            nw = np.linalg.norm(w)
-            if nw <= 1e-12 * nw0 or nw == 0.0:  # the Krylov space is invariant: the solution lies in it
-                log.debug("sweep: invariant Krylov space at %d vectors", k)
-                break
-            if k == V.shape[0]:
-                grow = np.zeros((min(4, cap - k), n))
-                V, AV, MV = (np.vstack([X, grow]) for X in (V, AV, MV))
-            v = w / nw
-            V[k] = v
-            a, m = mul_a(v), mul_m(v)
-            AV[k], MV[k] = a, m
-            am = V[: k + 1] @ np.column_stack([a, m])  # one pass over the basis
-            Ar[: k + 1, k] = Ar[k, : k + 1] = am[:, 0]
-            Mr[: k + 1, k] = Mr[k, : k + 1] = am[:, 1]
-            fr[k], qr[k] = v @ f, v @ out
-            k += 1
-            Y = _reduced_solutions(Ar[:k, :k], Mr[:k, :k], fr[:k], G)
-            q = Y @ qr[:k]
-            if q_prev is not None and np.all(np.abs(q - q_prev) <= rtol * np.abs(q)) and k >= next_check:
-                res = _basis_residuals(AV[:k], MV[:k], f, G, Y)
+        while v is not None:
+            B.extend(v)
+            k = B.k
+            Y = B.solutions(G)
+            q = Y @ B.qr[:k]
+            settled = q_prev is not None and np.all(np.abs(q - q_prev) <= rtol * np.abs(q))
+            q_prev = q
+            if energy_tol is None and settled and k >= next_check:
+                res = B.residuals(Y, G)
                 checks += 1
-                r = float(res.max())
-                if r <= residual_tol:  # AV, MV hold the sparse products: this is the true residual
-                    U = _combine(Y, V[:k])
+                if res.max() <= residual_tol:
                     converged = True
                     break
-                # the residual falls geometrically: skip the checks that cannot pass yet
-                if last is not None and r < last[1]:
-                    rate = (last[1] / r) ** (1.0 / (k - last[0]))
-                    next_check = k + max(1, int(np.ceil(np.log(r / residual_tol) / np.log(rate))) - 1)
-                last = (k, r)
-            q_prev = q
-            if k < cap:
-                w = F.solve(m)
-                solves += 1
-        if not converged and k:  # invariant space or cap reached: final check on what we have
-            Y = _reduced_solutions(Ar[:k, :k], Mr[:k, :k], fr[:k], G)
-            res = _basis_residuals(AV[:k], MV[:k], f, G, Y)
+                next_check, last = _next_check(last, k, float(res.max()), residual_tol)
+            if k == B.cap:
+                break
+            v = B.orthonormalise(F.solve(B.last_m))
+            solves += 1
+            if energy_tol is not None and v is not None and k >= next_check:
+                bounds = B.error_bounds(Y, G, c, v)
+                checks += 1
+                if bounds[0].max() <= energy_tol:
+                    res = B.residuals(Y, G)  # reported: the true residual of the accepted solution
+                    converged = True
+                    break
+                next_check, last = _next_check(last, k, float(bounds[0].max()), energy_tol)
+        if not converged and B.k:  # invariant space or cap reached: final check on what we have
+            Y = B.solutions(G)
+            res = B.residuals(Y, G)
             converged = bool(np.all(res <= residual_tol))
-            if converged:
-                U = _combine(Y, V[:k])
+        if converged:
+            U = B.combine(Y)
     finally:
         F.release()
-    info = {"shift": c, "basis": int(k), "converged": converged, "factor_s": factor_s, "triangular_solves": solves,
-            "residual_checks": checks, "max_residual": float(np.nanmax(res)) if np.any(np.isfinite(res)) else np.nan}
+    info = {"shift": c, "basis": int(B.k), "converged": converged, "factor_s": factor_s, "triangular_solves": solves,
+            "residual_checks": checks, "max_residual": float(np.nanmax(res)) if np.any(np.isfinite(res)) else np.nan,
+            "energy_bound": bounds[0].tolist(), "compliance_bound": bounds[1].tolist()}
     return U, converged, res, info
 
 
 def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.ndarray | None = None,
           upper: bool = False,
-          rtol: float = 1e-9, residual_tol: float = 1e-6, max_basis: int = 40,
+          rtol: float = 1e-9, residual_tol: float = 1e-6, energy_tol: float | None = None, max_basis: int = 40,
           group_ratio: float = 4.0) -> SweepResult:
     """Solve ``(Ka + G_k Km) u_k = f`` for every ``G_k`` by reduced bases (module docstring).
 
     ``Ka``, ``Km``: real symmetric sparse, ``Ka + c Km`` positive definite for
     ``c > 0``; ``G_k`` with ``Re G_k >= 0``, ``G_k != 0``. ``upper``: the
     matrices hold only their upper triangles (``factorize`` then receives the
-    upper triangle of ``Ka + c Km``).
+    upper triangle of ``Ka + c Km``). ``energy_tol``: None accepts every
+    group on its true residual (``residual_tol``), a number on the certified
+    energy-norm error bound (module docstring, "Error bounds").
     """
     G = np.asarray(G, dtype=complex)
     if G.ndim != 1 or len(G) == 0 or not np.all(np.isfinite(G)) or np.any(np.abs(G) == 0):
         raise ConfigError("G", G, "a non-empty sequence of finite, non-zero moduli")
     if not (isinstance(max_basis, (int, np.integer)) and max_basis >= 1):
         raise ConfigError("sweep.max_basis", max_basis, "an integer >= 1")
-    for name, v in (("rtol", rtol), ("residual_tol", residual_tol)):
-        if not (0 < v < 1):
+    tols = [("rtol", rtol), ("residual_tol", residual_tol)]
+    if energy_tol is not None:
+        tols.append(("energy_tol", energy_tol))
+    for name, v in tols:
+        if not (isinstance(v, (int, float)) and 0 < v < 1):
             raise ConfigError(f"sweep.{name}", v, "0 < value < 1")
     n = Ka.shape[0]
     U = np.zeros((len(G), n), complex)
@@ -252,7 +408,7 @@ def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.n
     groups = []
     for idx in frequency_groups(G, group_ratio):
         u, ok, r, info = sweep_group(Ka, Km, f, G[idx], factorize, outputs=outputs, upper=upper, rtol=rtol,
-                                     residual_tol=residual_tol, max_basis=max_basis)
+                                     residual_tol=residual_tol, energy_tol=energy_tol, max_basis=max_basis)
         info["indices"] = idx.tolist()
         groups.append(info)
         if ok:

@@ -7,7 +7,7 @@ from pfcmc import linsolve
 from pfcmc.errors import ConfigError
 from pfcmc.fem import FemParams, solve
 from pfcmc.materials import paper_mortar
-from pfcmc.sweep import frequency_groups, sweep
+from pfcmc.sweep import frequency_groups, sweep, sweep_group
 
 
 def _pencil(n=120, seed=0, mortar_frac=0.4):
@@ -47,11 +47,53 @@ def test_sweep_matches_dense_solves():
     assert np.all(r.residual <= 1e-10)
 
 
-def test_sweep_wide_range_uses_groups_and_agrees():
+def test_reported_residuals_are_the_true_residuals():
+    """The residuals from the stored products equal |f - (Ka + G Km) u| / |f| recomputed from u."""
+    Ka, Km, f = _pencil(seed=2)
+    G = paper_mortar().G_star(np.array([4.0, 10.0, 16.0])) / 100.0
+    U, ok, res, info = sweep_group(Ka, Km, f, G, _factor, residual_tol=1e-3)  # stops early: residuals ~1e-4
+    assert ok and info["basis"] < 10
+    ref = [np.linalg.norm((Ka + g * Km) @ u - f) / np.linalg.norm(f) for g, u in zip(G, U)]
+    assert np.all(res > 1e-8)  # far above rounding: the comparison is meaningful
+    assert np.allclose(res, ref, rtol=1e-8, atol=0)
+
+
+def _energy_errors(Ka, Km, f, G, U, c):
+    """Dense reference: relative K0-norm errors and relative compliance errors of the rows of U."""
+    K0 = (Ka + c * Km).toarray()
+    ref = np.array([np.linalg.solve((Ka + g * Km).toarray(), f.astype(complex)) for g in G])
+    E = ref - U
+    energy = np.sqrt(np.real(np.einsum("ij,jk,ik->i", E.conj(), K0, E) / np.einsum("ij,jk,ik->i", ref.conj(), K0, ref)))
+    return energy, np.abs(E @ f) / np.abs(ref @ f)
+
+
+@pytest.mark.parametrize("seed", [0, 2])
+@pytest.mark.parametrize("tol", [1e-2, 1e-4, 1e-6, 1e-8])
+def test_energy_bound_certifies_the_error(seed, tol):
+    """Accepted on the energy bound: the dense error is below the bound, the bound below the tolerance."""
+    Ka, Km, f = _pencil(seed=seed)
+    G = paper_mortar().G_star(np.array([4.0, 10.0, 16.0])) / 100.0
+    U, ok, res, info = sweep_group(Ka, Km, f, G, _factor, energy_tol=tol)
+    assert ok
+    energy, compliance = _energy_errors(Ka, Km, f, G, U, info["shift"])
+    bound = np.array(info["energy_bound"])
+    assert np.all(energy <= bound) and np.all(bound <= tol)
+    cb = np.array(info["compliance_bound"])
+    sure = cb > 1e-12  # the dense reference's own rounding is ~1e-15 relative
+    assert np.all(compliance[sure] <= cb[sure])
+    ref_res = [np.linalg.norm((Ka + g * Km) @ u - f) / np.linalg.norm(f) for g, u in zip(G, U)]
+    assert np.allclose(res, ref_res, rtol=1e-6, atol=1e-14)  # the reported residual is the true one
+
+
+CRITERIA = [dict(), dict(energy_tol=1e-8)]  # the residual criterion, the energy bound
+
+
+@pytest.mark.parametrize("crit", CRITERIA)
+def test_sweep_wide_range_uses_groups_and_agrees(crit):
     Ka, Km, f = _pencil(seed=3)
     freqs = np.array([0.01, 0.1, 1.0, 10.0, 100.0, 1000.0])
     G = paper_mortar().G_star(freqs) / 100.0
-    r = sweep(Ka, Km, f, G, _factor, group_ratio=4.0)
+    r = sweep(Ka, Km, f, G, _factor, group_ratio=4.0, **crit)
     assert len(r.groups) > 1
     a = np.abs(G)
     for grp in r.groups:
@@ -64,21 +106,23 @@ def test_sweep_wide_range_uses_groups_and_agrees():
         assert np.linalg.norm(u - ref) <= 1e-6 * np.linalg.norm(ref)
 
 
-def test_sweep_invariant_space_when_mortar_is_absent():
+@pytest.mark.parametrize("crit", CRITERIA)
+def test_sweep_invariant_space_when_mortar_is_absent(crit):
     """Km = 0: the first vector is the solution at every G (Krylov space invariant)."""
     Ka, _, f = _pencil()
     Km = sp.csr_matrix(Ka.shape)
-    r = sweep(Ka, Km, f, [1.0 + 1j, 5.0], _factor)
+    r = sweep(Ka, Km, f, [1.0 + 1j, 5.0], _factor, **crit)
     assert r.converged.all()
     assert r.groups[0]["basis"] == 1
     ref = np.linalg.solve(Ka.toarray(), f)
     assert np.allclose(r.u, ref[None, :], rtol=1e-10, atol=1e-12 * np.abs(ref).max())
 
 
-def test_sweep_reports_non_convergence():
+@pytest.mark.parametrize("crit", CRITERIA)
+def test_sweep_reports_non_convergence(crit):
     Ka, Km, f = _pencil()
     G = np.array([1.0 + 0.5j, 3.0 + 1.0j])
-    r = sweep(Ka, Km, f, G, _factor, max_basis=1)
+    r = sweep(Ka, Km, f, G, _factor, max_basis=1, **crit)
     assert not r.converged.any()
     assert np.all(np.isnan(r.residual))
 
@@ -98,7 +142,8 @@ def test_frequency_groups_partition(ratio):
         assert a[g1].max() > ratio * a[g0].min()
 
 
-@pytest.mark.parametrize("kw", [dict(max_basis=0), dict(rtol=0.0), dict(residual_tol=2.0), dict(group_ratio=0.5)])
+@pytest.mark.parametrize("kw", [dict(max_basis=0), dict(rtol=0.0), dict(residual_tol=2.0), dict(group_ratio=0.5),
+                                dict(energy_tol=0.0), dict(energy_tol=1.5)])
 def test_sweep_bad_parameters(kw):
     Ka, Km, f = _pencil(n=10)
     with pytest.raises(ConfigError):
@@ -142,6 +187,25 @@ def test_fem_sweep_equals_direct(freqs):
     assert max(b.info["relative_residual"]) <= FemParams().residual_tol
 
 
+def test_fem_system_energy_criterion_equals_direct():
+    """The fem system swept with the energy criterion: |E*| equal to the direct route's, and fewer
+    vectors than the residual criterion at the same tolerance (the residual is dominated by stiff modes)."""
+    from pfcmc.fem import assemble
+
+    m = _two_phase_mesh()
+    freqs = [4.0, 10.0, 16.0]
+    a = solve(m, freqs, FemParams(order=2, solver="direct"))
+    s = assemble(m, FemParams(order=2))
+    G = paper_mortar().G_star(np.array(freqs))
+    kw = dict(outputs=s.m, upper=True, residual_tol=1e-6)
+    args = (s.Ka_upper, s.Km_upper, s.f, G, lambda K: linsolve.factorize(K, "superlu", upper=True))
+    r = sweep(*args, energy_tol=1e-6, **kw)
+    assert r.converged.all()
+    E = np.array([s.modulus(u) for u in r.u])
+    assert np.allclose(E, a.E_star, rtol=1e-8, atol=0)
+    assert r.groups[0]["basis"] < sweep(*args, **kw).groups[0]["basis"]
+
+
 def test_fem_sweep_falls_back_to_direct():
     m = _two_phase_mesh()
     a = solve(m, [4.0, 16.0], FemParams(order=1, solver="direct"))
@@ -150,11 +214,12 @@ def test_fem_sweep_falls_back_to_direct():
     assert np.allclose(b.E_star, a.E_star, rtol=1e-10, atol=0)
 
 
-def test_sweep_on_upper_triangles_equals_full():
+@pytest.mark.parametrize("crit", CRITERIA)
+def test_sweep_on_upper_triangles_equals_full(crit):
     Ka, Km, f = _pencil(seed=5)
     G = paper_mortar().G_star(np.array([4.0, 16.0])) / 100.0
-    full = sweep(Ka, Km, f, G, _factor)
+    full = sweep(Ka, Km, f, G, _factor, **crit)
     up = sweep(sp.triu(Ka, format="csr"), sp.triu(Km, format="csr"), f, G,
-               lambda K: linsolve.factorize(K, "superlu", upper=True), upper=True)
+               lambda K: linsolve.factorize(K, "superlu", upper=True), upper=True, **crit)
     assert up.converged.all()
     assert np.allclose(up.u, full.u, rtol=1e-10, atol=1e-12 * np.abs(full.u).max())
