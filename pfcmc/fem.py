@@ -37,19 +37,19 @@ shear modulus; then one of
 
 * ``solver="sweep"`` (default): one *real* SPD factorisation of
   ``Ka + c Km`` per group of frequencies and a Galerkin projection on the
-  Krylov space it generates (:mod:`pfcmc.sweep`): ~10 triangular solves for
+  Krylov space it generates (:mod:`pfcmc.sweep`): 8-10 triangular solves for
   three frequencies at 1e-10 agreement with the direct route, every
-  frequency accepted on its true residual; a group that does not converge
-  falls back to the direct route;
+  frequency accepted on a certified energy-norm error bound
+  (``FemParams.sweep_energy_tol``) or, optionally, its true residual; a
+  group that does not converge falls back to the direct route;
 * ``solver="direct"``: one complex factorisation per frequency;
 * ``solver="reuse"``: one real factorisation reused as the preconditioner of
   GMRES at every frequency (14-19 iterations, each two triangular solves:
   results/bench_fem.md).
 
-Measured on the full 100 x 150 mm window at ``standard`` (1.15 M DOFs, 4/10/16
-Hz, one core, PARDISO, results/bench_sweep.md): the sweep's linear algebra
-takes 10.6 s CPU against 21.3 s for three complex factorisations, peak
-memory 2.0 against 2.5 GB (no complex matrix is formed).
+Measured (results/bench_sweep.md, full 100 x 150 mm window, one core,
+PARDISO): the sweep's linear algebra costs about half of three complex
+factorisations, with less memory (no complex matrix is formed).
 The sparse direct solver is ``FemParams.backend`` (:mod:`pfcmc.linsolve`:
 SciPy SuperLU or MKL PARDISO for the complex symmetric matrix; "auto" picks
 PARDISO when the ``mkl`` package is installed); the direct route computes the
@@ -133,6 +133,18 @@ class FemParams:
     sweep_group_ratio : float
         Largest ``max |G*| / min |G*|`` of the frequencies sharing one real
         factorisation (``"sweep"``; far-apart moduli converge slowly).
+    sweep_energy_tol : float or None
+        ``"sweep"`` accepts a group when the certified bound on the relative
+        energy-norm error of every displacement field is at most this
+        (:mod:`pfcmc.sweep`, "Error bounds"): the strain and stress fields
+        to that relative error in the energy-weighted L2 norm, |E*| to about
+        its square. The energy norm is the error measure of the finite
+        element solution itself; the Euclidean residual ``|K u - f| / |f|``
+        mixes DOFs of very different stiffness (on a full window it is
+        3e-5 when the energy error is 3e-7). 1e-6 is four orders below the
+        discretisation error of ``standard``; the true residual is still
+        reported. None: accept on ``residual_tol`` instead (two more
+        vectors on a full window).
     residual_tol : float
         Largest accepted relative residual ``|K u - f| / |f|`` of the solve.
     edge_tol : float
@@ -152,6 +164,7 @@ class FemParams:
     rtol: float = 1e-9
     sweep_basis: int = 40
     sweep_group_ratio: float = 4.0
+    sweep_energy_tol: float | None = 1e-6
     residual_tol: float = 1e-6
     edge_tol: float = 1e-7
 
@@ -182,6 +195,9 @@ class FemParams:
         if self.threads is not None and (isinstance(self.threads, bool) or not isinstance(self.threads, int)
                                          or self.threads < 1):
             raise ConfigError("fem.threads", self.threads, "an integer >= 1 or None")
+        if self.sweep_energy_tol is not None and not (isinstance(self.sweep_energy_tol, (int, float))
+                                                      and 0 < self.sweep_energy_tol < 1):
+            raise ConfigError("fem.sweep_energy_tol", self.sweep_energy_tol, "0 < value < 1, or None")
         for name in ("rtol", "residual_tol", "edge_tol"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and 0 < v < 1):
@@ -629,8 +645,10 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     GMRES falls back to the direct solve.
 
     ``solver="sweep"``: :func:`pfcmc.sweep.sweep` (one real factorisation per
-    group of frequencies, reduced-basis projection, true residual checked);
-    the frequencies of a group that does not converge go the direct route.
+    group of frequencies, reduced-basis projection, accepted on the certified
+    energy-norm bound ``params.sweep_energy_tol`` or, when None, on the true
+    residual ``params.residual_tol``; the true residual is reported either
+    way); the frequencies of a group that does not converge go the direct route.
 
     Returns ``(u_red (nf, ndof) complex, info dict)``.
     """
@@ -653,14 +671,15 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
         t0 = time.perf_counter()
         r = sweep(system.Ka_upper, system.Km_upper, system.f, G,
                   lambda K: _factor(K, backend, params.threads, upper=True), outputs=system.m, upper=True,
-                  rtol=params.rtol, residual_tol=params.residual_tol, max_basis=params.sweep_basis,
+                  rtol=params.rtol, residual_tol=params.residual_tol, energy_tol=params.sweep_energy_tol,
+                  max_basis=params.sweep_basis,
                   group_ratio=params.sweep_group_ratio)
         out[r.converged] = r.u[r.converged]
         res_all[r.converged] = r.residual[r.converged]
         t_fac = [g["factor_s"] for g in r.groups]
         t_sol = [time.perf_counter() - t0 - sum(t_fac)]
-        extra = {"sweep_groups": [{k: g[k] for k in ("shift", "basis", "converged", "triangular_solves")}
-                                  for g in r.groups]}
+        extra = {"sweep_groups": [{k: g[k] for k in ("shift", "basis", "converged", "triangular_solves",
+                                                     "energy_bound") if k in g} for g in r.groups]}
         todo = np.flatnonzero(~r.converged)
         if len(todo):
             log.info("sweep not converged at %d of %d frequencies: direct solves", len(todo), len(G))

@@ -1,6 +1,9 @@
 # What accuracy costs in time (issue 5): the same microstructure meshed at
-# halving element sizes, P1 and P2, film margin (every level, read at L2);
-# |E*| error against P2 on the finest level and its Richardson estimate.
+# halving element sizes, P1, P2 and P3, film margin (every level, read at L2);
+# |E*| error against P3 on the finest level (the `reference` preset) and the
+# Richardson estimate of the P3 levels (P2's own sequence is in the P2 rows:
+# its finest level is 0.4-0.6 % stiff against the P3 reference although its
+# own Richardson estimate puts it within 0.1 %, a pre-asymptotic sequence).
 # A 30 x 45 mm sub-window (bottom-left of the sawn 100 x 150 window) of the
 # paper's pile (Phi 0.4, DH 0) keeps the finest P2 level affordable on 2 cores.
 kind: benchmark
@@ -15,13 +18,14 @@ levels:
   - {name: L0, h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0}
   - {name: L1, h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0}
   - {name: L2, h_bridge: 0.02, h_mortar: 0.125, h_stone: 2.0}
-orders: [1, 2]
-presets: [draft, standard]   # reference = level L2
+orders: [1, 2, 3]
+reference_order: 3
+presets: [draft, standard]   # reference = level L2 at P3
 margins: [0.5]
 # the film-margin cases run at every level: the margin's effect on |E*| is
 # read at the reference level (L2) and its convergence across levels
 margin_levels: [L0, L1, L2]
-# off the sequence (P2): what each mesh choice costs and buys
+# off the sequence (P2 unless orders say otherwise): what each mesh choice costs and buys
 extra:
   # the previous standard (sizes of L1 / sqrt 2, growth 0.5) with the previous
   # bridge rule (gap at segment midpoints: bridge ends left coarse), then the new rule
@@ -53,6 +57,24 @@ extra:
      smoothing: 0}
   # film margin 1 mm at standard sizes: what the free coating beyond 1 mm of a bridge changes
   - {name: "std + margin 1", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, film_margin: 1.0}
+  # P3 sizings (the presets since P3): level L0 sizes with growths 1 and 2, the
+  # growth near bridges (bridge_grading), coarse free stone faces; previous P2 presets
+  - {name: "P3 L0 g1", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 1.0, algorithm: 5, smoothing: 0,
+     orders: [3]}
+  - {name: "P3 L0 g2", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 2.0, algorithm: 5, smoothing: 0,
+     orders: [3]}
+  - {name: "P3 L0 g2 bg1", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 2.0, bridge_grading: 1.0,
+     algorithm: 5, smoothing: 0, orders: [3]}
+  - {name: "P3 L0 g2 hf1", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 2.0, h_free: 1.0,
+     algorithm: 5, smoothing: 0, orders: [3]}
+  - {name: "P3 L0 g1 hf1", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 1.0, h_free: 1.0,
+     algorithm: 5, smoothing: 0, orders: [3]}
+  - {name: "P3 hm0.35 g2 bg1", h_bridge: 0.08, h_mortar: 0.35, h_stone: 8.0, grading: 2.0, bridge_grading: 1.0,
+     algorithm: 5, smoothing: 0, orders: [3]}
+  - {name: "P3 L0 g2 bg1 margin 1", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 2.0, bridge_grading: 1.0,
+     algorithm: 5, smoothing: 0, film_margin: 1.0, orders: [3]}
+  - {name: "P2 draft (until P3)", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 1.0, algorithm: 5,
+     smoothing: 0}
 cache: results/bench_fidelity/cache
 # the mesher's sliver gate is off here: slivers are measured, not refused
 mesh: {min_angle: 0.0}

@@ -184,7 +184,11 @@ def test_fem_sweep_equals_direct(freqs):
     b = solve(m, freqs, FemParams(order=2, solver="sweep"))
     assert np.allclose(b.E_star, a.E_star, rtol=1e-8, atol=0)
     assert all(h == "sweep" for h in b.info["method"])
-    assert max(b.info["relative_residual"]) <= FemParams().residual_tol
+    # accepted on the certified energy bound (default); on the residual when asked
+    assert max(max(g["energy_bound"]) for g in b.info["sweep_groups"]) <= FemParams().sweep_energy_tol
+    c = solve(m, freqs, FemParams(order=2, solver="sweep", sweep_energy_tol=None))
+    assert np.allclose(c.E_star, a.E_star, rtol=1e-8, atol=0)
+    assert max(c.info["relative_residual"]) <= FemParams().residual_tol
 
 
 def test_fem_system_energy_criterion_equals_direct():

@@ -2,9 +2,10 @@
 
 The same microstructures (deposited packings, optionally a sub-window) are
 meshed at a sequence of element-size levels, each halving the previous one
-(h_bridge, h_mortar, h_stone), solved with P1 and P2, and compared with the
-reference: P2 on the finest level, and its Richardson extrapolation from the
-three finest P2 levels,
+(h_bridge, h_mortar, h_stone), solved with P1, P2 and P3, and compared with the
+reference: the ``reference_order`` (default: the highest order run) on the
+finest level, and its Richardson extrapolation from the three finest levels
+of that order,
 
     p   = log2((E_0 - E_1) / (E_1 - E_2)),   E_R = E_2 + (E_2 - E_1) / (2^p - 1),
 
@@ -18,7 +19,8 @@ filter removed.
 
 Config keys (studies/bench_fidelity.yaml): seeds, friction, drop_height,
 window, cache (as in :mod:`pfcmc.bench.fem`); frequencies; levels (list of
-{name, h_bridge, h_mortar, h_stone}, coarse to fine); orders; margins (list
+{name, h_bridge, h_mortar, h_stone}, coarse to fine); orders; reference_order
+(the order whose finest level is the reference); margins (list
 of film_margin values, mm, run at each level named in ``margin_levels``,
 default the finest; ``margin_level``: one name); mesh (extra MeshParams
 keywords for every level, e.g. ``min_angle``); extra (more {name, h_bridge,
@@ -43,6 +45,7 @@ import logging
 import numpy as np
 import pandas as pd
 
+from ..errors import ConfigError
 from ..fem import FemParams
 from .fem import isolated_solve, mesh_for, packing_for
 
@@ -115,10 +118,13 @@ def run(config: dict) -> pd.DataFrame:
             ))
             log.info("fidelity seed %d %s P%d: %s", seed, label, fp.order, res[-1]["E"])
         seq = {lv["name"] for lv in levels}
-        p2 = [r for r in res if r["order"] == 2 and np.isnan(r["film_margin"]) and r["level"] in seq]
-        ref = p2[-1]["E"]
-        if len(p2) >= 3:
-            rich = np.array([richardson(*(p2[k]["E"][i] for k in (-3, -2, -1))) for i in range(len(freqs))])
+        ref_order = int(config.get("reference_order", max(orders)))
+        if ref_order not in orders:
+            raise ConfigError("reference_order", ref_order, f"one of the orders run: {orders}")
+        pr = [r for r in res if r["order"] == ref_order and np.isnan(r["film_margin"]) and r["level"] in seq]
+        ref = pr[-1]["E"]
+        if len(pr) >= 3:
+            rich = np.array([richardson(*(pr[k]["E"][i] for k in (-3, -2, -1))) for i in range(len(freqs))])
             e_r, p_obs = rich[:, 0], rich[:, 1]
         else:
             e_r, p_obs = np.full(len(freqs), np.nan), np.full(len(freqs), np.nan)

@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 #: bump when a stage's cached format or meaning changes
-CACHE_VERSION = 4  # 2: size-independent mesh geometry, spatial-hash deposition; 3: whole-segment bridge rule, window-edge snap, new draft/standard sizes; 4: closing per bridge zone (geometry equal up to snap-scale reordering), presets mesh with gmsh Delaunay without smoothing
+CACHE_VERSION = 5  # 2: size-independent mesh geometry, spatial-hash deposition; 3: whole-segment bridge rule, window-edge snap, new draft/standard sizes; 4: closing per bridge zone (geometry equal up to snap-scale reordering), presets mesh with gmsh Delaunay without smoothing; 5: P3 presets (draft, standard, reference)
 
 
 def _canon(obj):
