@@ -7,7 +7,11 @@ stones and mortar with shapely (:mod:`pfcmc.meshgeom`), hands gmsh's built-in
 kernel one plane surface per face on shared lines (so the mesh is conforming
 at every interface, without gmsh's slow OCC boolean fragment), meshes it with
 linear triangles under a size field, and keeps only the elements that link the
-fixed bottom edge to the loaded top edge through shared element edges.
+fixed bottom edge to the loaded top edge through shared element edges. The 1D
+mesh (a uniform division of every segment) is computed here with gmsh's own
+arithmetic and read by gmsh from one file (:func:`mesh_graph`), which gives
+the same mesh as gmsh meshing each transfinite curve, for 2 s less CPU on a
+full window.
 
 The geometry is a function of the packing and the physical parameters
 (film, closing, film_margin, snap, min_face_area) only: element sizes enter
@@ -58,6 +62,8 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import logging
+import os
+import tempfile
 import threading
 import time
 from dataclasses import dataclass, field
@@ -585,6 +591,186 @@ def merge_pieces(g, size, cls):
     return dataclasses.replace(g, segments=new_seg, loops=loops, gap=gap, on_stone=g.on_stone[first], info=info)
 
 
+# ---------------------------------------------------------------- 1D mesh as gmsh computes it
+#
+# gmsh 4.15 meshes a transfinite geo Line (src/mesh/meshGEdge.cpp, meshGEdgeProcessing and
+# meshGEdge::operator()) by integrating its speed twice with RecursiveIntegration (length, then
+# F_Transfinite) on at least 64 bisection intervals each, every speed a finite difference of
+# InterpolateCurve (src/geo/GeoInterpolation.cpp): ~260 curve evaluations per curve, ~25 us each
+# on this host, 2.2 s of the full window's 75k curves. The functions below do the same floating
+# point operations on all curves at once (tests/test_mesh_gmsh_input.py checks bit equality with
+# gmsh's own 1D mesh), and the nodes are handed to gmsh in one MSH file.
+
+#: MSH 4.1 element type ids
+_MSH_LINE, _MSH_POINT = 1, 15
+
+
+def _line_points(a, b, u):
+    """Point at parameter ``u`` of the geo Line a -> b: a + u (b - a), as InterpolateCurve computes it."""
+    return a + u[:, None] * (b - a)
+
+
+def _line_speed(a, b, u):
+    """|firstDer(u)| of the geo Line a -> b as gmsh computes it.
+
+    InterpolateCurve's derivative of a Line is a central difference with step 1e-5 (one-sided
+    within 1e-5 of an end), so the speed is the segment length up to the rounding of the
+    coordinates over 2e-5, ~1e-9 mm at 100 mm from the origin: that noise is why gmsh's
+    transfinite nodes are not at exact fractions of the segment (up to 6e-10 of it apart on the
+    full window).
+    """
+    eps = 1e-5
+    e1 = np.where(u < eps, 0.0, eps)
+    e2 = np.where(u > 1 - eps, 0.0, eps)
+    d = (_line_points(a, b, u + e2) - _line_points(a, b, u - e1)) * (1.0 / (e1 + e2))[:, None]
+    return np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + 0.0)
+
+
+def _integrate_speed(a, b, scale, prec):
+    """gmsh's Integration(f) over u in [0, 1] for every Line a -> b, f = speed / scale.
+
+    RecursiveIntegration bisects an interval until its trapezoid error is below ``prec`` at a
+    depth above 6, or beyond depth 25, and lists the points left to right with the running
+    integral. Done here breadth first on all curves; returns flat ``(t, f, p)`` arrays, each
+    curve's points contiguous from ``start[i]`` (t = 0, p = 0 first), and ``start``.
+    """
+    def f(cid, u):
+        return _line_speed(a[cid], b[cid], u) / scale[cid]
+
+    m = len(a)
+    cid = np.arange(m)
+    ta, tb = np.zeros(m), np.ones(m)
+    fa, fb = f(cid, ta), f(cid, tb)
+    depth, leaves = 1, []
+    while len(cid):
+        tp = 0.5 * (ta + tb)
+        fp = f(cid, tp)
+        v1 = 0.5 * (fa + fb) * (tb - ta)
+        v2 = 0.5 * (fa + fp) * (tp - ta)
+        v3 = 0.5 * (fp + fb) * (tb - tp)
+        leaf = ((np.abs(v1 - v2 - v3) < prec) & (depth > 6)) | (depth > 25)
+        leaves.append(np.stack([cid, ta, tp, fp, v2, tb, fb, v3], 1)[leaf])
+        k = ~leaf
+        cid = np.concatenate([cid[k], cid[k]])
+        ta, tb, fa, fb = (np.concatenate([ta[k], tp[k]]), np.concatenate([tp[k], tb[k]]),
+                          np.concatenate([fa[k], fp[k]]), np.concatenate([fp[k], fb[k]]))
+        depth += 1
+    lv = np.concatenate(leaves)
+    lv = lv[np.lexsort((lv[:, 1], lv[:, 0]))]
+    n_pts = 1 + 2 * np.bincount(lv[:, 0].astype(np.int64), minlength=m)
+    start = np.concatenate([[0], np.cumsum(n_pts)[:-1]])
+    first = np.zeros(int(n_pts.sum()), bool)
+    first[start] = True
+    t, fv, dp = (np.empty(len(first)) for _ in range(3))
+    t[first], fv[first], dp[first] = 0.0, f(np.arange(m), np.zeros(m)), 0.0
+    t[~first], fv[~first], dp[~first] = (lv[:, [c, c + 3]].ravel() for c in (2, 3, 4))
+    # running integral, summed left to right per curve as gmsh does (curves of equal point count at once)
+    p = np.empty_like(dp)
+    for n in np.unique(n_pts):
+        sel = start[n_pts == n]
+        idx = sel[:, None] + np.arange(n)
+        p[idx] = np.cumsum(dp[idx], axis=1)
+    return t, fv, p, start
+
+
+def _transfinite_nodes(a, b, n_el, lc_model, prec):
+    """Interior nodes of the uniform transfinite 1D mesh of each Line a -> b (n_el >= 2 elements), as gmsh places them.
+
+    gmsh integrates the length (precision ``prec * lc_model``: its Mesh.LcIntegrationPrecision
+    times the model's bounding-box diagonal) and then F_Transfinite = speed / length (precision
+    ``prec``); node j sits where the second integral reaches j / n_el of its total, linearly
+    interpolated between the listed points. Returns ``(curve index, parameter, xy)``, ordered by
+    curve then along it.
+    """
+    m = len(a)
+    if m == 0:
+        return np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 2))
+    t, fv, p, start = _integrate_speed(a, b, np.ones(m), prec * lc_model)
+    end = np.append(start[1:], len(p)) - 1
+    t, fv, p, start = _integrate_speed(a, b, p[end], prec)
+    end = np.append(start[1:], len(p)) - 1
+    cnt = n_el - 1
+    c = np.repeat(np.arange(m), cnt)
+    j = np.arange(len(c)) - np.repeat(np.cumsum(cnt) - cnt, cnt) + 1
+    d = j * (p[end] / n_el.astype(float))[c]
+    # first listed point whose integral reaches d (gmsh walks the list; the integral is nondecreasing)
+    k = np.empty(len(c), np.int64)
+    n_pts = end - start + 1
+    for n in np.unique(n_pts):
+        sel = np.flatnonzero(n_pts[c] == n)
+        rows = start[c[sel]][:, None] + np.arange(n)
+        k[sel] = start[c[sel]] + np.sum(p[rows] < d[sel, None], axis=1)
+    u = t[k - 1] + (t[k] - t[k - 1]) / (p[k] - p[k - 1]) * (d - p[k - 1])
+    return c, u, _line_points(a[c], b[c], u)
+
+
+def _msh_blocks(head, parts) -> bytes:
+    """MSH 4.1 binary entity blocks: per block 3 int32 (``head``), a size_t count, then its ``parts``.
+
+    ``head``: (nb, 4) ints (3 header ints, count); ``parts``: list of (flat array, items per
+    block), each block's items contiguous, written after the header in the order given.
+    """
+    nb = len(head)
+    hdr = np.zeros(nb, dtype=[("h", "<i4", 3), ("n", "<u8")])
+    hdr["h"], hdr["n"] = head[:, :3], head[:, 3]
+    chunks = [hdr.view(np.uint8).reshape(nb, -1)]
+    sizes = [np.full(nb, chunks[0].shape[1])]
+    for arr, per in parts:
+        chunks.append(np.ascontiguousarray(arr).view(np.uint8).ravel())
+        sizes.append(np.asarray(per) * arr.dtype.itemsize)
+    sizes = np.stack(sizes, 1)
+    off = np.concatenate([[0], np.cumsum(sizes.sum(1))[:-1]])
+    out = np.empty(int(sizes.sum()), np.uint8)
+    pos = off.copy()
+    for ch, sz in zip(chunks, sizes.T):
+        src_start = np.concatenate([[0], np.cumsum(sz)[:-1]])
+        out[np.repeat(pos - src_start, sz) + np.arange(int(sz.sum()))] = ch.ravel()
+        pos = pos + sz
+    return out.tobytes()
+
+
+def _write_curve_mesh(path, point_tags, point_xy, curve_tags, ends, n_el, inner_c, inner_u, inner_xy):
+    """Write the 0D and 1D mesh (nodes with gmsh's numbering, point and line elements) as MSH 4.1 binary.
+
+    Numbering as gmsh's own generate(1): the geometry points' nodes and point elements
+    1..n0 in point-tag order, then each curve's interior nodes and its lines, in curve-tag order.
+    ``ends``: (m, 2) indices into ``point_tags`` of each curve's begin and end point.
+    """
+    n0, m = len(point_tags), len(curve_tags)
+    cnt = n_el - 1
+    n1, nl = int(cnt.sum()), int(n_el.sum())
+    u8, i8 = np.uint64, np.int64
+    node0 = np.arange(1, n0 + 1, dtype=u8)
+    xyz0 = np.zeros((n0, 3))
+    xyz0[:, :2] = point_xy
+    xyzu = np.zeros((n1, 4))
+    xyzu[:, :2], xyzu[:, 3] = inner_xy, inner_u
+    has = cnt > 0
+    head_n = np.concatenate([np.stack([np.zeros(n0, i8), point_tags, np.zeros(n0, i8), np.ones(n0, i8)], 1),
+                             np.stack([np.ones(has.sum(), i8), curve_tags[has], np.ones(has.sum(), i8), cnt[has]], 1)])
+    ones, per_curve = np.ones(n0, i8), cnt[has]
+    nodes = _msh_blocks(head_n, [(np.concatenate([node0, np.arange(n0 + 1, n0 + n1 + 1, dtype=u8)]),
+                                  np.concatenate([ones, per_curve])),
+                                 (np.concatenate([xyz0.ravel(), xyzu.ravel()]),
+                                  np.concatenate([3 * ones, 4 * per_curve]))])
+    # line k of curve i joins chain[k], chain[k + 1]: begin node, interior nodes, end node
+    first_inner = n0 + 1 + np.cumsum(cnt) - cnt
+    pos = np.arange(nl) - np.repeat(np.cumsum(n_el) - n_el, n_el)
+    ci = np.repeat(np.arange(m), n_el)
+    lo = np.where(pos == 0, ends[ci, 0] + 1, first_inner[ci] + pos - 1)
+    hi = np.where(pos == n_el[ci] - 1, ends[ci, 1] + 1, first_inner[ci] + pos)
+    lines = np.stack([np.arange(n0 + 1, n0 + nl + 1), lo, hi], 1).astype(u8)
+    head_e = np.concatenate([np.stack([np.zeros(n0, i8), point_tags, np.full(n0, _MSH_POINT), ones], 1),
+                             np.stack([np.ones(m, i8), curve_tags, np.full(m, _MSH_LINE), n_el], 1)])
+    elems = _msh_blocks(head_e, [(np.concatenate([np.stack([node0, node0], 1).ravel(), lines.ravel()]),
+                                  np.concatenate([2 * ones, 3 * n_el]))])
+    with open(path, "wb") as f:
+        f.write(b"$MeshFormat\n4.1 1 8\n" + np.array([1], "<i4").tobytes() + b"\n$EndMeshFormat\n")
+        f.write(b"$Nodes\n" + np.array([len(head_n), n0 + n1, 1, n0 + n1], "<u8").tobytes() + nodes)
+        f.write(b"\n$EndNodes\n$Elements\n" + np.array([len(head_e), n0 + nl, 1, n0 + nl], "<u8").tobytes())
+        f.write(elems + b"\n$EndElements\n")
+
+
 def _size_fields(gmsh, on_stone, cls, levels, line_tags, length, params: MeshParams, edge=None):
     """Background size field for the 2D mesher (see module doc); returns its tag.
 
@@ -660,43 +846,127 @@ def neck_points(graph, refs, seg_ids, cls, params: MeshParams) -> np.ndarray:
     return cand[np.isfinite(d)]
 
 
-def mesh_graph(graph, params: MeshParams):
+def _add_geometry(gmsh, graph, refs, used_seg, used_pts):
+    """geo points, lines (tag = id + 1), curve loops and plane surfaces of the faces; returns the surface tags."""
+    geo = gmsh.model.geo
+    xy, ab = graph.points.tolist(), graph.segments.tolist()  # python scalars: no numpy indexing per call
+    for p in used_pts.tolist():
+        geo.addPoint(xy[p][0], xy[p][1], 0.0, 0.0, p + 1)
+    for s in used_seg.tolist():
+        geo.addLine(ab[s][0] + 1, ab[s][1] + 1, s + 1)
+    surf = [geo.addPlaneSurface([geo.addCurveLoop(r) for r in rings]) for rings in refs]
+    geo.synchronize()
+    return surf
+
+
+def _curve_mesh_gmsh(gmsh, curve_tags, n_el, graded):
+    """1D mesh by gmsh: n_el uniform transfinite elements per curve, ``graded`` curves sized by the field."""
+    for tag, n, gr in zip(curve_tags.tolist(), n_el.tolist(), graded.tolist()):
+        if not gr:
+            gmsh.model.mesh.setTransfiniteCurve(tag, n + 1)
+    gmsh.model.mesh.generate(1)
+
+
+def _curve_mesh_import(gmsh, graph, used_pts, seg, curve_tags, n_el):
+    """1D mesh of n_el uniform transfinite elements per curve, computed here and read by gmsh from one file.
+
+    Gives gmsh's own 1D mesh node for node (:func:`_transfinite_nodes`, same numbering), without
+    its per-curve work. The size fields must also be the same: a Distance field samples a curve's
+    mesh nodes once the curve has some (src/mesh/Field.cpp, DistanceField::update), and gmsh
+    updates the fields when generate(1) starts, before it meshes the curves (Mesh0D,
+    src/mesh/Generator.cpp). So generate(1) runs first with every curve hidden
+    (Mesh.MeshOnlyVisible: the fields are updated, no curve is meshed), the point nodes it made
+    are cleared and the file supplies all 0D and 1D nodes; MeshOnlyVisible stays on so that
+    generate(2) sees the hidden curves as meshed and meshes the surfaces only, with the fields as
+    updated (they are not updated again while their options do not change).
+    """
+    pts = graph.points
+    multi = n_el > 1
+    box = pts[used_pts]
+    lc_model = float(np.linalg.norm(box.max(0) - box.min(0)))  # gmsh's CTX lc: the model's bounding-box diagonal
+    prec = gmsh.option.getNumber("Mesh.LcIntegrationPrecision")
+    c, u, xy = _transfinite_nodes(pts[seg[multi, 0]], pts[seg[multi, 1]], n_el[multi], lc_model, prec)
+    ends = np.searchsorted(used_pts, seg)
+    gmsh.model.setVisibility([(1, t) for t in curve_tags.tolist()], 0)
+    gmsh.option.setNumber("Mesh.MeshOnlyVisible", 1)
+    gmsh.model.mesh.generate(1)
+    gmsh.model.mesh.clear()
+    with tempfile.TemporaryDirectory(prefix="pfcmc_mesh_") as tmp:
+        path = os.path.join(tmp, "curves.msh")
+        _write_curve_mesh(path, used_pts + 1, pts[used_pts], curve_tags, ends, n_el, c, u, xy)
+        gmsh.merge(path)
+
+
+def _neck_field(gmsh, necks, h_neck, bg, params: MeshParams):
+    """Background field min(bg, neck size growing at ``grading`` from the neck points)."""
+    fld = gmsh.model.mesh.field
+    d = fld.add("Distance")
+    fld.setNumbers(d, "PointsList", (necks + 1).tolist())
+    th = fld.add("Threshold")
+    fld.setNumber(th, "InField", d)
+    fld.setNumber(th, "SizeMin", h_neck)
+    fld.setNumber(th, "SizeMax", params.h_stone)
+    fld.setNumber(th, "DistMin", 0.0)
+    fld.setNumber(th, "DistMax", (params.h_stone - h_neck) / params.grading)
+    m0 = fld.add("Min")
+    fld.setNumbers(m0, "FieldsList", [th, bg])
+    fld.setAsBackgroundMesh(m0)
+
+
+def _read_triangles(gmsh, surf):
+    """Node coordinates, triangles (node indices) and face index per triangle of the 2D mesh."""
+    ntags, ncoord, _ = gmsh.model.mesh.getNodes(returnParametricCoord=False)
+    coords = ncoord.reshape(-1, 3)[:, :2]
+    tri_list, face_list = [], []
+    for f, s in enumerate(surf):
+        et, _, enodes = gmsh.model.mesh.getElements(2, s)
+        for typ, nodes in zip(et, enodes):
+            if typ != 2:
+                raise MeshError(f"gmsh returned element type {typ}, expected 3-node triangles")
+            tri_list.append(nodes.reshape(-1, 3))
+            face_list.append(np.full(len(nodes) // 3, f))
+    if not tri_list:
+        raise MeshError("gmsh produced no triangle")
+    lookup = np.zeros(int(ntags.max()) + 1, np.int64)
+    lookup[ntags] = np.arange(len(ntags))
+    return coords, lookup[np.concatenate(tri_list)], np.concatenate(face_list)
+
+
+def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
     """Mesh a :class:`~pfcmc.meshgeom.PlanarGraph` with gmsh.
+
+    ``curve_mesh``: how the 1D mesh (our own uniform division of each segment, see the module
+    doc) reaches gmsh: "import" computes gmsh's transfinite nodes here and gmsh reads them from
+    one file (:func:`_curve_mesh_import`: the same mesh, 2 s less CPU on the full window);
+    "gmsh" lets gmsh mesh the transfinite curves itself; "auto" imports unless ``params.neck``
+    is set (the curves near a neck are then graded by gmsh from the field).
 
     Returns ``(points (window-local), triangles, face index per triangle, timings)``.
     """
+    if curve_mesh not in ("auto", "import", "gmsh"):
+        raise ConfigError("mesh_graph.curve_mesh", curve_mesh, "'auto', 'import' or 'gmsh'")
+    h_neck = params.neck * params.h_bridge if params.neck is not None else None
+    if curve_mesh == "import" and h_neck is not None:
+        raise ConfigError("mesh_graph.curve_mesh", curve_mesh, "'auto' or 'gmsh' with mesh.neck set")
     refs = face_segments(graph)
     used_seg = np.unique(np.concatenate([np.abs(np.asarray(r)) - 1 for rr in refs for r in rr]))
     used_pts = np.unique(graph.segments[used_seg])
     t0, c0 = time.perf_counter(), time.process_time()
     with gmsh_session() as gmsh:
-        geo = gmsh.model.geo
         opt = gmsh.option
-        for p in used_pts.tolist():
-            geo.addPoint(float(graph.points[p, 0]), float(graph.points[p, 1]), 0.0, 0.0, p + 1)
-        line_tags = np.zeros(len(graph.segments), np.int64)
-        for s in used_seg.tolist():
-            a, b = graph.segments[s]
-            geo.addLine(int(a) + 1, int(b) + 1, s + 1)
-            line_tags[s] = s + 1
-        surf = []
-        for f, rings in enumerate(refs):
-            loops = [geo.addCurveLoop(r) for r in rings]
-            surf.append(geo.addPlaneSurface(loops))
-        geo.synchronize()
+        surf = _add_geometry(gmsh, graph, refs, used_seg, used_pts)
         c_ent = time.process_time()
         opt.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
         opt.setNumber("Mesh.MeshSizeFromPoints", 0)
         opt.setNumber("Mesh.MeshSizeFromCurvature", 0)
-        h_neck = params.neck * params.h_bridge if params.neck is not None else None
         opt.setNumber("Mesh.MeshSizeMin", min(params.h_min_eff, h_neck or np.inf))
         opt.setNumber("Mesh.MeshSizeMax", params.h_stone)
         opt.setNumber("Mesh.Algorithm", params.algorithm)
         opt.setNumber("Mesh.Smoothing", params.smoothing)
         opt.setNumber("Mesh.ElementOrder", 1)
         opt.setNumber("Mesh.RecombineAll", 0)
-        # 1D: our own discretisation (gmsh integrating the field along tens of
-        # thousands of short lines is the slow part); 2D: background field
+        # 1D: our own uniform division of each segment (gmsh integrating the field
+        # along tens of thousands of short lines is slow); 2D: background field
         seg = graph.segments[used_seg]
         on_stone = graph.on_stone[used_seg]
         cls, levels = bridge_classes(on_stone, graph.gap[used_seg], params)
@@ -705,7 +975,7 @@ def mesh_graph(graph, params: MeshParams):
                              base_sizes(graph.points, seg, graph.size[1], params))
         length = np.linalg.norm(graph.points[seg[:, 1]] - graph.points[seg[:, 0]], axis=1)
         n_el = np.maximum(1, np.ceil(length / size - 0.2)).astype(int)
-        ls = line_tags[used_seg]
+        ls = used_seg + 1
         necks = neck_points(graph, refs, used_seg, cls, params) if h_neck is not None else np.zeros(0, np.int64)
         graded = np.zeros(len(seg), bool)
         if len(necks):
@@ -718,55 +988,28 @@ def mesh_graph(graph, params: MeshParams):
             for q in (graph.points[seg[:, 0]], graph.points[seg[:, 1]]):
                 d, _ = tree.query(q, k=1, distance_upper_bound=reach)
                 graded |= np.isfinite(d)
-        for tag, n, gr in zip(ls.tolist(), n_el.tolist(), graded.tolist()):
-            if not gr:
-                gmsh.model.mesh.setTransfiniteCurve(tag, n + 1)
         c_tf = time.process_time()
         bg = _size_fields(gmsh, on_stone, cls, levels, ls, length, params, edge)
         if len(necks):
-            fld = gmsh.model.mesh.field
-            d = fld.add("Distance")
-            fld.setNumbers(d, "PointsList", (necks + 1).tolist())
-            th = fld.add("Threshold")
-            fld.setNumber(th, "InField", d)
-            fld.setNumber(th, "SizeMin", h_neck)
-            fld.setNumber(th, "SizeMax", params.h_stone)
-            fld.setNumber(th, "DistMin", 0.0)
-            fld.setNumber(th, "DistMax", (params.h_stone - h_neck) / params.grading)
-            m0 = fld.add("Min")
-            fld.setNumbers(m0, "FieldsList", [th, bg])
-            fld.setAsBackgroundMesh(m0)
+            _neck_field(gmsh, necks, h_neck, bg, params)
         t1, c1 = time.perf_counter(), time.process_time()
         try:
-            gmsh.model.mesh.generate(1)
+            if h_neck is None and curve_mesh != "gmsh":
+                _curve_mesh_import(gmsh, graph, used_pts, seg, ls, n_el)
+            else:
+                _curve_mesh_gmsh(gmsh, ls, n_el, graded)
             t1b, c1b = time.perf_counter(), time.process_time()
             gmsh.model.mesh.generate(2)
         except Exception as exc:  # gmsh raises a bare Exception on failure
             raise MeshError(f"gmsh failed to mesh the microstructure: {exc}") from exc
         t2, c2 = time.perf_counter(), time.process_time()
-        ntags, ncoord, _ = gmsh.model.mesh.getNodes()
-        coords = ncoord.reshape(-1, 3)[:, :2]
-        tri_list, face_list = [], []
-        for f, s in enumerate(surf):
-            et, _, enodes = gmsh.model.mesh.getElements(2, s)
-            for typ, nodes in zip(et, enodes):
-                if typ != 2:
-                    raise MeshError(f"gmsh returned element type {typ}, expected 3-node triangles")
-                tri_list.append(nodes.reshape(-1, 3))
-                face_list.append(np.full(len(nodes) // 3, f))
-    if not tri_list:
-        raise MeshError("gmsh produced no triangle")
-    tri_tags = np.concatenate(tri_list)
-    face = np.concatenate(face_list)
-    lookup = np.zeros(int(ntags.max()) + 1, np.int64)
-    lookup[ntags] = np.arange(len(ntags))
-    tri = lookup[tri_tags]
+        coords, tri, face = _read_triangles(gmsh, surf)
     t3, c3 = time.perf_counter(), time.process_time()
     # wall (time_*_s) and CPU (cpu_*_s: process time, all threads) seconds
     timings = {"time_gmsh_setup_s": t1 - t0, "time_gmsh_mesh_s": t2 - t1, "time_gmsh_1d_s": t1b - t1,
                "time_gmsh_read_s": t3 - t2, "cpu_gmsh_setup_s": c1 - c0, "cpu_gmsh_1d_s": c1b - c1,
                "cpu_gmsh_2d_s": c2 - c1b, "cpu_gmsh_read_s": c3 - c2,
-               # parts of the setup: geometry entities, sizes + transfinite curves, size fields
+               # parts of the setup: geometry entities, sizes, size fields
                "cpu_gmsh_entities_s": c_ent - c0, "cpu_gmsh_sizes_s": c_tf - c_ent, "cpu_gmsh_fields_s": c1 - c_tf}
     return coords, tri, face, timings
 
