@@ -626,51 +626,86 @@ def _line_speed(a, b, u):
     return np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + 0.0)
 
 
-def _integrate_speed(a, b, scale, prec):
+#: RecursiveIntegration never stops above depth 7: its first 64 intervals are fixed
+_GRID = np.arange(129) / 128.0
+
+
+def _integrate_speed(a, b, speed, scale, prec):
     """gmsh's Integration(f) over u in [0, 1] for every Line a -> b, f = speed / scale.
 
     RecursiveIntegration bisects an interval until its trapezoid error is below ``prec`` at a
     depth above 6, or beyond depth 25, and lists the points left to right with the running
-    integral. Done here breadth first on all curves; returns flat ``(t, f, p)`` arrays, each
-    curve's points contiguous from ``start[i]`` (t = 0, p = 0 first), and ``start``.
+    integral. Every curve is therefore bisected into the 64 intervals of depth 7 (exact dyadic
+    midpoints: the points ``_GRID``, where ``speed`` (m, 129) gives the speeds); the intervals
+    failing the error test there are bisected further, breadth first on all curves. Returns
+    flat ``(t, f, p)`` arrays, each curve's points contiguous from ``start[i]`` (t = 0, p = 0
+    first), and ``start``.
+    """
+    m = len(a)
+    F = speed / scale[:, None]
+    fa, fp, fb = F[:, :-1:2], F[:, 1::2], F[:, 2::2]
+    ta, tp, tb = _GRID[:-1:2], _GRID[1::2], _GRID[2::2]
+    v2, v3 = 0.5 * (fa + fp) * (tp - ta), 0.5 * (fp + fb) * (tb - tp)
+    leaf = np.abs(0.5 * (fa + fb) * (tb - ta) - v2 - v3) < prec
+    grid = leaf.all(axis=1)  # curves whose points are the grid
+    n_pts = np.full(m, len(_GRID))
+    deep = np.flatnonzero(~grid)
+    if len(deep):
+        lv = _deep_leaves(a, b, scale, prec, deep, leaf[deep], F[deep], v2[deep], v3[deep])
+        n_pts[deep] = 1 + 2 * np.bincount(lv[:, 0].astype(np.int64), minlength=m)[deep]
+    start = np.concatenate([[0], np.cumsum(n_pts)[:-1]])
+    t, fv, dp = (np.empty(int(n_pts.sum())) for _ in range(3))
+    rows = start[grid][:, None] + np.arange(len(_GRID))
+    t[rows], fv[rows] = _GRID, F[grid]
+    dp[rows[:, 0]] = 0.0
+    dp[rows[:, 1::2]], dp[rows[:, 2::2]] = v2[grid], v3[grid]
+    if len(deep):
+        first = start[deep]
+        t[first], fv[first], dp[first] = 0.0, F[deep, 0], 0.0
+        rest = np.concatenate([np.arange(s + 1, s + n) for s, n in zip(first, n_pts[deep])])
+        t[rest], fv[rest], dp[rest] = (lv[:, [c, c + 3]].ravel() for c in (2, 3, 4))
+    # running integral, summed left to right per curve as gmsh does (curves of equal point count at once)
+    p = np.empty_like(dp)
+    for n in np.unique(n_pts):
+        idx = start[n_pts == n][:, None] + np.arange(n)
+        p[idx] = np.cumsum(dp[idx], axis=1)
+    return t, fv, p, start
+
+
+def _deep_leaves(a, b, scale, prec, deep, leaf, F, v2, v3):
+    """Leaf intervals of the curves ``deep`` (some depth-7 interval fails the error test).
+
+    Rows (curve, ta, tp, f(tp), integral over [ta, tp], tb, f(tb), integral over [tp, tb]),
+    sorted by curve then ta: gmsh's list order.
     """
     def f(cid, u):
         return _line_speed(a[cid], b[cid], u) / scale[cid]
 
-    m = len(a)
-    cid = np.arange(m)
-    ta, tb = np.zeros(m), np.ones(m)
-    fa, fb = f(cid, ta), f(cid, tb)
-    depth, leaves = 1, []
+    cid = np.repeat(deep, leaf.shape[1])
+    ta, tp, tb = np.tile(_GRID[:-1:2], len(deep)), np.tile(_GRID[1::2], len(deep)), np.tile(_GRID[2::2], len(deep))
+    fa, fp, fb = F[:, :-1:2].ravel(), F[:, 1::2].ravel(), F[:, 2::2].ravel()
+    lf = leaf.ravel()
+    leaves = [np.stack([cid, ta, tp, fp, v2.ravel(), tb, fb, v3.ravel()], 1)[lf]]
+    n = ~lf
+    cid, ta, tb, fa, fb = (np.concatenate([cid[n], cid[n]]), np.concatenate([ta[n], tp[n]]),
+                           np.concatenate([tp[n], tb[n]]), np.concatenate([fa[n], fp[n]]),
+                           np.concatenate([fp[n], fb[n]]))
+    depth = 8
     while len(cid):
         tp = 0.5 * (ta + tb)
         fp = f(cid, tp)
         v1 = 0.5 * (fa + fb) * (tb - ta)
-        v2 = 0.5 * (fa + fp) * (tp - ta)
-        v3 = 0.5 * (fp + fb) * (tb - tp)
-        leaf = ((np.abs(v1 - v2 - v3) < prec) & (depth > 6)) | (depth > 25)
-        leaves.append(np.stack([cid, ta, tp, fp, v2, tb, fb, v3], 1)[leaf])
-        k = ~leaf
-        cid = np.concatenate([cid[k], cid[k]])
-        ta, tb, fa, fb = (np.concatenate([ta[k], tp[k]]), np.concatenate([tp[k], tb[k]]),
-                          np.concatenate([fa[k], fp[k]]), np.concatenate([fp[k], fb[k]]))
+        w2 = 0.5 * (fa + fp) * (tp - ta)
+        w3 = 0.5 * (fp + fb) * (tb - tp)
+        lf = (np.abs(v1 - w2 - w3) < prec) | (depth > 25)
+        leaves.append(np.stack([cid, ta, tp, fp, w2, tb, fb, w3], 1)[lf])
+        n = ~lf
+        cid = np.concatenate([cid[n], cid[n]])
+        ta, tb, fa, fb = (np.concatenate([ta[n], tp[n]]), np.concatenate([tp[n], tb[n]]),
+                          np.concatenate([fa[n], fp[n]]), np.concatenate([fp[n], fb[n]]))
         depth += 1
     lv = np.concatenate(leaves)
-    lv = lv[np.lexsort((lv[:, 1], lv[:, 0]))]
-    n_pts = 1 + 2 * np.bincount(lv[:, 0].astype(np.int64), minlength=m)
-    start = np.concatenate([[0], np.cumsum(n_pts)[:-1]])
-    first = np.zeros(int(n_pts.sum()), bool)
-    first[start] = True
-    t, fv, dp = (np.empty(len(first)) for _ in range(3))
-    t[first], fv[first], dp[first] = 0.0, f(np.arange(m), np.zeros(m)), 0.0
-    t[~first], fv[~first], dp[~first] = (lv[:, [c, c + 3]].ravel() for c in (2, 3, 4))
-    # running integral, summed left to right per curve as gmsh does (curves of equal point count at once)
-    p = np.empty_like(dp)
-    for n in np.unique(n_pts):
-        sel = start[n_pts == n]
-        idx = sel[:, None] + np.arange(n)
-        p[idx] = np.cumsum(dp[idx], axis=1)
-    return t, fv, p, start
+    return lv[np.lexsort((lv[:, 1], lv[:, 0]))]
 
 
 def _transfinite_nodes(a, b, n_el, lc_model, prec):
@@ -685,9 +720,11 @@ def _transfinite_nodes(a, b, n_el, lc_model, prec):
     m = len(a)
     if m == 0:
         return np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 2))
-    t, fv, p, start = _integrate_speed(a, b, np.ones(m), prec * lc_model)
+    g = len(_GRID)
+    speed = _line_speed(np.repeat(a, g, 0), np.repeat(b, g, 0), np.tile(_GRID, m)).reshape(m, g)
+    t, fv, p, start = _integrate_speed(a, b, speed, np.ones(m), prec * lc_model)
     end = np.append(start[1:], len(p)) - 1
-    t, fv, p, start = _integrate_speed(a, b, p[end], prec)
+    t, fv, p, start = _integrate_speed(a, b, speed, p[end], prec)
     end = np.append(start[1:], len(p)) - 1
     cnt = n_el - 1
     c = np.repeat(np.arange(m), cnt)
