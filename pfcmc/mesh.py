@@ -1046,7 +1046,8 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
     timings = {"time_gmsh_setup_s": t1 - t0, "time_gmsh_mesh_s": t2 - t1, "time_gmsh_1d_s": t1b - t1,
                "time_gmsh_read_s": t3 - t2, "cpu_gmsh_setup_s": c1 - c0, "cpu_gmsh_1d_s": c1b - c1,
                "cpu_gmsh_2d_s": c2 - c1b, "cpu_gmsh_read_s": c3 - c2,
-               # parts of the setup: geometry entities, sizes, size fields
+               # parts of the setup: geometry entities, sizes, size fields (1d: computing, writing and
+               # reading the curve mesh, or gmsh's transfinite settings and generate(1))
                "cpu_gmsh_entities_s": c_ent - c0, "cpu_gmsh_sizes_s": c_tf - c_ent, "cpu_gmsh_fields_s": c1 - c_tf}
     return coords, tri, face, timings
 
