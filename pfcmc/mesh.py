@@ -9,9 +9,9 @@ at every interface, without gmsh's slow OCC boolean fragment), meshes it with
 linear triangles under a size field, and keeps only the elements that link the
 fixed bottom edge to the loaded top edge through shared element edges. The 1D
 mesh (a uniform division of every segment) is computed here with gmsh's own
-arithmetic and read by gmsh from one file (:func:`mesh_graph`), which gives
-the same mesh as gmsh meshing each transfinite curve, for 2 s less CPU on a
-full window.
+arithmetic and read by gmsh from one file (:func:`mesh_graph`): the same mesh
+as gmsh meshing each transfinite curve, bit for bit, with the 1D step at 1.0
+instead of 2.1 s CPU on a full window at the standard preset.
 
 The geometry is a function of the packing and the physical parameters
 (film, closing, film_margin, snap, min_face_area) only: element sizes enter
@@ -596,10 +596,12 @@ def merge_pieces(g, size, cls):
 # gmsh 4.15 meshes a transfinite geo Line (src/mesh/meshGEdge.cpp, meshGEdgeProcessing and
 # meshGEdge::operator()) by integrating its speed twice with RecursiveIntegration (length, then
 # F_Transfinite) on at least 64 bisection intervals each, every speed a finite difference of
-# InterpolateCurve (src/geo/GeoInterpolation.cpp): ~260 curve evaluations per curve, ~25 us each
-# on this host, 2.2 s of the full window's 75k curves. The functions below do the same floating
-# point operations on all curves at once (tests/test_mesh_gmsh_input.py checks bit equality with
-# gmsh's own 1D mesh), and the nodes are handed to gmsh in one MSH file.
+# InterpolateCurve (src/geo/GeoInterpolation.cpp): ~260 curve evaluations, ~25 us per curve on
+# this host, 1.9 s of generate(1)'s 2.1 s on the full window's 75k curves (gmsh's own "Meshing
+# 1D" timer; no option shortens it: the minimum depth is fixed, and the precision only matters
+# beyond it). The functions below do the same floating point operations on all curves at once
+# (tests/test_mesh_gmsh_input.py checks bit equality with gmsh's own 1D mesh), and the nodes are
+# handed to gmsh in one MSH file.
 
 #: MSH 4.1 element type ids
 _MSH_LINE, _MSH_POINT = 1, 15
@@ -638,8 +640,8 @@ def _integrate_speed(a, b, speed, scale, prec):
     integral. Every curve is therefore bisected into the 64 intervals of depth 7 (exact dyadic
     midpoints: the points ``_GRID``, where ``speed`` (m, 129) gives the speeds); the intervals
     failing the error test there are bisected further, breadth first on all curves. Returns
-    flat ``(t, f, p)`` arrays, each curve's points contiguous from ``start[i]`` (t = 0, p = 0
-    first), and ``start``.
+    flat ``(t, p)`` arrays (parameter, running integral), each curve's points contiguous from
+    ``start[i]`` (t = 0, p = 0 first), and ``start``.
     """
     m = len(a)
     F = speed / scale[:, None]
@@ -654,22 +656,22 @@ def _integrate_speed(a, b, speed, scale, prec):
         lv = _deep_leaves(a, b, scale, prec, deep, leaf[deep], F[deep], v2[deep], v3[deep])
         n_pts[deep] = 1 + 2 * np.bincount(lv[:, 0].astype(np.int64), minlength=m)[deep]
     start = np.concatenate([[0], np.cumsum(n_pts)[:-1]])
-    t, fv, dp = (np.empty(int(n_pts.sum())) for _ in range(3))
+    t, dp = np.empty(int(n_pts.sum())), np.empty(int(n_pts.sum()))
     rows = start[grid][:, None] + np.arange(len(_GRID))
-    t[rows], fv[rows] = _GRID, F[grid]
+    t[rows] = _GRID
     dp[rows[:, 0]] = 0.0
     dp[rows[:, 1::2]], dp[rows[:, 2::2]] = v2[grid], v3[grid]
     if len(deep):
         first = start[deep]
-        t[first], fv[first], dp[first] = 0.0, F[deep, 0], 0.0
+        t[first], dp[first] = 0.0, 0.0
         rest = np.concatenate([np.arange(s + 1, s + n) for s, n in zip(first, n_pts[deep])])
-        t[rest], fv[rest], dp[rest] = (lv[:, [c, c + 3]].ravel() for c in (2, 3, 4))
+        t[rest], dp[rest] = (lv[:, [c, c + 3]].ravel() for c in (2, 4))
     # running integral, summed left to right per curve as gmsh does (curves of equal point count at once)
     p = np.empty_like(dp)
     for n in np.unique(n_pts):
         idx = start[n_pts == n][:, None] + np.arange(n)
         p[idx] = np.cumsum(dp[idx], axis=1)
-    return t, fv, p, start
+    return t, p, start
 
 
 def _deep_leaves(a, b, scale, prec, deep, leaf, F, v2, v3):
@@ -709,7 +711,7 @@ def _deep_leaves(a, b, scale, prec, deep, leaf, F, v2, v3):
 
 
 def _transfinite_nodes(a, b, n_el, lc_model, prec):
-    """Interior nodes of the uniform transfinite 1D mesh of each Line a -> b (n_el >= 2 elements), as gmsh places them.
+    """Interior nodes of the uniform transfinite 1D mesh of each Line a -> b, as gmsh places them (n_el >= 2).
 
     gmsh integrates the length (precision ``prec * lc_model``: its Mesh.LcIntegrationPrecision
     times the model's bounding-box diagonal) and then F_Transfinite = speed / length (precision
@@ -722,9 +724,9 @@ def _transfinite_nodes(a, b, n_el, lc_model, prec):
         return np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 2))
     g = len(_GRID)
     speed = _line_speed(np.repeat(a, g, 0), np.repeat(b, g, 0), np.tile(_GRID, m)).reshape(m, g)
-    t, fv, p, start = _integrate_speed(a, b, speed, np.ones(m), prec * lc_model)
+    t, p, start = _integrate_speed(a, b, speed, np.ones(m), prec * lc_model)
     end = np.append(start[1:], len(p)) - 1
-    t, fv, p, start = _integrate_speed(a, b, speed, p[end], prec)
+    t, p, start = _integrate_speed(a, b, speed, p[end], prec)
     end = np.append(start[1:], len(p)) - 1
     cnt = n_el - 1
     c = np.repeat(np.arange(m), cnt)
@@ -783,8 +785,9 @@ def _write_curve_mesh(path, point_tags, point_xy, curve_tags, ends, n_el, inner_
     xyzu = np.zeros((n1, 4))
     xyzu[:, :2], xyzu[:, 3] = inner_xy, inner_u
     has = cnt > 0
+    nh = int(has.sum())
     head_n = np.concatenate([np.stack([np.zeros(n0, i8), point_tags, np.zeros(n0, i8), np.ones(n0, i8)], 1),
-                             np.stack([np.ones(has.sum(), i8), curve_tags[has], np.ones(has.sum(), i8), cnt[has]], 1)])
+                             np.stack([np.ones(nh, i8), curve_tags[has], np.ones(nh, i8), cnt[has]], 1)])
     ones, per_curve = np.ones(n0, i8), cnt[has]
     nodes = _msh_blocks(head_n, [(np.concatenate([node0, np.arange(n0 + 1, n0 + n1 + 1, dtype=u8)]),
                                   np.concatenate([ones, per_curve])),
@@ -915,7 +918,11 @@ def _curve_mesh_import(gmsh, graph, used_pts, seg, curve_tags, n_el):
     (Mesh.MeshOnlyVisible: the fields are updated, no curve is meshed), the point nodes it made
     are cleared and the file supplies all 0D and 1D nodes; MeshOnlyVisible stays on so that
     generate(2) sees the hidden curves as meshed and meshes the surfaces only, with the fields as
-    updated (they are not updated again while their options do not change).
+    updated (they are not updated again while their options do not change). The file has no
+    node sizes (gmsh's MEdgeVertex lc): the 2D mesher reads them only to size the midpoint of a
+    boundary edge it could not recover (remeshUnrecoveredEdges, src/mesh/meshGFace.cpp), and
+    takes the field's size there instead; the meshes of tests/test_mesh_gmsh_input.py are
+    identical to gmsh's own.
     """
     pts = graph.points
     multi = n_el > 1
@@ -974,7 +981,8 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
 
     ``curve_mesh``: how the 1D mesh (our own uniform division of each segment, see the module
     doc) reaches gmsh: "import" computes gmsh's transfinite nodes here and gmsh reads them from
-    one file (:func:`_curve_mesh_import`: the same mesh, 2 s less CPU on the full window);
+    one file (:func:`_curve_mesh_import`: the same mesh, 1D 1.0 instead of 2.1 s CPU on the
+    full window at the standard preset, the transfinite settings' 0.2 s gone);
     "gmsh" lets gmsh mesh the transfinite curves itself; "auto" imports unless ``params.neck``
     is set (the curves near a neck are then graded by gmsh from the field).
 

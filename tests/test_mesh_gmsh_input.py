@@ -85,7 +85,7 @@ def assert_same_mesh(graph, params):
 def test_fidelity_window_identical_to_gmsh_1d():
     params = MeshParams()
     g = _graph(deposit_pile(0, window=(30.0, 45.0)), params)
-    pts, tri, face, _ = assert_same_mesh(g, params)
+    pts = assert_same_mesh(g, params)[0]
     # the window has curves of several elements, so the computed nodes were used
     assert len(pts) > len(np.unique(g.segments)) + 1000
 
