@@ -593,7 +593,7 @@ def merge_pieces(g, size, cls):
 
 # ---------------------------------------------------------------- 1D mesh as gmsh computes it
 #
-# gmsh 4.15 meshes a transfinite geo Line (src/mesh/meshGEdge.cpp, meshGEdgeProcessing and
+# gmsh (4.11-4.15, read in their sources) meshes a transfinite geo Line (src/mesh/meshGEdge.cpp, meshGEdgeProcessing and
 # meshGEdge::operator()) by integrating its speed twice with RecursiveIntegration (length, then
 # F_Transfinite) on at least 64 bisection intervals each, every speed a finite difference of
 # InterpolateCurve (src/geo/GeoInterpolation.cpp): ~260 curve evaluations, ~25 us per curve on
@@ -612,38 +612,47 @@ def _line_points(a, b, u):
     return a + u[:, None] * (b - a)
 
 
-def _line_speed(a, b, u):
+def _line_speed(a, b, u, reciprocal=True):
     """|firstDer(u)| of the geo Line a -> b as gmsh computes it.
 
     InterpolateCurve's derivative of a Line is a central difference with step 1e-5 (one-sided
     within 1e-5 of an end), so the speed is the segment length up to the rounding of the
     coordinates over 2e-5, ~1e-9 mm at 100 mm from the origin: that noise is why gmsh's
     transfinite nodes are not at exact fractions of the segment (up to 6e-10 of it apart on the
-    full window).
+    full window). gmsh >= 4.14 multiplies the difference by the reciprocal of the step
+    (``reciprocal``), earlier versions divide by it: the roundings differ.
     """
     eps = 1e-5
     e1 = np.where(u < eps, 0.0, eps)
     e2 = np.where(u > 1 - eps, 0.0, eps)
-    d = (_line_points(a, b, u + e2) - _line_points(a, b, u - e1)) * (1.0 / (e1 + e2))[:, None]
+    diff = _line_points(a, b, u + e2) - _line_points(a, b, u - e1)
+    d = diff * (1.0 / (e1 + e2))[:, None] if reciprocal else diff / (e1 + e2)[:, None]
     return np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + 0.0)
+
+
+def _speed_by_reciprocal(version: str) -> bool:
+    """Whether gmsh ``version`` (e.g. "4.15.2") computes a Line's speed with the reciprocal step (>= 4.14)."""
+    major, minor = (int(x) for x in version.split(".")[:2])
+    return (major, minor) >= (4, 14)
 
 
 #: RecursiveIntegration never stops above depth 7: its first 64 intervals are fixed
 _GRID = np.arange(129) / 128.0
 
 
-def _integrate_speed(a, b, speed, scale, prec):
-    """gmsh's Integration(f) over u in [0, 1] for every Line a -> b, f = speed / scale.
+def _integrate_speed(speed, speed_at, scale, prec):
+    """gmsh's Integration(f) over u in [0, 1] for each of m Lines, f = speed / scale.
 
     RecursiveIntegration bisects an interval until its trapezoid error is below ``prec`` at a
     depth above 6, or beyond depth 25, and lists the points left to right with the running
     integral. Every curve is therefore bisected into the 64 intervals of depth 7 (exact dyadic
     midpoints: the points ``_GRID``, where ``speed`` (m, 129) gives the speeds); the intervals
-    failing the error test there are bisected further, breadth first on all curves. Returns
+    failing the error test there are bisected further, breadth first on all curves, with the
+    speeds ``speed_at(curve ids, u)``. Returns
     flat ``(t, p)`` arrays (parameter, running integral), each curve's points contiguous from
     ``start[i]`` (t = 0, p = 0 first), and ``start``.
     """
-    m = len(a)
+    m = len(speed)
     F = speed / scale[:, None]
     fa, fp, fb = F[:, :-1:2], F[:, 1::2], F[:, 2::2]
     ta, tp, tb = _GRID[:-1:2], _GRID[1::2], _GRID[2::2]
@@ -653,7 +662,7 @@ def _integrate_speed(a, b, speed, scale, prec):
     n_pts = np.full(m, len(_GRID))
     deep = np.flatnonzero(~grid)
     if len(deep):
-        lv = _deep_leaves(a, b, scale, prec, deep, leaf[deep], F[deep], v2[deep], v3[deep])
+        lv = _deep_leaves(speed_at, scale, prec, deep, leaf[deep], F[deep], v2[deep], v3[deep])
         n_pts[deep] = 1 + 2 * np.bincount(lv[:, 0].astype(np.int64), minlength=m)[deep]
     start = np.concatenate([[0], np.cumsum(n_pts)[:-1]])
     t, dp = np.empty(int(n_pts.sum())), np.empty(int(n_pts.sum()))
@@ -674,14 +683,14 @@ def _integrate_speed(a, b, speed, scale, prec):
     return t, p, start
 
 
-def _deep_leaves(a, b, scale, prec, deep, leaf, F, v2, v3):
+def _deep_leaves(speed_at, scale, prec, deep, leaf, F, v2, v3):
     """Leaf intervals of the curves ``deep`` (some depth-7 interval fails the error test).
 
     Rows (curve, ta, tp, f(tp), integral over [ta, tp], tb, f(tb), integral over [tp, tb]),
     sorted by curve then ta: gmsh's list order.
     """
     def f(cid, u):
-        return _line_speed(a[cid], b[cid], u) / scale[cid]
+        return speed_at(cid, u) / scale[cid]
 
     cid = np.repeat(deep, leaf.shape[1])
     ta, tp, tb = np.tile(_GRID[:-1:2], len(deep)), np.tile(_GRID[1::2], len(deep)), np.tile(_GRID[2::2], len(deep))
@@ -710,23 +719,27 @@ def _deep_leaves(a, b, scale, prec, deep, leaf, F, v2, v3):
     return lv[np.lexsort((lv[:, 1], lv[:, 0]))]
 
 
-def _transfinite_nodes(a, b, n_el, lc_model, prec):
+def _transfinite_nodes(a, b, n_el, lc_model, prec, reciprocal=True):
     """Interior nodes of the uniform transfinite 1D mesh of each Line a -> b, as gmsh places them (n_el >= 2).
 
     gmsh integrates the length (precision ``prec * lc_model``: its Mesh.LcIntegrationPrecision
     times the model's bounding-box diagonal) and then F_Transfinite = speed / length (precision
     ``prec``); node j sits where the second integral reaches j / n_el of its total, linearly
-    interpolated between the listed points. Returns ``(curve index, parameter, xy)``, ordered by
-    curve then along it.
+    interpolated between the listed points. ``reciprocal``: see :func:`_line_speed`. Returns
+    ``(curve index, parameter, xy)``, ordered by curve then along it.
     """
     m = len(a)
     if m == 0:
         return np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 2))
     g = len(_GRID)
-    speed = _line_speed(np.repeat(a, g, 0), np.repeat(b, g, 0), np.tile(_GRID, m)).reshape(m, g)
-    t, p, start = _integrate_speed(a, b, speed, np.ones(m), prec * lc_model)
+    speed = _line_speed(np.repeat(a, g, 0), np.repeat(b, g, 0), np.tile(_GRID, m), reciprocal).reshape(m, g)
+
+    def speed_at(cid, u):
+        return _line_speed(a[cid], b[cid], u, reciprocal)
+
+    t, p, start = _integrate_speed(speed, speed_at, np.ones(m), prec * lc_model)
     end = np.append(start[1:], len(p)) - 1
-    t, p, start = _integrate_speed(a, b, speed, p[end], prec)
+    t, p, start = _integrate_speed(speed, speed_at, p[end], prec)
     end = np.append(start[1:], len(p)) - 1
     cnt = n_el - 1
     c = np.repeat(np.arange(m), cnt)
@@ -929,7 +942,8 @@ def _curve_mesh_import(gmsh, graph, used_pts, seg, curve_tags, n_el):
     box = pts[used_pts]
     lc_model = float(np.linalg.norm(box.max(0) - box.min(0)))  # gmsh's CTX lc: the model's bounding-box diagonal
     prec = gmsh.option.getNumber("Mesh.LcIntegrationPrecision")
-    c, u, xy = _transfinite_nodes(pts[seg[multi, 0]], pts[seg[multi, 1]], n_el[multi], lc_model, prec)
+    c, u, xy = _transfinite_nodes(pts[seg[multi, 0]], pts[seg[multi, 1]], n_el[multi], lc_model, prec,
+                                  _speed_by_reciprocal(gmsh.__version__))
     ends = np.searchsorted(used_pts, seg)
     gmsh.model.setVisibility([(1, t) for t in curve_tags.tolist()], 0)
     gmsh.option.setNumber("Mesh.MeshOnlyVisible", 1)

@@ -20,7 +20,8 @@ import numpy as np
 import pytest
 
 from pfcmc.errors import ConfigError
-from pfcmc.mesh import MeshParams, _transfinite_nodes, gmsh_session, mesh_graph, split_for_sizes
+from pfcmc.mesh import (MeshParams, _speed_by_reciprocal, _transfinite_nodes, gmsh_session, mesh_graph,
+                        split_for_sizes)
 from pfcmc.meshgeom import build_geometry, connected_faces, face_segments, subgraph
 from test_mesh import FAST, grid
 from test_mesh_geometry_identity import deposit_pile
@@ -39,11 +40,12 @@ def _gmsh_lines(a, b, n_el):
             gmsh.model.mesh.setTransfiniteCurve(i + 1, n + 1)
         gmsh.model.mesh.generate(1)
         prec = gmsh.option.getNumber("Mesh.LcIntegrationPrecision")
+        reciprocal = _speed_by_reciprocal(gmsh.__version__)
         out = [gmsh.model.mesh.getNodes(1, i + 1, returnParametricCoord=True) for i in range(len(a))]
     c = np.concatenate([np.full(len(o[0]), i) for i, o in enumerate(out)])
     u = np.concatenate([o[2] for o in out])
     xy = np.concatenate([o[1].reshape(-1, 3)[:, :2] for o in out])
-    return c, u, xy, prec
+    return c, u, xy, prec, reciprocal
 
 
 def test_transfinite_nodes_equal_gmsh_bit_for_bit():
@@ -54,10 +56,10 @@ def test_transfinite_nodes_equal_gmsh_bit_for_bit():
     ang = rng.uniform(0, 2 * np.pi, m)
     b = a + length[:, None] * np.stack([np.cos(ang), np.sin(ang)], 1)
     n_el = rng.integers(2, 13, m)
-    c, u, xy, prec = _gmsh_lines(a, b, n_el)
+    c, u, xy, prec, reciprocal = _gmsh_lines(a, b, n_el)
     box = np.vstack([a, b])
     lc_model = float(np.linalg.norm(box.max(0) - box.min(0)))
-    c2, u2, xy2 = _transfinite_nodes(a, b, n_el, lc_model, prec)
+    c2, u2, xy2 = _transfinite_nodes(a, b, n_el, lc_model, prec, reciprocal)
     assert np.array_equal(c, c2)
     assert np.array_equal(u, u2)
     assert np.array_equal(xy, xy2)
@@ -65,6 +67,10 @@ def test_transfinite_nodes_equal_gmsh_bit_for_bit():
     exact = np.concatenate([np.arange(1, n) / n for n in n_el])
     assert np.mean(u != exact) > 0.5
     assert all(len(x) == 0 for x in _transfinite_nodes(a[:0], b[:0], n_el[:0], lc_model, prec))
+    # the other rounding of the speed (the other gmsh versions') gives other nodes
+    assert not np.array_equal(u, _transfinite_nodes(a, b, n_el, lc_model, prec, not reciprocal)[1])
+    assert [_speed_by_reciprocal(v) for v in ("4.11.1", "4.13.1", "4.14.0", "4.15.2", "5.0.0")] == [
+        False, False, True, True, True]
 
 
 def _graph(packing, params):
