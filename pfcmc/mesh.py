@@ -593,15 +593,16 @@ def merge_pieces(g, size, cls):
 
 # ---------------------------------------------------------------- 1D mesh as gmsh computes it
 #
-# gmsh (4.11-4.15, read in their sources) meshes a transfinite geo Line (src/mesh/meshGEdge.cpp, meshGEdgeProcessing and
-# meshGEdge::operator()) by integrating its speed twice with RecursiveIntegration (length, then
-# F_Transfinite) on at least 64 bisection intervals each, every speed a finite difference of
-# InterpolateCurve (src/geo/GeoInterpolation.cpp): ~260 curve evaluations, ~25 us per curve on
-# this host, 1.9 s of generate(1)'s 2.1 s on the full window's 75k curves (gmsh's own "Meshing
-# 1D" timer; no option shortens it: the minimum depth is fixed, and the precision only matters
-# beyond it). The functions below do the same floating point operations on all curves at once
-# (tests/test_mesh_gmsh_input.py checks bit equality with gmsh's own 1D mesh), and the nodes are
-# handed to gmsh in one MSH file.
+# gmsh (4.11-4.15, read in their sources) meshes a transfinite geo Line (src/mesh/meshGEdge.cpp,
+# meshGEdgeProcessing and meshGEdge::operator()) by integrating its speed twice with
+# RecursiveIntegration (length, then F_Transfinite) on at least 64 bisection intervals each,
+# every speed a finite difference of InterpolateCurve (src/geo/GeoInterpolation.cpp): ~260
+# curve evaluations, ~25 us per curve on this host, 1.9 s of generate(1)'s 2.1 s on the full
+# window's 75k curves (gmsh's own "Meshing 1D" timer; no option shortens it: the minimum depth
+# is fixed, and the precision only matters beyond it). The functions below do the same floating
+# point operations on all curves at once (tests/test_mesh_gmsh_input.py checks bit equality
+# with gmsh's own 1D mesh, with gmsh 4.15.2 and 4.13.1), and the nodes are handed to gmsh in
+# one MSH file.
 
 #: MSH 4.1 element type ids
 _MSH_LINE, _MSH_POINT = 1, 15
