@@ -637,6 +637,19 @@ def _speed_by_reciprocal(version: str) -> bool:
     return (major, minor) >= (4, 14)
 
 
+#: gmsh versions whose transfinite arithmetic :func:`_transfinite_nodes` reproduces (read in their
+#: sources and checked bit for bit by tests/test_mesh_gmsh_input.py with 4.13 and 4.15); "auto"
+#: lets any other version mesh the curves itself (the same mesh, slower) rather than trust an
+#: emulation nobody has checked against it
+IMPORT_VERIFIED = ((4, 11), (4, 15))
+
+
+def import_verified(version: str) -> bool:
+    """Whether the curve-mesh import route is verified for gmsh ``version`` (:data:`IMPORT_VERIFIED`)."""
+    major, minor = (int(x) for x in version.split(".")[:2])
+    return IMPORT_VERIFIED[0] <= (major, minor) <= IMPORT_VERIFIED[1]
+
+
 #: RecursiveIntegration never stops above depth 7: its first 64 intervals are fixed
 _GRID = np.arange(129) / 128.0
 
@@ -999,7 +1012,8 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
     one file (:func:`_curve_mesh_import`: the same mesh, 1D 1.0 instead of 2.1 s CPU on the
     full window at the standard preset, the transfinite settings' 0.2 s gone);
     "gmsh" lets gmsh mesh the transfinite curves itself; "auto" imports unless ``params.neck``
-    is set (the curves near a neck are then graded by gmsh from the field).
+    is set (the curves near a neck are then graded by gmsh from the field) or the installed
+    gmsh is not one of :data:`IMPORT_VERIFIED`.
 
     Returns ``(points (window-local), triangles, face index per triangle, timings)``.
     """
@@ -1008,6 +1022,12 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
     h_neck = params.neck * params.h_bridge if params.neck is not None else None
     if curve_mesh == "import" and h_neck is not None:
         raise ConfigError("mesh_graph.curve_mesh", curve_mesh, "'auto' or 'gmsh' with mesh.neck set")
+    if curve_mesh == "auto":
+        import gmsh as _gmsh
+
+        if not import_verified(_gmsh.__version__):
+            log.info("gmsh %s: curve-mesh import not verified for it, gmsh meshes the curves", _gmsh.__version__)
+            curve_mesh = "gmsh"
     refs = face_segments(graph)
     used_seg = np.unique(np.concatenate([np.abs(np.asarray(r)) - 1 for rr in refs for r in rr]))
     used_pts = np.unique(graph.segments[used_seg])

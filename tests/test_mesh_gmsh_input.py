@@ -20,11 +20,22 @@ import numpy as np
 import pytest
 
 from pfcmc.errors import ConfigError
-from pfcmc.mesh import (MeshParams, _speed_by_reciprocal, _transfinite_nodes, gmsh_session, mesh_graph,
-                        split_for_sizes)
+import gmsh as _gmsh
+
+from pfcmc.mesh import (MeshParams, _speed_by_reciprocal, _transfinite_nodes, gmsh_session, import_verified,
+                        mesh_graph, split_for_sizes)
 from pfcmc.meshgeom import build_geometry, connected_faces, face_segments, subgraph
 from test_mesh import FAST, grid
 from test_mesh_geometry_identity import deposit_pile
+
+# the import route is used only for the gmsh versions whose arithmetic was checked
+pytestmark = pytest.mark.skipif(not import_verified(_gmsh.__version__),
+                                reason=f"gmsh {_gmsh.__version__}: curve-mesh import not verified, not used")
+
+
+def test_import_route_only_for_verified_versions():
+    assert import_verified("4.15.2") and import_verified("4.11.0") and import_verified("4.13.1")
+    assert not import_verified("4.16.0") and not import_verified("4.10.5") and not import_verified("5.0.0")
 
 
 def _gmsh_lines(a, b, n_el):
