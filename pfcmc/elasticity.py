@@ -17,12 +17,14 @@ The global DOFs follow scikit-fem's numbering for ``ElementVector(ElementTriP1
 / ElementTriP2)`` on ``MeshTri(p, t, sort_t=False)`` (vertex DOFs node-
 interleaved ``2 k + c``, then edge DOFs ``2 (n_vertices + facet) + c``), so the
 matrices are interchangeable with scikit-fem's own assembly, which
-tests/test_elasticity.py checks entry by entry, and scikit-fem's bases still
-serve the load vector and the stress fields. Measured on the full 100 x 150 mm
-window at ``standard`` (255k P2 elements): 7.5 s CPU for the previous
-scikit-fem quadrature assembly (basis 1.8 s, einsum 1 s, two sparse
-conversions, DOF elimination by fancy indexing 1.3 s), against 3.4-4.8 s
-for this one with upper triangles only (results/bench_sweep.md, two runs).
+tests/test_elasticity.py checks entry by entry. The element matrix is linear
+in the 16 products ``|det J| Jinv[c, a] Jinv[d, b]``, so all element matrices
+of one material are one ``(ne, 16) @ (16, m^2)`` product
+(:func:`element_matrices`). Measured on the full 100 x 150 mm window: the
+scikit-fem quadrature assembly of P2 took 7.5 s CPU (255k elements; basis
+1.8 s, einsum 1 s, two sparse conversions, DOF elimination by fancy indexing
+1.3 s); this one 2.5 s for 295k P2 elements and 2.4 s for the 169k P3
+elements of ``standard`` (results/bench_sweep.md), upper triangles only.
 
 P3 (cubic, 10 nodes: vertices, two points per edge at 1/3 and 2/3, the
 centroid bubble ``27 L0 L1 L2``) is numbered by pfcmc, not scikit-fem (whose

@@ -1,6 +1,8 @@
 # Mesh-stage benchmark: wall/CPU time (CPU per part: geometry, gmsh setup +
 # 1D, gmsh 2D, post-processing), elements and quality per 100 x 150 mm sample,
-# and for the presets the P2 solve of the full window (DOFs, solve s, memory).
+# and for the presets the solve of the full window at their order (DOFs, solve s,
+# memory). Earlier tables (git history of results/bench_mesh.md) hold the P2-era
+# comparisons of gmsh algorithms and sizings.
 # Samples: a deposited window (pfcmc.deposit.make_packing, default generator,
 # friction 0.4; deposition time not counted) and a synthetic Voronoi stone
 # skeleton (pfcmc.bench.mesh.voronoi_packing): ~330 stones after 15 % voids,
@@ -21,24 +23,16 @@ backend: auto          # PARDISO where the mkl package is installed, else SuperL
 cache: results/bench_fidelity/cache
 # min_angle gate off in every case: the smallest angle is measured, not refused
 cases:
-  # before: the previous standard sizes and bridge rule, no window-edge snap
-  - {label: "previous standard (midpoint gap, no edge snap)", h_bridge: 0.028, h_mortar: 0.18, h_stone: 2.8,
-     bridge_gap: midpoint, edge_snap: 0.0, min_angle: 0.0}
-  # pfcmc.presets (draft, standard: growth 1; reference: growth 0.5; all gmsh Delaunay (5) without smoothing)
-  - {label: "draft", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 1.0, algorithm: 5, smoothing: 0,
-     min_angle: 0.0, sources: [deposit], solve: true}
-  - {label: "standard", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, algorithm: 5, smoothing: 0,
-     min_angle: 0.0, solve: true}
-  # the gmsh settings before: Frontal-Delaunay (6) with one smoothing pass; Delaunay (5) with one pass
-  - {label: "standard sizes, Frontal-Delaunay (6), smoothing 1", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0,
-     grading: 1.0, min_angle: 0.0}
-  - {label: "standard sizes, Delaunay (5), smoothing 1", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0,
-     algorithm: 5, min_angle: 0.0, sources: [deposit]}
-  # proposed lean standard (bench_fidelity: +1.5 % at 0.72x the standard DOFs)
-  - {label: "lean standard", h_bridge: 0.08, h_mortar: 0.25, h_stone: 4.0, grading: 2.0, bridge_grading: 0.5,
-     h_free: 1.0, min_angle: 0.0, sources: [deposit], solve: true}
-  - {label: "lean standard, Delaunay (5), no smoothing", h_bridge: 0.08, h_mortar: 0.25, h_stone: 4.0, grading: 2.0,
-     bridge_grading: 0.5, h_free: 1.0, algorithm: 5, smoothing: 0, min_angle: 0.0, sources: [deposit]}
-  - {label: "standard + film_margin 0.5", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0,
-     film_margin: 0.5, min_angle: 0.0, sources: [deposit]}
-  - {label: "reference", algorithm: 5, smoothing: 0, h_bridge: 0.02, h_mortar: 0.125, h_stone: 2.0, min_angle: 0.0, sources: [deposit]}
+  # pfcmc.presets (P3; gmsh Delaunay (5) without smoothing)
+  - {label: "draft", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 2.0, h_free: 1.0, algorithm: 5,
+     smoothing: 0, min_angle: 0.0, sources: [deposit], solve: true}
+  - {label: "standard", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 2.0, bridge_grading: 1.0,
+     algorithm: 5, smoothing: 0, min_angle: 0.0, solve: true}
+  - {label: "reference", h_bridge: 0.02, h_mortar: 0.125, h_stone: 2.0, algorithm: 5, smoothing: 0, min_angle: 0.0,
+     sources: [deposit]}
+  # the P2 standard used until P3 (0.04 / 0.25 / 4 mm, growth 1), solved at P2
+  - {label: "P2 standard (until P3)", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, algorithm: 5,
+     smoothing: 0, min_angle: 0.0, sources: [deposit], solve: true, order: 2}
+  # standard + mortar only within 1 mm of the bridges and loaded edges
+  - {label: "standard + film_margin 1.0", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 2.0,
+     bridge_grading: 1.0, algorithm: 5, smoothing: 0, film_margin: 1.0, min_angle: 0.0, sources: [deposit]}

@@ -6,10 +6,11 @@ row per (case, sample): geometry and gmsh times (wall s, and CPU s per part:
 geometry, gmsh setup + 1D, gmsh 2D, post-processing), elements, nodes,
 smallest angle (degree), phase areas (mm^2), dropped stones and peak memory
 (MiB). A case may carry a ``label``, ``sources`` (the subset of the
-config's sources it runs on) and ``solve: true`` (then, on deposited
-samples only, also the P2 solve
+config's sources it runs on), ``solve: true`` (then, on deposited
+samples only, also the solve
 of ``frequencies`` in a fresh process, backend ``config["backend"]``,
-default "auto": ndof, solve_3f_s wall, solve_peak_MiB, E_10Hz_MPa); none of
+default "auto": ndof, solve_3f_s wall, solve_peak_MiB, E_10Hz_MPa) and
+``order`` (element order of that solve, default 3 as the presets); none of
 them is a MeshParams field.
 
 Samples come from the deposition stage (``deposit`` in ``sources``:
@@ -96,13 +97,13 @@ def _samples(cfg: dict):
 
 
 def _solve_columns(m, case: dict, config: dict, freqs) -> dict:
-    """P2 DOFs, solve wall s (all frequencies) and peak MiB of a case with ``solve: true`` (NaN otherwise)."""
+    """DOFs, solve wall s (all frequencies) and peak MiB of a case with ``solve: true`` (NaN otherwise)."""
     if not case.get("solve"):
         return {"ndof": np.nan, "solve_3f_s": np.nan, "solve_peak_MiB": np.nan, "E_10Hz_MPa": np.nan}
     from ..fem import FemParams  # noqa: PLC0415
     from .fem import isolated_solve  # noqa: PLC0415
 
-    fp = FemParams(order=2, backend=config.get("backend", "auto"))
+    fp = FemParams(order=int(case.get("order", 3)), backend=config.get("backend", "auto"))
     r = isolated_solve(m, fp, freqs)
     e10 = r["E_abs"][freqs.index(10.0)] if 10.0 in freqs else np.nan
     return {"ndof": r["ndof"], "solve_3f_s": r["wall_s"], "solve_peak_MiB": r["peak_MiB"], "E_10Hz_MPa": e10}
@@ -115,7 +116,7 @@ def run(config: dict) -> pd.DataFrame:
     rows = []
     packs = _samples(config)
     freqs = [float(f) for f in config.get("frequencies", [4.0, 10.0, 16.0])]
-    meta = ("label", "sources", "solve")
+    meta = ("label", "sources", "solve", "order")
     for ci, case in enumerate(cases):
         params = MeshParams(**{k: v for k, v in case.items() if k not in meta})
         for si, (src, p) in enumerate(packs):
