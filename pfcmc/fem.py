@@ -145,6 +145,13 @@ class FemParams:
         discretisation error of ``standard``; the true residual is still
         reported. None: accept on ``residual_tol`` instead (two more
         vectors on a full window).
+    sweep_output_tol : float or None
+        When no field is asked for (``solve(..., fields=False)``: only |E*|
+        and the phase angle are outputs), ``"sweep"`` accepts a group as soon
+        as the certified bound on the relative error of the compliance, hence
+        of |E*|, is at most this: the displacement field is then not computed
+        to ``sweep_energy_tol`` (simulate only what the study's outputs
+        need). None: always ``sweep_energy_tol``.
     residual_tol : float
         Largest accepted relative residual ``|K u - f| / |f|`` of the solve.
     edge_tol : float
@@ -165,6 +172,7 @@ class FemParams:
     sweep_basis: int = 40
     sweep_group_ratio: float = 4.0
     sweep_energy_tol: float | None = 1e-6
+    sweep_output_tol: float | None = 1e-9
     residual_tol: float = 1e-6
     edge_tol: float = 1e-7
 
@@ -195,9 +203,10 @@ class FemParams:
         if self.threads is not None and (isinstance(self.threads, bool) or not isinstance(self.threads, int)
                                          or self.threads < 1):
             raise ConfigError("fem.threads", self.threads, "an integer >= 1 or None")
-        if self.sweep_energy_tol is not None and not (isinstance(self.sweep_energy_tol, (int, float))
-                                                      and 0 < self.sweep_energy_tol < 1):
-            raise ConfigError("fem.sweep_energy_tol", self.sweep_energy_tol, "0 < value < 1, or None")
+        for name in ("sweep_energy_tol", "sweep_output_tol"):
+            v = getattr(self, name)
+            if v is not None and (isinstance(v, bool) or not (isinstance(v, (int, float)) and 0 < v < 1)):
+                raise ConfigError(f"fem.{name}", v, "0 < value < 1, or None")
         for name in ("rtol", "residual_tol", "edge_tol"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and 0 < v < 1):
@@ -629,7 +638,7 @@ def _factor(K, backend: str = "superlu", threads: int | None = None, upper: bool
     return factorize(K, backend, threads, upper)
 
 
-def solve_system(system: System, G: Sequence[complex], params: FemParams = FemParams()):
+def solve_system(system: System, G: Sequence[complex], params: FemParams = FemParams(), fields: bool = True):
     """Solve ``(Ka + G_k Km) u = f`` for each mortar shear modulus ``G_k`` [MPa].
 
     ``solver="direct"``: one complex factorisation per frequency by
@@ -648,7 +657,9 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     group of frequencies, reduced-basis projection, accepted on the certified
     energy-norm bound ``params.sweep_energy_tol`` or, when None, on the true
     residual ``params.residual_tol``; the true residual is reported either
-    way); the frequencies of a group that does not converge go the direct route.
+    way); with ``fields=False`` (only |E*| is wanted) also on the certified
+    compliance bound ``params.sweep_output_tol``; the frequencies of a group
+    that does not converge go the direct route.
 
     Returns ``(u_red (nf, ndof) complex, info dict)``.
     """
@@ -672,6 +683,7 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
         r = sweep(system.Ka_upper, system.Km_upper, system.f, G,
                   lambda K: _factor(K, backend, params.threads, upper=True), outputs=system.m, upper=True,
                   rtol=params.rtol, residual_tol=params.residual_tol, energy_tol=params.sweep_energy_tol,
+                  output_tol=None if fields else params.sweep_output_tol,
                   max_basis=params.sweep_basis,
                   group_ratio=params.sweep_group_ratio)
         out[r.converged] = r.u[r.converged]
@@ -679,7 +691,8 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
         t_fac = [g["factor_s"] for g in r.groups]
         t_sol = [time.perf_counter() - t0 - sum(t_fac)]
         extra = {"sweep_groups": [{k: g[k] for k in ("shift", "basis", "converged", "triangular_solves",
-                                                     "energy_bound") if k in g} for g in r.groups]}
+                                                     "energy_bound", "compliance_bound") if k in g}
+                                  for g in r.groups]}
         todo = np.flatnonzero(~r.converged)
         if len(todo):
             log.info("sweep not converged at %d of %d frequencies: direct solves", len(todo), len(G))
@@ -792,7 +805,7 @@ def solve(mesh: Mesh, frequencies: Sequence[float], params: FemParams = FemParam
     system = assemble(mesh, params, mortar, aggregate)
     timings["assemble_s"] = time.perf_counter() - t0
     t1 = time.perf_counter()
-    u, sinfo = solve_system(system, G, params)
+    u, sinfo = solve_system(system, G, params, fields=fields)
     timings["solve_s"] = time.perf_counter() - t1
     E = np.array([system.modulus(uk) for uk in u])
     if not np.all(np.isfinite(E)) or np.any(np.abs(E) <= 0):

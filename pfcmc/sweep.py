@@ -310,14 +310,18 @@ class _Basis:
 def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.ndarray | None = None,
                 upper: bool = False,
                 rtol: float = 1e-9, residual_tol: float = 1e-6, energy_tol: float | None = None,
-                max_basis: int = 40, shift: float | None = None):
+                output_tol: float | None = None, max_basis: int = 40, shift: float | None = None):
     """Reduced-basis solve of one group of moduli (see the module docstring).
 
     ``factorize(K0)`` returns an object with ``solve(b)`` and ``release()``
     (:func:`pfcmc.linsolve.factorize`). ``outputs`` (n,) is the functional
     whose convergence is watched (default ``f``). ``energy_tol``: None accepts
     on the true residual (``residual_tol``); a number accepts on the
-    certified energy-norm error bound instead (module docstring). Returns
+    certified energy-norm error bound instead (module docstring);
+    ``output_tol``: a number accepts on the certified bound of the relative
+    error of the compliance ``f^T u`` (when only the output is needed, not
+    the fields; with both set, the group is accepted as soon as either
+    holds). Returns
     ``(U (ng, n) complex, converged bool, residuals (ng,), info dict)``;
     ``U`` is zero unless converged.
     """
@@ -344,7 +348,8 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
             q = Y @ B.qr[:k]
             settled = q_prev is not None and np.all(np.abs(q - q_prev) <= rtol * np.abs(q))
             q_prev = q
-            if energy_tol is None and settled and k >= next_check:
+            bounded = energy_tol is not None or output_tol is not None
+            if not bounded and settled and k >= next_check:
                 res = B.residuals(Y, G)
                 checks += 1
                 if res.max() <= residual_tol:
@@ -355,14 +360,18 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
                 break
             v = B.orthonormalise(F.solve(B.last_m))
             solves += 1
-            if energy_tol is not None and v is not None and k >= next_check:
+            if bounded and v is not None and k >= next_check:
                 bounds = B.error_bounds(Y, G, c, v)
                 checks += 1
-                if bounds[0].max() <= energy_tol:
+                ok_e = energy_tol is not None and bounds[0].max() <= energy_tol
+                ok_o = output_tol is not None and bounds[1].max() <= output_tol
+                if ok_e or ok_o:
                     res = B.residuals(Y, G)  # reported: the true residual of the accepted solution
                     converged = True
                     break
-                next_check, last = _next_check(last, k, float(bounds[0].max()), energy_tol)
+                # skip ahead on the criterion that decides (the output one when it is set alone)
+                b, tol = (bounds[0], energy_tol) if energy_tol is not None else (bounds[1], output_tol)
+                next_check, last = _next_check(last, k, float(b.max()), tol)
         if not converged and B.k:  # invariant space or cap reached: final check on what we have
             Y = B.solutions(G)
             res = B.residuals(Y, G)
@@ -379,8 +388,8 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
 
 def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.ndarray | None = None,
           upper: bool = False,
-          rtol: float = 1e-9, residual_tol: float = 1e-6, energy_tol: float | None = None, max_basis: int = 40,
-          group_ratio: float = 4.0) -> SweepResult:
+          rtol: float = 1e-9, residual_tol: float = 1e-6, energy_tol: float | None = None,
+          output_tol: float | None = None, max_basis: int = 40, group_ratio: float = 4.0) -> SweepResult:
     """Solve ``(Ka + G_k Km) u_k = f`` for every ``G_k`` by reduced bases (module docstring).
 
     ``Ka``, ``Km``: real symmetric sparse, ``Ka + c Km`` positive definite for
@@ -388,7 +397,8 @@ def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.n
     matrices hold only their upper triangles (``factorize`` then receives the
     upper triangle of ``Ka + c Km``). ``energy_tol``: None accepts every
     group on its true residual (``residual_tol``), a number on the certified
-    energy-norm error bound (module docstring, "Error bounds").
+    energy-norm error bound (module docstring, "Error bounds"); ``output_tol``
+    likewise on the certified bound of the compliance (the output) alone.
     """
     G = np.asarray(G, dtype=complex)
     if G.ndim != 1 or len(G) == 0 or not np.all(np.isfinite(G)) or np.any(np.abs(G) == 0):
@@ -396,8 +406,9 @@ def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.n
     if not (isinstance(max_basis, (int, np.integer)) and max_basis >= 1):
         raise ConfigError("sweep.max_basis", max_basis, "an integer >= 1")
     tols = [("rtol", rtol), ("residual_tol", residual_tol)]
-    if energy_tol is not None:
-        tols.append(("energy_tol", energy_tol))
+    for name, v in (("energy_tol", energy_tol), ("output_tol", output_tol)):
+        if v is not None:
+            tols.append((name, v))
     for name, v in tols:
         if not (isinstance(v, (int, float)) and 0 < v < 1):
             raise ConfigError(f"sweep.{name}", v, "0 < value < 1")
@@ -408,7 +419,8 @@ def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.n
     groups = []
     for idx in frequency_groups(G, group_ratio):
         u, ok, r, info = sweep_group(Ka, Km, f, G[idx], factorize, outputs=outputs, upper=upper, rtol=rtol,
-                                     residual_tol=residual_tol, energy_tol=energy_tol, max_basis=max_basis)
+                                     residual_tol=residual_tol, energy_tol=energy_tol, output_tol=output_tol,
+                                     max_basis=max_basis)
         info["indices"] = idx.tolist()
         groups.append(info)
         if ok:

@@ -263,7 +263,7 @@ def test_unsupported_rollers_component_raises():
 
 
 def test_config_validation():
-    for kw in (dict(order=4), dict(order=0), dict(sweep_energy_tol=0.0), dict(sweep_energy_tol=1.5), dict(plane="axi"), dict(thickness=0.0), dict(support="pinned"), dict(solver="cg")):
+    for kw in (dict(order=4), dict(order=0), dict(sweep_energy_tol=0.0), dict(sweep_energy_tol=1.5), dict(sweep_output_tol=-1.0), dict(plane="axi"), dict(thickness=0.0), dict(support="pinned"), dict(solver="cg")):
         with pytest.raises(ConfigError):
             FemParams(**kw)
     with pytest.raises(ConfigError):

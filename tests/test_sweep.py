@@ -184,9 +184,15 @@ def test_fem_sweep_equals_direct(freqs):
     b = solve(m, freqs, FemParams(order=2, solver="sweep"))
     assert np.allclose(b.E_star, a.E_star, rtol=1e-8, atol=0)
     assert all(h == "sweep" for h in b.info["method"])
-    # accepted on the certified energy bound (default); on the residual when asked
-    assert max(max(g["energy_bound"]) for g in b.info["sweep_groups"]) <= FemParams().sweep_energy_tol
-    c = solve(m, freqs, FemParams(order=2, solver="sweep", sweep_energy_tol=None))
+    # only |E*| asked for: accepted on the certified compliance bound
+    assert max(max(g["compliance_bound"]) for g in b.info["sweep_groups"]) <= FemParams().sweep_output_tol
+    # fields asked for: on the certified energy bound, with at least as many vectors
+    e = solve(m, freqs, FemParams(order=2, solver="sweep"), fields=True)
+    assert np.allclose(e.E_star, a.E_star, rtol=1e-8, atol=0)
+    assert max(max(g["energy_bound"]) for g in e.info["sweep_groups"]) <= FemParams().sweep_energy_tol
+    assert sum(g["basis"] for g in b.info["sweep_groups"]) <= sum(g["basis"] for g in e.info["sweep_groups"])
+    # on the residual when asked
+    c = solve(m, freqs, FemParams(order=2, solver="sweep", sweep_energy_tol=None, sweep_output_tol=None))
     assert np.allclose(c.E_star, a.E_star, rtol=1e-8, atol=0)
     assert max(c.info["relative_residual"]) <= FemParams().residual_tol
 
