@@ -227,7 +227,7 @@ def _block_upper(U: sp.csr_matrix):
     rows = np.repeat(np.arange(n // 2), np.diff(B.indptr))
     if np.any(B.indices < rows) or not np.array_equal(B.indices[B.indptr[:-1]], np.arange(n // 2)):
         return None  # not an upper triangle with every diagonal block stored
-    data = np.array(B.data)
+    data = B.data  # this function's own conversion: mirrored in place
     first = B.indptr[:-1]  # diagonal block = first block of each block row
     data[first, 1, 0] = data[first, 0, 1]
     return B.indptr.astype(np.int32), B.indices.astype(np.int32), data
