@@ -55,16 +55,12 @@ def test_mechanical_floating_contains_the_topological_one(packing):
     """FEM layer on the same window: a stone with fewer than two contacts or
     outside the load-path clusters is bridged to nothing that carries load, so
     it carries (almost) no stress; stones the mesh dropped carry none."""
-    from dataclasses import fields, replace
-
     from pfcmc.fem import solve
     from pfcmc.mesh import mesh
     from pfcmc.metrics import mechanical_floating
     from pfcmc.presets import preset
 
-    mp, fp = preset("draft")
-    if "min_angle" in {f.name for f in fields(mp)}:
-        mp = replace(mp, min_angle=0.3)  # exploratory window: accept slivers at thin bridges
+    mp, fp = preset("draft")  # with the preset's own quality gate (MeshParams.min_angle)
     me = mesh(packing, mp)
     mod = solve(me, [10.0], fp, fields=True)
     t = packing.film or 0.06
