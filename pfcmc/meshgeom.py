@@ -698,6 +698,7 @@ def split_segments(graph: PlanarGraph, max_length) -> PlanarGraph:
         m_i, b_i = btree.query(shapely.points(mid[on_stone]), predicate="dwithin", distance=1e-9 + 1e-6)
         idx = np.flatnonzero(on_stone)
         owner[idx[m_i]] = graph.stone_ids[b_i]
+        _owner_off_outline(owner, on_stone, mid, btree, graph.stone_ids, graph.info["snap_mm"])
         # pieces on a stone boundary whose owner was not found keep the parent's gap
         gap = graph.gap[parent].copy()
         found = owner >= 0
@@ -712,6 +713,33 @@ def split_segments(graph: PlanarGraph, max_length) -> PlanarGraph:
     return PlanarGraph(points=all_pts, segments=new_seg, loops=loops, phase=graph.phase,
                        particle=graph.particle, size=graph.size, origin=graph.origin, gap=gap,
                        on_stone=on_stone, info=info, stones=graph.stones, stone_ids=graph.stone_ids)
+
+
+def _owner_off_outline(owner, on_stone, mid, btree, stone_ids, snap: float) -> None:
+    """Give the stone-boundary pieces that no stone outline holds (``owner`` -1) the nearest outline within ``snap``.
+
+    Why they exist: :func:`planar_graph` nodes the linework on the snap grid, and
+    a vertex of another line that meets a stone edge between its vertices (a
+    film_margin cut reaching a stone: the bare face then starts there) becomes a
+    grid point up to snap / sqrt 2 off that edge; snap rounding bends the stone
+    edge through it. The graph's stone boundary then runs up to that far from
+    ``graph.stones`` (measured: 356 of 752 stone-boundary segments, 321 mm, on
+    the fidelity window with film_margin 1; none without margin, whose film
+    outlines never meet a stone). :func:`planar_graph` marks a segment
+    ``on_stone`` within ``snap`` of an outline; the same tolerance finds the
+    owner here. Without it such a piece kept its parent segment's gap, the
+    smallest along the whole parent (``gap_from="segment"``), so every piece of
+    a bent stone edge that reaches a bridge at one end was classed bridge:
+    103 mm of pieces at bridge size whose own gap is >= 2 t (fidelity window,
+    film_margin 1), which the size field grades into the stones. Pieces found
+    on an outline within 1e-6 mm keep that owner, so a graph without such
+    bends is split exactly as before. Modifies ``owner`` in place.
+    """
+    lost = np.flatnonzero(on_stone & (owner < 0))
+    if len(lost) == 0:
+        return
+    q, b = btree.query_nearest(shapely.points(mid[lost]), max_distance=snap, all_matches=False)
+    owner[lost[q]] = np.asarray(stone_ids)[b]
 
 
 def build_geometry(packing, film: float, closing: float, film_margin: float | None,
