@@ -186,15 +186,21 @@ class MeshParams:
         Keep mortar only within this distance of the bridge zones (points
         within 2 t + snap of both stones of a pair closer than that) and of
         the loaded edges (None keeps the whole coating), mm. Every bridge zone
-        is kept whole, so no load path is cut (results/bench_fidelity.md:
-        film_margin 0.5 changes P2 |E*| by -1.6 %, no stone dropped).
-        film_margin 1.0 at standard sizes: -0.2 / -0.3 / -0.3 % at 4 / 10 /
-        16 Hz, but 1.5x the elements, because after the segment split 2.7x
-        the stone-boundary length is classed bridge (147 vs 54 mm on the
-        fidelity window): 69 mm of it are pieces whose true distance to the
-        other stones is >= 2 t + snap but whose ``gap`` says < 2 t (the
-        pieces' gaps of :func:`pfcmc.meshgeom.split_segments` with a margin),
-        so the kept films near the bridges are meshed at bridge size.
+        is kept whole, so no load path is cut. Dropping the free coating is a
+        modelling approximation: measured at P3 on the finest level L2
+        (results/bench_film_margin.md, 30 x 45 mm windows of piles 0, 1, 2,
+        max over 4-16 Hz) it changes |E*| by -0.19..-0.30 % (0.5 mm),
+        -0.13..+0.02 % (1 mm), -0.02..-0.01 % (2 mm); at the standard preset
+        it saves 11-12 / 6-9 / 2-4 % of the elements (10-11 / 6-9 / 1.5-3.6 %
+        of the DOFs), and |E*| moves by -0.53..+0.40 / -0.34..+0.04 /
+        -0.03..+0.10 %, that is the modelling effect plus a change of the
+        preset's discretisation error (the stone edges are cut where the
+        kept film ends, so the pieces near the bridges are laid out
+        differently). Before the owner fix of
+        :func:`pfcmc.meshgeom.split_segments` the margin added elements
+        (16.2k -> 20.3k at film_margin 1 on pile 0): pieces of stone edges
+        bent by the cut kept their parent segment's gap and were meshed at
+        bridge size.
     closing : float or None
         Radius of the morphological closing of the film union inside the
         bridge zones (the meniscus where two films meet), mm; None -> t / 2.

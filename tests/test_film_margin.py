@@ -97,3 +97,38 @@ def test_film_margin_removes_elements(pile):
         assert np.sum(m.phase == PHASE_MORTAR) < np.sum(m0.phase == PHASE_MORTAR), margin
         assert np.sum(m.phase != PHASE_MORTAR) < 1.05 * np.sum(m0.phase != PHASE_MORTAR), margin
         assert m.phase_areas()[PHASE_MORTAR] < m0.phase_areas()[PHASE_MORTAR]
+
+
+def _v0_split_cases():
+    from pfcmc.bench.mesh import voronoi_packing
+    from test_mesh import grid
+
+    return {"grid off the snap grid": (grid(n=2, m=2, s=3.0, gap=0.05, x0=0.0013, y0=-0.0021), None),
+            "voronoi 40": (voronoi_packing(40, window=(0.0, 0.0, 20.0, 30.0), seed=0), None),
+            "fidelity window, margin 1": (deposit_pile(0, window=(30.0, 45.0)), 1.0)}
+
+
+@pytest.mark.parametrize("case", list(_v0_split_cases()))
+def test_split_differs_from_v0_only_on_pieces_off_their_outline(case):
+    """Against the frozen pre-fix split (tests/test_mesh_geometry_v0.py, which gave such pieces their
+    parent's gap), on one geometry: the gaps differ only on pieces lying off every stone outline (snap rounding bent
+    their edge: a margin cut, or a vertex moved onto the window edge), and there the new gap is the
+    piece's own (brute force)."""
+    import test_mesh_geometry_v0 as v0
+
+    p, margin = _v0_split_cases()[case]
+    mp = dataclasses.replace(STANDARD, film_margin=margin)
+    g = build_geometry(p, mp.film, mp.closing_eff, mp.film_margin, mp.snap, mp.min_face_area, mp.edge_snap_eff,
+                       mp.bridge_gap)
+    sub = subgraph(g, connected_faces(g, face_segments(g), tol=1e-9 * max(g.size)))
+    old, new = v0.split_segments(sub, mp.h_mortar), meshgeom.split_segments(sub, mp.h_mortar)
+    assert old.segments.tobytes() == new.segments.tobytes() and old.points.tobytes() == new.points.tobytes()
+    idx, gap, off = independent_gaps(new)
+    diff = np.flatnonzero(old.gap != new.gap)
+    assert len(diff) > 0  # the case has such pieces
+    pos = np.searchsorted(idx, diff)
+    assert np.array_equal(idx[pos], diff)  # only stone-boundary pieces differ ...
+    assert np.all(off[pos] > 1e-6)  # ... and only pieces off their outline
+    finite = np.isfinite(gap[pos]) & (gap[pos] < 4 * mp.film)  # _gaps looks 4 t far
+    assert np.allclose(new.gap[diff][finite], gap[pos][finite], rtol=0, atol=float(off[pos].max()) + 1e-12)
+    assert np.all(new.gap[diff][~finite] >= 4 * mp.film - off[pos][~finite] - 1e-12)
