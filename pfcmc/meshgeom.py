@@ -722,12 +722,16 @@ def _owner_off_outline(owner, on_stone, mid, btree, stone_ids, snap: float) -> N
     a vertex of another line that meets a stone edge between its vertices (a
     film_margin cut reaching a stone: the bare face then starts there) becomes a
     grid point up to snap / sqrt 2 off that edge; snap rounding bends the stone
-    edge through it. The graph's stone boundary then runs up to that far from
-    ``graph.stones`` (measured: 356 of 752 stone-boundary segments, 321 mm, on
-    the fidelity window with film_margin 1; none without margin, whose film
-    outlines never meet a stone). :func:`planar_graph` marks a segment
-    ``on_stone`` within ``snap`` of an outline; the same tolerance finds the
-    owner here. Without it such a piece kept its parent segment's gap, the
+    edge through it (so do the grid rows moved onto the window edges, and
+    vertices moved there by the edge snap). The graph's stone boundary then
+    runs up to about that far from ``graph.stones`` (measured: 356 of 752
+    stone-boundary segments, 321 mm, on the fidelity window with film_margin 1;
+    none without margin on the fidelity windows of piles 0-2 and the full
+    windows of piles 0, 1, whose film outlines never meet a stone; some on the
+    small synthetic packings of tests/test_mesh_geometry_identity.py: a grid
+    off the snap grid, Voronoi cells at the window edge). :func:`planar_graph`
+    marks a segment ``on_stone`` within ``snap`` of an outline; the same
+    tolerance finds the owner here. Without it such a piece kept its parent segment's gap, the
     smallest along the whole parent (``gap_from="segment"``), so every piece of
     a bent stone edge that reaches a bridge at one end was classed bridge:
     103 mm of pieces at bridge size whose own gap is >= 2 t (fidelity window,
