@@ -99,7 +99,7 @@ def test_film_margin_removes_elements(pile):
         assert m.phase_areas()[PHASE_MORTAR] < m0.phase_areas()[PHASE_MORTAR]
 
 
-def _v0_split_cases():
+def _split_cases():
     from pfcmc.bench.mesh import voronoi_packing
     from test_mesh import grid
 
@@ -108,20 +108,20 @@ def _v0_split_cases():
             "fidelity window, margin 1": (deposit_pile(0, window=(30.0, 45.0)), 1.0)}
 
 
-@pytest.mark.parametrize("case", list(_v0_split_cases()))
-def test_split_differs_from_v0_only_on_pieces_off_their_outline(case):
-    """Against the frozen pre-fix split (tests/test_mesh_geometry_v0.py, which gave such pieces their
-    parent's gap), on one geometry: the gaps differ only on pieces lying off every stone outline (snap rounding bent
-    their edge: a margin cut, or a vertex moved onto the window edge), and there the new gap is the
+@pytest.mark.parametrize("case", list(_split_cases()))
+def test_split_differs_from_the_old_rule_only_on_pieces_off_their_outline(case, monkeypatch):
+    """Against the previous rule (no owner fallback: such pieces kept their parent's gap), on one
+    geometry: the gaps differ only on pieces lying off every stone outline (snap rounding bent their
+    edge: a margin cut, or a vertex moved onto the window edge), and there the new gap is the
     piece's own (brute force)."""
-    import test_mesh_geometry_v0 as v0
-
-    p, margin = _v0_split_cases()[case]
+    p, margin = _split_cases()[case]
     mp = dataclasses.replace(STANDARD, film_margin=margin)
     g = build_geometry(p, mp.film, mp.closing_eff, mp.film_margin, mp.snap, mp.min_face_area, mp.edge_snap_eff,
                        mp.bridge_gap)
     sub = subgraph(g, connected_faces(g, face_segments(g), tol=1e-9 * max(g.size)))
-    old, new = v0.split_segments(sub, mp.h_mortar), meshgeom.split_segments(sub, mp.h_mortar)
+    new = meshgeom.split_segments(sub, mp.h_mortar)
+    monkeypatch.setattr(meshgeom, "_owner_off_outline", lambda *a, **k: None)
+    old = meshgeom.split_segments(sub, mp.h_mortar)
     assert old.segments.tobytes() == new.segments.tobytes() and old.points.tobytes() == new.points.tobytes()
     idx, gap, off = independent_gaps(new)
     diff = np.flatnonzero(old.gap != new.gap)
