@@ -525,6 +525,13 @@ def split_segments(graph: PlanarGraph, max_length) -> PlanarGraph:
         m_i, b_i = btree.query(shapely.points(mid[on_stone]), predicate="dwithin", distance=1e-9 + 1e-6)
         idx = np.flatnonzero(on_stone)
         owner[idx[m_i]] = graph.stone_ids[b_i]
+        # not frozen: pfcmc.meshgeom._owner_off_outline (pieces of stone edges bent by snap rounding
+        # get their own gap, not their parent's: a deliberate change, tests/test_film_margin.py)
+        lost = np.flatnonzero(on_stone & (owner < 0))
+        if len(lost):
+            q, b = btree.query_nearest(shapely.points(mid[lost]), max_distance=graph.info["snap_mm"],
+                                       all_matches=False)
+            owner[lost[q]] = np.asarray(graph.stone_ids)[b]
         # pieces on a stone boundary whose owner was not found keep the parent's gap
         gap = graph.gap[parent].copy()
         found = owner >= 0
