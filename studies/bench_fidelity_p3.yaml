@@ -5,6 +5,29 @@
 # goal kept for the sample spread, as the presets do). Every extra case meshes
 # with gmsh Delaunay without smoothing (as the presets) and solves at P3.
 # Rebuild: .venv/bin/pfcmc bench studies/bench_fidelity_p3.yaml
+#
+# Findings (results/bench_fidelity_p3.md; DOFs: mean over the three piles):
+# * The front at <= 1 % on piles 0-2: hm0.35 hf0.8 bg1.1 102.6k (max +0.93 %),
+#   hm0.35 hf0.7 bg1.1 104.3k (+0.81 %), hm0.35 hf0.7 bg1 109.0k (+0.79 %),
+#   hm0.35 hf0.5 bg1 115.0k (+0.75 %); the standard preset 114.5k (+0.93 %).
+#   bridge_grading above 1.1 falls off a cliff on pile 0 (1.15: +1.19 %,
+#   1.2: +1.97 %); grading 2 with bg 1.5-2 stays at 1.2-2.0 % (86-103k).
+# * h_mortar is also the piece length of the segment split, and a piece is
+#   meshed at bridge size if any part of it is within 2 t of another stone:
+#   it sets how far the bridge refinement reaches past each bridge end
+#   (bridge-classed boundary on pile 0: 41 / 59 / 70 / 91 mm at h_mortar
+#   0.125 / 0.25 / 0.35 / 0.5). Hence the error is not monotonic in it:
+#   0.25 is worse than 0.35 at fewer DOFs (too little past the bridge ends).
+# * No effect: h_bridge 0.16 (= 0.08: the bridge size is the gap, <= 2 t =
+#   0.12 mm, rounded down the ladder h_bridge / 2^k), h_stone 16 (= 8: growth
+#   2 never reaches 8 mm in these stones). h_bridge 0.12 refines (its ladder
+#   puts 0.06 on gaps 0.08-0.12 mm): more DOFs.
+# * Held-out piles (same study, seeds 3-8, L2 and a few cases, not in this
+#   table): the standard preset is +0.73 / +2.28 / +1.24 / +0.90 / +0.54 /
+#   +0.66 %; hm0.35 hf0.5 bg1 (the standard's DOFs) max +1.27 %; hm0.35
+#   hf0.7 bg1.1 max +1.65 % (-8 % DOFs); hm0.35 bg1 max +1.13 % (+8 % DOFs).
+#   Three piles do not bound the spread: the sizing is chosen on them, so
+#   their errors are optimistic.
 kind: benchmark
 benchmark: fidelity
 seeds: [0, 1, 2]
