@@ -26,6 +26,8 @@
 #   table): the standard preset is +0.73 / +2.28 / +1.24 / +0.90 / +0.54 /
 #   +0.66 %; hm0.35 hf0.5 bg1 (the standard's DOFs) max +1.27 %; hm0.35
 #   hf0.7 bg1.1 max +1.65 % (-8 % DOFs); hm0.35 bg1 max +1.13 % (+8 % DOFs).
+#   The only sizing measured at <= 1 % on all nine piles: hb0.12 hm0.35 bg1
+#   (h_free = h_mortar), max +0.96 % (pile 4), +21 % DOFs over the standard.
 #   Three piles do not bound the spread: the sizing is chosen on them, so
 #   their errors are optimistic.
 kind: benchmark
