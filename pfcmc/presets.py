@@ -64,11 +64,12 @@ PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
         MeshParams(h_bridge=0.08, h_mortar=0.5, h_stone=8.0, grading=2.0, h_free=1.0, **_GMSH),
         FemParams(order=3),
     ),
-    # P3 on level L0 sizes, growth 2 inside the stones and 1 near bridges: under
-    # half the 2 % budget of issue 5 on every pile measured (+0.73..+0.93 %),
-    # the rest left for the sample-to-sample spread of the discretisation error
+    # P3, level L0 sizes but 0.35 mm boundary pieces near stones (free stone
+    # faces 0.5 mm), growth 2 inside the stones and 1 near bridges: the worst
+    # of nine piles within 2 % of issue 5 (results/bench_fidelity_spread.md)
     "standard": (
-        MeshParams(h_bridge=0.08, h_mortar=0.5, h_stone=8.0, grading=2.0, bridge_grading=1.0, **_GMSH),
+        MeshParams(h_bridge=0.08, h_mortar=0.35, h_free=0.5, h_stone=8.0, grading=2.0, bridge_grading=1.0,
+                   **_GMSH),
         FemParams(order=3),
     ),
     # P3 on level L2 sizes: within 0.04 % of the Richardson limit of the P3 levels
