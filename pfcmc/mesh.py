@@ -34,9 +34,11 @@ stones; optionally ``neck * h_bridge`` at the bridge necks. Along a geometry
 segment the 1D pieces are at most h_mortar long wherever any part of the
 segment is nearer a bridge than the growth reaches (``split_for_sizes``):
 boundary elements above h_mortar appear only on segments wholly far from the
-bridges (unless ``graded_split``). Every P2 sizing measured lies near one
-error-DOF curve (results/bench_fidelity.md): the choices move along it.
-P2 elements are made from this P1 mesh by the FEM stage.
+bridges (unless ``graded_split``): h_mortar therefore also sets how far the
+bridge refinement reaches past each bridge end (results/bench_fidelity_p3.md).
+Every P2 sizing measured lies near one error-DOF curve
+(results/bench_fidelity.md): the choices move along it. The FEM stage makes
+its P2/P3 elements from this straight-sided P1 mesh.
 
 What the sizes buy (results/bench_fidelity.md, 30 x 45 mm window): the
 bridges themselves converge early (h_bridge 0.028 -> 0.02 mm: no change of
