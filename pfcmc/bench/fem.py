@@ -47,6 +47,17 @@ def _key(obj) -> str:
     return hashlib.sha1(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()[:12]
 
 
+def code_version() -> str:
+    """The stage-cache version (:data:`pfcmc.study.identity.CACHE_VERSION`, bumped when a stage's
+    results change) and the pymunk version: part of every benchmark cache key, so that a cache
+    built by older code or another pymunk is not read back."""
+    import pymunk
+
+    from ..study.identity import CACHE_VERSION
+
+    return f"cache{CACHE_VERSION}-pymunk{pymunk.version}"
+
+
 def packing_for(seed: int, cfg: dict):
     """Deposited packing of replicate ``seed`` (cached), its window cut to ``cfg['window']``."""
     from ..deposit import DepositParams, make_packing
@@ -55,7 +66,7 @@ def packing_for(seed: int, cfg: dict):
     dep_kw = dict(friction=float(cfg.get("friction", 0.4)), drop_height=float(cfg.get("drop_height", 0.0)))
     cache = Path(cfg.get("cache", "results/bench_fem/cache"))
     cache.mkdir(parents=True, exist_ok=True)
-    fn = cache / f"packing_{seed}_{_key(dep_kw)}.pkl"
+    fn = cache / f"packing_{seed}_{_key([dep_kw, code_version()])}.pkl"
     if fn.exists():
         p = pickle.loads(fn.read_bytes())
     else:
@@ -81,7 +92,7 @@ def mesh_for(packing, mesh_params, cfg: dict, tag: str):
     stones = hashlib.sha1(b"".join(np.ascontiguousarray(np.asarray(q, float)).tobytes()
                                    for q in packing.polygons)).hexdigest()[:12]
     safe = re.sub(r"[^A-Za-z0-9_.-]+", "_", tag)  # case names may hold '/' or spaces
-    fn = cache / f"mesh_{safe}_{_key([packing.window, dataclasses.asdict(mesh_params), stones, tag])}.pkl"
+    fn = cache / f"mesh_{safe}_{_key([packing.window, dataclasses.asdict(mesh_params), stones, tag, code_version()])}.pkl"
     if fn.exists():
         m, dt = pickle.loads(fn.read_bytes())
         return m, dt

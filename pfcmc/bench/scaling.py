@@ -310,13 +310,10 @@ def _key(obj) -> str:
 
 
 def _code_version() -> str:
-    """The project's stage-cache version (:data:`pfcmc.study.identity.CACHE_VERSION`, bumped when
-    the generator's or the deposition's results change) and the pymunk version."""
-    import pymunk
+    """:func:`pfcmc.bench.fem.code_version` (one definition for every benchmark cache)."""
+    from .fem import code_version
 
-    from ..study.identity import CACHE_VERSION
-
-    return f"cache{CACHE_VERSION}-pymunk{pymunk.version}"
+    return code_version()
 
 
 def row_window(dep) -> str:
