@@ -193,9 +193,9 @@ class MeshParams:
         (results/bench_film_margin.md, 30 x 45 mm windows of piles 0, 1, 2,
         max over 4-16 Hz) it changes |E*| by -0.19..-0.30 % (0.5 mm),
         -0.13..+0.02 % (1 mm), -0.02..-0.01 % (2 mm); at the standard preset
-        it saves 11-12 / 6-9 / 2-4 % of the elements (10-11 / 6-9 / 1.5-3.6 %
-        of the DOFs), and |E*| moves by -0.53..+0.40 / -0.34..+0.04 /
-        -0.03..+0.10 %, that is the modelling effect plus a change of the
+        it saves 12.6-12.9 / 8-10 / 2-5 % of the elements (11.5-11.9 / 8-9 /
+        2-4 % of the DOFs), and |E*| moves by -0.29..+0.42 / -0.11..-0.02 /
+        -0.15..-0.01 %, that is the modelling effect plus a change of the
         preset's discretisation error (the stone edges are cut where the
         kept film ends, so the pieces near the bridges are laid out
         differently). Before the owner fix of

@@ -25,11 +25,11 @@ margins: [0.5, 1.0, 2.0]
 margin_levels: [L2]
 # the standard preset's sizing (pfcmc.presets) with the margins
 extra:
-  - {name: "standard + margin 0.5", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 2.0, bridge_grading: 1.0,
+  - {name: "standard + margin 0.5", h_bridge: 0.08, h_mortar: 0.35, h_free: 0.5, h_stone: 8.0, grading: 2.0, bridge_grading: 1.0,
      algorithm: 5, smoothing: 0, film_margin: 0.5, orders: [3]}
-  - {name: "standard + margin 1", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 2.0, bridge_grading: 1.0,
+  - {name: "standard + margin 1", h_bridge: 0.08, h_mortar: 0.35, h_free: 0.5, h_stone: 8.0, grading: 2.0, bridge_grading: 1.0,
      algorithm: 5, smoothing: 0, film_margin: 1.0, orders: [3]}
-  - {name: "standard + margin 2", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 2.0, bridge_grading: 1.0,
+  - {name: "standard + margin 2", h_bridge: 0.08, h_mortar: 0.35, h_free: 0.5, h_stone: 8.0, grading: 2.0, bridge_grading: 1.0,
      algorithm: 5, smoothing: 0, film_margin: 2.0, orders: [3]}
-cache: /tmp/h3/cache
+cache: results/bench_fidelity/cache
 mesh: {min_angle: 0.0}

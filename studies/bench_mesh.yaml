@@ -26,13 +26,14 @@ cases:
   # pfcmc.presets (P3; gmsh Delaunay (5) without smoothing)
   - {label: "draft", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 2.0, h_free: 1.0, algorithm: 5,
      smoothing: 0, min_angle: 0.0, sources: [deposit], solve: true}
-  - {label: "standard", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 2.0, bridge_grading: 1.0,
-     algorithm: 5, smoothing: 0, min_angle: 0.0, solve: true}
+  - {label: "standard", h_bridge: 0.08, h_mortar: 0.35, h_free: 0.5, h_stone: 8.0, grading: 2.0,
+     bridge_grading: 1.0, algorithm: 5, smoothing: 0, min_angle: 0.0, solve: true}
   - {label: "reference", h_bridge: 0.02, h_mortar: 0.125, h_stone: 2.0, algorithm: 5, smoothing: 0, min_angle: 0.0,
      sources: [deposit]}
   # the P2 standard used until P3 (0.04 / 0.25 / 4 mm, growth 1), solved at P2
   - {label: "P2 standard (until P3)", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, algorithm: 5,
      smoothing: 0, min_angle: 0.0, sources: [deposit], solve: true, order: 2}
   # standard + mortar only within 1 mm of the bridges and loaded edges
-  - {label: "standard + film_margin 1.0", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 2.0,
-     bridge_grading: 1.0, algorithm: 5, smoothing: 0, film_margin: 1.0, min_angle: 0.0, sources: [deposit]}
+  - {label: "standard + film_margin 0.5", h_bridge: 0.08, h_mortar: 0.35, h_free: 0.5, h_stone: 8.0, grading: 2.0,
+     bridge_grading: 1.0, algorithm: 5, smoothing: 0, film_margin: 0.5, min_angle: 0.0, sources: [deposit],
+     solve: true}
