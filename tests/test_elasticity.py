@@ -56,15 +56,18 @@ def test_matches_skfem_quadrature_assembly(kind, order):
     assert abs(K - ref).max() <= 1e-12 * abs(ref).max()
 
 
-@pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.parametrize("order", [1, 2, 3])
 def test_rigid_body_modes_and_uniform_strain_energy(order):
+    """Rigid motions give no force; a uniform strain gives the exact energy (P3: it does not excite the
+    bubble, whose mean gradient is zero, so the condensed energy is exact too)."""
     m = _mesh("distorted")
     t = m.t.T
-    dofs = vector_dofs(m.p.shape[1], t, m.t2f if order == 2 else None, order)
+    dofs = vector_dofs(m.p.shape[1], t, m.t2f if order > 1 else None, order, facets=m.facets)
     lam, mu = 1.7, 0.9
     K = assemble_stiffness(m.p.T, t, dofs, order, lam, mu)
-    # node coordinates of every DOF (vertices, then edge midpoints for P2)
-    xy = m.p.T if order == 1 else np.vstack([m.p.T, m.p[:, m.facets].mean(axis=1).T])
+    # node coordinates of every DOF (vertices, then edge midpoints for P2, edge thirds for P3)
+    xy = {1: m.p.T, 2: np.vstack([m.p.T, m.p[:, m.facets].mean(axis=1).T])}.get(order)
+    xy = _p3_points(m) if order == 3 else xy
     x, y = xy[:, 0], xy[:, 1]
 
     def field(ux, uy):
@@ -73,14 +76,14 @@ def test_rigid_body_modes_and_uniform_strain_energy(order):
         return u
 
     for u in (field(np.ones_like(x), 0 * x), field(0 * x, np.ones_like(x)), field(-y, x)):
-        assert np.linalg.norm(K @ u) <= 1e-12 * np.linalg.norm(K.data) * np.linalg.norm(u)
+        assert np.linalg.norm(K @ u) <= 1e-11 * np.linalg.norm(K.data) * np.linalg.norm(u)
     # uniform strain exx = a, eyy = b, exy = c/2: energy u^T K u = area * (2 mu e:e + lam tr(e)^2)
     a_, b_, c_ = 0.3, -0.2, 0.5
     u = field(a_ * x + c_ * y, b_ * y)
     e = np.array([[a_, c_ / 2], [c_ / 2, b_]])
     area = 3.0 * 2.0
     expect = area * (2 * mu * np.sum(e * e) + lam * np.trace(e) ** 2)
-    assert u @ (K @ u) == pytest.approx(expect, rel=1e-12)
+    assert u @ (K @ u) == pytest.approx(expect, rel=1e-11)
 
 
 def test_reference_integrals_properties():
@@ -225,30 +228,6 @@ def test_p3_matches_skfem_after_condensation(kind):
     dofs = vector_dofs(m.p.shape[1], t, m2.t2f, 3, facets=m2.facets)
     K = assemble_stiffness(m.p.T, t, dofs, 3, lam, mu, n=ref.shape[0]).toarray()
     assert np.abs(K - ref).max() <= 1e-10 * np.abs(ref).max()
-
-
-def test_p3_rigid_body_modes_and_uniform_strain_energy():
-    m = _mesh("distorted")
-    t = m.t.T
-    dofs = vector_dofs(m.p.shape[1], t, m.t2f, 3, facets=m.facets)
-    lam, mu = 1.7, 0.9
-    K = assemble_stiffness(m.p.T, t, dofs, 3, lam, mu)
-    xy = _p3_points(m)
-    x, y = xy[:, 0], xy[:, 1]
-
-    def field(ux, uy):
-        u = np.zeros(2 * len(xy))
-        u[0::2], u[1::2] = ux, uy
-        return u
-
-    for u in (field(np.ones_like(x), 0 * x), field(0 * x, np.ones_like(x)), field(-y, x)):
-        assert np.linalg.norm(K @ u) <= 1e-11 * np.linalg.norm(K.data) * np.linalg.norm(u)
-    # a uniform strain does not excite the bubble (its mean gradient is zero): the condensed energy is exact
-    a_, b_, c_ = 0.3, -0.2, 0.5
-    u = field(a_ * x + c_ * y, b_ * y)
-    e = np.array([[a_, c_ / 2], [c_ / 2, b_]])
-    expect = 3.0 * 2.0 * (2 * mu * np.sum(e * e) + lam * np.trace(e) ** 2)
-    assert u @ (K @ u) == pytest.approx(expect, rel=1e-11)
 
 
 def test_p3_reference_integrals_and_mean_gradients():
