@@ -342,14 +342,14 @@ def _clean_mesh(mesh: Mesh, params: FemParams):
     return p, t
 
 
-def _check_support(p, t, edges, eid, mesh: Mesh, params: FemParams, pin_node: int | None):
-    """Raise SolverError unless every edge-connected component is held (``edges, eid``: :func:`_edges`)."""
+def _check_support(p, t, edges, eid, bnd, mesh: Mesh, params: FemParams, pin_node: int | None):
+    """Raise SolverError unless every edge-connected component is held.
+
+    ``edges, eid``: :func:`_edges`; ``bnd``: boolean mask of the boundary edges (used by one element).
+    """
     xmin, ymin, xmax, ymax = mesh.window
     tol = params.edge_tol * (ymax - ymin)
     ncomp, lab = edge_components(t, eid)
-    # boundary edges: used by exactly one element
-    cnt = np.bincount(eid.ravel(), minlength=len(edges))
-    bnd = cnt == 1
     owner = np.zeros(len(edges), np.int64)
     owner[eid.ravel()] = np.repeat(np.arange(len(t)), 3)
     y = p[:, 1]
@@ -496,7 +496,8 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     """Assemble ``K_agg``, the unit-shear-modulus ``K_mortar`` and the load once.
 
     Element matrices by :mod:`pfcmc.elasticity` (exact on straight-sided
-    triangles, scikit-fem's DOF numbering), summed directly into the reduced
+    triangles; P1/P2 in scikit-fem's DOF numbering, P3 in pfcmc's with the bubble
+    condensed), summed directly into the reduced
     coordinates; the consistent load of the uniform top traction on a
     straight edge of length L is exact: L/2 per vertex (P1), L/6 per vertex
     and 2L/3 at the edge midpoint (P2), L/8 per vertex and 3L/8 at each edge
@@ -521,8 +522,9 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
             raise SolverError("no mesh node on the bottom edge: nothing is supported")
         pin = int(bottom_nodes[np.argmin(p[bottom_nodes, 0])])
     edges, eid = _edges(t)  # scikit-fem's facet numbering (sorted unique vertex pairs)
-    ncomp = _check_support(p, t, edges, eid, mesh, params, pin)
-    boundary = np.flatnonzero(np.bincount(eid.ravel(), minlength=len(edges)) == 1)
+    bnd = np.bincount(eid.ravel(), minlength=len(edges)) == 1  # boundary edges: used by one element
+    ncomp = _check_support(p, t, edges, eid, bnd, mesh, params, pin)
+    boundary = np.flatnonzero(bnd)
     facets, t2f = edges.T, eid.T  # local edges (0, 1), (1, 2), (2, 0) = scikit-fem's (0, 1), (1, 2), (0, 2)
 
     order = params.order
