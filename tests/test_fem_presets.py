@@ -65,3 +65,14 @@ def test_cli_solve_on_saved_mesh(tmp_path, capsys):
     df = pd.read_csv(out)
     direct = solve(m, [10.0], PRESETS["draft"][1]).E_abs[0]
     assert df["E_abs_MPa"].iloc[0] == pytest.approx(direct, rel=1e-9)
+
+
+def test_bench_tables_name_the_library_versions():
+    """Tables record the versions that change deposits and timings (piles differ across pymunk versions)."""
+    from importlib.metadata import version
+
+    from pfcmc.bench import _versions_line
+
+    line = _versions_line()
+    for lib in ("pymunk", "numpy", "gmsh", "scipy"):
+        assert f"{lib} {version(lib)}" in line

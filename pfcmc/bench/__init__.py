@@ -71,6 +71,8 @@ def run_file(path, out_dir="results"):
         "",
         f"Measured with `pfcmc bench {Path(path).as_posix()}` on {machine()}; total {elapsed:.1f} s.",
         "",
+        f"Versions: {_versions_line()}.",
+        "",
         df.to_markdown(index=False) if _has_tabulate() else df.to_string(index=False),
         "",
     ]
@@ -80,3 +82,10 @@ def run_file(path, out_dir="results"):
 
 def _has_tabulate() -> bool:
     return importlib.util.find_spec("tabulate") is not None
+
+
+def _versions_line() -> str:
+    """The libraries whose versions change results or timings (the study store records the same set)."""
+    from ..study.store import versions
+
+    return ", ".join(f"{k} {v}" for k, v in sorted(versions().items()))
