@@ -110,17 +110,22 @@ def reference_gradient_integrals(order: int) -> np.ndarray:
     return np.einsum("icq,jdq,q->cdij", g, g, w)
 
 
+def _inv2(A: np.ndarray):
+    """``(inverse, determinant)`` of a stack of 2 x 2 matrices ``(n, 2, 2)``, in closed form."""
+    det = A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] * A[:, 1, 0]
+    inv = np.empty_like(A)
+    inv[:, 0, 0] = A[:, 1, 1] / det
+    inv[:, 0, 1] = -A[:, 0, 1] / det
+    inv[:, 1, 0] = -A[:, 1, 0] / det
+    inv[:, 1, 1] = A[:, 0, 0] / det
+    return inv, det
+
+
 def _inverse_jacobians(points: np.ndarray, triangles: np.ndarray):
     """``(inv, det)``: ``inv[e, c, a] = d xi_c / d x_a`` of the affine map of each triangle, and its Jacobian."""
     q = points[triangles]  # (ne, 3, 2)
     J = np.stack([q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]], axis=2)  # J[e, a, c] = d x_a / d xi_c
-    det = J[:, 0, 0] * J[:, 1, 1] - J[:, 0, 1] * J[:, 1, 0]
-    inv = np.empty_like(J)
-    inv[:, 0, 0] = J[:, 1, 1] / det
-    inv[:, 0, 1] = -J[:, 0, 1] / det
-    inv[:, 1, 0] = -J[:, 1, 0] / det
-    inv[:, 1, 1] = J[:, 0, 0] / det
-    return inv, det
+    return _inv2(J)
 
 
 def element_gradient_integrals(points: np.ndarray, triangles: np.ndarray, order: int):
@@ -188,13 +193,8 @@ def condense_bubble(K: np.ndarray) -> np.ndarray:
     stiffness, positive definite for positive moduli (the bubble vanishes on
     the boundary: no rigid motion in its span); its inverse in closed form.
     """
-    Kbb, Kbi, Kii = K[:, :-2, :-2], K[:, :-2, -2:], K[:, -2:, -2:]
-    det = Kii[:, 0, 0] * Kii[:, 1, 1] - Kii[:, 0, 1] * Kii[:, 1, 0]
-    inv = np.empty_like(Kii)
-    inv[:, 0, 0] = Kii[:, 1, 1] / det
-    inv[:, 1, 1] = Kii[:, 0, 0] / det
-    inv[:, 0, 1] = -Kii[:, 0, 1] / det
-    inv[:, 1, 0] = -Kii[:, 1, 0] / det
+    Kbb, Kbi = K[:, :-2, :-2], K[:, :-2, -2:]
+    inv, _ = _inv2(np.ascontiguousarray(K[:, -2:, -2:]))
     return Kbb - (Kbi @ inv) @ Kbi.transpose(0, 2, 1)
 
 
