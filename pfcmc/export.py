@@ -5,7 +5,10 @@
   (stone id, -1 mortar) and any extra per-element fields (e.g. von Mises, MPa).
 * :func:`write_abaqus` - an Abaqus input deck (``.inp``) of the paper's model:
   nodes, 3-node plane elements (CPE3 plane strain or CPS3 plane stress with a
-  thickness), element sets STONE / MORTAR, node sets BOTTOM / TOP, sections,
+  thickness; the paper's element) or, with ``order=2``, 6-node quadratic ones
+  (CPE6 / CPS6, a node at every edge midpoint: linear triangles are 8-16 %
+  too stiff on the 60 um bridges, results/bench_fidelity.md, so an Abaqus
+  check of a pfcmc |E*| wants these), element sets STONE / MORTAR, node sets BOTTOM / TOP, sections,
   materials (aggregate elastic; mortar elastic instantaneous modulus with a
   Prony series ``*VISCOELASTIC, TIME=PRONY`` when a Prony material is given)
   and, optionally, a steady-state dynamics step at the given frequencies with
@@ -52,8 +55,8 @@ def write_meshio(mesh: Mesh, path, cell_data: dict | None = None) -> Path:
     return path
 
 
-def _edge_nodes(mesh: Mesh, y: float, tol: float) -> np.ndarray:
-    return np.flatnonzero(np.abs(mesh.points[:, 1] - y) <= tol)
+def _edge_nodes(points: np.ndarray, y: float, tol: float) -> np.ndarray:
+    return np.flatnonzero(np.abs(points[:, 1] - y) <= tol)
 
 
 def _top_faces(mesh: Mesh, tol: float):
@@ -75,12 +78,14 @@ def _set_lines(ids) -> str:
 
 def write_abaqus(mesh: Mesh, path, plane: str = "strain", thickness: float = 100.0,
                  aggregate=None, mortar=None, frequencies=None, pressure: float | None = None,
-                 tol: float = 1e-9) -> Path:
+                 tol: float = 1e-9, order: int = 1) -> Path:
     """Write an Abaqus ``.inp`` deck of ``mesh``.
 
     Parameters
     ----------
     plane : "strain" (CPE3) or "stress" (CPS3, section thickness ``thickness`` mm)
+    order : 1 (3-node triangles) or 2 (6-node CPE6 / CPS6: corner nodes, then
+        the midpoints of edges 1-2, 2-3, 3-1, Abaqus's node order)
     aggregate : object with ``E`` [MPa] and ``nu`` (e.g. ``pfcmc.materials.paper_aggregate()``)
     mortar : ``pfcmc.materials.Prony`` (``rho`` [s], ``G`` [MPa], ``G_inf`` [MPa], ``nu``)
         or an elastic object with ``E`` and ``nu``
@@ -92,19 +97,26 @@ def write_abaqus(mesh: Mesh, path, plane: str = "strain", thickness: float = 100
         raise ConfigError("plane", plane, "'strain' or 'stress'")
     if not (float(thickness) > 0):
         raise ConfigError("thickness", thickness, "> 0 mm")
+    if order not in (1, 2):
+        raise ConfigError("order", order, "1 (CPE3/CPS3) or 2 (CPE6/CPS6)")
     path = Path(path)
-    etype = "CPE3" if plane == "strain" else "CPS3"
-    nid = np.arange(1, mesh.n_nodes + 1)
+    etype = ("CPE" if plane == "strain" else "CPS") + ("3" if order == 1 else "6")
+    points, conn = mesh.points, mesh.triangles
+    if order == 2:  # a node at every edge midpoint, numbered after the vertices
+        edges, te, _ = element_edges(mesh.triangles)
+        points = np.vstack([mesh.points, mesh.points[edges].mean(axis=1)])
+        conn = np.hstack([mesh.triangles, mesh.n_nodes + te])  # edges (1-2), (2-3), (3-1)
+    nid = np.arange(1, len(points) + 1)
     eid = np.arange(1, mesh.n_elements + 1)
     out = ["*HEADING", f"pfcmc microstructure, window {mesh.window} mm; units mm, N, MPa, s, tonne",
-           "*NODE", _fmt_rows(nid, mesh.points, "{:.12g}"),
-           f"*ELEMENT, TYPE={etype}, ELSET=ALL", _fmt_rows(eid, mesh.triangles + 1, "{:d}")]
+           "*NODE", _fmt_rows(nid, points, "{:.12g}"),
+           f"*ELEMENT, TYPE={etype}, ELSET=ALL", _fmt_rows(eid, conn + 1, "{:d}")]
     for name, ph in (("STONE", PHASE_AGGREGATE), ("MORTAR", PHASE_MORTAR)):
         sel = eid[mesh.phase == ph]
         if len(sel):
             out += [f"*ELSET, ELSET={name}", _set_lines(sel)]
-    out += ["*NSET, NSET=BOTTOM", _set_lines(nid[_edge_nodes(mesh, mesh.window[1], tol)]),
-            "*NSET, NSET=TOP", _set_lines(nid[_edge_nodes(mesh, mesh.window[3], tol)])]
+    out += ["*NSET, NSET=BOTTOM", _set_lines(nid[_edge_nodes(points, mesh.window[1], tol)]),
+            "*NSET, NSET=TOP", _set_lines(nid[_edge_nodes(points, mesh.window[3], tol)])]
     el, face = _top_faces(mesh, tol)
     for k in (1, 2, 3):
         sel = eid[el[face == k]]

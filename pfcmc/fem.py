@@ -78,7 +78,7 @@ import scipy.sparse.linalg as spla
 from .errors import ConfigError, SolverError
 from .linsolve import BACKENDS, Solver, factorize, full_from_upper, resolve, symmetric_matvec
 from .materials import Elastic, Prony, lame_over_shear, paper_aggregate, paper_mortar
-from .mesh import PHASE_AGGREGATE, PHASE_MORTAR, Mesh
+from .mesh import PHASE_AGGREGATE, PHASE_MORTAR, Mesh, element_edges
 
 log = logging.getLogger(__name__)
 
@@ -280,14 +280,10 @@ class Modulus:
 # mesh checks
 # ----------------------------------------------------------------------------
 def _edges(tri: np.ndarray):
-    """Unique edges of a triangulation and, per element, its 3 edge ids."""
-    tri = np.asarray(tri, dtype=np.int64)
-    e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
-    e.sort(axis=1)
-    n = int(tri.max()) + 1
-    keys, inv = np.unique(e[:, 0] * n + e[:, 1], return_inverse=True)
-    uniq = np.column_stack([keys // n, keys % n])
-    return uniq, inv.reshape(3, -1).T
+    """Unique edges of a triangulation (sorted vertex pairs, sorted) and, per element, its 3 edge ids
+    (local edges (0, 1), (1, 2), (2, 0)): :func:`pfcmc.mesh.element_edges`."""
+    edges, te, _ = element_edges(tri)
+    return edges, te
 
 
 def edge_components(triangles: np.ndarray, eid: np.ndarray | None = None) -> tuple[int, np.ndarray]:

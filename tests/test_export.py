@@ -82,3 +82,26 @@ def _set_ids(text, kind, name):
     if mt is None:
         return []
     return [int(x) for x in mt.group(1).replace("\n", ",").split(",") if x.strip()]
+
+
+def test_abaqus_quadratic_triangles(tmp_path, small_mesh):
+    """order=2: CPE6 with a node at every edge midpoint (Abaqus order: corners, then edges 1-2, 2-3, 3-1)."""
+    m = small_mesh
+    path = write_abaqus(m, tmp_path / "q.inp", plane="strain", order=2)
+    r = meshio.read(path, file_format="abaqus")
+    tri6 = r.cells_dict["triangle6"]
+    np.testing.assert_array_equal(tri6[:, :3], m.triangles)
+    p = r.points[:, :2]
+    for k, (a, b) in enumerate(((0, 1), (1, 2), (2, 0))):
+        np.testing.assert_allclose(p[tri6[:, 3 + k]], 0.5 * (p[tri6[:, a]] + p[tri6[:, b]]), atol=1e-12)
+    # shared edges share their midside node: vertices plus one node per edge
+    n_edges = len({tuple(sorted(e)) for t in m.triangles.tolist() for e in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))})
+    assert len(p) == m.n_nodes + n_edges
+    text = path.read_text()
+    assert "TYPE=CPE6" in text
+    # the bottom node set holds the midside nodes of the bottom edges too
+    bottom = np.array(_set_ids(text, "NSET", "BOTTOM")) - 1
+    assert np.all(np.abs(p[bottom, 1] - m.window[1]) < 1e-9)
+    assert len(bottom) == int(np.sum(np.abs(p[:, 1] - m.window[1]) < 1e-9)) > len(m.bottom_nodes())
+    with pytest.raises(ConfigError):
+        write_abaqus(m, tmp_path / "x.inp", order=3)
