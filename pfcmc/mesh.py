@@ -1033,9 +1033,10 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
     if curve_mesh == "auto":
         import gmsh as _gmsh
 
-        if not import_verified(_gmsh.__version__):
+        verified = import_verified(_gmsh.__version__)
+        if not verified:
             log.info("gmsh %s: curve-mesh import not verified for it, gmsh meshes the curves", _gmsh.__version__)
-            curve_mesh = "gmsh"
+        curve_mesh = "import" if verified and h_neck is None else "gmsh"
     refs = face_segments(graph)
     used_seg = np.unique(np.concatenate([np.abs(np.asarray(r)) - 1 for rr in refs for r in rr]))
     used_pts = np.unique(graph.segments[used_seg])
@@ -1082,7 +1083,7 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
             _neck_field(gmsh, necks, h_neck, bg, params)
         t1, c1 = time.perf_counter(), time.process_time()
         try:
-            if h_neck is None and curve_mesh != "gmsh":
+            if curve_mesh == "import":
                 _curve_mesh_import(gmsh, graph, used_pts, seg, ls, n_el)
             else:
                 _curve_mesh_gmsh(gmsh, ls, n_el, graded)

@@ -36,8 +36,10 @@ frequency of the group is at most ``residual_tol`` (the acceptance test of
 the direct route too; computed from the stored sparse products, one
 ``(2 ng x 2k) @ (2k x n)`` product for all frequencies); with ``energy_tol``
 the group is accepted instead when the certified energy-norm error bound
-below is at most ``energy_tol`` for every frequency (the true residual is
-still computed and returned). A group that has not converged within
+below is at most ``energy_tol`` for every frequency, and with ``output_tol``
+when the bound on the compliance (the only output when no field is wanted)
+is at most ``output_tol`` (the true residual is still computed and
+returned). A group that has not converged within
 ``max_basis`` vectors is solved by the caller's direct fallback. Measured on
 the 30 x 45 mm fidelity window at ``standard`` (111k DOFs, 4/10/16 Hz, shift
 1,225 MPa): |E*| error against the complex direct solve 1.3e-3, 2.2e-5,
@@ -114,8 +116,8 @@ class SweepResult:
     ``groups``: per group a dict (shift c, basis size, indices, converged,
     factor_s, triangular_solves, residual_checks (evaluations of the
     stopping criterion), max_residual, and with
-    ``energy_tol`` the last computed energy_bound and compliance_bound per
-    frequency, nan otherwise).
+    ``energy_tol`` or ``output_tol`` the last computed energy_bound and
+    compliance_bound per frequency, nan otherwise).
     """
 
     u: np.ndarray
