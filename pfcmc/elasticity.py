@@ -311,6 +311,9 @@ def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: 
     A = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
     A = A.tocsr()
     A.sum_duplicates()
+    # SciPy sums the duplicates in place and keeps views of the COO-sized buffers
+    # (about 1.3x the summed entries here): copies of the summed length free them
+    A.data, A.indices = A.data[: A.nnz].copy(), A.indices[: A.nnz].copy()
     return A
 
 

@@ -76,7 +76,7 @@ import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
 from .errors import ConfigError, SolverError
-from .linsolve import BACKENDS, Solver, factorize, full_from_upper, resolve, symmetric_matvec
+from .linsolve import BACKENDS, Solver, block_upper, factorize, full_from_upper, resolve, symmetric_matvec
 from .materials import Elastic, Prony, lame_over_shear, paper_aggregate, paper_mortar
 from .mesh import PHASE_AGGREGATE, PHASE_MORTAR, Mesh, element_edges
 
@@ -500,6 +500,7 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     point (P3: Simpson's 3/8 rule, exact for cubics).
     """
     from .elasticity import assemble_stiffness, vector_dofs
+    from .memory import release_free_heap
 
     mortar = paper_mortar() if mortar is None else mortar
     aggregate = paper_aggregate() if aggregate is None else aggregate
@@ -602,6 +603,7 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
         "L_top_mm": L_top,
         "force_N": F,
     }
+    release_free_heap()  # the chunked assembly's freed temporaries (pfcmc.memory)
     log.debug("assembled %d reduced DOFs in %.3f s", nred, time.perf_counter() - t0)
     return System(
         order=order, facets=facets, t2f=t2f, P=P, Ka_upper=Ka, Km_upper=Km, f=np.asarray(f, float), m=np.asarray(mfun, float),
@@ -680,11 +682,15 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
         t0 = time.perf_counter()
         r = sweep(system.Ka_upper, system.Km_upper, system.f, G,
                   lambda K: _factor(K, backend, params.threads, upper=True), outputs=system.m, upper=True,
+                  prepare=block_upper if backend == "pardiso" else None,
                   rtol=params.rtol, residual_tol=params.residual_tol, energy_tol=params.sweep_energy_tol,
                   output_tol=None if fields else params.sweep_output_tol,
                   max_basis=params.sweep_basis,
                   group_ratio=params.sweep_group_ratio)
-        out[r.converged] = r.u[r.converged]
+        if r.converged.all():
+            out = r.u  # no copy (62 MiB on the full window)
+        else:
+            out[r.converged] = r.u[r.converged]
         res_all[r.converged] = r.residual[r.converged]
         t_fac = [g["factor_s"] for g in r.groups]
         t_sol = [time.perf_counter() - t0 - sum(t_fac)]

@@ -233,6 +233,37 @@ def _block_upper(U: sp.csr_matrix):
     return B.indptr.astype(np.int32), B.indices.astype(np.int32), data
 
 
+class BlockUpper:
+    """A real symmetric matrix as its 2 x 2 block upper triangle (what PARDISO's block input takes).
+
+    ``indptr``, ``indices`` (int32, block rows and columns) and ``data``
+    (nb, 2, 2), every diagonal block whole; made by :func:`block_upper`.
+    Handing this to :func:`factorize` instead of the scalar upper triangle
+    lets the caller drop the CSR before the factorisation: on the full 100 x
+    150 mm window at ``standard`` the CSR of ``Ka + c Km`` is 236 MiB that
+    would otherwise stay resident through the numerical factorisation, the
+    peak of the solve.
+    """
+
+    def __init__(self, indptr, indices, data, n: int):
+        self.indptr, self.indices, self.data, self.n = indptr, indices, data, int(n)
+        self.shape = (self.n, self.n)
+        self.dtype = data.dtype
+
+    def tocsr(self) -> sp.csr_matrix:
+        """The scalar upper triangle (diagonal included) in sorted CSR."""
+        B = sp.bsr_matrix((self.data, self.indices, self.indptr), shape=self.shape)
+        return sp.triu(B, format="csr")
+
+
+def block_upper(U):
+    """:class:`BlockUpper` of the real sorted upper triangle ``U`` when its DOFs pair by node, else ``U``."""
+    if not sp.issparse(U) or np.iscomplexobj(U.data) or not _is_sorted_upper(U):
+        return U
+    b = _block_upper(U)
+    return U if b is None else BlockUpper(*b, n=U.shape[0])
+
+
 class _Pardiso:
     """One PARDISO instance (its ``pt`` handle): analysis once, factorisations, solves.
 
@@ -251,8 +282,11 @@ class _Pardiso:
         self.mtype = 6 if self.complex else 2  # complex symmetric / real SPD
         self.n = A.shape[0]
         self.upper = upper
-        U = self._upper(A)
-        blocks = _block_upper(U) if not self.complex else None
+        if isinstance(A, BlockUpper):
+            blocks = (A.indptr, A.indices, A.data)
+        else:
+            U = self._upper(A)
+            blocks = _block_upper(U) if not self.complex else None
         self.block = 2 if blocks is not None else 1
         if blocks is not None:
             self.indptr, self.indices, vals = blocks[0], blocks[1], blocks[2].ravel()
@@ -299,9 +333,14 @@ class _Pardiso:
         first, self._first = self._first, None
         if first is not None and first[0] is A:
             return np.ascontiguousarray(first[1], dtype=self.dtype)
-        U = self._upper(A)
+        if isinstance(A, BlockUpper):
+            if self.block != 2:
+                raise ValueError("matrix pattern differs from the analysed one")
+            U, blocks = None, (A.indptr, A.indices, A.data)
+        else:
+            U = self._upper(A)
         if self.block == 2:
-            blocks = _block_upper(U)
+            blocks = _block_upper(U) if U is not None else blocks
             if blocks is None:
                 raise ValueError("matrix pattern differs from the analysed one")
             indptr, indices, data = blocks
@@ -351,6 +390,14 @@ class _Pardiso:
         npert = int(self.iparm[13])
         if npert > 0:
             raise SolverError(f"PARDISO perturbed {npert} tiny pivots: the matrix is singular or nearly so")
+        if self.mtype == 2 and int(self.iparm[7]) == 0:
+            # Cholesky without perturbed pivots and no iterative refinement asked for: the
+            # solve phase reads only the factor, not the matrix values, so they need not stay
+            # resident (176 MiB on the full window at standard). A zero-filled array of the same
+            # size stands in (its pages are never touched, so it costs no memory; were a
+            # future MKL to read it, solutions would be wrong, not memory unsafe, and
+            # test_pardiso_solve_after_factor_matches_superlu fails).
+            self._a = np.zeros(self._a.size, self.dtype)
         return dt
 
     def solve(self, b):
@@ -470,7 +517,7 @@ def factorize(K, backend: str = "auto", threads: int | None = None, upper: bool 
     """
     name = resolve(backend)
     if name == "superlu":
-        return _SuperLUFactor(K, upper)
+        return _SuperLUFactor(K.tocsr() if isinstance(K, BlockUpper) else K, upper)
     return _PardisoFactor(K, _threads(threads), upper=upper)
 
 

@@ -102,6 +102,7 @@ import numpy as np
 
 from .errors import ConfigError
 from .linsolve import symmetric_matvec
+from .memory import release_free_heap
 
 log = logging.getLogger(__name__)
 
@@ -183,8 +184,14 @@ def _next_check(last, k: int, r: float, tol: float):
 
 
 def _combine(Y, V):
-    """``Y @ V`` for complex ``Y`` (ng, k) and real rows ``V`` (k, n), in real arithmetic."""
-    return (np.ascontiguousarray(Y.real) @ V) + 1j * (np.ascontiguousarray(Y.imag) @ V)
+    """``Y @ V`` for complex ``Y`` (ng, k) and real rows ``V`` (k, n), in real arithmetic.
+
+    Written part by part into the result: one real (ng, n) temporary, not four
+    (62 MiB against 250 MiB for three frequencies on the full window)."""
+    U = np.empty((Y.shape[0], V.shape[1]), complex)
+    U.real = np.ascontiguousarray(Y.real) @ V
+    U.imag = np.ascontiguousarray(Y.imag) @ V
+    return U
 
 
 class _Basis:
@@ -300,9 +307,12 @@ class _Basis:
         C = np.empty((2 * len(G), 2 * k))
         C[0::2, 0::2], C[0::2, 1::2] = Y.real, GY.real
         C[1::2, 0::2], C[1::2, 1::2] = Y.imag, GY.imag
-        R = C @ self.W[: 2 * k]
-        R[0::2] -= self.f
-        r2 = np.einsum("ij,ij->i", R, R)
+        W = self.W[: 2 * k]
+        r2 = np.empty(2 * len(G))
+        for j in range(len(G)):  # one frequency at a time: a (2, n) temporary, not (2 ng, n)
+            R = C[2 * j: 2 * j + 2] @ W
+            R[0] -= self.f
+            r2[2 * j: 2 * j + 2] = np.einsum("ij,ij->i", R, R)
         return np.sqrt(r2[0::2] + r2[1::2]) / max(np.linalg.norm(self.f), 1e-300)
 
     def combine(self, Y):
@@ -310,13 +320,15 @@ class _Basis:
 
 
 def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.ndarray | None = None,
-                upper: bool = False,
+                upper: bool = False, prepare: Callable | None = None,
                 rtol: float = 1e-9, residual_tol: float = 1e-6, energy_tol: float | None = None,
                 output_tol: float | None = None, max_basis: int = 40, shift: float | None = None):
     """Reduced-basis solve of one group of moduli (see the module docstring).
 
     ``factorize(K0)`` returns an object with ``solve(b)`` and ``release()``
-    (:func:`pfcmc.linsolve.factorize`). ``outputs`` (n,) is the functional
+    (:func:`pfcmc.linsolve.factorize`); ``prepare(K0)``, when given, converts
+    the CSR ``K0`` into what ``factorize`` takes (:func:`pfcmc.linsolve.block_upper`)
+    so that the CSR is freed before the factorisation. ``outputs`` (n,) is the functional
     whose convergence is watched (default ``f``). ``energy_tol``: None accepts
     on the true residual (``residual_tol``); a number accepts on the
     certified energy-norm error bound instead (module docstring);
@@ -332,7 +344,13 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
     out = np.asarray(f if outputs is None else outputs, dtype=float)
     c = float(np.exp(np.mean(np.log(np.abs(G))))) if shift is None else float(shift)
     t0 = time.perf_counter()
-    F = factorize((Ka + c * Km).tocsr())  # upper triangles add to the upper triangle
+    K0 = (Ka + c * Km).tocsr()  # upper triangles add to the upper triangle
+    if prepare is not None:  # e.g. pfcmc.linsolve.block_upper: the CSR is dropped before the factorisation
+        K0 = prepare(K0)
+        release_free_heap()
+    F = factorize(K0)
+    del K0  # the factor is all the solves need
+    release_free_heap()
     factor_s = time.perf_counter() - t0
     B = _Basis(Ka, Km, f, out, upper, min(max_basis, n))
     solves, checks = 1, 0
@@ -389,7 +407,7 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
 
 
 def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.ndarray | None = None,
-          upper: bool = False,
+          upper: bool = False, prepare: Callable | None = None,
           rtol: float = 1e-9, residual_tol: float = 1e-6, energy_tol: float | None = None,
           output_tol: float | None = None, max_basis: int = 40, group_ratio: float = 4.0) -> SweepResult:
     """Solve ``(Ka + G_k Km) u_k = f`` for every ``G_k`` by reduced bases (module docstring).
@@ -415,21 +433,28 @@ def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.n
         if not (isinstance(v, (int, float)) and 0 < v < 1):
             raise ConfigError(f"sweep.{name}", v, "0 < value < 1")
     n = Ka.shape[0]
-    U = np.zeros((len(G), n), complex)
+    U = None  # allocated when there is more than one group (one group: its own solutions, no copy)
     conv = np.zeros(len(G), bool)
     res = np.full(len(G), np.nan)
     groups = []
-    for idx in frequency_groups(G, group_ratio):
-        u, ok, r, info = sweep_group(Ka, Km, f, G[idx], factorize, outputs=outputs, upper=upper, rtol=rtol,
+    parts = frequency_groups(G, group_ratio)
+    for idx in parts:
+        u, ok, r, info = sweep_group(Ka, Km, f, G[idx], factorize, outputs=outputs, upper=upper, prepare=prepare,
+                                     rtol=rtol,
                                      residual_tol=residual_tol, energy_tol=energy_tol, output_tol=output_tol,
                                      max_basis=max_basis)
         info["indices"] = idx.tolist()
         groups.append(info)
         if ok:
-            U[idx] = u
+            if len(parts) == 1 and np.array_equal(idx, np.arange(len(G))):
+                U = u
+            else:
+                U = np.zeros((len(G), n), complex) if U is None else U
+                U[idx] = u
             conv[idx] = True
             res[idx] = r
         else:
             log.info("sweep: group |G| %.4g..%.4g MPa not converged in %d vectors (residual %.2g)",
                      np.abs(G[idx]).min(), np.abs(G[idx]).max(), info["basis"], info["max_residual"])
-    return SweepResult(u=U, converged=conv, residual=res, groups=groups)
+    return SweepResult(u=np.zeros((len(G), n), complex) if U is None else U, converged=conv, residual=res,
+                       groups=groups)

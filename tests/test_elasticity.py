@@ -296,3 +296,21 @@ def test_upper_triangle_with_ties_equals_triu_of_ptkp(order):
     full = assemble_stiffness(m.p.T, t, dofs, order, 1.2, 0.8, dof_map=col, n=n)
     up = assemble_stiffness(m.p.T, t, dofs, order, 1.2, 0.8, dof_map=col, n=n, upper=True)
     assert abs(up - sp.triu(full)).max() <= 1e-13 * abs(full).max()
+
+
+
+@pytest.mark.parametrize("upper", [False, True])
+def test_assembled_csr_holds_no_buffer_beyond_its_entries(upper):
+    """The assembled matrix keeps arrays of its summed length, not views of the larger COO
+    buffers SciPy sums the duplicates in (which would stay allocated)."""
+    m = MeshTri.init_tensor(np.linspace(0, 1, 6), np.linspace(0, 1, 5))
+    p, t = m.p.T.copy(), m.t.T.copy()
+    from pfcmc.fem import _edges
+
+    edges, eid = _edges(t)
+    d = vector_dofs(len(p), t, eid.T, 3, edges.T)
+    A = assemble_stiffness(p, t, d, 3, 1.0, 1.0, upper=upper)
+    assert A.nnz < 0.9 * d.shape[1] ** 2 * len(t)  # duplicates were summed
+    for arr in (A.data, A.indices):
+        base = arr if arr.base is None else arr.base
+        assert base.nbytes == A.nnz * arr.itemsize

@@ -236,3 +236,40 @@ def test_block_upper_mirrors_diagonal_blocks_and_refuses_unpaired():
     P.sort_indices()
     assert linsolve._block_upper(P) is None
     assert linsolve._block_upper(sp.triu(sp.eye(9), format="csr")) is None
+
+
+def test_block_upper_object_round_trips_and_passes_unpaired_through():
+    """:func:`linsolve.block_upper`: node-paired real upper triangles become BlockUpper (whose
+    ``tocsr`` gives the same upper triangle back); unpaired, complex or unsorted ones come back as given."""
+    s = assemble(checker_mesh(), FemParams(order=3))
+    U = (s.Ka_upper + 3.0 * s.Km_upper).tocsr()
+    B = linsolve.block_upper(U)
+    assert isinstance(B, linsolve.BlockUpper)
+    assert B.shape == U.shape
+    assert abs(B.tocsr() - U).max() == 0
+    Uc = (s.Ka_upper + (3.0 + 1.0j) * s.Km_upper).tocsr()
+    assert linsolve.block_upper(Uc) is Uc
+    sr = assemble(checker_mesh(), FemParams(order=3, support="rollers", top="platen"))
+    Ur = (sr.Ka_upper + 3.0 * sr.Km_upper).tocsr()
+    assert linsolve.block_upper(Ur) is Ur
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_factor_of_block_upper_solves_after_its_values_are_dropped(backend):
+    """A BlockUpper factorised by every backend solves the system to round-off (dense reference).
+
+    PARDISO's real Cholesky drops its copy of the matrix values after the
+    factorisation (a zero-filled placeholder stands in: the solve phase reads
+    only the factor when no pivot was perturbed and no refinement is asked
+    for). Were the placeholder read, the solutions would be wrong here."""
+    s = assemble(checker_mesh(), FemParams(order=3))
+    U = (s.Ka_upper + 3.0 * s.Km_upper).tocsr()
+    full = linsolve.full_from_upper(U).toarray()
+    B = linsolve.block_upper(U)
+    F = linsolve.factorize(B, backend, upper=True)
+    if backend == "pardiso":
+        assert not np.any(F.h._a)  # the values are no longer held
+    rng = np.random.default_rng(3)
+    b = rng.standard_normal((U.shape[0], 3))
+    assert rel(F.solve(b), np.linalg.solve(full, b)) < 1e-10
+    F.release()
