@@ -34,6 +34,11 @@ Backends (:data:`BACKENDS`)
     ``standard`` (P3, 1.29 M DOFs, one thread): analysis 3.3-3.6 -> 1.25 s
     CPU and its permanent memory 749 -> 254 MiB, the same fill (70 M
     entries), factorisation about equal, a triangular solve 0.18 -> 0.27 s.
+    A caller may hand over the block triangle itself (:class:`BlockUpper`,
+    :func:`block_upper`) and free its CSR first. After a real Cholesky
+    without perturbed pivots the matrix values are not kept (the solve phase
+    reads only the factor when no iterative refinement runs; see
+    ``_Pardiso.factor``).
     PARDISO never stops on a zero pivot: it perturbs it (``iparm[13]`` counts
     them). For the matrices above no pivot is that small unless the matrix is
     singular, so any perturbed pivot raises :class:`SolverError`.
