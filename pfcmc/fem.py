@@ -661,11 +661,15 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     compliance bound ``params.sweep_output_tol``; the frequencies of a group
     that does not converge go the direct route.
 
-    Returns ``(u_red (nf, ndof) complex, info dict)``.
+    Returns ``(u_red (nf, ndof) complex, info dict)``; ``info["outputs"]``
+    (nf,) complex holds ``system.m @ u`` (the mean top displacement) of every
+    frequency. With ``fields=False`` ``u_red`` is None: the sweep then does
+    not form the solutions (its outputs come from the reduced basis).
     """
     G = np.asarray(G, dtype=complex)
     n = system.Ka_upper.shape[0]
-    out = np.zeros((len(G), n), complex)
+    out = np.zeros((len(G), n), complex) if fields else None
+    q_all = np.full(len(G), np.nan, complex)
     f = system.f.astype(complex)
     lu = None
     backend = resolve(params.backend)
@@ -686,8 +690,11 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
                   rtol=params.rtol, residual_tol=params.residual_tol, energy_tol=params.sweep_energy_tol,
                   output_tol=None if fields else params.sweep_output_tol,
                   max_basis=params.sweep_basis,
-                  group_ratio=params.sweep_group_ratio)
-        if r.converged.all():
+                  group_ratio=params.sweep_group_ratio, solutions=fields)
+        q_all[r.converged] = r.outputs[r.converged]
+        if not fields:
+            pass
+        elif r.converged.all():
             out = r.u  # no copy (62 MiB on the full window)
         else:
             out[r.converged] = r.u[r.converged]
@@ -738,11 +745,14 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
         res_all[k] = _check_solution(K, u, f, params.residual_tol, f"G* = {g:.4g} MPa", upper=True)
         how_all[k] = method + (" (sweep not converged)" if params.solver == "sweep" else "")
         iters_all[k] = n_it
-        out[k] = u
+        q_all[k] = system.m @ u
+        if fields:
+            out[k] = u
     direct.release()
     if lu is not None:
         lu.release()
-    return out, {"gmres_iterations": iters_all, "relative_residual": res_all.tolist(), "method": how_all,
+    return out, {"outputs": q_all, "gmres_iterations": iters_all, "relative_residual": res_all.tolist(),
+                 "method": how_all,
                  "backend": backend, "factor_s": t_fac, "triangular_solve_s": t_sol, **extra}
 
 
@@ -811,7 +821,8 @@ def solve(mesh: Mesh, frequencies: Sequence[float], params: FemParams = FemParam
     t1 = time.perf_counter()
     u, sinfo = solve_system(system, G, params, fields=fields)
     timings["solve_s"] = time.perf_counter() - t1
-    E = np.array([system.modulus(uk) for uk in u])
+    q = sinfo.pop("outputs")  # m @ u: the mean top displacement of every frequency
+    E = system.sigma / (q / system.H)  # = System.modulus(u)
     if not np.all(np.isfinite(E)) or np.any(np.abs(E) <= 0):
         raise SolverError(f"non-finite or zero modulus {E}")
     out = dict(frequency=freq, E_star=E)

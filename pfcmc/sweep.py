@@ -111,7 +111,10 @@ log = logging.getLogger(__name__)
 class SweepResult:
     """Solutions of a sweep.
 
-    ``u`` (nf, n) complex, in the order of the input ``G``; ``converged`` (nf,)
+    ``u`` (nf, n) complex, in the order of the input ``G`` (None when the
+    sweep was asked for the outputs only); ``outputs`` (nf,) complex, the
+    functional ``outputs . u`` of each solution (:func:`sweep`; nan where not
+    converged); ``converged`` (nf,)
     bool (False: the caller must solve that one otherwise, ``u`` row is zero);
     ``residual`` (nf,) relative residuals (nan where not converged);
     ``groups``: per group a dict (shift c, basis size, indices, converged,
@@ -121,10 +124,11 @@ class SweepResult:
     compliance_bound per frequency, nan otherwise).
     """
 
-    u: np.ndarray
+    u: np.ndarray | None
     converged: np.ndarray
     residual: np.ndarray
     groups: list = field(default_factory=list)
+    outputs: np.ndarray | None = None
 
 
 def frequency_groups(G: Sequence[complex], group_ratio: float) -> list[np.ndarray]:
@@ -322,7 +326,8 @@ class _Basis:
 def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.ndarray | None = None,
                 upper: bool = False, prepare: Callable | None = None,
                 rtol: float = 1e-9, residual_tol: float = 1e-6, energy_tol: float | None = None,
-                output_tol: float | None = None, max_basis: int = 40, shift: float | None = None):
+                output_tol: float | None = None, max_basis: int = 40, shift: float | None = None,
+                solutions: bool = True):
     """Reduced-basis solve of one group of moduli (see the module docstring).
 
     ``factorize(K0)`` returns an object with ``solve(b)`` and ``release()``
@@ -337,7 +342,9 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
     the fields; with both set, the group is accepted as soon as either
     holds). Returns
     ``(U (ng, n) complex, converged bool, residuals (ng,), info dict)``;
-    ``U`` is zero unless converged.
+    ``U`` is zero unless converged, and None with ``solutions=False`` (only
+    ``info["outputs"]``, the functional of each solution, is wanted: the
+    (ng, n) solutions are not formed).
     """
     G = np.asarray(G, dtype=complex)
     n = Ka.shape[0]
@@ -356,8 +363,9 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
     solves, checks = 1, 0
     v = B.orthonormalise(F.solve(f))
     q_prev, last, next_check = None, None, 0
-    U = np.zeros((len(G), n), complex)
+    U = np.zeros((len(G), n), complex) if solutions else None
     res = np.full(len(G), np.nan)
+    q = np.full(len(G), np.nan, complex)
     bounds = (res, res)
     converged = False
     try:
@@ -397,19 +405,22 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
             res = B.residuals(Y, G)
             converged = bool(np.all(res <= residual_tol))
         if converged:
-            U = B.combine(Y)
+            q = Y @ B.qr[: B.k]
+            if solutions:
+                U = B.combine(Y)
     finally:
         F.release()
     info = {"shift": c, "basis": int(B.k), "converged": converged, "factor_s": factor_s, "triangular_solves": solves,
             "residual_checks": checks, "max_residual": float(np.nanmax(res)) if np.any(np.isfinite(res)) else np.nan,
-            "energy_bound": bounds[0].tolist(), "compliance_bound": bounds[1].tolist()}
+            "energy_bound": bounds[0].tolist(), "compliance_bound": bounds[1].tolist(), "outputs": q}
     return U, converged, res, info
 
 
 def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.ndarray | None = None,
           upper: bool = False, prepare: Callable | None = None,
           rtol: float = 1e-9, residual_tol: float = 1e-6, energy_tol: float | None = None,
-          output_tol: float | None = None, max_basis: int = 40, group_ratio: float = 4.0) -> SweepResult:
+          output_tol: float | None = None, max_basis: int = 40, group_ratio: float = 4.0,
+          solutions: bool = True) -> SweepResult:
     """Solve ``(Ka + G_k Km) u_k = f`` for every ``G_k`` by reduced bases (module docstring).
 
     ``Ka``, ``Km``: real symmetric sparse, ``Ka + c Km`` positive definite for
@@ -419,6 +430,8 @@ def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.n
     group on its true residual (``residual_tol``), a number on the certified
     energy-norm error bound (module docstring, "Error bounds"); ``output_tol``
     likewise on the certified bound of the compliance (the output) alone.
+    ``solutions=False``: only the outputs ``outputs . u_k`` are returned
+    (``SweepResult.outputs``; ``u`` None), the solutions are not formed.
     """
     G = np.asarray(G, dtype=complex)
     if G.ndim != 1 or len(G) == 0 or not np.all(np.isfinite(G)) or np.any(np.abs(G) == 0):
@@ -434,6 +447,7 @@ def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.n
             raise ConfigError(f"sweep.{name}", v, "0 < value < 1")
     n = Ka.shape[0]
     U = None  # allocated when there is more than one group (one group: its own solutions, no copy)
+    Q = np.full(len(G), np.nan, complex)
     conv = np.zeros(len(G), bool)
     res = np.full(len(G), np.nan)
     groups = []
@@ -442,11 +456,15 @@ def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.n
         u, ok, r, info = sweep_group(Ka, Km, f, G[idx], factorize, outputs=outputs, upper=upper, prepare=prepare,
                                      rtol=rtol,
                                      residual_tol=residual_tol, energy_tol=energy_tol, output_tol=output_tol,
-                                     max_basis=max_basis)
+                                     max_basis=max_basis, solutions=solutions)
         info["indices"] = idx.tolist()
         groups.append(info)
+        q = info.pop("outputs")
         if ok:
-            if len(parts) == 1 and np.array_equal(idx, np.arange(len(G))):
+            Q[idx] = q
+            if not solutions:
+                pass
+            elif len(parts) == 1 and np.array_equal(idx, np.arange(len(G))):
                 U = u
             else:
                 U = np.zeros((len(G), n), complex) if U is None else U
@@ -456,5 +474,6 @@ def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.n
         else:
             log.info("sweep: group |G| %.4g..%.4g MPa not converged in %d vectors (residual %.2g)",
                      np.abs(G[idx]).min(), np.abs(G[idx]).max(), info["basis"], info["max_residual"])
-    return SweepResult(u=np.zeros((len(G), n), complex) if U is None else U, converged=conv, residual=res,
-                       groups=groups)
+    if solutions and U is None:
+        U = np.zeros((len(G), n), complex)
+    return SweepResult(u=U, converged=conv, residual=res, groups=groups, outputs=Q)

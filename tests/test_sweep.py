@@ -233,3 +233,22 @@ def test_sweep_on_upper_triangles_equals_full(crit):
                lambda K: linsolve.factorize(K, "superlu", upper=True), upper=True, **crit)
     assert up.converged.all()
     assert np.allclose(up.u, full.u, rtol=1e-10, atol=1e-12 * np.abs(full.u).max())
+
+
+@pytest.mark.parametrize("freqs", [[4.0, 10.0, 16.0], [0.01, 1.0, 100.0, 1000.0]])
+def test_outputs_only_sweep_equals_the_functional_of_its_solutions(freqs):
+    """``solutions=False`` forms no solution but returns ``outputs . u`` of each frequency (one group
+    or several), equal to the functional of the solutions a full sweep returns."""
+    Ka, Km, f = _pencil(seed=7)
+    out = np.random.default_rng(8).normal(size=len(f))
+    G = paper_mortar().G_star(np.array(freqs)) / 100.0
+    kw = dict(outputs=out, output_tol=1e-10, energy_tol=1e-8)
+    full = sweep(Ka, Km, f, G, _factor, **kw)
+    lean = sweep(Ka, Km, f, G, _factor, solutions=False, **kw)
+    assert full.converged.all() and lean.converged.all()
+    assert lean.u is None
+    assert len(lean.groups) == len(full.groups) >= (2 if len(freqs) == 4 else 1)
+    q = full.u @ out
+    assert np.allclose(lean.outputs, q, rtol=1e-12, atol=0)
+    assert np.allclose(full.outputs, q, rtol=1e-12, atol=0)
+    assert np.array_equal(lean.residual, full.residual)
