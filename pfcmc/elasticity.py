@@ -243,22 +243,24 @@ def element_matrices(points, triangles, order: int, lam, mu, thickness: float = 
     return condense_bubble(K) if order == 3 else K
 
 
-def _upper_entries(K: np.ndarray, d: np.ndarray):
+def _upper_entries(K: np.ndarray, d: np.ndarray, ties: bool = True):
     """Rows, columns and values of the upper-triangle contributions (``row <= col``) of element matrices.
 
     ``K`` (ne, m, m) symmetric, ``d`` (ne, m) their global columns (-1:
-    eliminated). The local upper triangle ``i <= j`` holds every distinct
+    eliminated; int32 keeps the index arrays half the size). The local upper
+    triangle ``i <= j`` holds every distinct
     entry; ``K_ij`` goes to ``(min, max)`` of its two columns (its mirror
     ``K_ji`` would land below the diagonal). A local off-diagonal pair on one
-    column (a rigid tie) stands for both ``K_ij`` and ``K_ji`` and counts twice.
+    column (a rigid tie) stands for both ``K_ij`` and ``K_ji`` and counts twice;
+    ``ties=False``: the caller knows no two DOFs share a column (the check skipped).
     """
     m = d.shape[1]
     iu, ju = np.triu_indices(m)
     r, c = d[:, iu], d[:, ju]
     vals = K[:, iu, ju]
     lo, hi = np.minimum(r, c), np.maximum(r, c)
-    tie = (lo == hi) & (iu != ju)[None, :]
-    if tie.any():
+    tie = ((lo == hi) & (iu != ju)[None, :]) if ties else None
+    if tie is not None and tie.any():
         vals = np.where(tie, 2.0 * vals, vals)
     keep = lo >= 0
     if not keep.all():
@@ -286,14 +288,17 @@ def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: 
     mu = np.asarray(mu, float)
     if dof_map is None:
         n = int(dofs.max()) + 1 if n is None else n
+    idx = np.int32 if n < 2**31 else np.int64
+    kept = None if dof_map is None else dof_map[dof_map >= 0]
+    ties = kept is not None and len(kept) > 0 and int(np.bincount(kept).max()) > 1  # DOFs sharing a column
     rows, cols, vals = [], [], []
     for s in range(0, ne, chunk):
         e = slice(s, min(ne, s + chunk))
         K = element_matrices(points, triangles[e], order, lam if lam.ndim == 0 else lam[e],
                              mu if mu.ndim == 0 else mu[e], thickness)
-        d = dofs[e] if dof_map is None else dof_map[dofs[e]]
+        d = (dofs[e] if dof_map is None else dof_map[dofs[e]]).astype(idx)
         if upper:
-            r, c, v = _upper_entries(K, d)
+            r, c, v = _upper_entries(K, d, ties)
         elif dof_map is not None:
             r = np.broadcast_to(d[:, :, None], K.shape)
             c = np.broadcast_to(d[:, None, :], K.shape)
@@ -303,8 +308,8 @@ def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: 
             r = np.broadcast_to(d[:, :, None], K.shape).ravel()
             c = np.broadcast_to(d[:, None, :], K.shape).ravel()
             v = K.ravel()
-        rows.append(r.astype(np.int32))
-        cols.append(c.astype(np.int32))
+        rows.append(r.astype(np.int32, copy=False))
+        cols.append(c.astype(np.int32, copy=False))
         vals.append(v)
     if not rows:
         return sp.csr_matrix((n, n))
