@@ -76,7 +76,7 @@ import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
 from .errors import ConfigError, SolverError
-from .linsolve import BACKENDS, Solver, block_upper, factorize, full_from_upper, resolve, symmetric_matvec
+from .linsolve import BACKENDS, Solver, block_upper_sum, factorize, full_from_upper, resolve, symmetric_matvec
 from .materials import Elastic, Prony, lame_over_shear, paper_aggregate, paper_mortar
 from .mesh import PHASE_AGGREGATE, PHASE_MORTAR, Mesh, element_edges
 
@@ -686,7 +686,7 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
         t0 = time.perf_counter()
         r = sweep(system.Ka_upper, system.Km_upper, system.f, G,
                   lambda K: _factor(K, backend, params.threads, upper=True), outputs=system.m, upper=True,
-                  prepare=block_upper if backend == "pardiso" else None,
+                  combine=block_upper_sum if backend == "pardiso" else None,
                   rtol=params.rtol, residual_tol=params.residual_tol, energy_tol=params.sweep_energy_tol,
                   output_tol=None if fields else params.sweep_output_tol,
                   max_basis=params.sweep_basis,

@@ -261,6 +261,76 @@ class BlockUpper:
         return sp.triu(B, format="csr")
 
 
+def _paired_blocks(U):
+    """The 2 x 2 block upper triangle of ``U`` by index arithmetic, or None unless its pattern pairs exactly.
+
+    ``U``: real sorted upper-triangle CSR (diagonal stored) whose every node
+    block is whole (as :func:`pfcmc.elasticity.assemble_stiffness` gives for
+    each phase when the reduction keeps or removes nodes whole): scalar row
+    ``2r`` holds columns ``2c, 2c+1`` for every block column ``c >= r`` and
+    row ``2r+1`` holds ``2r+1``, then the same pairs for ``c > r``. Returns a
+    SciPy BSR matrix (sorted, diagonal blocks mirrored) or None when any row
+    departs from that (then the caller converts by SciPy's own route).
+    """
+    n = U.shape[0]
+    if n % 2 or U.shape[1] != n or not U.has_sorted_indices:
+        return None
+    ip, ind, val = U.indptr, U.indices, U.data
+    L = np.diff(ip)
+    Le, Lo = L[0::2], L[1::2]
+    mb = Le // 2  # blocks per block row
+    if np.any(Le % 2) or not np.array_equal(Lo, np.where(mb > 0, Le - 1, 0)):
+        return None
+    bptr = np.concatenate([[0], np.cumsum(mb)])
+    nblk = int(bptr[-1])
+    has = mb > 0
+    od0 = ip[1::2][has]  # odd rows: their diagonal entry comes first
+    kind = np.repeat(np.tile(np.array([0, 1], np.int8), n // 2), L)  # entry on an even (0) / odd (1) row
+    kind[od0] = 2
+    ev = np.flatnonzero(kind == 0).reshape(-1, 2)  # even rows: entries (2j, 2j+1) are block j's top row
+    od = np.flatnonzero(kind == 1).reshape(-1, 2)  # odd rows past the diagonal: the bottom rows of the others
+    del kind
+    cols = ind[ev[:, 0]]
+    if np.any(cols % 2) or np.any(ind[ev[:, 1]] != cols + 1):
+        return None
+    data = np.empty((nblk, 2, 2))
+    data[:, 0, 0], data[:, 0, 1] = val[ev[:, 0]], val[ev[:, 1]]
+    first = bptr[:-1][has]  # the diagonal block leads each block row
+    if np.any(cols[first] != 2 * np.flatnonzero(has)) or np.any(ind[od0] != 2 * np.flatnonzero(has) + 1):
+        return None
+    data[first, 1, 1] = val[od0]
+    data[first, 1, 0] = data[first, 0, 1]
+    other = np.ones(nblk, bool)
+    other[first] = False
+    if np.any(ind[od[:, 0]] != cols[other]) or np.any(ind[od[:, 1]] != cols[other] + 1):
+        return None
+    data[other, 1, 0], data[other, 1, 1] = val[od[:, 0]], val[od[:, 1]]
+    return sp.bsr_matrix((data, (cols // 2).astype(np.int32), bptr.astype(np.int32)), shape=U.shape)
+
+
+def block_upper_sum(A, B, c: float):
+    """``A + c B`` for the real sorted upper triangles ``A``, ``B``: a :class:`BlockUpper` when both pair by node.
+
+    Each is put in 2 x 2 blocks by index arithmetic (:func:`_paired_blocks`)
+    and the blocks are added (SciPy's BSR sum), which is exact where the
+    scalar sum is not node-paired (CSR addition drops entries that sum to an
+    exact zero). Measured on the full 100 x 150 mm window at ``standard``:
+    0.53 s against 0.97 s for the CSR sum and its block conversion
+    (:func:`block_upper`), the same blocks bit for bit. Falls back to
+    ``block_upper((A + c B).tocsr())`` otherwise.
+    """
+    a = _paired_blocks(A) if sp.isspmatrix_csr(A) and not np.iscomplexobj(A.data) else None
+    b = _paired_blocks(B) if a is not None and sp.isspmatrix_csr(B) and not np.iscomplexobj(B.data) else None
+    if a is None or b is None:
+        return block_upper((A + c * B).tocsr())
+    b.data *= c
+    K = a + b
+    del a, b
+    K.sort_indices()
+    return BlockUpper(K.indptr.astype(np.int32, copy=False), K.indices.astype(np.int32, copy=False), K.data,
+                      n=A.shape[0])
+
+
 def block_upper(U):
     """:class:`BlockUpper` of the real sorted upper triangle ``U`` when its DOFs pair by node, else ``U``."""
     if not sp.issparse(U) or np.iscomplexobj(U.data) or not _is_sorted_upper(U):

@@ -324,16 +324,17 @@ class _Basis:
 
 
 def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.ndarray | None = None,
-                upper: bool = False, prepare: Callable | None = None,
+                upper: bool = False, combine: Callable | None = None,
                 rtol: float = 1e-9, residual_tol: float = 1e-6, energy_tol: float | None = None,
                 output_tol: float | None = None, max_basis: int = 40, shift: float | None = None,
                 solutions: bool = True):
     """Reduced-basis solve of one group of moduli (see the module docstring).
 
     ``factorize(K0)`` returns an object with ``solve(b)`` and ``release()``
-    (:func:`pfcmc.linsolve.factorize`); ``prepare(K0)``, when given, converts
-    the CSR ``K0`` into what ``factorize`` takes (:func:`pfcmc.linsolve.block_upper`)
-    so that the CSR is freed before the factorisation. ``outputs`` (n,) is the functional
+    (:func:`pfcmc.linsolve.factorize`); ``combine(Ka, Km, c)``, when given,
+    forms ``K0 = Ka + c Km`` in what ``factorize`` takes
+    (:func:`pfcmc.linsolve.block_upper_sum`: the 2 x 2 block triangle, no CSR
+    of the sum), else ``K0`` is the CSR sum. ``outputs`` (n,) is the functional
     whose convergence is watched (default ``f``). ``energy_tol``: None accepts
     on the true residual (``residual_tol``); a number accepts on the
     certified energy-norm error bound instead (module docstring);
@@ -351,10 +352,11 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
     out = np.asarray(f if outputs is None else outputs, dtype=float)
     c = float(np.exp(np.mean(np.log(np.abs(G))))) if shift is None else float(shift)
     t0 = time.perf_counter()
-    K0 = (Ka + c * Km).tocsr()  # upper triangles add to the upper triangle
-    if prepare is not None:  # e.g. pfcmc.linsolve.block_upper: the CSR is dropped before the factorisation
-        K0 = prepare(K0)
+    if combine is not None:  # e.g. pfcmc.linsolve.block_upper_sum: no CSR of the sum is kept
+        K0 = combine(Ka, Km, c)
         release_free_heap()
+    else:
+        K0 = (Ka + c * Km).tocsr()  # upper triangles add to the upper triangle
     F = factorize(K0)
     del K0  # the factor is all the solves need
     release_free_heap()
@@ -417,7 +419,7 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
 
 
 def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.ndarray | None = None,
-          upper: bool = False, prepare: Callable | None = None,
+          upper: bool = False, combine: Callable | None = None,
           rtol: float = 1e-9, residual_tol: float = 1e-6, energy_tol: float | None = None,
           output_tol: float | None = None, max_basis: int = 40, group_ratio: float = 4.0,
           solutions: bool = True) -> SweepResult:
@@ -453,7 +455,7 @@ def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.n
     groups = []
     parts = frequency_groups(G, group_ratio)
     for idx in parts:
-        u, ok, r, info = sweep_group(Ka, Km, f, G[idx], factorize, outputs=outputs, upper=upper, prepare=prepare,
+        u, ok, r, info = sweep_group(Ka, Km, f, G[idx], factorize, outputs=outputs, upper=upper, combine=combine,
                                      rtol=rtol,
                                      residual_tol=residual_tol, energy_tol=energy_tol, output_tol=output_tol,
                                      max_basis=max_basis, solutions=solutions)

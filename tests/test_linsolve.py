@@ -273,3 +273,36 @@ def test_factor_of_block_upper_solves_after_its_values_are_dropped(backend):
     b = rng.standard_normal((U.shape[0], 3))
     assert rel(F.solve(b), np.linalg.solve(full, b)) < 1e-10
     F.release()
+
+
+@pytest.mark.parametrize("kw", [dict(), dict(support="rollers", top="platen")])
+def test_block_upper_sum_equals_the_scalar_sum(kw):
+    """``block_upper_sum(Ka, Km, c)`` is ``Ka + c Km``: node-paired systems (fixed bottom) come as
+    BlockUpper built by index arithmetic, the others through the CSR sum; the same matrix either way."""
+    s = assemble(checker_mesh(), FemParams(order=3, **kw))
+    c = 3.7
+    ref = linsolve.full_from_upper((s.Ka_upper + c * s.Km_upper).tocsr()).toarray()
+    K = linsolve.block_upper_sum(s.Ka_upper, s.Km_upper, c)
+    assert isinstance(K, linsolve.BlockUpper) == (not kw)
+    got = linsolve.full_from_upper(K.tocsr() if isinstance(K, linsolve.BlockUpper) else K).toarray()
+    assert np.array_equal(got, ref)
+    if not kw:
+        assert linsolve._paired_blocks(s.Ka_upper) is not None and linsolve._paired_blocks(s.Km_upper) is not None
+
+
+def test_paired_blocks_keep_entries_that_sum_to_zero_and_refuse_broken_pairs():
+    """The CSR sum drops an entry whose two terms cancel (its pattern is then not node-paired); the
+    block sum keeps it as a stored zero. A pattern missing one entry of a node block is refused."""
+    A = sp.csr_matrix(np.array([[4.0, 1.0, 2.0, 0.5], [0.0, 4.0, 0.3, 0.2], [0, 0, 4.0, 1.0], [0, 0, 0, 4.0]]))
+    A.sort_indices()  # node-paired upper triangle (no zero inside a stored block)
+    B = np.array([[1.0, 0.0, -1.0, 0.1], [0.0, 1.0, 0.2, 0.1], [0, 0, 1.0, 0.0], [0, 0, 0, 1.0]])
+    Bfull = sp.triu(sp.csr_matrix(np.ones((4, 4))), format="csr")  # B's upper triangle, stored zeros kept
+    Bfull.data = B[np.triu_indices(4)]
+    K = linsolve.block_upper_sum(A, Bfull, 2.0)
+    assert (A + 2.0 * Bfull).tocsr().nnz == 9  # the (0, 2) entry cancels: the CSR sum drops it
+    assert isinstance(K, linsolve.BlockUpper) and K.data.shape == (3, 2, 2)
+    assert np.array_equal(linsolve.full_from_upper(K.tocsr()).toarray(),
+                          linsolve.full_from_upper(A + 2.0 * Bfull).toarray())
+    broken = sp.csr_matrix(Bfull.toarray() * (np.arange(16).reshape(4, 4) != 3))  # (0, 3) missing
+    broken.sort_indices()
+    assert linsolve._paired_blocks(broken) is None
