@@ -151,7 +151,12 @@ class FemParams:
         as the certified bound on the relative error of the compliance, hence
         of |E*|, is at most this: the displacement field is then not computed
         to ``sweep_energy_tol`` (simulate only what the study's outputs
-        need). None: always ``sweep_energy_tol``.
+        need). 1e-7: ten times below the tightest analytic check of the
+        test suite (1e-6, the homogeneous block) and five orders below the
+        discretisation error of ``standard``; on the full 100 x 150 mm
+        window it stops at 5 vectors (6 triangular solves; bound 7e-9, true
+        |E*| error 4e-9) where 1e-9 needs 6 (7). None: always
+        ``sweep_energy_tol``.
     residual_tol : float
         Largest accepted relative residual ``|K u - f| / |f|`` of the solve.
     edge_tol : float
@@ -172,7 +177,7 @@ class FemParams:
     sweep_basis: int = 40
     sweep_group_ratio: float = 4.0
     sweep_energy_tol: float | None = 1e-6
-    sweep_output_tol: float | None = 1e-9
+    sweep_output_tol: float | None = 1e-7
     residual_tol: float = 1e-6
     edge_tol: float = 1e-7
 

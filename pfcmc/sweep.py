@@ -399,9 +399,15 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
                     res = B.residuals(Y, G)  # reported: the true residual of the accepted solution
                     converged = True
                     break
-                # skip ahead on the criterion that decides (the output one when it is set alone)
-                b, tol = (bounds[0], energy_tol) if energy_tol is not None else (bounds[1], output_tol)
-                next_check, last = _next_check(last, k, float(b.max()), tol)
+                # skip ahead to the first vector where either criterion may pass
+                # (each extrapolated from its own last two checks)
+                last = {} if last is None else last
+                nxt = []
+                for name, bnd, tol in (("energy", bounds[0], energy_tol), ("output", bounds[1], output_tol)):
+                    if tol is not None:
+                        kk, last[name] = _next_check(last.get(name), k, float(bnd.max()), tol)
+                        nxt.append(kk)
+                next_check = min(nxt)
         if not converged and B.k:  # invariant space or cap reached: final check on what we have
             Y = B.solutions(G)
             res = B.residuals(Y, G)

@@ -182,10 +182,14 @@ def test_fem_sweep_equals_direct(freqs):
     m = _two_phase_mesh()
     a = solve(m, freqs, FemParams(order=2, solver="direct"))
     b = solve(m, freqs, FemParams(order=2, solver="sweep"))
-    assert np.allclose(b.E_star, a.E_star, rtol=1e-8, atol=0)
     assert all(h == "sweep" for h in b.info["method"])
-    # only |E*| asked for: accepted on the certified compliance bound
-    assert max(max(g["compliance_bound"]) for g in b.info["sweep_groups"]) <= FemParams().sweep_output_tol
+    # only |E*| asked for: accepted on the certified compliance bound, which bounds the |E*| error
+    bound = max(max(g["compliance_bound"]) for g in b.info["sweep_groups"])
+    assert bound <= FemParams().sweep_output_tol
+    err = np.abs(b.E_star / a.E_star - 1)
+    assert err.max() <= bound * (1 + 1e-6) + 1e-12
+    tight = solve(m, freqs, FemParams(order=2, solver="sweep", sweep_output_tol=1e-12))
+    assert np.allclose(tight.E_star, a.E_star, rtol=1e-9, atol=0)
     # fields asked for: on the certified energy bound, with at least as many vectors
     e = solve(m, freqs, FemParams(order=2, solver="sweep"), fields=True)
     assert np.allclose(e.E_star, a.E_star, rtol=1e-8, atol=0)
@@ -252,3 +256,16 @@ def test_outputs_only_sweep_equals_the_functional_of_its_solutions(freqs):
     assert np.allclose(lean.outputs, q, rtol=1e-12, atol=0)
     assert np.allclose(full.outputs, q, rtol=1e-12, atol=0)
     assert np.array_equal(lean.residual, full.residual)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_with_both_bounds_the_output_bound_stops_as_early_as_alone(seed):
+    """Energy and output tolerances together: the checks follow whichever criterion can pass first,
+    so the basis is no larger than with the output tolerance alone (the output converges at the
+    square of the energy's rate)."""
+    Ka, Km, f = _pencil(n=400, seed=seed)
+    G = paper_mortar().G_star(np.array([4.0, 10.0, 16.0])) / 100.0
+    both = sweep(Ka, Km, f, G, _factor, energy_tol=1e-10, output_tol=1e-6)
+    alone = sweep(Ka, Km, f, G, _factor, output_tol=1e-6)
+    assert both.converged.all()
+    assert both.groups[0]["basis"] <= alone.groups[0]["basis"]
