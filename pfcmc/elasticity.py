@@ -269,7 +269,7 @@ def _upper_entries(K: np.ndarray, d: np.ndarray, ties: bool = True):
 
 
 def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: float = 1.0,
-                       dof_map: np.ndarray | None = None, n: int | None = None, chunk: int = 20000,
+                       dof_map: np.ndarray | None = None, n: int | None = None, chunk: int = 5000,
                        upper: bool = False):
     """Sparse stiffness ``sum_e thickness * K_e`` (CSR), optionally in reduced coordinates.
 
@@ -278,7 +278,11 @@ def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: 
     reduced system (-1: eliminated; entries on eliminated rows or columns are
     dropped, entries of DOFs sharing a column summed: ``P^T K P`` for the 0/1
     matrix ``P`` the map describes); ``n`` the reduced size. Elements are
-    processed ``chunk`` at a time to bound the temporary memory. ``upper``:
+    processed ``chunk`` at a time to bound the temporary memory (5000: the
+    temporaries stay below glibc's largest mmap threshold, 32 MiB, so the
+    heap reuses them instead of mapping fresh pages for every chunk; first
+    assembly of the full standard window 2.15 -> 2.09 s, a repeated one
+    1.92 -> 1.75 s); the entries go into arrays allocated once. ``upper``:
     only the upper triangle (diagonal included) of the symmetric result,
     about half the entries to sort and store (what PARDISO factorises;
     :func:`pfcmc.linsolve.symmetric_matvec` multiplies with it).
@@ -291,7 +295,10 @@ def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: 
     idx = np.int32 if n < 2**31 else np.int64
     kept = None if dof_map is None else dof_map[dof_map >= 0]
     ties = kept is not None and len(kept) > 0 and int(np.bincount(kept).max()) > 1  # DOFs sharing a column
-    rows, cols, vals = [], [], []
+    m = dofs.shape[1]
+    per = m * (m + 1) // 2 if upper else m * m  # entries per element, at most
+    rows, cols, vals = np.empty(ne * per, np.int32), np.empty(ne * per, np.int32), np.empty(ne * per)
+    at = 0  # filled in place: no concatenation (a copy of every entry) at the end
     for s in range(0, ne, chunk):
         e = slice(s, min(ne, s + chunk))
         K = element_matrices(points, triangles[e], order, lam if lam.ndim == 0 else lam[e],
@@ -308,12 +315,13 @@ def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: 
             r = np.broadcast_to(d[:, :, None], K.shape).ravel()
             c = np.broadcast_to(d[:, None, :], K.shape).ravel()
             v = K.ravel()
-        rows.append(r.astype(np.int32, copy=False))
-        cols.append(c.astype(np.int32, copy=False))
-        vals.append(v)
-    if not rows:
+        k = len(v)
+        rows[at: at + k], cols[at: at + k], vals[at: at + k] = r.ravel(), c.ravel(), v.ravel()
+        at += k
+    if ne == 0:
         return sp.csr_matrix((n, n))
-    A = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+    A = sp.coo_matrix((vals[:at], (rows[:at], cols[:at])), shape=(n, n))
+    del rows, cols, vals
     A = A.tocsr()
     A.sum_duplicates()
     # SciPy sums the duplicates in place and keeps views of the COO-sized buffers
