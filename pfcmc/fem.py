@@ -141,10 +141,16 @@ class FemParams:
         its square. The energy norm is the error measure of the finite
         element solution itself; the Euclidean residual ``|K u - f| / |f|``
         mixes DOFs of very different stiffness (on a full window it is
-        3e-5 when the energy error is 3e-7). 1e-6 is four orders below the
-        discretisation error of ``standard``; the true residual is still
-        reported. None: accept on ``residual_tol`` instead (two more
-        vectors on a full window).
+        3e-5 when the energy error is 3e-7). 1e-4: the energy-norm
+        discretisation error of ``standard``'s fields is about the square
+        root of its |E*| error (Galerkin: the compliance error is the
+        squared energy error), 8-11 %, so the solver adds 1e-4 in quadrature
+        to 1e-1. Measured on the full 100 x 150 mm window at ``standard``
+        against a sweep to 1e-9: 5 vectors (6 triangular solves) where 1e-6
+        took 8 (9), 1.0 s less; element von Mises within 1.6e-4 (relative,
+        elements above 1 % of the peak), stone mean stresses 5e-5, |E*|
+        6e-9 (results quoted in README). The true residual is still
+        reported. None: accept on ``residual_tol`` instead.
     sweep_output_tol : float or None
         When no field is asked for (``solve(..., fields=False)``: only |E*|
         and the phase angle are outputs), ``"sweep"`` accepts a group as soon
@@ -176,7 +182,7 @@ class FemParams:
     rtol: float = 1e-9
     sweep_basis: int = 40
     sweep_group_ratio: float = 4.0
-    sweep_energy_tol: float | None = 1e-6
+    sweep_energy_tol: float | None = 1e-4
     sweep_output_tol: float | None = 1e-7
     residual_tol: float = 1e-6
     edge_tol: float = 1e-7

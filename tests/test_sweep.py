@@ -188,12 +188,14 @@ def test_fem_sweep_equals_direct(freqs):
     assert bound <= FemParams().sweep_output_tol
     err = np.abs(b.E_star / a.E_star - 1)
     assert err.max() <= bound * (1 + 1e-6) + 1e-12
-    tight = solve(m, freqs, FemParams(order=2, solver="sweep", sweep_output_tol=1e-12))
+    tight = solve(m, freqs, FemParams(order=2, solver="sweep", sweep_output_tol=1e-12, sweep_energy_tol=None))
     assert np.allclose(tight.E_star, a.E_star, rtol=1e-9, atol=0)
     # fields asked for: on the certified energy bound, with at least as many vectors
     e = solve(m, freqs, FemParams(order=2, solver="sweep"), fields=True)
-    assert np.allclose(e.E_star, a.E_star, rtol=1e-8, atol=0)
-    assert max(max(g["energy_bound"]) for g in e.info["sweep_groups"]) <= FemParams().sweep_energy_tol
+    be = max(max(g["energy_bound"]) for g in e.info["sweep_groups"])
+    assert be <= FemParams().sweep_energy_tol
+    # the compliance error is the squared energy error (Galerkin): |E*| to about the bound squared
+    assert np.abs(e.E_star / a.E_star - 1).max() <= 2 * be**2 + 1e-12
     assert sum(g["basis"] for g in b.info["sweep_groups"]) <= sum(g["basis"] for g in e.info["sweep_groups"])
     # on the residual when asked
     c = solve(m, freqs, FemParams(order=2, solver="sweep", sweep_energy_tol=None, sweep_output_tol=None))
