@@ -460,11 +460,16 @@ class System:
         elem = ElementVector(ElementTriP1() if self.order == 1 else ElementTriP2())
         return Basis(self.skmesh, elem, intorder=max(2 * (self.order - 1), 1))
 
-    def element_dofs(self) -> np.ndarray:
-        """Global (unreduced) vector DOFs of every element, ``(ne, 2 nb)`` (:func:`pfcmc.elasticity.vector_dofs`)."""
+    @cached_property
+    def _element_dofs(self) -> np.ndarray:
         from .elasticity import vector_dofs
 
         return vector_dofs(len(self.points), self.triangles, self.t2f, self.order, self.facets)
+
+    def element_dofs(self) -> np.ndarray:
+        """Global (unreduced) vector DOFs of every element, ``(ne, 2 nb)`` (:func:`pfcmc.elasticity.vector_dofs`;
+        computed once: the stresses of every frequency use it)."""
+        return self._element_dofs
 
     def element_areas(self) -> np.ndarray:
         q = self.points[self.triangles]
