@@ -432,7 +432,7 @@ class _Pardiso:
         i32 = ctypes.c_int32
         err = i32(0)
         a = np.ascontiguousarray(a, dtype=self.dtype)
-        self._a = a  # PARDISO may keep pointers into a between phases
+        self._a = a  # kept alive between phases (the solve phase gets it again; see factor() for real Cholesky)
         perm = np.zeros(1, np.int32)
         bp = b.ctypes.data if b is not None else None
         xp = x.ctypes.data if x is not None else None
