@@ -708,11 +708,9 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
                   max_basis=params.sweep_basis,
                   group_ratio=params.sweep_group_ratio, solutions=fields)
         q_all[r.converged] = r.outputs[r.converged]
-        if not fields:
-            pass
-        elif r.converged.all():
+        if fields and r.converged.all():
             out = r.u  # no copy (62 MiB on the full window)
-        else:
+        elif fields:
             out[r.converged] = r.u[r.converged]
         res_all[r.converged] = r.residual[r.converged]
         t_fac = [g["factor_s"] for g in r.groups]

@@ -296,7 +296,8 @@ def _paired_blocks(U):
     data = np.empty((nblk, 2, 2))
     data[:, 0, 0], data[:, 0, 1] = val[ev[:, 0]], val[ev[:, 1]]
     first = bptr[:-1][has]  # the diagonal block leads each block row
-    if np.any(cols[first] != 2 * np.flatnonzero(has)) or np.any(ind[od0] != 2 * np.flatnonzero(has) + 1):
+    diag = 2 * np.flatnonzero(has)
+    if np.any(cols[first] != diag) or np.any(ind[od0] != diag + 1):
         return None
     data[first, 1, 1] = val[od0]
     data[first, 1, 0] = data[first, 0, 1]
@@ -327,6 +328,9 @@ def block_upper_sum(A, B, c: float):
     K = a + b
     del a, b
     K.sort_indices()
+    nb = A.shape[0] // 2
+    if np.any(np.diff(K.indptr) == 0) or not np.array_equal(K.indices[K.indptr[:-1]], np.arange(nb)):
+        return block_upper((A + c * B).tocsr())  # a node without its diagonal block: not a valid SPD triangle
     return BlockUpper(K.indptr.astype(np.int32, copy=False), K.indices.astype(np.int32, copy=False), K.data,
                       n=A.shape[0])
 

@@ -470,11 +470,9 @@ def sweep(Ka, Km, f, G: Sequence[complex], factorize: Callable, *, outputs: np.n
         q = info.pop("outputs")
         if ok:
             Q[idx] = q
-            if not solutions:
-                pass
-            elif len(parts) == 1 and np.array_equal(idx, np.arange(len(G))):
-                U = u
-            else:
+            if solutions and len(parts) == 1 and np.array_equal(idx, np.arange(len(G))):
+                U = u  # one group, in the input order: its solutions, no copy
+            elif solutions:
                 U = np.zeros((len(G), n), complex) if U is None else U
                 U[idx] = u
             conv[idx] = True

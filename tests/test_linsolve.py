@@ -306,3 +306,13 @@ def test_paired_blocks_keep_entries_that_sum_to_zero_and_refuse_broken_pairs():
     broken = sp.csr_matrix(Bfull.toarray() * (np.arange(16).reshape(4, 4) != 3))  # (0, 3) missing
     broken.sort_indices()
     assert linsolve._paired_blocks(broken) is None
+
+
+def test_block_upper_sum_refuses_a_node_without_its_diagonal_block():
+    """A node in neither matrix (no diagonal block in the sum) is not a valid SPD triangle: the CSR route."""
+    A = sp.csr_matrix(np.array([[4.0, 1.0, 0, 0], [0.0, 4.0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]]))
+    A.sort_indices()
+    assert linsolve._paired_blocks(A) is not None  # paired as far as it goes
+    K = linsolve.block_upper_sum(A, A.copy(), 2.0)
+    assert not isinstance(K, linsolve.BlockUpper)
+    assert np.array_equal(K.toarray(), 3.0 * A.toarray())
