@@ -297,7 +297,7 @@ def assemble_stiffness(points, triangles, dofs, order: int, lam, mu, thickness: 
     ties = kept is not None and len(kept) > 0 and int(np.bincount(kept).max()) > 1  # DOFs sharing a column
     m = dofs.shape[1]
     per = m * (m + 1) // 2 if upper else m * m  # entries per element, at most
-    rows, cols, vals = np.empty(ne * per, np.int32), np.empty(ne * per, np.int32), np.empty(ne * per)
+    rows, cols, vals = np.empty(ne * per, idx), np.empty(ne * per, idx), np.empty(ne * per)
     at = 0  # filled in place: no concatenation (a copy of every entry) at the end
     for s in range(0, ne, chunk):
         e = slice(s, min(ne, s + chunk))

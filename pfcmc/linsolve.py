@@ -361,11 +361,7 @@ class _Pardiso:
         self.mtype = 6 if self.complex else 2  # complex symmetric / real SPD
         self.n = A.shape[0]
         self.upper = upper
-        if isinstance(A, BlockUpper):
-            blocks = (A.indptr, A.indices, A.data)
-        else:
-            U = self._upper(A)
-            blocks = _block_upper(U) if not self.complex else None
+        U, blocks = self._input(A, blocks=not self.complex)
         self.block = 2 if blocks is not None else 1
         if blocks is not None:
             self.indptr, self.indices, vals = blocks[0], blocks[1], blocks[2].ravel()
@@ -391,6 +387,14 @@ class _Pardiso:
         self._alive = True
         self.nnz_factor = int(ip[17]) * self.block ** 2  # entries (blocks of 4 in block format)
 
+    def _input(self, A, blocks: bool):
+        """``(U, blocks)``: A's sorted upper triangle (None for a :class:`BlockUpper`) and, when
+        ``blocks``, its 2 x 2 block triple ``(indptr, indices, data)`` (None when not node-paired)."""
+        if isinstance(A, BlockUpper):
+            return None, (A.indptr, A.indices, A.data)
+        U = self._upper(A)
+        return U, (_block_upper(U) if blocks else None)
+
     def _upper(self, A):
         """Upper triangle in CSR with every diagonal entry stored (PARDISO needs them), sorted."""
         if self.upper and _is_sorted_upper(A):
@@ -412,18 +416,14 @@ class _Pardiso:
         first, self._first = self._first, None
         if first is not None and first[0] is A:
             return np.ascontiguousarray(first[1], dtype=self.dtype)
-        if isinstance(A, BlockUpper):
-            if self.block != 2:
-                raise ValueError("matrix pattern differs from the analysed one")
-            U, blocks = None, (A.indptr, A.indices, A.data)
-        else:
-            U = self._upper(A)
+        U, blocks = self._input(A, blocks=self.block == 2)
         if self.block == 2:
-            blocks = _block_upper(U) if U is not None else blocks
             if blocks is None:
                 raise ValueError("matrix pattern differs from the analysed one")
             indptr, indices, data = blocks
             data = data.ravel()
+        elif U is None:  # blocks handed to an instance that analysed scalar entries
+            raise ValueError("matrix pattern differs from the analysed one")
         else:
             indptr, indices, data = U.indptr, U.indices, U.data
         if len(indices) != len(self.indices) or not (np.array_equal(indptr, self.indptr)

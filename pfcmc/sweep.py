@@ -364,7 +364,8 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
     B = _Basis(Ka, Km, f, out, upper, min(max_basis, n))
     solves, checks = 1, 0
     v = B.orthonormalise(F.solve(f))
-    q_prev, last, next_check = None, None, 0
+    q_prev, last, next_check = None, None, 0  # last: (k, criterion) of the previous residual check
+    last_bound = {}  # per bound ("energy", "output"): (k, bound) of its previous check
     U = np.zeros((len(G), n), complex) if solutions else None
     res = np.full(len(G), np.nan)
     q = np.full(len(G), np.nan, complex)
@@ -401,11 +402,10 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
                     break
                 # skip ahead to the first vector where either criterion may pass
                 # (each extrapolated from its own last two checks)
-                last = {} if last is None else last
                 nxt = []
                 for name, bnd, tol in (("energy", bounds[0], energy_tol), ("output", bounds[1], output_tol)):
                     if tol is not None:
-                        kk, last[name] = _next_check(last.get(name), k, float(bnd.max()), tol)
+                        kk, last_bound[name] = _next_check(last_bound.get(name), k, float(bnd.max()), tol)
                         nxt.append(kk)
                 next_check = min(nxt)
         if not converged and B.k:  # invariant space or cap reached: final check on what we have
