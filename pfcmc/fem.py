@@ -149,7 +149,8 @@ class FemParams:
         against a sweep to 1e-9: 5 vectors (6 triangular solves) where 1e-6
         took 8 (9), 1.0 s less; element von Mises within 1.6e-4 (relative,
         elements above 1 % of the peak), stone mean stresses 5e-5, |E*|
-        6e-9 (results quoted in README). The true residual is still
+        6e-9 (``python pfcmc/bench/ab.py --tolerances``, quoted in README).
+        The true residual is still
         reported. None: accept on ``residual_tol`` instead.
     sweep_output_tol : float or None
         When no field is asked for (``solve(..., fields=False)``: only |E*|
@@ -161,7 +162,8 @@ class FemParams:
         test suite (1e-6, the homogeneous block) and five orders below the
         discretisation error of ``standard``; on the full 100 x 150 mm
         window it stops at 5 vectors (6 triangular solves; bound 7e-9, true
-        |E*| error 4e-9) where 1e-9 needs 6 (7). None: always
+        |E*| error 6e-9; ``python pfcmc/bench/ab.py --tolerances``) where
+        1e-9 needs 6 (7). None: always
         ``sweep_energy_tol``.
     residual_tol : float
         Largest accepted relative residual ``|K u - f| / |f|`` of the solve.
