@@ -688,7 +688,7 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     n = system.Ka_upper.shape[0]
     out = np.zeros((len(G), n), complex) if fields else None
     q_all = np.full(len(G), np.nan, complex)
-    f = system.f.astype(complex)
+    f = system.f  # real; the direct and GMRES routes take it complex (made below, only for them)
     lu = None
     backend = resolve(params.backend)
     direct = Solver(backend, params.threads, reuse=True)  # one analysis for every frequency
@@ -733,6 +733,8 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
             return lu.solve(np.asarray(v, complex))
 
         M = spla.LinearOperator((n, n), matvec=prec, dtype=complex)
+    if len(todo):
+        f = f.astype(complex)  # 20 MiB on the full window: not held through the sweep's factorisation
     for k in todo.tolist():
         g = G[k]
         K = (system.Ka_upper + g * system.Km_upper).tocsr()  # upper triangle

@@ -33,8 +33,8 @@ Stopping rule (nothing is trusted unchecked): by default the basis grows
 until the outputs changed by less than ``rtol`` (relative) over the last
 vector *and* the true relative residual ``|(Ka + G Km) u - f| / |f|`` of every
 frequency of the group is at most ``residual_tol`` (the acceptance test of
-the direct route too; computed from the stored sparse products, one
-``(2 ng x 2k) @ (2k x n)`` product for all frequencies); with ``energy_tol``
+the direct route too; computed from the stored sparse products,
+two ``(2 x k) @ (k x n)`` products per frequency); with ``energy_tol``
 the group is accepted instead when the certified energy-norm error bound
 below is at most ``energy_tol`` for every frequency, and with ``output_tol``
 when the bound on the compliance (the only output when no field is wanted)
@@ -89,7 +89,9 @@ at 3e-5.
 
 Costs per group: one real factorisation, one triangular solve pair and two
 sparse matrix-vector products per basis vector, plus the checks; memory: the
-factor, the n x k basis and its 2k products.
+factor, the n x k basis and its 2k products, each stored on the rows where its
+matrix has entries (the stone or the mortar DOFs: 1.14 n per basis vector for
+both on the full window, not 2 n).
 """
 from __future__ import annotations
 
@@ -198,14 +200,32 @@ def _combine(Y, V):
     return U
 
 
+def _support(A, upper: bool):
+    """Rows of the symmetric ``A`` (whole, or its upper triangle with ``upper``) that hold an entry.
+
+    ``A @ v`` is structurally zero elsewhere. Returns an index array, or
+    ``slice(None)`` when every row holds one.
+    """
+    A = A.tocsr() if not hasattr(A, "indptr") else A
+    rows = np.diff(A.indptr) > 0
+    if upper:
+        rows[A.indices] = True
+    if rows.all():
+        return slice(None)
+    return np.flatnonzero(rows).astype(np.int32 if len(rows) < 2**31 else np.int64)
+
+
 class _Basis:
     """The orthonormal Krylov basis, its sparse products and its projections.
 
-    ``V`` holds the basis vectors as rows and ``W`` the products as
-    interleaved rows ``Ka v_0, Km v_0, Ka v_1, ...``: every product with them
-    is a wide ``(rows x 2k) @ (2k x n)`` multiplication (OpenBLAS was 20x
-    slower on the tall ``(n x k) @ (k x ng)`` form) over contiguous rows, and
-    the residuals of all frequencies are one such product (:meth:`residuals`).
+    ``V`` holds the basis vectors as rows; ``Wa`` and ``Wm`` their products
+    ``Ka v_i`` and ``Km v_i`` on the rows where each matrix has entries
+    (:func:`_support`: the stone and the mortar DOFs, 57 % of the DOFs each
+    on the full window, so the products take 1.14 instead of 2 vectors of
+    memory per basis vector). Every product with them is a wide ``(rows x
+    k) @ (k x n)`` multiplication over contiguous rows (OpenBLAS was 20x
+    slower on the tall ``(n x k) @ (k x ng)`` form), and the residuals of all
+    frequencies are such products (:meth:`residuals`).
     ``Ar = V^T Ka V``, ``Mr = V^T Km V``, ``fr = V^T f``, ``qr = V^T out``.
     """
 
@@ -213,9 +233,12 @@ class _Basis:
         n = Ka.shape[0]
         self.f, self.out, self.cap, self.k = f, out, cap, 0
         self.mul_a, self.mul_m = _product(Ka, upper), _product(Km, upper)
+        self.sa, self.sm = _support(Ka, upper), _support(Km, upper)
         rows = min(cap, 12)  # ~10 vectors for 3 frequencies (module doc); grown by 4 rows when full
         self.V = np.zeros((rows, n))
-        self.W = np.zeros((2 * rows, n))
+        self.Wa = np.zeros((rows, n if isinstance(self.sa, slice) else len(self.sa)))
+        self.Wm = np.zeros((rows, n if isinstance(self.sm, slice) else len(self.sm)))
+        self.last_m = None  # Km v of the newest vector (the next right-hand side), whole
         self.Ar, self.Mr = np.zeros((cap, cap)), np.zeros((cap, cap))
         self.fr, self.qr = np.zeros(cap), np.zeros(cap)
         self.H, self.beta = np.zeros((cap + 1, cap)), 0.0  # Arnoldi coefficients of K0^-1 Km
@@ -250,13 +273,15 @@ class _Basis:
         if k == V.shape[0]:
             grow = min(4, self.cap - k)
             self.V = V = np.vstack([V, np.zeros((grow, V.shape[1]))])
-            self.W = np.vstack([self.W, np.zeros((2 * grow, V.shape[1]))])
+            self.Wa = np.vstack([self.Wa, np.zeros((grow, self.Wa.shape[1]))])
+            self.Wm = np.vstack([self.Wm, np.zeros((grow, self.Wm.shape[1]))])
         V[k] = v
-        W = self.W
-        W[2 * k], W[2 * k + 1] = self.mul_a(v), self.mul_m(v)
-        am = V[: k + 1] @ W[2 * k: 2 * k + 2].T  # (k+1, 2): one pass over the basis
-        self.Ar[: k + 1, k] = self.Ar[k, : k + 1] = am[:, 0]
-        self.Mr[: k + 1, k] = self.Mr[k, : k + 1] = am[:, 1]
+        pa, pm = self.mul_a(v), self.mul_m(v)
+        self.Wa[k], self.Wm[k] = pa[self.sa], pm[self.sm]
+        self.last_m = pm
+        a, m = V[: k + 1] @ pa, V[: k + 1] @ pm  # column k of the projections
+        self.Ar[: k + 1, k] = self.Ar[k, : k + 1] = a
+        self.Mr[: k + 1, k] = self.Mr[k, : k + 1] = m
         self.fr[k], self.qr[k] = v @ self.f, v @ self.out
         self.k = k + 1
 
@@ -269,14 +294,13 @@ class _Basis:
         (module docstring, "Error bounds").
         """
         k = self.k
-        W = self.W[: 2 * k]
         Y0 = np.hstack([Y, np.zeros((len(G), 1))])
         S = -Y0 - (G - c)[:, None] * (Y @ self.H[: k + 1, :k].T)
         S[:, 0] += self.beta  # s = beta e1 - [y; 0] - (G - c) H y: K0^-1 r = [V; v]^T s
         Ar, Mr = self.Ar[:k, :k], self.Mr[:k, :k]
         Vr = self.fr[:k] - Y @ Ar - G[:, None] * (Y @ Mr)  # V^T r (Galerkin: ~0)
-        pv = W @ v
-        vr = v @ self.f - Y @ pv[0::2] - G * (Y @ pv[1::2])  # v^T r
+        pa, pm = self.Wa[:k] @ v[self.sa], self.Wm[:k] @ v[self.sm]  # v^T Ka v_i, v^T Km v_i
+        vr = v @ self.f - Y @ pa - G * (Y @ pm)  # v^T r
         zeta2 = np.abs(np.einsum("ij,ij->i", S[:, :k].conj(), Vr) + S[:, k].conj() * vr)  # r^H K0^-1 r
         u2 = np.real(np.einsum("ij,jl,il->i", Y.conj(), Ar + c * Mr, Y))  # |u_k|_K0^2
         kap = np.array([_kappa(g / c) for g in G])
@@ -288,11 +312,6 @@ class _Basis:
             compliance = np.where(comp < fu, comp / (fu - comp), np.inf)
         return energy, compliance
 
-    @property
-    def last_m(self):
-        """``Km v`` of the newest vector (the next right-hand side)."""
-        return self.W[2 * self.k - 1]
-
     def solutions(self, G) -> np.ndarray:
         """Galerkin coefficients ``Y`` (ng, k) of every modulus."""
         k = self.k
@@ -301,20 +320,20 @@ class _Basis:
     def residuals(self, Y, G) -> np.ndarray:
         """True relative residuals ``|f - (Ka + G Km) V^T y| / |f|`` from the stored products.
 
-        Row ``2j`` (``2j+1``) of ``C`` combines the rows of ``W`` into the
-        real (imaginary) part of ``(Ka + G_j Km) V^T y_j``: coefficients
-        ``Re y, Re(G y)`` (``Im y, Im(G y)``) on ``Ka v_i, Km v_i``. Exact up
-        to rounding: ``W`` holds the sparse products themselves.
+        Per frequency, the real (imaginary) part of ``(Ka + G_j Km) V^T y_j``
+        combines the rows of ``Wa`` with ``Re y`` (``Im y``) and those of
+        ``Wm`` with ``Re(G y)`` (``Im(G y)``). Exact up to rounding: ``Wa``,
+        ``Wm`` hold the sparse products themselves (zero off their rows).
         """
         k = self.k
         GY = G[:, None] * Y
-        C = np.empty((2 * len(G), 2 * k))
-        C[0::2, 0::2], C[0::2, 1::2] = Y.real, GY.real
-        C[1::2, 0::2], C[1::2, 1::2] = Y.imag, GY.imag
-        W = self.W[: 2 * k]
+        Wa, Wm = self.Wa[:k], self.Wm[:k]
+        n = self.V.shape[1]
         r2 = np.empty(2 * len(G))
         for j in range(len(G)):  # one frequency at a time: a (2, n) temporary, not (2 ng, n)
-            R = C[2 * j: 2 * j + 2] @ W
+            R = np.zeros((2, n))
+            R[:, self.sa] += np.array([Y[j].real, Y[j].imag]) @ Wa
+            R[:, self.sm] += np.array([GY[j].real, GY[j].imag]) @ Wm
             R[0] -= self.f
             r2[2 * j: 2 * j + 2] = np.einsum("ij,ij->i", R, R)
         return np.sqrt(r2[0::2] + r2[1::2]) / max(np.linalg.norm(self.f), 1e-300)
