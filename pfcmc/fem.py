@@ -76,7 +76,8 @@ import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
 from .errors import ConfigError, SolverError
-from .linsolve import BACKENDS, Solver, block_upper_sum, factorize, full_from_upper, resolve, symmetric_matvec
+from .linsolve import (BACKENDS, NodeBlocks, Solver, block_upper_sum, factorize, full_from_upper, resolve,
+                       symmetric_matvec, upper_sum)
 from .materials import Elastic, Prony, lame_over_shear, paper_aggregate, paper_mortar
 from .mesh import PHASE_AGGREGATE, PHASE_MORTAR, Mesh, element_edges
 
@@ -393,14 +394,23 @@ def _check_support(p, t, edges, eid, bnd, mesh: Mesh, params: FemParams, pin_nod
 # ----------------------------------------------------------------------------
 # assembly
 # ----------------------------------------------------------------------------
+def _as_csr(U) -> sp.csr_matrix:
+    return U.tocsr() if isinstance(U, NodeBlocks) else U
+
+
 @dataclass(frozen=True, eq=False)
 class System:
     """The assembled, reduced linear system of one mesh (no frequency yet).
 
     ``K(G) = Ka + G * Km`` in reduced coordinates ``u = P @ u_red``, stored
-    as the upper triangles ``Ka_upper``, ``Km_upper`` (diagonal included:
-    what the solvers use); :attr:`Ka`, :attr:`Km` give the whole matrices
-    (built on first use);
+    as their upper triangles ``Ka_stored``, ``Km_stored`` (diagonal
+    included: what the solvers use): :class:`pfcmc.linsolve.NodeBlocks` when
+    every node's two DOFs are kept or removed together (fixed bottom, no
+    platen tie: a quarter of the index memory, 61 MiB less on the full
+    window at ``standard``), else SciPy CSR. :attr:`Ka_upper`,
+    :attr:`Km_upper` give them as scalar CSR (converted on every access when
+    stored as blocks: 0.2 s and 135 MiB on the full window) and :attr:`Ka`,
+    :attr:`Km` the whole matrices (built on first use);
     ``f`` the reduced load [N]; ``m`` the functional giving the mean top
     vertical displacement [mm] from ``u_red``; ``sigma`` the nominal mean
     top stress [MPa] (negative: compression); ``H`` the window height [mm].
@@ -419,8 +429,8 @@ class System:
     facets: np.ndarray
     t2f: np.ndarray
     P: sp.csr_matrix
-    Ka_upper: sp.csr_matrix
-    Km_upper: sp.csr_matrix
+    Ka_stored: sp.csr_matrix | NodeBlocks
+    Km_stored: sp.csr_matrix | NodeBlocks
     f: np.ndarray
     m: np.ndarray
     sigma: float
@@ -434,6 +444,20 @@ class System:
     lam_m_unit: float
     plane: str
     info: dict
+
+    @property
+    def Ka_upper(self) -> sp.csr_matrix:
+        """Stone stiffness, upper triangle in sorted CSR (reduced coordinates)."""
+        return _as_csr(self.Ka_stored)
+
+    @property
+    def Km_upper(self) -> sp.csr_matrix:
+        """Unit-shear-modulus mortar stiffness, upper triangle in sorted CSR (reduced coordinates)."""
+        return _as_csr(self.Km_stored)
+
+    @property
+    def ndof(self) -> int:
+        return int(self.Ka_stored.shape[0])
 
     @cached_property
     def Ka(self) -> sp.csr_matrix:
@@ -610,6 +634,9 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
                             upper=True)
     Km = assemble_stiffness(p, t[~agg], dofs[~agg], order, lam_m1, 1.0, params.thickness, dof_map=col, n=nred,
                             upper=True)
+    # node-paired (both DOFs of every node kept or removed): the block form, a quarter of the index memory
+    Ka = NodeBlocks.from_upper(Ka) or Ka
+    Km = NodeBlocks.from_upper(Km) or Km
     sigma = -F / (W * params.thickness)
     info = {
         "ndof": int(nred),
@@ -624,7 +651,7 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     release_free_heap()  # the chunked assembly's freed temporaries (pfcmc.memory)
     log.debug("assembled %d reduced DOFs in %.3f s", nred, time.perf_counter() - t0)
     return System(
-        order=order, facets=facets, t2f=t2f, P=P, Ka_upper=Ka, Km_upper=Km, f=np.asarray(f, float), m=np.asarray(mfun, float),
+        order=order, facets=facets, t2f=t2f, P=P, Ka_stored=Ka, Km_stored=Km, f=np.asarray(f, float), m=np.asarray(mfun, float),
         sigma=sigma, H=H, points=p, triangles=t, phase=phase, particle=particle,
         lam_a=lam_a, mu_a=mu_a, lam_m_unit=lam_m1, plane=params.plane, info=info,
     )
@@ -685,7 +712,7 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     not form the solutions (its outputs come from the reduced basis).
     """
     G = np.asarray(G, dtype=complex)
-    n = system.Ka_upper.shape[0]
+    n = system.ndof
     out = np.zeros((len(G), n), complex) if fields else None
     q_all = np.full(len(G), np.nan, complex)
     f = system.f  # real; the direct and GMRES routes take it complex (made below, only for them)
@@ -702,7 +729,7 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
         from .sweep import sweep
 
         t0 = time.perf_counter()
-        r = sweep(system.Ka_upper, system.Km_upper, system.f, G,
+        r = sweep(system.Ka_stored, system.Km_stored, system.f, G,
                   lambda K: _factor(K, backend, params.threads, upper=True), outputs=system.m, upper=True,
                   combine=block_upper_sum if backend == "pardiso" else None,
                   rtol=params.rtol, residual_tol=params.residual_tol, energy_tol=params.sweep_energy_tol,
@@ -726,7 +753,7 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     if params.solver == "reuse":
         c = float(np.exp(np.mean(np.log(np.maximum(np.abs(G), 1e-300)))))
         t0 = time.perf_counter()
-        lu = _factor((system.Ka_upper + c * system.Km_upper).tocsr(), backend, params.threads, upper=True)
+        lu = _factor(upper_sum(system.Ka_stored, system.Km_stored, c), backend, params.threads, upper=True)
         t_fac.append(time.perf_counter() - t0)
 
         def prec(v):  # real factor, complex vector: real and imaginary parts in one call
@@ -735,9 +762,10 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
         M = spla.LinearOperator((n, n), matvec=prec, dtype=complex)
     if len(todo):
         f = f.astype(complex)  # 20 MiB on the full window: not held through the sweep's factorisation
+        Ka_u, Km_u = system.Ka_upper, system.Km_upper  # scalar CSR, converted once for every frequency
     for k in todo.tolist():
         g = G[k]
-        K = (system.Ka_upper + g * system.Km_upper).tocsr()  # upper triangle
+        K = (Ka_u + g * Km_u).tocsr()  # upper triangle
         if lu is None:
             t0 = time.perf_counter()
             F = direct.factorize(K, upper=True)

@@ -309,30 +309,142 @@ def _paired_blocks(U):
     return sp.bsr_matrix((data, (cols // 2).astype(np.int32), bptr.astype(np.int32)), shape=U.shape)
 
 
-def block_upper_sum(A, B, c: float):
-    """``A + c B`` for the real sorted upper triangles ``A``, ``B``: a :class:`BlockUpper` when both pair by node.
+class NodeBlocks:
+    """A real symmetric matrix whose DOFs pair by node, stored as its 2 x 2 block upper triangle.
 
-    Each is put in 2 x 2 blocks by index arithmetic (:func:`_paired_blocks`)
-    and the blocks are added (SciPy's BSR sum), which is exact where the
-    scalar sum is not node-paired (CSR addition drops entries that sum to an
-    exact zero). Measured on the full 100 x 150 mm window at ``standard``:
-    0.53 s against 0.97 s for the CSR sum and its block conversion
-    (:func:`block_upper`), the same blocks bit for bit. Falls back to
-    ``block_upper((A + c B).tocsr())`` otherwise.
+    What :mod:`pfcmc.fem` keeps of ``Ka`` and ``Km`` when every node's two
+    DOFs are kept or removed together (a fixed bottom, no platen tie): the
+    node-block pattern ``indptr``, ``indices`` (int32, block rows and
+    columns, sorted, every stored block row led by its diagonal block) and
+    ``data`` **component-major**: four arrays, the ``00, 01, 10, 11``
+    entries of every block (diagonal blocks whole). One int32 index per four values instead
+    of one per value: on the full 100 x 150 mm window at ``standard`` 103
+    instead of 135 MiB for the stone matrix. Component-major because then
+    ``A @ x`` is eight scalar CSR/CSC products over contiguous arrays
+    (:meth:`matvec`); :class:`BlockUpper` is the block-major form PARDISO
+    takes, made from two of these by :func:`block_upper_sum`.
     """
-    a = _paired_blocks(A) if sp.isspmatrix_csr(A) and not np.iscomplexobj(A.data) else None
-    b = _paired_blocks(B) if a is not None and sp.isspmatrix_csr(B) and not np.iscomplexobj(B.data) else None
+
+    def __init__(self, indptr, indices, data, n: int):
+        self.indptr, self.indices, self.n = indptr, indices, int(n)
+        # four separately allocated component arrays: SciPy copies a CSR's data when it is a
+        # view of less than half of its base, which rows of one (4, nb) array would be
+        self.data = tuple(np.array(d, float) for d in data)
+        self.shape = (self.n, self.n)
+        self.dtype = np.dtype(float)
+        nb = self.n // 2
+        self._m = [sp.csr_matrix((d, indices, indptr), shape=(nb, nb)) for d in self.data]
+        self._rows = np.flatnonzero(np.diff(indptr) > 0).astype(np.int32)  # block rows holding blocks
+        self._dpos = indptr[:-1][self._rows]  # their diagonal blocks (each leads its row)
+
+    @classmethod
+    def from_upper(cls, U):
+        """The node blocks of the real sorted upper-triangle CSR ``U``, or None unless its DOFs pair exactly."""
+        if not sp.isspmatrix_csr(U) or np.iscomplexobj(U.data):
+            return None
+        B = _paired_blocks(U)
+        if B is None:
+            return None
+        return cls(B.indptr.astype(np.int32, copy=False), B.indices.astype(np.int32, copy=False),
+                   [B.data[:, a, b] for a in (0, 1) for b in (0, 1)], n=U.shape[0])
+
+    @property
+    def nnz(self) -> int:
+        """Stored scalar entries of the upper triangle (a diagonal block's lower entry not counted)."""
+        return 4 * len(self.indices) - int(np.count_nonzero(np.diff(self.indptr)))
+
+    def nbytes(self) -> int:
+        return sum(d.nbytes for d in self.data) + self.indices.nbytes + self.indptr.nbytes
+
+    def diagonal(self) -> np.ndarray:
+        d = np.zeros(self.n)
+        d[2 * self._rows], d[2 * self._rows + 1] = self.data[0][self._dpos], self.data[3][self._dpos]
+        return d
+
+    def support(self) -> np.ndarray:
+        """Bool (n,): the DOFs whose row of the symmetric matrix holds a block."""
+        nb = self.n // 2
+        rows = np.diff(self.indptr) > 0
+        rows[self.indices] = True
+        return np.repeat(rows, 2) if nb else rows
+
+    def matvec(self, x):
+        """``A @ x`` of the whole symmetric matrix, ``x`` (n,) real or complex."""
+        if np.iscomplexobj(x):
+            return self.matvec(x.real) + 1j * self.matvec(x.imag)
+        m00, m01, m10, m11 = self._m
+        xa, xb = np.ascontiguousarray(x[0::2]), np.ascontiguousarray(x[1::2])
+        ya = m00 @ xa
+        ya += m01 @ xb
+        ya += m00.T @ xa
+        ya += m10.T @ xb
+        yb = m10 @ xa
+        yb += m11 @ xb
+        yb += m01.T @ xa
+        yb += m11.T @ xb
+        r, p = self._rows, self._dpos  # the diagonal blocks were counted by both halves
+        xr, xs = xa[r], xb[r]
+        ya[r] -= self.data[0][p] * xr + self.data[1][p] * xs
+        yb[r] -= self.data[2][p] * xr + self.data[3][p] * xs
+        y = np.empty(self.n)
+        y[0::2], y[1::2] = ya, yb
+        return y
+
+    def bsr(self) -> sp.bsr_matrix:
+        """The block upper triangle as a SciPy BSR matrix (block-major copy of the values)."""
+        return sp.bsr_matrix((np.stack(self.data, axis=1).reshape(-1, 2, 2), self.indices, self.indptr),
+                             shape=self.shape)
+
+    def tocsr(self) -> sp.csr_matrix:
+        """The scalar upper triangle (diagonal included) in sorted CSR: what the assembly would give."""
+        U = sp.triu(self.bsr(), format="csr")
+        U.sort_indices()
+        return U
+
+
+def upper_sum(A, B, c):
+    """Scalar sorted upper-triangle CSR of ``A + c B`` for upper triangles in CSR or :class:`NodeBlocks`."""
+    if isinstance(A, NodeBlocks):
+        A = A.tocsr()
+    if isinstance(B, NodeBlocks):
+        B = B.tocsr()
+    return (A + c * B).tocsr()
+
+
+def block_upper_sum(A, B, c: float):
+    """``A + c B`` for real upper triangles ``A``, ``B``: a :class:`BlockUpper` when both pair by node.
+
+    ``A``, ``B``: :class:`NodeBlocks` or sorted upper-triangle CSR. CSR
+    inputs are put in 2 x 2 blocks by index arithmetic
+    (:func:`_paired_blocks`); the blocks are added by SciPy's BSR sum, which
+    is exact where the scalar sum is not node-paired (CSR addition drops
+    entries that sum to an exact zero). Measured on the full 100 x 150 mm
+    window at ``standard``: 0.53 s from CSR against 0.97 s for the CSR sum
+    and its block conversion (:func:`block_upper`), the same blocks bit for
+    bit; from :class:`NodeBlocks` 0.2 s. The result's arrays have the
+    summed length (SciPy's sum leaves them at the length of both inputs
+    together: 9 MiB more through the factorisation). Falls back to
+    ``block_upper`` of the scalar CSR sum otherwise.
+    """
+    def blocks(X):
+        if isinstance(X, NodeBlocks):
+            return X.bsr()
+        return _paired_blocks(X) if sp.isspmatrix_csr(X) and not np.iscomplexobj(X.data) else None
+
+    a = blocks(A)
+    b = blocks(B) if a is not None else None
     if a is None or b is None:
-        return block_upper((A + c * B).tocsr())
+        return block_upper(upper_sum(A, B, c))
     b.data *= c
     K = a + b
     del a, b
     K.sort_indices()
     nb = A.shape[0] // 2
     if np.any(np.diff(K.indptr) == 0) or not np.array_equal(K.indices[K.indptr[:-1]], np.arange(nb)):
-        return block_upper((A + c * B).tocsr())  # a node without its diagonal block: not a valid SPD triangle
-    return BlockUpper(K.indptr.astype(np.int32, copy=False), K.indices.astype(np.int32, copy=False), K.data,
-                      n=A.shape[0])
+        return block_upper(upper_sum(A, B, c))  # a node without its diagonal block: not a valid SPD triangle
+    nblk = int(K.indptr[-1])
+    return BlockUpper(K.indptr.astype(np.int32, copy=False), K.indices[:nblk].astype(np.int32),
+                      K.data[:nblk].copy(), n=A.shape[0])
 
 
 def block_upper(U):

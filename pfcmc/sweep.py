@@ -103,7 +103,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import ConfigError
-from .linsolve import symmetric_matvec
+from .linsolve import NodeBlocks, symmetric_matvec, upper_sum
 from .memory import release_free_heap
 
 log = logging.getLogger(__name__)
@@ -154,7 +154,10 @@ def frequency_groups(G: Sequence[complex], group_ratio: float) -> list[np.ndarra
 
 
 def _product(A, upper: bool):
-    """``x -> A @ x`` for a real symmetric sparse matrix stored whole or as its upper triangle."""
+    """``x -> A @ x`` for a real symmetric sparse matrix stored whole, as its upper triangle or as
+    :class:`pfcmc.linsolve.NodeBlocks`."""
+    if isinstance(A, NodeBlocks):
+        return A.matvec
     if not upper:
         return lambda x: A @ x
     d = A.diagonal()
@@ -206,10 +209,13 @@ def _support(A, upper: bool):
     ``A @ v`` is structurally zero elsewhere. Returns an index array, or
     ``slice(None)`` when every row holds one.
     """
-    A = A.tocsr() if not hasattr(A, "indptr") else A
-    rows = np.diff(A.indptr) > 0
-    if upper:
-        rows[A.indices] = True
+    if isinstance(A, NodeBlocks):
+        rows = A.support()
+    else:
+        A = A.tocsr() if not hasattr(A, "indptr") else A
+        rows = np.diff(A.indptr) > 0
+        if upper:
+            rows[A.indices] = True
     if rows.all():
         return slice(None)
     return np.flatnonzero(rows).astype(np.int32 if len(rows) < 2**31 else np.int64)
@@ -375,7 +381,7 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
         K0 = combine(Ka, Km, c)
         release_free_heap()
     else:
-        K0 = (Ka + c * Km).tocsr()  # upper triangles add to the upper triangle
+        K0 = upper_sum(Ka, Km, c) if upper else (Ka + c * Km).tocsr()  # upper triangles add to the upper triangle
     F = factorize(K0)
     del K0  # the factor is all the solves need
     release_free_heap()

@@ -316,3 +316,52 @@ def test_block_upper_sum_refuses_a_node_without_its_diagonal_block():
     K = linsolve.block_upper_sum(A, A.copy(), 2.0)
     assert not isinstance(K, linsolve.BlockUpper)
     assert np.array_equal(K.toarray(), 3.0 * A.toarray())
+
+
+@pytest.mark.parametrize("order", [1, 2, 3])
+def test_node_blocks_are_what_a_fixed_bottom_system_stores_and_round_trip(order):
+    """Fixed bottom: System keeps Ka and Km as NodeBlocks; their scalar CSR is the assembly's
+    upper triangle, value for value (the elementwise assembly, independent of the block code), and
+    the block sum equals the CSR route bit for bit. Rollers + platen (unpaired): plain CSR."""
+    from pfcmc.elasticity import assemble_stiffness
+
+    m = checker_mesh()
+    s = assemble(m, FemParams(order=order))
+    assert isinstance(s.Ka_stored, linsolve.NodeBlocks) and isinstance(s.Km_stored, linsolve.NodeBlocks)
+    # the CSR the assembly gives, built again here through the scalar route
+    col = np.full(s.P.shape[0], -1)
+    Pc = s.P.tocoo()
+    col[Pc.row] = Pc.col
+    agg = s.phase == 0
+    dofs = s.element_dofs()
+    for U, sel, lam, mu in ((s.Ka_stored, agg, s.lam_a, s.mu_a), (s.Km_stored, ~agg, s.lam_m_unit, 1.0)):
+        ref = assemble_stiffness(s.points, s.triangles[sel], dofs[sel], order, lam, mu, 100.0, dof_map=col,
+                                 n=s.ndof, upper=True)
+        got = U.tocsr()
+        assert got.has_sorted_indices and np.array_equal(got.indptr, ref.indptr)
+        assert np.array_equal(got.indices, ref.indices) and np.array_equal(got.data, ref.data)
+        assert got.nnz == U.nnz
+        assert np.array_equal(U.diagonal(), ref.diagonal())
+    c = 2.3
+    K = linsolve.block_upper_sum(s.Ka_stored, s.Km_stored, c)
+    K_csr = linsolve.block_upper_sum(s.Ka_upper, s.Km_upper, c)
+    assert np.array_equal(K.indptr, K_csr.indptr) and np.array_equal(K.indices, K_csr.indices)
+    assert np.array_equal(K.data, K_csr.data)
+    sr = assemble(m, FemParams(order=order, support="rollers", top="platen"))
+    assert sp.isspmatrix_csr(sr.Ka_stored) and linsolve.NodeBlocks.from_upper(sr.Ka_stored) is None
+
+
+def test_node_blocks_matvec_and_support_match_the_scalar_matrix():
+    """``NodeBlocks.matvec`` is the whole symmetric matrix times x (real and complex, dense reference);
+    ``support`` marks exactly the rows of the whole matrix that hold an entry."""
+    s = assemble(checker_mesh(), FemParams(order=3))
+    rng = np.random.default_rng(7)
+    for B in (s.Ka_stored, s.Km_stored):
+        full = linsolve.full_from_upper(B.tocsr()).toarray()
+        x = rng.standard_normal(B.n)
+        z = x + 1j * rng.standard_normal(B.n)
+        assert rel(B.matvec(x), full @ x) < 1e-14
+        assert rel(B.matvec(z), full @ z) < 1e-14
+        assert np.array_equal(B.support(), np.any(full != 0, axis=1))
+        assert B.support().sum() < B.n  # each phase covers part of the window only
+    assert not linsolve.NodeBlocks.from_upper(sp.csr_matrix(np.eye(4) * (1 + 1j)))

@@ -241,6 +241,24 @@ def test_sweep_on_upper_triangles_equals_full(crit):
     assert np.allclose(up.u, full.u, rtol=1e-10, atol=1e-12 * np.abs(full.u).max())
 
 
+@pytest.mark.parametrize("crit", CRITERIA)
+def test_sweep_on_node_blocks_equals_the_csr_sweep(crit):
+    """The fem system's NodeBlocks (fixed bottom) and their scalar CSR give the same sweep: solutions,
+    residuals (from the products stored on each phase's rows) and basis size."""
+    from pfcmc.fem import assemble
+
+    s = assemble(_two_phase_mesh(), FemParams(order=2))
+    assert isinstance(s.Ka_stored, linsolve.NodeBlocks)
+    G = paper_mortar().G_star(np.array([4.0, 10.0, 16.0]))
+    fac = lambda K: linsolve.factorize(K, "superlu", upper=True)  # noqa: E731
+    b = sweep(s.Ka_stored, s.Km_stored, s.f, G, fac, upper=True, **crit)
+    c = sweep(s.Ka_upper, s.Km_upper, s.f, G, fac, upper=True, **crit)
+    assert b.converged.all() and c.converged.all()
+    assert b.groups[0]["basis"] == c.groups[0]["basis"]
+    assert np.allclose(b.u, c.u, rtol=0, atol=1e-11 * np.abs(c.u).max())
+    assert np.allclose(b.residual, c.residual, rtol=1e-6, atol=1e-14)
+
+
 @pytest.mark.parametrize("freqs", [[4.0, 10.0, 16.0], [0.01, 1.0, 100.0, 1000.0]])
 def test_outputs_only_sweep_equals_the_functional_of_its_solutions(freqs):
     """``solutions=False`` forms no solution but returns ``outputs . u`` of each frequency (one group
