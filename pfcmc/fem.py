@@ -394,6 +394,24 @@ def _check_support(p, t, edges, eid, bnd, mesh: Mesh, params: FemParams, pin_nod
 # ----------------------------------------------------------------------------
 # assembly
 # ----------------------------------------------------------------------------
+def _node_map(col: np.ndarray) -> np.ndarray | None:
+    """Reduced node of every node (-1: removed) when each node's two DOFs are kept together, else None.
+
+    ``col``: reduced column of every interleaved DOF (``2k``, ``2k + 1`` of
+    node ``k``); kept together means columns ``2r``, ``2r + 1`` for some
+    ``r``, or both removed. A tie (the platen: several DOFs on one column) or
+    a node with one DOF constrained (rollers) gives None.
+    """
+    c = np.asarray(col).reshape(-1, 2)
+    kept = c[:, 0] >= 0
+    if not np.array_equal(kept, c[:, 1] >= 0):
+        return None
+    k0 = c[kept, 0]
+    if np.any(c[kept, 1] != k0 + 1) or np.any(k0 % 2) or (len(k0) and np.bincount(k0 // 2).max() > 1):
+        return None
+    return np.where(kept, c[:, 0] // 2, -1)
+
+
 def _as_csr(U) -> sp.csr_matrix:
     return U.tocsr() if isinstance(U, NodeBlocks) else U
 
@@ -543,6 +561,7 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     """
     from .elasticity import assemble_stiffness, vector_dofs
     from .memory import release_free_heap
+    from .nodepairs import assemble_blocks
 
     mortar = paper_mortar() if mortar is None else mortar
     aggregate = paper_aggregate() if aggregate is None else aggregate
@@ -630,13 +649,18 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
         mfun = lr / (L_top * params.thickness)
 
     agg = phase == PHASE_AGGREGATE
-    Ka = assemble_stiffness(p, t[agg], dofs[agg], order, lam_a, mu_a, params.thickness, dof_map=col, n=nred,
-                            upper=True)
-    Km = assemble_stiffness(p, t[~agg], dofs[~agg], order, lam_m1, 1.0, params.thickness, dof_map=col, n=nred,
-                            upper=True)
-    # node-paired (both DOFs of every node kept or removed): the block form, a quarter of the index memory
-    Ka = NodeBlocks.from_upper(Ka) or Ka
-    Km = NodeBlocks.from_upper(Km) or Km
+    node_map = _node_map(col)
+    blocks = None
+    if node_map is not None:  # both DOFs of every node kept or removed: node blocks, no sort of entries
+        blocks = assemble_blocks(p, t, t2f, facets, order, node_map,
+                                 [(agg, lam_a, mu_a), (~agg, lam_m1, 1.0)], params.thickness)
+    if blocks is not None:
+        Ka, Km = (NodeBlocks(*b, n=nred) for b in blocks)
+    else:
+        Ka = assemble_stiffness(p, t[agg], dofs[agg], order, lam_a, mu_a, params.thickness, dof_map=col, n=nred,
+                                upper=True)
+        Km = assemble_stiffness(p, t[~agg], dofs[~agg], order, lam_m1, 1.0, params.thickness, dof_map=col,
+                                n=nred, upper=True)
     sigma = -F / (W * params.thickness)
     info = {
         "ndof": int(nred),

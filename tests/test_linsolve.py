@@ -320,8 +320,9 @@ def test_block_upper_sum_refuses_a_node_without_its_diagonal_block():
 
 @pytest.mark.parametrize("order", [1, 2, 3])
 def test_node_blocks_are_what_a_fixed_bottom_system_stores_and_round_trip(order):
-    """Fixed bottom: System keeps Ka and Km as NodeBlocks; their scalar CSR is the assembly's
-    upper triangle, value for value (the elementwise assembly, independent of the block code), and
+    """Fixed bottom: System keeps Ka and Km as NodeBlocks (assembled by node pairs, pfcmc.nodepairs);
+    their scalar CSR is the scalar assembly's upper triangle (the COO route of pfcmc.elasticity, an
+    independent code): the same pattern, the values to summation-order rounding; the diagonal too; and
     the block sum equals the CSR route bit for bit. Rollers + platen (unpaired): plain CSR."""
     from pfcmc.elasticity import assemble_stiffness
 
@@ -339,9 +340,10 @@ def test_node_blocks_are_what_a_fixed_bottom_system_stores_and_round_trip(order)
                                  n=s.ndof, upper=True)
         got = U.tocsr()
         assert got.has_sorted_indices and np.array_equal(got.indptr, ref.indptr)
-        assert np.array_equal(got.indices, ref.indices) and np.array_equal(got.data, ref.data)
+        assert np.array_equal(got.indices, ref.indices)
+        assert np.abs(got.data - ref.data).max() <= 1e-14 * np.abs(ref.data).max()
         assert got.nnz == U.nnz
-        assert np.array_equal(U.diagonal(), ref.diagonal())
+        assert np.abs(U.diagonal() - ref.diagonal()).max() <= 1e-14 * np.abs(ref.data).max()
     c = 2.3
     K = linsolve.block_upper_sum(s.Ka_stored, s.Km_stored, c)
     K_csr = linsolve.block_upper_sum(s.Ka_upper, s.Km_upper, c)
