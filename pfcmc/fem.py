@@ -159,12 +159,14 @@ class FemParams:
         as the certified bound on the relative error of the compliance, hence
         of |E*|, is at most this: the displacement field is then not computed
         to ``sweep_energy_tol`` (simulate only what the study's outputs
-        need). 1e-7: ten times below the tightest analytic check of the
-        test suite (1e-6, the homogeneous block) and five orders below the
-        discretisation error of ``standard``; on the full 100 x 150 mm
-        window it stops at 5 vectors (6 triangular solves; bound 7e-9, true
-        |E*| error 6e-9; ``python pfcmc/bench/ab.py --tolerances``) where
-        1e-9 needs 6 (7). None: always
+        need). 1e-6: four orders below the discretisation error of
+        ``standard`` (about 1e-2 against the reference, README) and far
+        below the spread
+        between microstructures; on the full 100 x 150 mm window it stops at
+        4 vectors (5 triangular solves; bound 5.3e-7, true |E*| error 4.4e-7;
+        ``python pfcmc/bench/ab.py --tolerances``) where 1e-7 and 1e-8 need
+        5 (6), 0.4 s more. Tests that check |E*| against analytic values
+        tighter than that set their own tolerance. None: always
         ``sweep_energy_tol``.
     residual_tol : float
         Largest accepted relative residual ``|K u - f| / |f|`` of the solve.
@@ -186,7 +188,7 @@ class FemParams:
     sweep_basis: int = 40
     sweep_group_ratio: float = 4.0
     sweep_energy_tol: float | None = 1e-4
-    sweep_output_tol: float | None = 1e-7
+    sweep_output_tol: float | None = 1e-6
     residual_tol: float = 1e-6
     edge_tol: float = 1e-7
 
@@ -420,8 +422,10 @@ def _as_csr(U) -> sp.csr_matrix:
 class System:
     """The assembled, reduced linear system of one mesh (no frequency yet).
 
-    ``K(G) = Ka + G * Km`` in reduced coordinates ``u = P @ u_red``, stored
-    as their upper triangles ``Ka_stored``, ``Km_stored`` (diagonal
+    ``K(G) = Ka + G * Km`` in reduced coordinates ``u = P @ u_red``
+    (``dof_map``: the reduced column of every DOF, -1 where constrained;
+    :attr:`P` the sparse matrix, built on first use; :meth:`expand` applies
+    it), stored as their upper triangles ``Ka_stored``, ``Km_stored`` (diagonal
     included: what the solvers use): :class:`pfcmc.linsolve.NodeBlocks` when
     every node's two DOFs are kept or removed together (fixed bottom, no
     platen tie: a quarter of the index memory, 61 MiB less on the full
@@ -446,7 +450,7 @@ class System:
     order: int
     facets: np.ndarray
     t2f: np.ndarray
-    P: sp.csr_matrix
+    dof_map: np.ndarray
     Ka_stored: sp.csr_matrix | NodeBlocks
     Km_stored: sp.csr_matrix | NodeBlocks
     f: np.ndarray
@@ -462,6 +466,20 @@ class System:
     lam_m_unit: float
     plane: str
     info: dict
+
+    @cached_property
+    def P(self) -> sp.csr_matrix:
+        """The reduction ``u = P @ u_red`` as a sparse 0/1 matrix (built on first use from :attr:`dof_map`)."""
+        rows = np.flatnonzero(self.dof_map >= 0)
+        return sp.csr_matrix((np.ones(len(rows)), (rows, self.dof_map[rows])), shape=(len(self.dof_map), self.ndof))
+
+    def expand(self, u_red: np.ndarray) -> np.ndarray:
+        """The full DOF vector ``P @ u_red`` (zero on the constrained DOFs, tied DOFs equal)."""
+        u_red = np.asarray(u_red)
+        out = np.zeros(len(self.dof_map), u_red.dtype)
+        kept = self.dof_map >= 0
+        out[kept] = u_red[self.dof_map[kept]]
+        return out
 
     @property
     def Ka_upper(self) -> sp.csr_matrix:
@@ -641,8 +659,6 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     else:
         nred = int(is_free.sum())
         col[is_free] = np.arange(nred)
-    rows = np.flatnonzero(col >= 0)
-    P = sp.csr_matrix((np.ones(len(rows)), (rows, col[rows])), shape=(ndof, nred))
     if params.top != "platen":
         lr = lvec[is_free]
         f = -params.amplitude * lr
@@ -675,7 +691,7 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     release_free_heap()  # the chunked assembly's freed temporaries (pfcmc.memory)
     log.debug("assembled %d reduced DOFs in %.3f s", nred, time.perf_counter() - t0)
     return System(
-        order=order, facets=facets, t2f=t2f, P=P, Ka_stored=Ka, Km_stored=Km, f=np.asarray(f, float), m=np.asarray(mfun, float),
+        order=order, facets=facets, t2f=t2f, dof_map=col.astype(np.int32 if nred < 2**31 else np.int64), Ka_stored=Ka, Km_stored=Km, f=np.asarray(f, float), m=np.asarray(mfun, float),
         sigma=sigma, H=H, points=p, triangles=t, phase=phase, particle=particle,
         lam_a=lam_a, mu_a=mu_a, lam_m_unit=lam_m1, plane=params.plane, info=info,
     )
@@ -905,7 +921,7 @@ def solve(mesh: Mesh, frequencies: Sequence[float], params: FemParams = FemParam
         idx = np.searchsorted(pids, system.particle[sel])
         wsum = np.bincount(idx, weights=area[sel], minlength=len(pids))
         for k, g in enumerate(G):
-            s = _element_stress(system, system.P @ u[k], g)
+            s = _element_stress(system, system.expand(u[k]), g)
             vm = peak_von_mises(s)
             ps = np.zeros((len(pids), 3), complex)
             for c in range(3):

@@ -321,3 +321,15 @@ def test_p3_converges_faster_than_p2_on_a_two_phase_block():
     e3 = np.array([abs(E(3, n) / ref - 1) for n in (1, 2, 4)])
     assert np.all(np.diff(e2) < 0) and np.all(np.diff(e3) < 0)
     assert np.all(e3 < e2)
+
+
+@pytest.mark.parametrize("kw", [dict(), dict(support="rollers", top="platen")])
+def test_expand_is_the_reduction_matrix(kw):
+    """``System.expand(u)`` equals ``P @ u`` (constrained DOFs zero, the platen's tied DOFs equal)."""
+    from pfcmc.fem import assemble
+
+    s = assemble(checkerboard(0, nx=6, ny=9, cx=2, cy=3), FemParams(order=2, **kw))
+    u = np.random.default_rng(0).standard_normal(s.ndof) * (1 + 0.5j)
+    full = s.expand(u)
+    assert np.array_equal(full, s.P @ u)
+    assert np.count_nonzero(full == 0) == np.count_nonzero(s.dof_map < 0)
