@@ -250,7 +250,7 @@ class _Basis:
         self.H, self.beta = np.zeros((cap + 1, cap)), 0.0  # Arnoldi coefficients of K0^-1 Km
 
     def orthonormalise(self, w):
-        """``w`` orthogonalised against the basis and normalised, or None if it lies in the basis' span.
+        """``w`` orthogonalised against the basis and normalised (in place), or None if it lies in the basis' span.
 
         Records the Arnoldi column: for ``w = K0^-1 Km v_(k-1)``,
         ``w = V h + |w_perp| v_new`` gives column ``k-1`` of ``H`` (``A V = V H``
@@ -259,10 +259,11 @@ class _Basis:
         k, V = self.k, self.V
         nw0 = np.linalg.norm(w)
         h = np.zeros(k)
+        w = np.asarray(w, dtype=float)  # a fresh solve's output: updated in place
         for _ in range(2):  # two passes of classical Gram-Schmidt (as good as modified GS, BLAS-2)
             if k:
                 hk = V[:k] @ w
-                w = w - V[:k].T @ hk
+                w -= V[:k].T @ hk
                 h += hk
         nw = np.linalg.norm(w)
         if nw <= 1e-12 * nw0 or nw == 0.0:  # the Krylov space is invariant: the solution lies in it
@@ -271,7 +272,8 @@ class _Basis:
             self.H[:k, k - 1], self.H[k, k - 1] = h, nw
         else:
             self.beta = nw
-        return w / nw
+        w /= nw
+        return w
 
     def extend(self, v):
         """Append the orthonormalised ``v``: its sparse products and projections."""
@@ -282,8 +284,11 @@ class _Basis:
             self.Wa = np.vstack([self.Wa, np.zeros((grow, self.Wa.shape[1]))])
             self.Wm = np.vstack([self.Wm, np.zeros((grow, self.Wm.shape[1]))])
         V[k] = v
-        pa, pm = self.mul_a(v), self.mul_m(v)
-        self.Wa[k], self.Wm[k] = pa[self.sa], pm[self.sm]
+        pa = self.mul_a(v)
+        self.Wa[k] = pa[self.sa]
+        self.last_m = None  # the previous right-hand side: freed before the next product is formed
+        pm = self.mul_m(v)
+        self.Wm[k] = pm[self.sm]
         self.last_m = pm
         a, m = V[: k + 1] @ pa, V[: k + 1] @ pm  # column k of the projections
         self.Ar[: k + 1, k] = self.Ar[k, : k + 1] = a
@@ -335,14 +340,15 @@ class _Basis:
         GY = G[:, None] * Y
         Wa, Wm = self.Wa[:k], self.Wm[:k]
         n = self.V.shape[1]
-        r2 = np.empty(2 * len(G))
-        for j in range(len(G)):  # one frequency at a time: a (2, n) temporary, not (2 ng, n)
-            R = np.zeros((2, n))
-            R[:, self.sa] += np.array([Y[j].real, Y[j].imag]) @ Wa
-            R[:, self.sm] += np.array([GY[j].real, GY[j].imag]) @ Wm
-            R[0] -= self.f
-            r2[2 * j: 2 * j + 2] = np.einsum("ij,ij->i", R, R)
-        return np.sqrt(r2[0::2] + r2[1::2]) / max(np.linalg.norm(self.f), 1e-300)
+        r2 = np.zeros(len(G))
+        R = np.empty(n)
+        for j in range(len(G)):  # one frequency and part at a time: one n-vector of temporary
+            for part, load in ((np.real, self.f), (np.imag, None)):
+                R[:] = 0.0 if load is None else -load
+                R[self.sa] += part(Y[j]) @ Wa
+                R[self.sm] += part(GY[j]) @ Wm
+                r2[j] += R @ R
+        return np.sqrt(r2) / max(np.linalg.norm(self.f), 1e-300)
 
     def combine(self, Y):
         return _combine(Y, self.V[: self.k])
@@ -414,6 +420,7 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
                 next_check, last = _next_check(last, k, float(res.max()), residual_tol)
             if k == B.cap:
                 break
+            v = None  # the extended vector's copy lives in the basis: freed before the solve
             v = B.orthonormalise(F.solve(B.last_m))
             solves += 1
             if bounded and v is not None and k >= next_check:
