@@ -243,6 +243,82 @@ def element_matrices(points, triangles, order: int, lam, mu, thickness: float = 
     return condense_bubble(K) if order == 3 else K
 
 
+@lru_cache(maxsize=None)
+def _block_columns(order: int):
+    """Flat indices into the ``(2 nb)^2`` element matrix of what :func:`element_node_blocks` needs.
+
+    Returns ``(cols, n_pairs)``: ``cols`` lists, for every local node pair
+    ``(i, j)``, ``i <= j`` in ``np.triu_indices(nk)`` order (``nk`` the kept
+    nodes), its block entries ``00, 01, 10, 11`` (a pair's four entries
+    consecutive; a node's own block reads its ``01`` entry for ``10``: the
+    upper triangle); for P3 then the bubble coupling ``K[2 i + a, 2 nk + r]``
+    (``i`` < nk, ``a``, ``r`` in 0, 1; row by row) and the bubble's own
+    ``2 x 2`` block.
+    """
+    nb = N_BASIS[order]
+    nk = nb - 1 if order == 3 else nb
+    m = 2 * nb
+    iu, ju = np.triu_indices(nk)
+    c = []
+    for i, j in zip(iu, ju):
+        c += [(2 * i) * m + 2 * j, (2 * i) * m + 2 * j + 1,
+              ((2 * i) * m + 2 * j + 1) if i == j else (2 * i + 1) * m + 2 * j, (2 * i + 1) * m + 2 * j + 1]
+    if order == 3:
+        c += [r * m + 2 * nk + k for r in range(2 * nk) for k in range(2)]
+        c += [(2 * nk + a) * m + 2 * nk + b for a in range(2) for b in range(2)]
+    return np.array(c), len(iu)
+
+
+@lru_cache(maxsize=None)
+def _block_maps(order: int):
+    """The stiffness maps (:func:`_stiffness_maps`) restricted to :func:`_block_columns`, contiguous."""
+    cols, _ = _block_columns(order)
+    Ml, Mm = _stiffness_maps(order)
+    return np.ascontiguousarray(Ml[:, cols]), np.ascontiguousarray(Mm[:, cols])
+
+
+@lru_cache(maxsize=None)
+def _condensed_entries(nk: int):
+    """Flat index ``row * 2 nk + col`` (local DOFs) of every pair entry :func:`element_node_blocks` returns."""
+    iu, ju = np.triu_indices(nk)
+    r = np.stack([2 * iu, 2 * iu, np.where(iu == ju, 2 * iu, 2 * iu + 1), 2 * iu + 1], axis=1).ravel()
+    c = np.stack([2 * ju, 2 * ju + 1, np.where(iu == ju, 2 * ju + 1, 2 * ju), 2 * ju + 1], axis=1).ravel()
+    return r * 2 * nk + c
+
+
+def element_node_blocks(points, triangles, order: int, lam, mu, thickness: float = 1.0):
+    """The local upper node-pair blocks of the element matrices: four ``(ne, n_pairs)`` arrays.
+
+    Components ``00, 01, 10, 11`` of the block of every local node pair
+    ``(i, j)``, ``i <= j`` (``np.triu_indices`` order of the kept nodes; P3:
+    the bubble condensed), equal to those of :func:`element_matrices` (a
+    node's own block with its upper entry ``01`` for ``10``); only these
+    entries are formed: the product with the stiffness maps is restricted to
+    them and, for P3, to the bubble coupling, and the condensation
+    ``K_ij - K_ib K_bb^-1 K_bj`` is applied to them alone (what the
+    node-block assembly, :mod:`pfcmc.nodepairs`, sums).
+    """
+    _, npair = _block_columns(order)
+    inv, det = _inverse_jacobians(points, triangles)
+    ne = len(det)
+    it = inv.transpose(0, 2, 1).reshape(ne, 4)
+    C = (it[:, :, None] * it[:, None, :]).reshape(ne, 2, 2, 2, 2).transpose(0, 1, 3, 2, 4).reshape(ne, 16)
+    C *= (thickness * np.abs(det))[:, None]
+    Ml, Mm = _block_maps(order)
+    K = C @ (float(lam) * Ml + float(mu) * Mm)  # (ne, len(cols))
+    nblk = 4 * npair
+    B = K[:, :nblk]  # (ne, 4 npair): the four entries of each pair consecutive
+    if order == 3:
+        n2 = 2 * (N_BASIS[3] - 1)
+        Kib = K[:, nblk: nblk + 2 * n2].reshape(ne, n2, 2)  # [2 i + a, bubble DOF r]
+        inv_b, _ = _inv2(np.ascontiguousarray(K[:, nblk + 2 * n2:].reshape(ne, 2, 2)))
+        corr = (Kib @ inv_b) @ Kib.transpose(0, 2, 1)  # (ne, n2, n2): K_ib K_bb^-1 K_bi (batched: 4x the
+        # broadcast outer products)
+        B = B - np.take(corr.reshape(ne, n2 * n2), _condensed_entries(n2 // 2), axis=1)
+    B = B.reshape(ne, npair, 4)
+    return tuple(np.ascontiguousarray(B[:, :, k]) for k in range(4))
+
+
 def _upper_entries(K: np.ndarray, d: np.ndarray, ties: bool = True):
     """Rows, columns and values of the upper-triangle contributions (``row <= col``) of element matrices.
 

@@ -207,22 +207,12 @@ def pair_pattern(triangles, t2f, facets, order: int, n_vertices: int, node_map: 
     return PairPattern(C.indptr.astype(np.int32), C.indices.astype(np.int32), pos, flip, int(C.nnz))
 
 
-def block_values(K: np.ndarray, flip: np.ndarray):
-    """The four components ``(00, 01, 10, 11)`` of every element pair's stored block, each ``(ne, npl)``.
+def _oriented(c00, c01, c10, c11, flip):
+    """Element pair blocks as stored: transposed where the pair is stored as ``(b, a)`` (``flip``).
 
-    ``K`` (ne, 2 nloc, 2 nloc) symmetric element matrices (DOFs ``2 i + a``);
-    only their upper triangle is read where it matters: a node's own block
-    takes its ``01`` entry for ``10`` too (the matrices are symmetric to
-    rounding only), as the scalar assembly stores only the upper triangle.
+    A symmetric element matrix's ``(b, a)`` block is the transpose of its
+    ``(a, b)`` block: the diagonal entries stay, the off-diagonal ones swap.
     """
-    nloc = K.shape[1] // 2
-    iu, ju = np.triu_indices(nloc)
-    Kb = K.reshape(len(K), nloc, 2, nloc, 2)
-    c00 = Kb[:, iu, 0, ju, 0]
-    c11 = Kb[:, iu, 1, ju, 1]
-    c01 = Kb[:, iu, 0, ju, 1]
-    c10 = Kb[:, iu, 1, ju, 0]
-    c10[:, iu == ju] = c01[:, iu == ju]  # a node's own block: its upper entry mirrored (exactly symmetric)
     return c00, np.where(flip, c10, c01), np.where(flip, c01, c10), c11
 
 
@@ -238,14 +228,14 @@ def assemble_blocks(points, triangles, t2f, facets, order: int, node_map: np.nda
     """Stiffness of each phase as node blocks: ``[(indptr, indices, data), ...]``, or None (see below).
 
     ``phases``: ``[(element mask, lam, mu), ...]`` (scalar Lame parameters);
-    element matrices by :func:`pfcmc.elasticity.element_matrices` (P3:
-    bubble condensed), ``chunk`` elements at a time. The result of each
+    the element pair blocks by :func:`pfcmc.elasticity.element_node_blocks`
+    (P3: bubble condensed), ``chunk`` elements at a time. The result of each
     phase is the upper triangle of ``P^T K P`` in 2 x 2 blocks (what
     :class:`pfcmc.linsolve.NodeBlocks` holds), the same matrix as
     :func:`pfcmc.elasticity.assemble_stiffness` up to the order of summation.
     None when the node pairs repeat (:func:`pair_pattern`).
     """
-    from .elasticity import element_matrices
+    from .elasticity import element_node_blocks
 
     n_vertices = len(points)
     pat = pair_pattern(triangles, t2f, facets, order, n_vertices, node_map)
@@ -259,10 +249,10 @@ def assemble_blocks(points, triangles, t2f, facets, order: int, node_map: np.nda
         touched = np.zeros(nbk + 1, bool)
         for s in range(0, len(el), chunk):
             e = el[s: s + chunk]
-            K = element_matrices(points, triangles[e], order, lam, mu, thickness)
+            blocks = _oriented(*element_node_blocks(points, triangles[e], order, lam, mu, thickness), pat.flip[e])
             pos = pat.pos[e].ravel().astype(np.intp)  # 1-D intp: NumPy's fast path of add.at (8x the 2-D one)
             touched[pos] = True
-            for dst, c in zip(sums, block_values(K, pat.flip[e])):
+            for dst, c in zip(sums, blocks):
                 np.add.at(dst, pos, c.ravel())
         out.append(_restrict(pat, touched[:-1], sums))
         del sums
