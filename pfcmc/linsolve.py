@@ -329,7 +329,8 @@ class NodeBlocks:
         self.indptr, self.indices, self.n = indptr, indices, int(n)
         # four separately allocated component arrays: SciPy copies a CSR's data when it is a
         # view of less than half of its base, which rows of one (4, nb) array would be
-        self.data = tuple(np.array(d, float) for d in data)
+        self.data = tuple(d if isinstance(d, np.ndarray) and d.dtype == float and d.flags.c_contiguous
+                          and d.base is None else np.array(d, float) for d in data)
         self.shape = (self.n, self.n)
         self.dtype = np.dtype(float)
         nb = self.n // 2
