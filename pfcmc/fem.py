@@ -606,7 +606,6 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     order = params.order
     nv = len(p)
     ndof = 2 * (nv + (order - 1) * len(edges))  # vertices, then order - 1 nodes per edge
-    dofs = vector_dofs(nv, t, t2f, order, facets)
 
     lam_a = aggregate.G * lame_over_shear(aggregate.nu, params.plane)
     mu_a = aggregate.G
@@ -673,6 +672,7 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     if blocks is not None:
         Ka, Km = (NodeBlocks(*b, n=nred) for b in blocks)
     else:
+        dofs = vector_dofs(nv, t, t2f, order, facets)
         Ka = assemble_stiffness(p, t[agg], dofs[agg], order, lam_a, mu_a, params.thickness, dof_map=col, n=nred,
                                 upper=True)
         Km = assemble_stiffness(p, t[~agg], dofs[~agg], order, lam_m1, 1.0, params.thickness, dof_map=col,
@@ -691,7 +691,8 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     release_free_heap()  # the chunked assembly's freed temporaries (pfcmc.memory)
     log.debug("assembled %d reduced DOFs in %.3f s", nred, time.perf_counter() - t0)
     return System(
-        order=order, facets=facets, t2f=t2f, dof_map=col.astype(np.int32 if nred < 2**31 else np.int64), Ka_stored=Ka, Km_stored=Km, f=np.asarray(f, float), m=np.asarray(mfun, float),
+        order=order, facets=facets, t2f=t2f, dof_map=col.astype(np.int32 if nred < 2**31 else np.int64),
+        Ka_stored=Ka, Km_stored=Km, f=np.asarray(f, float), m=np.asarray(mfun, float),
         sigma=sigma, H=H, points=p, triangles=t, phase=phase, particle=particle,
         lam_a=lam_a, mu_a=mu_a, lam_m_unit=lam_m1, plane=params.plane, info=info,
     )

@@ -354,9 +354,6 @@ class NodeBlocks:
         """Stored scalar entries of the upper triangle (a diagonal block's lower entry not counted)."""
         return 4 * len(self.indices) - int(np.count_nonzero(np.diff(self.indptr)))
 
-    def nbytes(self) -> int:
-        return sum(d.nbytes for d in self.data) + self.indices.nbytes + self.indptr.nbytes
-
     def diagonal(self) -> np.ndarray:
         d = np.zeros(self.n)
         d[2 * self._rows], d[2 * self._rows + 1] = self.data[0][self._dpos], self.data[3][self._dpos]
@@ -422,7 +419,7 @@ def block_upper_sum(A, B, c: float):
     entries that sum to an exact zero). Measured on the full 100 x 150 mm
     window at ``standard``: 0.53 s from CSR against 0.97 s for the CSR sum
     and its block conversion (:func:`block_upper`), the same blocks bit for
-    bit; from :class:`NodeBlocks` 0.2 s. The result's arrays have the
+    bit; from :class:`NodeBlocks` 0.3 s. The result's arrays have the
     summed length (SciPy's sum leaves them at the length of both inputs
     together: 9 MiB more through the factorisation). Falls back to
     ``block_upper`` of the scalar CSR sum otherwise.

@@ -4,14 +4,15 @@ Why
 ---
 The scalar assembly (:func:`pfcmc.elasticity.assemble_stiffness`) writes
 every element's upper-triangle entries as COO triples and lets SciPy sort and
-sum them: on the full 100 x 150 mm window at ``standard`` (P3, 175k
-elements) that is 20 M triples per phase and most of the assembly's time.
+sum them: on the full 100 x 150 mm window at ``standard`` (P3, 170k
+elements) that is 17 M triples for the stones alone and most of the
+assembly's time.
 On a conforming triangulation the *distinct* node pairs are known in
 advance, by kind, so every element entry can be given its pair's number by
-arithmetic alone; the element blocks are then summed by ``np.bincount``.
-Only the pattern itself (one entry per distinct pair, a quarter of the
-scalar entries and a third of the element pairs) goes through one CSR sort,
-shared by both phases.
+arithmetic alone; the element blocks are then summed by ``np.add.at``.
+Only the pattern itself (one entry per distinct pair: a quarter of the
+scalar entries, two thirds of the element pairs) goes through one CSR
+sort, shared by both phases.
 
 The distinct pairs of nodes sharing a triangle, ``q = order - 1`` nodes per
 edge (edge ``f``'s node ``j`` is the ``j``-th from its first vertex,
