@@ -446,10 +446,14 @@ def sweep_group(Ka, Km, f, G: np.ndarray, factorize: Callable, *, outputs: np.nd
             converged = bool(np.all(res <= residual_tol))
         if converged:
             q = Y @ B.qr[: B.k]
-            if solutions:
-                U = B.combine(Y)
     finally:
         F.release()
+    if converged and solutions:
+        # the factor and the products are released first: the (ng, n) solutions are not held beside them
+        # (full window, standard, with fields: the peak 1,496-1,503 -> see README)
+        B.Wa = B.Wm = B.last_m = None
+        release_free_heap()
+        U = B.combine(Y)
     info = {"shift": c, "basis": int(B.k), "converged": converged, "factor_s": factor_s, "triangular_solves": solves,
             "residual_checks": checks, "max_residual": float(np.nanmax(res)) if np.any(np.isfinite(res)) else np.nan,
             "energy_bound": bounds[0].tolist(), "compliance_bound": bounds[1].tolist(), "outputs": q}
