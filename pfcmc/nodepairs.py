@@ -77,18 +77,6 @@ class PairPattern:
     n_blocks: int
 
 
-def _local_nodes(triangles, t2f, facets, q: int, nv: int) -> np.ndarray:
-    """Global scalar node numbers of every element's local nodes, ``(ne, 3 + 3 q)`` (vertices, then edge nodes)."""
-    cols = [triangles]
-    for k, (a, _) in enumerate(_EDGES):
-        f = t2f[k]
-        a_first = triangles[:, a] == facets[0, f]
-        for p in range(q):
-            j = np.where(a_first, p, q - 1 - p)
-            cols.append((nv + q * f + j)[:, None])
-    return np.concatenate(cols, axis=1)
-
-
 def _pair_ids(triangles, t2f, facets, q: int, nv: int, nodes: np.ndarray):
     """Number of every element's local pair (the table in the module docstring) and both nodes of every pair.
 
@@ -109,10 +97,10 @@ def _pair_ids(triangles, t2f, facets, q: int, nv: int, nodes: np.ndarray):
     def vertex_or_edge(i):  # local node -> ("v", vertex) or ("e", edge k, position p)
         return ("v", i) if i < 3 else ("e", (i - 3) // q, (i - 3) % q)
 
-    a_first = [triangles[:, a] == facets[0, t2f[k]] for k, (a, _) in enumerate(_EDGES)]
+    J = np.ascontiguousarray(((nodes[:, 3:] - nv) % q).T) if q else None  # edge node nv + q f + j: its j
 
     def glob_j(k, p):  # global j of the local position p on local edge k
-        return np.where(a_first[k], p, q - 1 - p)
+        return J[k * q + p]
 
     nloc = 3 + 3 * q
     iu, ju = np.triu_indices(nloc)
@@ -181,7 +169,9 @@ def pair_pattern(triangles, t2f, facets, order: int, n_vertices: int, node_map: 
     tri = np.asarray(triangles, np.int64)
     t2f = np.asarray(t2f, np.int64)
     facets = np.asarray(facets, np.int64)
-    nodes = _local_nodes(tri, t2f, facets, q, n_vertices)
+    from .elasticity import vector_dofs
+
+    nodes = vector_dofs(n_vertices, tri, t2f, order, facets)[:, 0::2] // 2  # local nodes, the assembly's numbering
     ids, first, second = _pair_ids(tri, t2f, facets, q, n_vertices, nodes)
     del tri
     r1, r2 = node_map[first], node_map[second]
