@@ -219,6 +219,17 @@ def _stiffness_maps(order: int):
     return Ml.reshape(shape), Mm.reshape(shape)
 
 
+def _metric_products(points, triangles, thickness: float) -> np.ndarray:
+    """``C[e, (a, b, c, d)] = thickness |det J| Jinv[c, a] Jinv[d, b]`` (ne, 16): the element matrices are
+    linear in it (:func:`_stiffness_maps`)."""
+    inv, det = _inverse_jacobians(points, triangles)
+    ne = len(det)
+    it = inv.transpose(0, 2, 1).reshape(ne, 4)  # [a, c] -> inv[c, a]
+    C = (it[:, :, None] * it[:, None, :]).reshape(ne, 2, 2, 2, 2).transpose(0, 1, 3, 2, 4).reshape(ne, 16)
+    C *= (thickness * np.abs(det))[:, None]
+    return C
+
+
 def element_matrices(points, triangles, order: int, lam, mu, thickness: float = 1.0) -> np.ndarray:
     """Element stiffness matrices ``(ne, 2 nk, 2 nk)`` on the kept DOFs (P3: bubble condensed).
 
@@ -226,11 +237,8 @@ def element_matrices(points, triangles, order: int, lam, mu, thickness: float = 
     (:func:`_stiffness_maps`), equal to :func:`element_stiffness` of
     :func:`element_gradient_integrals` (tests/test_elasticity.py).
     """
-    inv, det = _inverse_jacobians(points, triangles)
-    ne = len(det)
-    it = inv.transpose(0, 2, 1).reshape(ne, 4)  # [a, c] -> inv[c, a]
-    C = (it[:, :, None] * it[:, None, :]).reshape(ne, 2, 2, 2, 2).transpose(0, 1, 3, 2, 4).reshape(ne, 16)
-    C *= (thickness * np.abs(det))[:, None]  # C[e, (a, b, c, d)] = |det| inv[c, a] inv[d, b]
+    C = _metric_products(points, triangles, thickness)
+    ne = len(C)
     Ml, Mm = _stiffness_maps(order)
     lam, mu = np.asarray(lam, float), np.asarray(mu, float)
     if lam.ndim == 0 and mu.ndim == 0:
@@ -247,26 +255,20 @@ def element_matrices(points, triangles, order: int, lam, mu, thickness: float = 
 def _block_columns(order: int):
     """Flat indices into the ``(2 nb)^2`` element matrix of what :func:`element_node_blocks` needs.
 
-    Returns ``(cols, n_pairs)``: ``cols`` lists, for every local node pair
-    ``(i, j)``, ``i <= j`` in ``np.triu_indices(nk)`` order (``nk`` the kept
-    nodes), its block entries ``00, 01, 10, 11`` (a pair's four entries
-    consecutive; a node's own block reads its ``01`` entry for ``10``: the
-    upper triangle); for P3 then the bubble coupling ``K[2 i + a, 2 nk + r]``
-    (``i`` < nk, ``a``, ``r`` in 0, 1; row by row) and the bubble's own
-    ``2 x 2`` block.
+    Returns ``(cols, n_pairs)``: ``cols`` lists the block entries of every
+    local node pair (:func:`_pair_entries`, ``nk`` the kept nodes); for P3
+    then the bubble coupling ``K[2 i + a, 2 nk + r]`` (``i`` < nk, ``a``,
+    ``r`` in 0, 1; row by row) and the bubble's own ``2 x 2`` block.
     """
     nb = N_BASIS[order]
     nk = nb - 1 if order == 3 else nb
     m = 2 * nb
-    iu, ju = np.triu_indices(nk)
-    c = []
-    for i, j in zip(iu, ju):
-        c += [(2 * i) * m + 2 * j, (2 * i) * m + 2 * j + 1,
-              ((2 * i) * m + 2 * j + 1) if i == j else (2 * i + 1) * m + 2 * j, (2 * i + 1) * m + 2 * j + 1]
+    r, c = _pair_entries(nk)
+    cols = [r * m + c]
     if order == 3:
-        c += [r * m + 2 * nk + k for r in range(2 * nk) for k in range(2)]
-        c += [(2 * nk + a) * m + 2 * nk + b for a in range(2) for b in range(2)]
-    return np.array(c), len(iu)
+        cols.append([q * m + 2 * nk + k for q in range(2 * nk) for k in range(2)])
+        cols.append([(2 * nk + a) * m + 2 * nk + b for a in range(2) for b in range(2)])
+    return np.concatenate(cols), len(r) // 4
 
 
 @lru_cache(maxsize=None)
@@ -277,13 +279,16 @@ def _block_maps(order: int):
     return np.ascontiguousarray(Ml[:, cols]), np.ascontiguousarray(Mm[:, cols])
 
 
-@lru_cache(maxsize=None)
-def _condensed_entries(nk: int):
-    """Flat index ``row * 2 nk + col`` (local DOFs) of every pair entry :func:`element_node_blocks` returns."""
+def _pair_entries(nk: int):
+    """Local DOF row and column of the entries ``00, 01, 10, 11`` of every node pair ``(i, j)``, ``i <= j``.
+
+    ``np.triu_indices(nk)`` order, a pair's four entries consecutive; a
+    node's own block reads its upper entry ``01`` for ``10``.
+    """
     iu, ju = np.triu_indices(nk)
     r = np.stack([2 * iu, 2 * iu, np.where(iu == ju, 2 * iu, 2 * iu + 1), 2 * iu + 1], axis=1).ravel()
     c = np.stack([2 * ju, 2 * ju + 1, np.where(iu == ju, 2 * ju + 1, 2 * ju), 2 * ju + 1], axis=1).ravel()
-    return r * 2 * nk + c
+    return r, c
 
 
 def element_node_blocks(points, triangles, order: int, lam, mu, thickness: float = 1.0):
@@ -299,11 +304,8 @@ def element_node_blocks(points, triangles, order: int, lam, mu, thickness: float
     node-block assembly, :mod:`pfcmc.nodepairs`, sums).
     """
     _, npair = _block_columns(order)
-    inv, det = _inverse_jacobians(points, triangles)
-    ne = len(det)
-    it = inv.transpose(0, 2, 1).reshape(ne, 4)
-    C = (it[:, :, None] * it[:, None, :]).reshape(ne, 2, 2, 2, 2).transpose(0, 1, 3, 2, 4).reshape(ne, 16)
-    C *= (thickness * np.abs(det))[:, None]
+    C = _metric_products(points, triangles, thickness)
+    ne = len(C)
     Ml, Mm = _block_maps(order)
     K = C @ (float(lam) * Ml + float(mu) * Mm)  # (ne, len(cols))
     nblk = 4 * npair
@@ -314,7 +316,8 @@ def element_node_blocks(points, triangles, order: int, lam, mu, thickness: float
         inv_b, _ = _inv2(np.ascontiguousarray(K[:, nblk + 2 * n2:].reshape(ne, 2, 2)))
         corr = (Kib @ inv_b) @ Kib.transpose(0, 2, 1)  # (ne, n2, n2): K_ib K_bb^-1 K_bi (batched: 4x the
         # broadcast outer products)
-        B = B - np.take(corr.reshape(ne, n2 * n2), _condensed_entries(n2 // 2), axis=1)
+        r, c = _pair_entries(n2 // 2)
+        B = B - np.take(corr.reshape(ne, n2 * n2), r * n2 + c, axis=1)
     B = B.reshape(ne, npair, 4)
     return tuple(np.ascontiguousarray(B[:, :, k]) for k in range(4))
 
