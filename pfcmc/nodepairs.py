@@ -50,10 +50,10 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from .elasticity import _P2_EDGES, element_node_blocks, vector_dofs
+
 log = logging.getLogger(__name__)
 
-#: local edges (vertex pairs) in the order of the element's edge nodes (pfcmc.elasticity._P2_EDGES)
-_EDGES = ((0, 1), (1, 2), (0, 2))
 _OPPOSITE = (2, 0, 1)  # the vertex not on local edge k
 _CROSS = {(0, 1): 0, (0, 2): 1, (1, 2): 2}  # pairs of local edges
 
@@ -111,13 +111,13 @@ def _pair_ids(triangles, t2f, facets, q: int, nv: int, nodes: np.ndarray):
             continue
         a, b = vertex_or_edge(i), vertex_or_edge(j)
         if a[0] == "v" and b[0] == "v":
-            k = _EDGES.index(tuple(sorted((a[1], b[1]))))
+            k = _P2_EDGES.index(tuple(sorted((a[1], b[1]))))
             ids[:, c] = b_vv + t2f[k]
         elif a[0] == "v":  # i < j: vertices come first
             k, p = b[1], b[2]
             f = t2f[k]
             jj = glob_j(k, p)
-            if a[1] in _EDGES[k]:
+            if a[1] in _P2_EDGES[k]:
                 e = (triangles[:, a[1]] != facets[0, f]).astype(np.int64)
                 ids[:, c] = b_ve + (2 * f + e) * q + jj
             else:
@@ -169,8 +169,6 @@ def pair_pattern(triangles, t2f, facets, order: int, n_vertices: int, node_map: 
     tri = np.asarray(triangles, np.int64)
     t2f = np.asarray(t2f, np.int64)
     facets = np.asarray(facets, np.int64)
-    from .elasticity import vector_dofs
-
     nodes = vector_dofs(n_vertices, tri, t2f, order, facets)[:, 0::2] // 2  # local nodes, the assembly's numbering
     ids, first, second = _pair_ids(tri, t2f, facets, q, n_vertices, nodes)
     del tri
@@ -226,8 +224,6 @@ def assemble_blocks(points, triangles, t2f, facets, order: int, node_map: np.nda
     :func:`pfcmc.elasticity.assemble_stiffness` up to the order of summation.
     None when the node pairs repeat (:func:`pair_pattern`).
     """
-    from .elasticity import element_node_blocks
-
     n_vertices = len(points)
     pat = pair_pattern(triangles, t2f, facets, order, n_vertices, node_map)
     if pat is None:
