@@ -149,7 +149,7 @@ def _pair_ids(triangles, t2f, facets, q: int, nv: int, nodes: np.ndarray):
             f = np.repeat(np.arange(nf), nsame)
             first[b_ee:b_ex] = nv + q * f + np.tile(j1, nf)
             second[b_ee:b_ex] = nv + q * f + np.tile(j2, nf)
-        kp = np.array([(0, 1), (0, 2), (1, 2)])
+        kp = np.array(sorted(_CROSS, key=_CROSS.get))  # edge-pair number -> its two local edges
         tt, c, j1, j2 = np.meshgrid(t, np.arange(3), np.arange(q), np.arange(q), indexing="ij")
         tt, c, j1, j2 = tt.ravel(), c.ravel(), j1.ravel(), j2.ravel()
         first[b_ex:] = nv + q * t2f[kp[c, 0], tt] + j1
