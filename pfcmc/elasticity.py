@@ -253,7 +253,7 @@ def element_matrices(points, triangles, order: int, lam, mu, thickness: float = 
 
 @lru_cache(maxsize=None)
 def _block_columns(order: int):
-    """Flat indices into the ``(2 nb)^2`` element matrix of what :func:`element_node_blocks` needs.
+    """Flat indices into the ``(2 nb)^2`` element matrix of what :func:`element_node_block_array` needs.
 
     Returns ``(cols, n_pairs)``: ``cols`` lists the block entries of every
     local node pair (:func:`_pair_entries`, ``nk`` the kept nodes); for P3
@@ -291,8 +291,8 @@ def _pair_entries(nk: int):
     return r, c
 
 
-def element_node_blocks(points, triangles, order: int, lam, mu, thickness: float = 1.0):
-    """The local upper node-pair blocks of the element matrices: four ``(ne, n_pairs)`` arrays.
+def element_node_block_array(points, triangles, order: int, lam, mu, thickness: float = 1.0) -> np.ndarray:
+    """The local upper node-pair blocks of the element matrices: ``(ne, n_pairs, 4)``.
 
     Components ``00, 01, 10, 11`` of the block of every local node pair
     ``(i, j)``, ``i <= j`` (``np.triu_indices`` order of the kept nodes; P3:
@@ -318,8 +318,7 @@ def element_node_blocks(points, triangles, order: int, lam, mu, thickness: float
         # broadcast outer products)
         r, c = _pair_entries(n2 // 2)
         B = B - np.take(corr.reshape(ne, n2 * n2), r * n2 + c, axis=1)
-    B = B.reshape(ne, npair, 4)
-    return tuple(np.ascontiguousarray(B[:, :, k]) for k in range(4))
+    return np.ascontiguousarray(B).reshape(ne, npair, 4)
 
 
 def _upper_entries(K: np.ndarray, d: np.ndarray, ties: bool = True):

@@ -69,6 +69,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from .blocks import merged_sum, symmetric_product
 from .errors import ConfigError, SolverError
 
 log = logging.getLogger(__name__)
@@ -316,25 +317,19 @@ class NodeBlocks:
     DOFs are kept or removed together (a fixed bottom, no platen tie): the
     node-block pattern ``indptr``, ``indices`` (int32, block rows and
     columns, sorted, every stored block row led by its diagonal block) and
-    ``data`` **component-major**: four arrays, the ``00, 01, 10, 11``
-    entries of every block (diagonal blocks whole). One int32 index per four values instead
-    of one per value: on the full 100 x 150 mm window at ``standard`` 103
-    instead of 135 MiB for the stone matrix. Component-major because then
-    ``A @ x`` is eight scalar CSR/CSC products over contiguous arrays
-    (:meth:`matvec`); :class:`BlockUpper` is the block-major form PARDISO
-    takes, made from two of these by :func:`block_upper_sum`.
+    ``data`` (nblk, 2, 2), block-major, diagonal blocks whole (the layout of
+    :mod:`pfcmc.blocks`). One int32 index per four values instead of one per
+    value: on the full 100 x 150 mm window at ``standard`` 103 instead of 135
+    MiB for the stone matrix. ``A @ x`` is one compiled pass over the blocks
+    (:meth:`matvec`); :class:`BlockUpper`, what PARDISO takes, is made from
+    two of these by :func:`block_upper_sum`.
     """
 
     def __init__(self, indptr, indices, data, n: int):
         self.indptr, self.indices, self.n = indptr, indices, int(n)
-        # four separately allocated component arrays: SciPy copies a CSR's data when it is a
-        # view of less than half of its base, which rows of one (4, nb) array would be
-        self.data = tuple(d if isinstance(d, np.ndarray) and d.dtype == float and d.flags.c_contiguous
-                          and d.base is None else np.array(d, float) for d in data)
+        self.data = np.ascontiguousarray(data, float).reshape(-1, 2, 2)
         self.shape = (self.n, self.n)
         self.dtype = np.dtype(float)
-        nb = self.n // 2
-        self._m = [sp.csr_matrix((d, indices, indptr), shape=(nb, nb)) for d in self.data]
         self._rows = np.flatnonzero(np.diff(indptr) > 0).astype(np.int32)  # block rows holding blocks
         self._dpos = indptr[:-1][self._rows]  # their diagonal blocks (each leads its row)
 
@@ -346,8 +341,8 @@ class NodeBlocks:
         B = _paired_blocks(U)
         if B is None:
             return None
-        return cls(B.indptr.astype(np.int32, copy=False), B.indices.astype(np.int32, copy=False),
-                   [B.data[:, a, b] for a in (0, 1) for b in (0, 1)], n=U.shape[0])
+        return cls(B.indptr.astype(np.int32, copy=False), B.indices.astype(np.int32, copy=False), B.data,
+                   n=U.shape[0])
 
     @property
     def nnz(self) -> int:
@@ -356,7 +351,7 @@ class NodeBlocks:
 
     def diagonal(self) -> np.ndarray:
         d = np.zeros(self.n)
-        d[2 * self._rows], d[2 * self._rows + 1] = self.data[0][self._dpos], self.data[3][self._dpos]
+        d[2 * self._rows], d[2 * self._rows + 1] = self.data[self._dpos, 0, 0], self.data[self._dpos, 1, 1]
         return d
 
     def support(self) -> np.ndarray:
@@ -368,30 +363,11 @@ class NodeBlocks:
 
     def matvec(self, x):
         """``A @ x`` of the whole symmetric matrix, ``x`` (n,) real or complex."""
-        if np.iscomplexobj(x):
-            return self.matvec(x.real) + 1j * self.matvec(x.imag)
-        m00, m01, m10, m11 = self._m
-        xa, xb = np.ascontiguousarray(x[0::2]), np.ascontiguousarray(x[1::2])
-        ya = m00 @ xa
-        ya += m01 @ xb
-        ya += m00.T @ xa
-        ya += m10.T @ xb
-        yb = m10 @ xa
-        yb += m11 @ xb
-        yb += m01.T @ xa
-        yb += m11.T @ xb
-        r, p = self._rows, self._dpos  # the diagonal blocks were counted by both halves
-        xr, xs = xa[r], xb[r]
-        ya[r] -= self.data[0][p] * xr + self.data[1][p] * xs
-        yb[r] -= self.data[2][p] * xr + self.data[3][p] * xs
-        y = np.empty(self.n)
-        y[0::2], y[1::2] = ya, yb
-        return y
+        return symmetric_product(self.indptr, self.indices, self.data, x)
 
     def bsr(self) -> sp.bsr_matrix:
-        """The block upper triangle as a SciPy BSR matrix (block-major copy of the values)."""
-        return sp.bsr_matrix((np.stack(self.data, axis=1).reshape(-1, 2, 2), self.indices, self.indptr),
-                             shape=self.shape)
+        """The block upper triangle as a SciPy BSR matrix (sharing the values)."""
+        return sp.bsr_matrix((self.data, self.indices, self.indptr), shape=self.shape)
 
     def tocsr(self) -> sp.csr_matrix:
         """The scalar upper triangle (diagonal included) in sorted CSR: what the assembly would give."""
@@ -409,21 +385,32 @@ def upper_sum(A, B, c):
     return (A + c * B).tocsr()
 
 
+def _valid_triangle(indptr, indices, nb: int) -> bool:
+    """Every block row holds blocks and is led by its diagonal block (a valid SPD block triangle)."""
+    return not np.any(np.diff(indptr) == 0) and np.array_equal(indices[indptr[:-1]], np.arange(nb))
+
+
 def block_upper_sum(A, B, c: float):
     """``A + c B`` for real upper triangles ``A``, ``B``: a :class:`BlockUpper` when both pair by node.
 
-    ``A``, ``B``: :class:`NodeBlocks` or sorted upper-triangle CSR. CSR
-    inputs are put in 2 x 2 blocks by index arithmetic
-    (:func:`_paired_blocks`); the blocks are added by SciPy's BSR sum, which
-    is exact where the scalar sum is not node-paired (CSR addition drops
-    entries that sum to an exact zero). Measured on the full 100 x 150 mm
-    window at ``standard``: 0.53 s from CSR against 0.97 s for the CSR sum
-    and its block conversion (:func:`block_upper`), the same blocks bit for
-    bit; from :class:`NodeBlocks` 0.3 s. The result's arrays have the
-    summed length (SciPy's sum leaves them at the length of both inputs
-    together: 9 MiB more through the factorisation). Falls back to
-    ``block_upper`` of the scalar CSR sum otherwise.
+    ``A``, ``B``: :class:`NodeBlocks` or sorted upper-triangle CSR. Two
+    :class:`NodeBlocks` are merged row by row in one compiled pass
+    (:func:`pfcmc.blocks.merged_sum`: on the full 100 x 150 mm window at
+    ``standard`` ~0.05 s, where SciPy's BSR sum took 0.4 s). CSR inputs are
+    put in 2 x 2 blocks by index arithmetic (:func:`_paired_blocks`) and
+    added by SciPy's BSR sum; both are exact where the scalar sum is not
+    node-paired (CSR addition drops entries that sum to an exact zero), and
+    give the same bits. Falls back to ``block_upper`` of the scalar CSR sum
+    otherwise.
     """
+    nb = A.shape[0] // 2
+    if isinstance(A, NodeBlocks) and isinstance(B, NodeBlocks):
+        indptr, indices, data = merged_sum(A.indptr, A.indices, A.data, B.indptr, B.indices, B.data, c)
+        if not _valid_triangle(indptr, indices, nb):
+            return block_upper(upper_sum(A, B, c))
+        itype = np.int32 if len(indices) < 2**31 else np.int64
+        return BlockUpper(indptr.astype(itype), indices, data, n=A.shape[0])
+
     def blocks(X):
         if isinstance(X, NodeBlocks):
             return X.bsr()
@@ -433,12 +420,11 @@ def block_upper_sum(A, B, c: float):
     b = blocks(B) if a is not None else None
     if a is None or b is None:
         return block_upper(upper_sum(A, B, c))
-    b.data *= c
+    b.data = b.data * c
     K = a + b
     del a, b
     K.sort_indices()
-    nb = A.shape[0] // 2
-    if np.any(np.diff(K.indptr) == 0) or not np.array_equal(K.indices[K.indptr[:-1]], np.arange(nb)):
+    if not _valid_triangle(K.indptr, K.indices, nb):
         return block_upper(upper_sum(A, B, c))  # a node without its diagonal block: not a valid SPD triangle
     nblk = int(K.indptr[-1])
     return BlockUpper(K.indptr.astype(np.int32, copy=False), K.indices[:nblk].astype(np.int32),

@@ -278,10 +278,10 @@ def test_element_matrices_equal_the_gradient_integral_route(order):
 
 @pytest.mark.parametrize("order", [1, 2, 3])
 def test_element_node_blocks_are_the_element_matrices_pair_blocks(order):
-    """``element_node_blocks`` (only the upper node-pair entries formed, P3 condensed on them alone)
+    """``element_node_block_array`` (only the upper node-pair entries formed, P3 condensed on them alone)
     equals the pair blocks cut from the whole element matrices of the gradient-integral route (an
     independent code path), a node's own block with its upper entry in both off-diagonal places."""
-    from pfcmc.elasticity import condense_bubble, element_gradient_integrals, element_node_blocks, element_stiffness
+    from pfcmc.elasticity import condense_bubble, element_gradient_integrals, element_node_block_array, element_stiffness
 
     m = _mesh("distorted")
     p, t = m.p.T, m.t.T
@@ -294,8 +294,9 @@ def test_element_node_blocks_are_the_element_matrices_pair_blocks(order):
     Kb = K.reshape(len(K), nk, 2, nk, 2)
     ref = [Kb[:, iu, 0, ju, 0], Kb[:, iu, 0, ju, 1], np.where(iu == ju, Kb[:, iu, 0, ju, 1], Kb[:, iu, 1, ju, 0]),
            Kb[:, iu, 1, ju, 1]]
-    got = element_node_blocks(p, t, order, 1.3, 0.7, thickness=2.5)
-    for a, b in zip(got, ref):
+    got = element_node_block_array(p, t, order, 1.3, 0.7, thickness=2.5)
+    assert got.shape == (len(t), len(iu), 4)
+    for a, b in zip(np.moveaxis(got, 2, 0), ref):
         assert a.shape == (len(t), len(iu))
         assert np.abs(a - b).max() <= 1e-12 * np.abs(K).max()
 

@@ -347,8 +347,15 @@ def test_node_blocks_are_what_a_fixed_bottom_system_stores_and_round_trip(order)
     c = 2.3
     K = linsolve.block_upper_sum(s.Ka_stored, s.Km_stored, c)
     K_csr = linsolve.block_upper_sum(s.Ka_upper, s.Km_upper, c)
-    assert np.array_equal(K.indptr, K_csr.indptr) and np.array_equal(K.indices, K_csr.indices)
-    assert np.array_equal(K.data, K_csr.data)
+    assert isinstance(K, linsolve.BlockUpper) and isinstance(K_csr, linsolve.BlockUpper)
+    # the same values bit for bit; the merged pattern is the union of both phases' (SciPy's BSR sum drops
+    # blocks that are exactly zero, which P2 on this right-angled mesh has)
+    assert np.array_equal(K.tocsr().toarray(), K_csr.tocsr().toarray())
+    for X in (s.Ka_stored, s.Km_stored):
+        rows = np.repeat(np.arange(len(X.indptr) - 1), np.diff(X.indptr))
+        Krows = np.repeat(np.arange(len(K.indptr) - 1), np.diff(K.indptr))
+        assert set(zip(rows, X.indices)) <= set(zip(Krows, K.indices))
+    assert len(K.indices) <= len(s.Ka_stored.indices) + len(s.Km_stored.indices)
     sr = assemble(m, FemParams(order=order, support="rollers", top="platen"))
     assert sp.isspmatrix_csr(sr.Ka_stored) and linsolve.NodeBlocks.from_upper(sr.Ka_stored) is None
 

@@ -1,10 +1,12 @@
-"""Node-pair numbering of pfcmc.nodepairs against direct enumeration of each element's node pairs."""
+"""Node-block assembly (pfcmc.nodepairs) and its compiled kernels (pfcmc.blocks) against direct
+enumeration of each element's node pairs and SciPy's own sparse sums."""
 import numpy as np
 import pytest
+import scipy.sparse as sp
 import skfem
 
-from pfcmc import nodepairs
-from pfcmc.elasticity import vector_dofs
+from pfcmc import blocks, linsolve, nodepairs
+from pfcmc.elasticity import assemble_stiffness
 from pfcmc.fem import FemParams, _edges, assemble
 from pfcmc.mesh import Mesh
 
@@ -17,45 +19,129 @@ def _mesh(nx=5, ny=4, seed=0):
     return p, t
 
 
-@pytest.mark.parametrize("order", [1, 2, 3])
-def test_every_element_pair_lands_on_the_block_of_its_two_nodes(order):
-    """The block each element pair is summed into joins exactly that pair's two (reduced) nodes, every
-    distinct pair has one block, and the count is the module docstring's table."""
+def _reduced_nodes(order, seed=1):
+    """Every element's local nodes in an arbitrary reduced numbering with three nodes removed."""
     p, t = _mesh()
     edges, eid = _edges(t)
-    facets, t2f = edges.T, eid.T
-    nodes = vector_dofs(len(p), t, t2f, order, facets)[:, 0::2] // 2  # scalar nodes, pfcmc's DOF numbering
+    nodes = nodepairs.element_nodes(len(p), t, eid.T, edges.T, order)
     nn = len(p) + (order - 1) * len(edges)
-    rng = np.random.default_rng(1)
-    node_map = rng.permutation(nn)  # an arbitrary reduced numbering
-    node_map[rng.choice(nn, 3, replace=False)] = -1  # and three nodes removed
+    rng = np.random.default_rng(seed)
+    node_map = rng.permutation(nn)
+    node_map[rng.choice(nn, 3, replace=False)] = -1
     node_map[node_map >= 0] = np.argsort(np.argsort(node_map[node_map >= 0]))  # renumbered 0..m-1
-    pat = nodepairs.pair_pattern(t, t2f, facets, order, len(p), node_map)
-    iu, ju = np.triu_indices(nodes.shape[1])
-    r1, r2 = node_map[nodes[:, iu]], node_map[nodes[:, ju]]
-    row = np.repeat(np.arange(len(pat.indptr) - 1), np.diff(pat.indptr))
-    kept = (r1 >= 0) & (r2 >= 0)
-    assert np.all(pat.pos[~kept] == pat.n_blocks)
-    got = np.stack([row[pat.pos[kept]], pat.indices[pat.pos[kept]]])
-    assert np.array_equal(got, np.stack([np.minimum(r1, r2)[kept], np.maximum(r1, r2)[kept]]))
-    assert np.array_equal(pat.flip[kept], (r1 > r2)[kept])
-    distinct = {(min(a, b), max(a, b)) for a, b in zip(r1[kept], r2[kept])}
-    assert pat.n_blocks == len(distinct)
-    q = order - 1
-    full = nodepairs.pair_pattern(t, t2f, facets, order, len(p), np.arange(nn))
-    assert full.n_blocks == nn + len(edges) * (1 + 2 * q + q * (q - 1) // 2) + len(t) * (3 * q + 3 * q * q)
+    return node_map[nodes].astype(np.int32), int(node_map.max()) + 1
 
 
-def test_repeated_triangle_is_refused_and_fem_assembles_the_scalar_way():
-    """A triangle listed twice repeats its pairs: pair_pattern refuses, and the assembly falls back to
-    the scalar route (CSR), which sums the double element as the block route would."""
+def _pairs(red):
+    """Distinct (min, max) reduced node pairs of the elements, by direct enumeration."""
+    out = set()
+    for row in red:
+        for a in row:
+            for b in row:
+                if a >= 0 and b >= 0:
+                    out.add((min(a, b), max(a, b)))
+    return out
+
+
+@pytest.mark.parametrize("order", [1, 2, 3])
+def test_pattern_is_every_distinct_node_pair_once_sorted_and_led_by_the_diagonal(order):
+    red, nb = _reduced_nodes(order)
+    indptr, indices = blocks.pattern(red, nb)
+    rows = np.repeat(np.arange(nb), np.diff(indptr))
+    got = list(zip(rows.tolist(), indices.tolist()))
+    assert len(got) == len(set(got)) == len(_pairs(red))
+    assert set(got) == _pairs(red)
+    assert np.array_equal(indices[indptr[:-1]], np.arange(nb))  # every row led by its diagonal block
+    assert all(np.all(np.diff(indices[indptr[r]:indptr[r + 1]]) > 0) for r in range(nb))
+
+
+@pytest.mark.parametrize("order", [1, 2, 3])
+def test_accumulated_blocks_equal_the_coo_sum_of_the_element_matrices(order):
+    """Random symmetric element matrices summed by ``phase_blocks`` equal SciPy's COO sum of the same
+    matrices (an independent route), in any chunking: the transposed storage of ``(b, a)`` pairs and the
+    removed nodes included."""
+    red, nb = _reduced_nodes(order)
+    ne, nloc = red.shape
+    rng = np.random.default_rng(3)
+    Ke = rng.standard_normal((ne, 2 * nloc, 2 * nloc))
+    Ke = Ke + Ke.transpose(0, 2, 1)
+    iu, ju = np.triu_indices(nloc)
+    Kb = Ke.reshape(ne, nloc, 2, nloc, 2)
+    pb = np.stack([Kb[:, iu, 0, ju, 0], Kb[:, iu, 0, ju, 1],
+                   np.where(iu == ju, Kb[:, iu, 0, ju, 1], Kb[:, iu, 1, ju, 0]), Kb[:, iu, 1, ju, 1]], axis=2)
+    dof = np.where(red[:, :, None] >= 0, 2 * red[:, :, None] + np.arange(2), -1).reshape(ne, -1)
+    r = np.broadcast_to(dof[:, :, None], Ke.shape)
+    c = np.broadcast_to(dof[:, None, :], Ke.shape)
+    keep = (r >= 0) & (c >= 0)
+    ref = sp.coo_matrix((Ke[keep], (r[keep], c[keep])), shape=(2 * nb, 2 * nb)).toarray()
+    for chunk in (ne, 7):
+        indptr, indices, data = nodepairs.phase_blocks(red, nb, lambda s: pb[s], chunk=chunk)
+        A = linsolve.NodeBlocks(indptr, indices, data, n=2 * nb)
+        full = linsolve.full_from_upper(A.tocsr()).toarray()
+        assert np.abs(full - ref).max() <= 1e-13 * np.abs(ref).max()
+
+
+def test_a_pair_outside_the_pattern_is_reported():
+    red, nb = _reduced_nodes(2)
+    indptr, indices = blocks.pattern(red[1:], nb)  # the first element's own pairs are not all there
+    iu, ju = (a.astype(np.int64) for a in np.triu_indices(red.shape[1]))
+    data = np.zeros((len(indices), 4))
+    e, c = blocks.accumulate(red[:1], np.ones((1, len(iu), 4)), iu, ju, indptr, indices, data)
+    assert e == 0 and c >= 0
+
+
+def test_merged_sum_and_product_against_scipy():
+    """``merged_sum`` equals SciPy's BSR sum of ``A`` and ``c B`` bit for bit (on the union pattern);
+    ``symmetric_product`` equals the dense symmetric matrix times real and complex vectors."""
+    rng = np.random.default_rng(5)
+    red, nb = _reduced_nodes(3)
+    mask = rng.random(len(red)) < 0.5
+    mats = []
+    for sel in (mask, ~mask):
+        r = red[sel]
+        pb = rng.standard_normal((len(r), r.shape[1] * (r.shape[1] + 1) // 2, 4))
+        iu, ju = np.triu_indices(r.shape[1])
+        pb[:, iu == ju, 2] = pb[:, iu == ju, 1]  # a node's own block is symmetric
+        mats.append(linsolve.NodeBlocks(*nodepairs.phase_blocks(r, nb, lambda s, pb=pb: pb[s]), n=2 * nb))
+    A, B = mats
+    c = 0.37
+    indptr, indices, data = blocks.merged_sum(A.indptr, A.indices, A.data, B.indptr, B.indices, B.data, c)
+    ref = A.bsr() + B.bsr() * c
+    got = sp.bsr_matrix((data, indices, indptr), shape=A.shape)
+    assert np.array_equal(got.toarray(), ref.toarray())
+    full = linsolve.full_from_upper(sp.triu(got, format="csr")).toarray()
+    x = rng.standard_normal(A.n)
+    z = x + 1j * rng.standard_normal(A.n)
+    for v in (x, z):
+        assert np.abs(blocks.symmetric_product(indptr, indices, data, v) - full @ v).max() <= 1e-13 * np.abs(
+            full @ v).max()
+
+
+def test_repeated_triangle_is_summed_twice_as_the_scalar_route_does():
+    """A triangle listed twice (not a mesh pfcmc makes) adds its stiffness twice on the block route,
+    as the scalar COO route does."""
     p, t = _mesh()
     t2 = np.vstack([t, t[:1]])
-    edges, eid = _edges(t2)
-    nn = len(p) + 2 * len(edges)
-    assert nodepairs.pair_pattern(t2, eid.T, edges.T, 3, len(p), np.arange(nn)) is None
     phase = np.zeros(len(t2), np.int8)
     phase[len(t2) // 2:] = 1
     mesh = Mesh(points=p, triangles=t2, phase=phase, particle=np.where(phase == 0, 0, -1), window=(0, 0, 5, 4))
     s = assemble(mesh, FemParams(order=3))
-    assert not hasattr(s.Ka_stored, "matvec")  # scalar CSR
+    assert isinstance(s.Ka_stored, linsolve.NodeBlocks)
+    col = s.dof_map.astype(np.int64)
+    agg = s.phase == 0
+    ref = assemble_stiffness(s.points, s.triangles[agg], s.element_dofs()[agg], 3, s.lam_a, s.mu_a,
+                             FemParams().thickness, dof_map=col, n=s.ndof, upper=True)
+    got = s.Ka_stored.tocsr()
+    assert np.abs((got - ref).toarray()).max() <= 1e-13 * np.abs(ref.data).max()
+
+
+def test_a_kept_node_in_no_element_is_refused():
+    """A kept node no element uses would leave its rows empty: the block route declines (None) and the
+    caller's scalar route reports the singular system; without it the same mesh assembles."""
+    p, t = _mesh()
+    edges, eid = _edges(t)
+    phases = [(np.ones(len(t), bool), 1.0, 1.0)]
+    nn = len(p) + 2 * len(edges)
+    assert nodepairs.assemble_blocks(p, t, eid.T, edges.T, 3, np.arange(nn), phases) is not None
+    p1 = np.vstack([p, [[9.0, 9.0]]])  # a vertex of no triangle, renumbering the edge nodes after it
+    assert nodepairs.assemble_blocks(p1, t, eid.T, edges.T, 3, np.arange(nn + 1), phases) is None

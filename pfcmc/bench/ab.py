@@ -7,6 +7,10 @@ hours apart. Run as a script so that ``PYTHONPATH`` picks the checkout::
     for i in 1 2 3; do for c in /path/to/old /path/to/new; do
       PYTHONPATH=$c .venv/bin/python pfcmc/bench/ab.py --preset standard [--fields]; done; done
 
+A checkout from ``git worktree add`` needs its compiled module built in place
+first (``.venv/bin/python setup.py build_ext --inplace`` in it) where it has
+``pfcmc/_blocks.pyx``.
+
 The mesh is the full 100 x 150 mm window of deposit seed 0 (friction 0.4),
 built by this checkout's pipeline and cached in ``results/bench_fem/cache``
 (:func:`pfcmc.bench.fem.mesh_for`) by the checkout that runs first; one BLAS
