@@ -190,3 +190,31 @@ def symv(const int[::1] indptr, const int[::1] indices, const double[:, ::1] dat
                     y[2 * j + 1] = y[2 * j + 1] + b * x0 + d * x1
             y[2 * i] = y[2 * i] + s0
             y[2 * i + 1] = y[2 * i + 1] + s1
+
+
+def condense(const double[:, ::1] K, Py_ssize_t nblk, Py_ssize_t n2, const long long[::1] r,
+             const long long[::1] c, double[:, ::1] out):
+    cdef Py_ssize_t ne = K.shape[0], e, m, q, o = nblk + 2 * n2
+    cdef double b00, b01, b10, b11, det, i00, i01, i10, i11, k0, k1
+    cdef double T0[64]
+    cdef double T1[64]
+    if n2 > 64:
+        raise ValueError(f"condense: {n2} coupled DOFs, at most 64")
+    with nogil:
+        for e in range(ne):
+            b00 = K[e, o]
+            b01 = K[e, o + 1]
+            b10 = K[e, o + 2]
+            b11 = K[e, o + 3]
+            det = b00 * b11 - b01 * b10
+            i00 = b11 / det
+            i01 = -b01 / det
+            i10 = -b10 / det
+            i11 = b00 / det
+            for m in range(n2):
+                k0 = K[e, nblk + 2 * m]
+                k1 = K[e, nblk + 2 * m + 1]
+                T0[m] = k0 * i00 + k1 * i10
+                T1[m] = k0 * i01 + k1 * i11
+            for q in range(nblk):
+                out[e, q] = K[e, q] - (T0[r[q]] * K[e, nblk + 2 * c[q]] + T1[r[q]] * K[e, nblk + 2 * c[q] + 1])

@@ -311,13 +311,15 @@ def element_node_block_array(points, triangles, order: int, lam, mu, thickness: 
     nblk = 4 * npair
     B = K[:, :nblk]  # (ne, 4 npair): the four entries of each pair consecutive
     if order == 3:
+        # K_ij - (K_ib K_bb^-1) K_bj on the pair entries alone, K_bb (the bubble's 2 x 2) inverted in closed
+        # form: one compiled pass per element (pfcmc/_blocks.pyx; NumPy's batched (ne, 18, 18) product and
+        # the selection of its entries were 0.4 s of the full window's assembly)
+        from ._blocks import condense
+
         n2 = 2 * (N_BASIS[3] - 1)
-        Kib = K[:, nblk: nblk + 2 * n2].reshape(ne, n2, 2)  # [2 i + a, bubble DOF r]
-        inv_b, _ = _inv2(np.ascontiguousarray(K[:, nblk + 2 * n2:].reshape(ne, 2, 2)))
-        corr = (Kib @ inv_b) @ Kib.transpose(0, 2, 1)  # (ne, n2, n2): K_ib K_bb^-1 K_bi (batched: 4x the
-        # broadcast outer products)
         r, c = _pair_entries(n2 // 2)
-        B = B - np.take(corr.reshape(ne, n2 * n2), r * n2 + c, axis=1)
+        B = np.empty((ne, nblk))
+        condense(np.ascontiguousarray(K), nblk, n2, r.astype(np.int64), c.astype(np.int64), B)
     return np.ascontiguousarray(B).reshape(ne, npair, 4)
 
 
