@@ -18,5 +18,8 @@ cases:
   - {window: null, presets: [draft, standard], solvers: [sweep, direct]}
 timedomain: {preset: draft, steps_per_cycle: 100, cycles: 4, fit_cycles: 1}
 cache: results/bench_fem/cache
+# each frequency-domain solve twice in its process: warm_3f_s is the second (a study worker after its
+# first sample), solve_3f_s the first
+repeat: 2
 # the mesher's sliver gate is off here: slivers are measured, not refused
 mesh: {min_angle: 0.0}

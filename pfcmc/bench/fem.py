@@ -14,6 +14,10 @@ Config keys (studies/bench_fem.yaml):
     mesh : extra MeshParams keywords applied to every preset (e.g. min_angle)
     cache : folder for deposited packings and meshes (pure functions of the
             inputs; gitignored ``results/*/cache/``)
+    repeat : solves of each frequency-domain case in its process (default 1);
+            ``warm_3f_s`` is the last: the per-sample cost of a study worker
+            after its first sample (``solve_3f_s``, the first, also pays the
+            process's first allocations)
 
 Every solve runs in a fresh spawned process with BLAS limited to one thread
 ("one core"); ``peak_MiB`` is that process's peak resident set (interpreter
@@ -103,7 +107,7 @@ def mesh_for(packing, mesh_params, cfg: dict, tag: str):
     return m, dt
 
 
-def _child_solve(mesh_bytes: bytes, fem_params, freqs, kind: str, td: dict | None):
+def _child_solve(mesh_bytes: bytes, fem_params, freqs, kind: str, td: dict | None, repeat: int = 1):
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(1):
@@ -124,19 +128,25 @@ def _child_solve(mesh_bytes: bytes, fem_params, freqs, kind: str, td: dict | Non
         else:
             from ..fem import solve
 
-            r = solve(m, freqs, fem_params)
+            walls = []
+            for _ in range(max(1, repeat)):  # the same solve again: what a worker pays once warm
+                t1 = time.perf_counter()
+                r = solve(m, freqs, fem_params)
+                walls.append(time.perf_counter() - t1)
             out = {"E_abs": r.E_abs.tolist(), "phase": r.phase_angle.tolist(), "ndof": r.info["ndof"],
-                   "iters": r.info["gmres_iterations"], "assemble_s": r.timings["assemble_s"]}
-        out["wall_s"] = time.perf_counter() - t0
+                   "iters": r.info["gmres_iterations"], "assemble_s": r.timings["assemble_s"],
+                   "warm_s": walls[-1] if len(walls) > 1 else float("nan")}
+        out["wall_s"] = time.perf_counter() - t0 if kind != "fd" else walls[0]
     out["peak_MiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return out
 
 
-def isolated_solve(mesh, fem_params, freqs, kind: str = "fd", td: dict | None = None) -> dict:
-    """Run one solve in a fresh spawned process; returns its results, wall_s and peak_MiB."""
+def isolated_solve(mesh, fem_params, freqs, kind: str = "fd", td: dict | None = None, repeat: int = 1) -> dict:
+    """Run one solve in a fresh spawned process; returns its results, wall_s (the first solve), warm_s
+    (the last of ``repeat`` solves of the same mesh in that process, NaN for one) and peak_MiB (over all)."""
     ctx = mp.get_context("spawn")
     with ProcessPoolExecutor(1, mp_context=ctx) as ex:
-        return ex.submit(_child_solve, pickle.dumps(mesh), fem_params, list(freqs), kind, td).result()
+        return ex.submit(_child_solve, pickle.dumps(mesh), fem_params, list(freqs), kind, td, repeat).result()
 
 
 def run(config: dict) -> pd.DataFrame:
@@ -158,12 +168,14 @@ def run(config: dict) -> pd.DataFrame:
                 mp_ = dataclasses.replace(mp_, **dict(config.get("mesh", {})))
                 m, mesh_s = mesh_for(pk, mp_, config, name)
                 for solver in solvers:
-                    r = isolated_solve(m, dataclasses.replace(fp, solver=solver), freqs)
+                    r = isolated_solve(m, dataclasses.replace(fp, solver=solver), freqs,
+                                       repeat=int(config.get("repeat", 1)))
                     rows.append({
                         "seed": seed, "window_mm": "x".join(f"{v:g}" for v in (pk.window[2] - pk.window[0],
                                                                               pk.window[3] - pk.window[1])),
                         "preset": name, "order": fp.order, "solver": solver, "n_elements": m.n_elements,
                         "ndof": r["ndof"], "mesh_s": round(mesh_s, 2), "solve_3f_s": round(r["wall_s"], 2),
+                        "warm_3f_s": round(r["warm_s"], 2),
                         "sample_s": round(mesh_s + r["wall_s"], 2), "gmres_iters": "/".join(map(str, r["iters"])),
                         "peak_MiB": round(r["peak_MiB"]), "baseline_MiB": round(base),
                         **{f"E_{f:g}Hz_MPa": round(e, 2) for f, e in zip(freqs, r["E_abs"])},
