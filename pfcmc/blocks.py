@@ -36,6 +36,20 @@ except ImportError as exc:  # pragma: no cover - an install problem, not a runti
                       "(`pip install -e .` from a checkout builds it; it needs a C compiler)") from exc
 
 
+def condense_pairs(K: np.ndarray, nblk: int, n2: int, r: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """P3 bubble condensation on the pair entries alone: ``K[:, q] - K_ib[r_q] K_bb^-1 K_bi[c_q]``, ``q < nblk``.
+
+    ``K`` (ne, nblk + 2 n2 + 4) per element: the ``nblk`` pair entries, the
+    ``(n2, 2)`` coupling of the kept DOFs with the two bubble DOFs, the
+    bubble's own ``2 x 2`` block (inverted in closed form); ``r``, ``c``
+    (nblk,): local DOF row and column of each pair entry. Returns (ne, nblk).
+    """
+    out = np.empty((len(K), int(nblk)))
+    _blocks.condense(np.ascontiguousarray(K, float), int(nblk), int(n2), np.ascontiguousarray(r, np.int64),
+                     np.ascontiguousarray(c, np.int64), out)
+    return out
+
+
 def pattern(red: np.ndarray, nb: int):
     """Block pattern of the upper triangle of the elements ``red`` (ne, nloc): reduced node of each local
     node (-1: removed), ``nb`` reduced nodes. Returns ``(indptr int64, indices int32)``: block row ``a``

@@ -49,6 +49,8 @@ from functools import lru_cache
 import numpy as np
 import scipy.sparse as sp
 
+from .blocks import condense_pairs
+
 __all__ = ["reference_gradient_integrals", "element_gradient_integrals", "element_stiffness",
            "condense_bubble", "element_matrices", "vector_dofs", "assemble_stiffness", "element_mean_gradients"]
 
@@ -314,12 +316,8 @@ def element_node_block_array(points, triangles, order: int, lam, mu, thickness: 
         # K_ij - (K_ib K_bb^-1) K_bj on the pair entries alone, K_bb (the bubble's 2 x 2) inverted in closed
         # form: one compiled pass per element (pfcmc/_blocks.pyx; NumPy's batched (ne, 18, 18) product and
         # the selection of its entries were 0.4 s of the full window's assembly)
-        from ._blocks import condense
-
         n2 = 2 * (N_BASIS[3] - 1)
-        r, c = _pair_entries(n2 // 2)
-        B = np.empty((ne, nblk))
-        condense(np.ascontiguousarray(K), nblk, n2, r.astype(np.int64), c.astype(np.int64), B)
+        B = condense_pairs(K, nblk, n2, *_pair_entries(n2 // 2))
     return np.ascontiguousarray(B).reshape(ne, npair, 4)
 
 

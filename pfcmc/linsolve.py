@@ -396,7 +396,9 @@ def block_upper_sum(A, B, c: float):
     ``A``, ``B``: :class:`NodeBlocks` or sorted upper-triangle CSR. Two
     :class:`NodeBlocks` are merged row by row in one compiled pass
     (:func:`pfcmc.blocks.merged_sum`: on the full 100 x 150 mm window at
-    ``standard`` ~0.05 s, where SciPy's BSR sum took 0.4 s). CSR inputs are
+    ``standard`` 0.07 s, 0.2-0.3 s when its 180 MiB are fresh pages, where
+    SciPy's BSR sum took 0.4 s; the union of two int32 patterns, at most
+    2**31 - 1 blocks as PARDISO's input allows). CSR inputs are
     put in 2 x 2 blocks by index arithmetic (:func:`_paired_blocks`) and
     added by SciPy's BSR sum; both are exact where the scalar sum is not
     node-paired (CSR addition drops entries that sum to an exact zero), and
@@ -408,8 +410,7 @@ def block_upper_sum(A, B, c: float):
         indptr, indices, data = merged_sum(A.indptr, A.indices, A.data, B.indptr, B.indices, B.data, c)
         if not _valid_triangle(indptr, indices, nb):
             return block_upper(upper_sum(A, B, c))
-        itype = np.int32 if len(indices) < 2**31 else np.int64
-        return BlockUpper(indptr.astype(itype), indices, data, n=A.shape[0])
+        return BlockUpper(indptr.astype(np.int32), indices, data, n=A.shape[0])
 
     def blocks(X):
         if isinstance(X, NodeBlocks):

@@ -65,8 +65,9 @@ def phase_blocks(red: np.ndarray, nb: int, element_blocks, chunk: int = 5000):
         e, c = _blocks.accumulate(red[sl], B, iu, ju, indptr, indices, data)
         if e >= 0:  # pragma: no cover - the pattern holds every pair of its own elements
             raise RuntimeError(f"element {s + e} pair {c} is outside its phase's block pattern")
-    itype = np.int32 if len(indices) < 2**31 else np.int64
-    return indptr.astype(itype), indices, data.reshape(-1, 2, 2)
+    if len(indices) >= 2**31:  # the int32 indices of the compiled loops and of PARDISO's input
+        raise ValueError(f"{len(indices)} node blocks in one phase: at most 2**31 - 1 (int32 indices)")
+    return indptr.astype(np.int32), indices, data.reshape(-1, 2, 2)
 
 
 def assemble_blocks(points, triangles, t2f, facets, order: int, node_map: np.ndarray, phases,
