@@ -83,6 +83,9 @@ from .mesh import PHASE_AGGREGATE, PHASE_MORTAR, Mesh, element_edges
 
 log = logging.getLogger(__name__)
 
+#: ``FemParams.ordering``: the factorisations' elimination order (:mod:`pfcmc.ordering`)
+ORDERINGS = ("auto", "mesh", "solver")
+
 #: paper.md: cyclic force 1,190 N on a 100 mm diameter specimen -> 0.1515 MPa
 PAPER_STRESS_AMPLITUDE = 1190.0 / (np.pi * 50.0**2)
 
@@ -121,6 +124,14 @@ class FemParams:
         results/bench_solver.md), else SciPy's SuperLU. With "direct" the
         ordering and symbolic analysis are computed once and reused at every
         frequency (same sparsity pattern).
+    ordering : "auto" | "mesh" | "solver"
+        Elimination order of PARDISO's factorisations: "mesh" is METIS's
+        nested dissection of the mesh's vertex graph with the edge nodes
+        placed by :mod:`pfcmc.ordering` (full window at ``standard``:
+        analysis + factorisation 3.0 -> 1.7 s plus 0.5 s for the ordering,
+        README "Frequency sweep"), "solver" PARDISO's own minimum degree;
+        "auto" is "mesh" where pymetis is installed, else "solver". The
+        solution does not depend on it beyond rounding. SuperLU keeps its own.
     threads : int or None
         Threads of the PARDISO factorisation; None: ``MKL_NUM_THREADS``, else
         ``OMP_NUM_THREADS``, else 1 (one study worker per core).
@@ -183,6 +194,7 @@ class FemParams:
     sides: str = "free"
     solver: str = "sweep"
     backend: str = "auto"
+    ordering: str = "auto"
     threads: int | None = None
     rtol: float = 1e-9
     sweep_basis: int = 40
@@ -216,6 +228,8 @@ class FemParams:
             raise ConfigError("fem.sweep_group_ratio", self.sweep_group_ratio, "a number >= 1")
         if self.backend not in BACKENDS:
             raise ConfigError("fem.backend", self.backend, f"one of {list(BACKENDS)}")
+        if self.ordering not in ORDERINGS:
+            raise ConfigError("fem.ordering", self.ordering, f"one of {list(ORDERINGS)}")
         if self.threads is not None and (isinstance(self.threads, bool) or not isinstance(self.threads, int)
                                          or self.threads < 1):
             raise ConfigError("fem.threads", self.threads, "an integer >= 1 or None")
@@ -481,6 +495,18 @@ class System:
         out[kept] = u_red[self.dof_map[kept]]
         return out
 
+    @cached_property
+    def node_order(self) -> np.ndarray | None:
+        """Elimination order of the reduced node blocks from the mesh (:func:`pfcmc.ordering.node_order`,
+        ``out[new] = old``), built on first use; None unless every node's two DOFs are kept or removed
+        together (then PARDISO orders the scalar system itself)."""
+        from .ordering import node_order
+
+        node_map = _node_map(self.dof_map)
+        if node_map is None:
+            return None
+        return node_order(len(self.points), self.facets, self.order, node_map)
+
     @property
     def Ka_upper(self) -> sp.csr_matrix:
         """Stone stiffness, upper triangle in sorted CSR (reduced coordinates)."""
@@ -712,16 +738,31 @@ def _check_solution(K, u, f, tol, what, upper: bool = False):
     return r
 
 
-def _factor(K, backend: str = "superlu", threads: int | None = None, upper: bool = False):
+def _factor(K, backend: str = "superlu", threads: int | None = None, upper: bool = False,
+            perm: np.ndarray | None = None):
     """Factorise K (:func:`pfcmc.linsolve.factorize`); SolverError if singular.
 
     K = Ka + G Km with Ka, Km symmetric positive (semi)definite and
     Re G, Im G >= 0 has a positive-definite Hermitian part, so a symmetric
     factorisation without pivoting is stable (real SPD matrices as a special
     case). Callers pass ``FemParams.backend``; the SuperLU default is for
-    direct calls only.
+    direct calls only. ``perm``: PARDISO's elimination order of the node
+    blocks (:attr:`System.node_order`), None for its own.
     """
-    return factorize(K, backend, threads, upper)
+    return factorize(K, backend, threads, upper, perm=perm)
+
+
+def _ordering(system: System, params: FemParams, backend: str) -> np.ndarray | None:
+    """The elimination order PARDISO is given (``FemParams.ordering``), or None for its own."""
+    from . import ordering
+
+    if params.ordering == "solver" or backend != "pardiso":
+        return None
+    if not ordering.available():
+        if params.ordering == "mesh":
+            raise ConfigError("fem.ordering", params.ordering, '"solver" or "auto" (pymetis is not installed)')
+        return None
+    return system.node_order
 
 
 def solve_system(system: System, G: Sequence[complex], params: FemParams = FemParams(), fields: bool = True):
@@ -760,6 +801,7 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     lu = None
     backend = resolve(params.backend)
     direct = Solver(backend, params.threads, reuse=True)  # one analysis for every frequency
+    perm = _ordering(system, params, backend)
     t_fac, t_sol = [], []
     todo = np.arange(len(G))
     extra = {}
@@ -771,7 +813,8 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
 
         t0 = time.perf_counter()
         r = sweep(system.Ka_stored, system.Km_stored, system.f, G,
-                  lambda K: _factor(K, backend, params.threads, upper=True), outputs=system.m, upper=True,
+                  lambda K: _factor(K, backend, params.threads, upper=True, perm=perm), outputs=system.m,
+                  upper=True,
                   combine=block_upper_sum if backend == "pardiso" else None,
                   rtol=params.rtol, residual_tol=params.residual_tol, energy_tol=params.sweep_energy_tol,
                   output_tol=None if fields else params.sweep_output_tol,
@@ -794,7 +837,8 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     if params.solver == "reuse":
         c = float(np.exp(np.mean(np.log(np.maximum(np.abs(G), 1e-300)))))
         t0 = time.perf_counter()
-        lu = _factor(upper_sum(system.Ka_stored, system.Km_stored, c), backend, params.threads, upper=True)
+        lu = _factor(upper_sum(system.Ka_stored, system.Km_stored, c), backend, params.threads, upper=True,
+                     perm=perm)
         t_fac.append(time.perf_counter() - t0)
 
         def prec(v):  # real factor, complex vector: real and imaginary parts in one call

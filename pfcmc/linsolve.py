@@ -448,7 +448,7 @@ class _Pardiso:
     ``upper=True``); it is checked and used as is (else converted).
     """
 
-    def __init__(self, A: sp.spmatrix, threads: int, upper: bool = False):
+    def __init__(self, A: sp.spmatrix, threads: int, upper: bool = False, perm: np.ndarray | None = None):
         self.lib = _load_mkl()
         if self.lib is None:
             raise ConfigError("backend", "pardiso", f"one available here: {available()}")
@@ -469,6 +469,15 @@ class _Pardiso:
         ip = self.iparm
         ip[0] = 1  # no solver defaults
         ip[1] = _PARDISO_ORDERING
+        self.perm = np.zeros(1, np.int32)
+        if perm is not None:  # the caller's elimination order of the (block) rows, out[new] = old
+            perm = np.asarray(perm, np.int32)
+            if self.block == 1 and 2 * len(perm) == self.n:  # node order of a scalar matrix: both DOFs
+                perm = np.stack([2 * perm, 2 * perm + 1], axis=1).ravel().astype(np.int32)
+            if len(perm) != self.n // self.block:
+                raise ValueError(f"perm has {len(perm)} entries for {self.n // self.block} rows")
+            self.perm = np.array(perm, np.int32)  # PARDISO reads it in the analysis; ours, not the caller's
+            ip[4] = 1
         ip[7] = 0  # iterative refinement: automatic (only after perturbed pivots)
         ip[9] = 8 if self.mtype == 6 else 7  # pivot perturbation 1e-8 / 1e-7 (MKL defaults)
         ip[10] = 0  # no scaling (Hermitian part positive definite: not needed)
@@ -534,7 +543,7 @@ class _Pardiso:
         err = i32(0)
         a = np.ascontiguousarray(a, dtype=self.dtype)
         self._a = a  # kept alive between phases (the solve phase gets it again; see factor() for real Cholesky)
-        perm = np.zeros(1, np.int32)
+        perm = self.perm
         bp = b.ctypes.data if b is not None else None
         xp = x.ctypes.data if x is not None else None
         prev = lib.MKL_Set_Num_Threads_Local(int(self.threads))
@@ -665,10 +674,11 @@ class _SuperLUFactor(Factor):
 class _PardisoFactor(Factor):
     backend = "pardiso"
 
-    def __init__(self, K, threads, handle: _Pardiso | None = None, upper: bool = False):
+    def __init__(self, K, threads, handle: _Pardiso | None = None, upper: bool = False,
+                 perm: np.ndarray | None = None):
         self.n = K.shape[0]
         reused = handle is not None
-        self.h = handle if reused else _Pardiso(K, threads, upper)
+        self.h = handle if reused else _Pardiso(K, threads, upper, perm)
         self.analyse_s = 0.0 if reused else self.h.analyse_s
         self.factor_s = self.h.factor(K)
         self.nnz_factor = self.h.nnz_factor
@@ -683,18 +693,23 @@ class _PardisoFactor(Factor):
         self.h.release()
 
 
-def factorize(K, backend: str = "auto", threads: int | None = None, upper: bool = False) -> Factor:
+def factorize(K, backend: str = "auto", threads: int | None = None, upper: bool = False,
+              perm: np.ndarray | None = None) -> Factor:
     """Factorise the sparse square matrix ``K`` (complex symmetric or real SPD).
 
     Returns a :class:`Factor` with ``.solve(b)``. ``backend`` in
     :data:`BACKENDS`; ``threads`` for PARDISO (None: :func:`default_threads`).
     ``upper``: ``K`` holds only the upper triangle of the symmetric matrix.
-    Raises SolverError on a singular matrix, ConfigError on a bad backend.
+    ``perm``: PARDISO's elimination order (``perm[new] = old``) of the 2 x 2
+    node blocks (of the DOF pairs ``2 r, 2 r + 1`` when ``K`` is factorised
+    as scalars), e.g. :func:`pfcmc.ordering.node_order`; None: its own
+    minimum degree. SuperLU ignores it. Raises SolverError on a singular
+    matrix, ConfigError on a bad backend.
     """
     name = resolve(backend)
     if name == "superlu":
         return _SuperLUFactor(K.tocsr() if isinstance(K, BlockUpper) else K, upper)
-    return _PardisoFactor(K, _threads(threads), upper=upper)
+    return _PardisoFactor(K, _threads(threads), upper=upper, perm=perm)
 
 
 class Solver:
