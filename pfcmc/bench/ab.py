@@ -17,6 +17,13 @@ built by this checkout's pipeline and cached in ``results/bench_fem/cache``
 thread; 4, 10 and 16 Hz. Printed: the checkout, preset, fields, wall s of
 ``fem.solve``, its assembly, the peak resident memory and |E*| at 10 Hz.
 
+``--repeat N`` solves the mesh N times in the one process (the later solves
+are what a study worker pays per sample after its first); ``--ordering``
+sets ``FemParams.ordering``; ``--breakdown`` also prints each step's wall time
+(assembly, node blocks, the mesh ordering, ``Ka + c Km``, PARDISO's analysis,
+factorisation and triangular solves, the sweep's products, Gram-Schmidt and
+true residuals).
+
 ``--tolerances`` instead prints, for the sweep's stopping tolerances, what
 each costs and what it changes against a sweep to 1e-9: with fields, per
 ``sweep_energy_tol``, the basis, triangular solves, wall s, the |E*| error,
@@ -40,6 +47,11 @@ def main(argv=None) -> None:
     ap.add_argument("--fields", action="store_true")
     ap.add_argument("--cache", default="results/bench_fem/cache")
     ap.add_argument("--tolerances", action="store_true", help="the sweep tolerance table instead of one timing")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="solve the mesh this many times in the process (the later ones: a study worker's cost)")
+    ap.add_argument("--ordering", default=None, help="FemParams.ordering (default: the preset's)")
+    ap.add_argument("--breakdown", action="store_true",
+                    help="also print the wall time of each step of every solve (assembly, PARDISO phases, sweep)")
     a = ap.parse_args(argv)
     from threadpoolctl import threadpool_limits
 
@@ -62,13 +74,58 @@ def main(argv=None) -> None:
         with threadpool_limits(1):
             _tolerances(m, fp)
         return
+    if a.ordering is not None:
+        import dataclasses
+
+        fp = dataclasses.replace(fp, ordering=a.ordering)
+    steps = _instrument() if a.breakdown else None
     with threadpool_limits(1):
-        t0 = time.perf_counter()
-        r = fem.solve(m, [4.0, 10.0, 16.0], fp, fields=a.fields)
-        t = time.perf_counter() - t0
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    print(f"{Path(pfcmc.__file__).parent.parent} {a.preset} fields={a.fields} {t:.2f} s "
-          f"assemble {r.timings['assemble_s']:.2f} s peak {peak:.0f} MiB |E*|(10 Hz) {abs(r.E_star[1]):.6f} MPa")
+        for _ in range(max(1, a.repeat)):
+            if steps is not None:
+                steps.clear()
+            t0 = time.perf_counter()
+            r = fem.solve(m, [4.0, 10.0, 16.0], fp, fields=a.fields)
+            t = time.perf_counter() - t0
+            peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+            print(f"{Path(pfcmc.__file__).parent.parent} {a.preset} fields={a.fields} {t:.2f} s "
+                  f"assemble {r.timings['assemble_s']:.2f} s peak {peak:.0f} MiB |E*|(10 Hz) {abs(r.E_star[1]):.6f} MPa")
+            if steps is not None:
+                print("  " + " ".join(f"{k} {v:.3f}" for k, v in steps.items()))
+
+
+def _instrument() -> dict:
+    """Wrap the steps of a solve so that each adds its wall time to the returned dict (``--breakdown``).
+
+    Only names that exist in the checkout are wrapped (older checkouts lack some).
+    """
+    import functools
+
+    from pfcmc import fem, linsolve, nodepairs, sweep
+
+    steps: dict = {}
+    targets = [(fem, "assemble", "assemble"), (linsolve, "block_upper_sum", "Ka+cKm"),
+               (linsolve._Pardiso, "__init__", "pardiso_analysis"), (linsolve._Pardiso, "factor", "pardiso_factor"),
+               (linsolve._Pardiso, "_solve", "pardiso_solves"), (sweep._Basis, "extend", "sweep_products"),
+               (sweep._Basis, "residuals", "sweep_residuals"), (sweep._Basis, "orthonormalise", "sweep_gram_schmidt"),
+               (nodepairs, "assemble_blocks", "node_blocks")]
+    if hasattr(fem, "_ordering"):
+        targets.append((fem, "_ordering", "ordering"))
+    for owner, name, label in targets:
+        if not hasattr(owner, name):
+            continue
+        f = getattr(owner, name)
+
+        def timed(*args, _f=f, _label=label, **kw):
+            t = time.perf_counter()
+            try:
+                return _f(*args, **kw)
+            finally:
+                steps[_label] = steps.get(_label, 0.0) + time.perf_counter() - t
+
+        setattr(owner, name, functools.wraps(f)(timed))
+    if hasattr(fem, "block_upper_sum"):
+        fem.block_upper_sum = linsolve.block_upper_sum  # fem imported the name before it was wrapped
+    return steps
 
 
 def _tolerances(m, fp) -> None:
