@@ -492,9 +492,11 @@ def _poses(bodies) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _world(local: np.ndarray, pos: np.ndarray, ang: float) -> np.ndarray:
+    # elementwise, not ``local @ rot.T``: a BLAS product rounds by the CPU's kernel
+    # (pfcmc.geometry.signed_area), so the same pile would get other coordinates on another machine
     c, s = math.cos(ang), math.sin(ang)
-    rot = np.array([[c, -s], [s, c]])
-    return local @ rot.T + pos
+    x, y = local[:, 0], local[:, 1]
+    return np.column_stack([c * x - s * y + pos[0], s * x + c * y + pos[1]])
 
 
 def _shell_penetration(bodies) -> float:

@@ -27,9 +27,15 @@ def as_vertices(v, name: str = "vertices") -> np.ndarray:
 
 
 def signed_area(v: np.ndarray) -> float:
-    """Shoelace signed area (positive for counter-clockwise vertices), mm^2."""
+    """Shoelace signed area (positive for counter-clockwise vertices), mm^2.
+
+    Elementwise products and NumPy's pairwise sum, not ``np.dot``: BLAS's dot
+    kernel is chosen by the CPU (OpenBLAS: Haswell, SkylakeX, ...) and rounds
+    differently on each, and the area sets a stone's mass in the deposition,
+    whose chaotic dynamics turn a last-bit difference into another pile.
+    """
     x, y = v[:, 0], v[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+    return 0.5 * float((x * np.roll(y, -1) - np.roll(x, -1) * y).sum())
 
 
 def area(v: np.ndarray) -> float:

@@ -252,7 +252,7 @@ def _min_ferets(v: np.ndarray) -> np.ndarray:
             h = v[i][ConvexHull(v[i]).vertices]
             e = np.roll(h, -1, axis=0) - h
             nrm = np.column_stack([-e[:, 1], e[:, 0]]) / np.hypot(e[:, 0], e[:, 1])[:, None]
-            p = h @ nrm.T
+            p = h[:, None, 0] * nrm[None, :, 0] + h[:, None, 1] * nrm[None, :, 1]  # not BLAS (signed_area)
             out[i] = (p.max(axis=0) - p.min(axis=0)).min()
         return out
     step = max(1, int(2_000_000 // (W ** 3)))
