@@ -46,12 +46,25 @@ def available() -> list[str]:
                   if not p.stem.startswith("_") and "\ndef run(" in p.read_text())
 
 
-def machine() -> str:
+def _cpu_model() -> str:
+    """The CPU's model name from /proc/cpuinfo (Linux), else ``platform.processor()``; "" when unknown.
+
+    Benchmarks on two machines differ by more than the code's changes (the
+    same solve read 4.7 s on one 2-core box and 6-8 s on another), so the
+    table names the CPU it ran on.
+    """
     try:
-        import numpy  # noqa: F401
-        cpu = platform.processor() or platform.machine()
-    except Exception:  # pragma: no cover
-        cpu = platform.machine()
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or ""
+
+
+def machine() -> str:
+    cpu = _cpu_model() or platform.machine()
     return f"{platform.system()} {platform.machine()} {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
