@@ -90,6 +90,15 @@ class Packing:
     def n(self) -> int:
         return len(self.polygons)
 
+    def stones_digest(self) -> str:
+        """SHA-1 (hex) of the stone outlines' coordinates, bit for bit: one pile, one digest."""
+        import hashlib
+
+        h = hashlib.sha1()
+        for q in self.polygons:
+            h.update(np.ascontiguousarray(np.asarray(q, float)).tobytes())
+        return h.hexdigest()
+
     def window_polygon(self) -> shapely.Polygon:
         return shapely.box(*self.window)
 

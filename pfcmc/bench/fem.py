@@ -93,8 +93,7 @@ def mesh_for(packing, mesh_params, cfg: dict, tag: str):
     cache = Path(cfg.get("cache", "results/bench_fem/cache"))
     # the packing itself enters the key (its stones' coordinates), not only its window:
     # piles of different seeds share the same window
-    stones = hashlib.sha1(b"".join(np.ascontiguousarray(np.asarray(q, float)).tobytes()
-                                   for q in packing.polygons)).hexdigest()[:12]
+    stones = packing.stones_digest()[:12]
     safe = re.sub(r"[^A-Za-z0-9_.-]+", "_", tag)  # case names may hold '/' or spaces
     fn = cache / f"mesh_{safe}_{_key([packing.window, dataclasses.asdict(mesh_params), stones, tag, code_version()])}.pkl"
     if fn.exists():
