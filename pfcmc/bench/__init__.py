@@ -84,13 +84,19 @@ def run_file(path, out_dir="results"):
         "",
         f"Measured with `pfcmc bench {Path(path).as_posix()}` on {machine()}; total {elapsed:.1f} s.",
         "",
-        f"Versions: {_versions_line()}.",
+        f"Versions: {_versions_line()}. Code: commit {_commit()}.",
         "",
         df.to_markdown(index=False) if _has_tabulate() else df.to_string(index=False),
         "",
     ]
     (out / f"{stem}.md").write_text("\n".join(md))
     return df
+
+
+def _commit() -> str:
+    from ..study.store import git_commit
+
+    return git_commit() or "unknown (not a git checkout)"
 
 
 def _has_tabulate() -> bool:

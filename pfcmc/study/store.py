@@ -103,13 +103,22 @@ def versions() -> dict:
 
 
 def git_commit() -> str:
-    """Commit of the pfcmc source tree, or '' when not in a git checkout."""
-    here = Path(__file__).resolve().parent
+    """Commit of the pfcmc source tree, or '' when not in a git checkout.
+
+    ``-dirty`` is appended when the package's files differ from that commit
+    (uncommitted changes under ``pfcmc/``): a result computed then is not what
+    the commit gives.
+    """
+    here = Path(__file__).resolve().parent.parent
     try:
         r = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=10)
+        if r.returncode != 0:
+            return ""
+        d = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", "."], cwd=here,
+                           capture_output=True, text=True, timeout=10)
     except (OSError, subprocess.SubprocessError):
         return ""
-    return r.stdout.strip() if r.returncode == 0 else ""
+    return r.stdout.strip() + ("-dirty" if d.returncode == 0 and d.stdout.strip() else "")
 
 
 # --------------------------------------------------------------------------- assembly
