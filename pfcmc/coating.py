@@ -31,10 +31,36 @@ def check_film(t: float, field: str = "coating.thickness") -> float:
     return t
 
 
+def offset(geoms, r: float, quad_segs: int = QUAD_SEGS, **kwargs):
+    """``shapely.buffer(geoms, r, ...)`` with a valid result (mm).
+
+    GEOS's offset curve can return an invalid polygon ("nested shells") for
+    outlines with short, nearly collinear edges, such as snap-rounded arcs of a
+    contact layer (seen on one stone of a full window); every later overlay on
+    it then fails. Such results are repaired (``make_valid``, polygonal part
+    kept); valid ones are returned as GEOS gave them.
+    """
+    out = shapely.buffer(geoms, r, quad_segs=quad_segs, **kwargs)
+    arr = np.atleast_1d(np.asarray(out, dtype=object))
+    bad = ~shapely.is_valid(arr)
+    if not np.any(bad):
+        return out
+    fixed = []
+    for g in shapely.make_valid(arr[bad]):
+        parts = shapely.get_parts(g)
+        while np.any(np.isin(shapely.get_type_id(parts), (4, 5, 6, 7))):
+            parts = shapely.get_parts(parts)
+        parts = parts[np.isin(shapely.get_type_id(parts), (3,))]
+        fixed.append(shapely.union_all(parts) if len(parts) else shapely.Polygon())
+    arr = arr.copy()
+    arr[bad] = fixed
+    return arr[0] if np.ndim(out) == 0 else arr
+
+
 def films(stones: Sequence[shapely.Polygon], t: float) -> list:
     """Each stone's coated outline (stone buffered by t)."""
     t = check_film(t)
-    return list(shapely.buffer(list(stones), t, quad_segs=QUAD_SEGS, join_style="round"))
+    return list(offset(list(stones), t, quad_segs=QUAD_SEGS, join_style="round"))
 
 
 def coated_union(
@@ -52,7 +78,7 @@ def coated_union(
     if len(stones) == 0:
         raise GeometryError("no stones to coat")
     t = check_film(t)
-    u = shapely.buffer(shapely.geometrycollections(list(stones)), t, quad_segs=quad_segs, join_style="round")
+    u = offset(shapely.geometrycollections(list(stones)), t, quad_segs=quad_segs, join_style="round")
     return u.intersection(window) if window is not None else u
 
 
@@ -60,6 +86,113 @@ def mortar(stones: Sequence[shapely.Polygon], t: float, window: shapely.Polygon 
     """Mortar region = union of films minus the stones (clipped to ``window``)."""
     u = coated_union(stones, t, window)
     return u.difference(shapely.union_all(list(stones)))
+
+
+# ---------------------------------------------------------------------------
+# Contact zones: what lies between two stones that touch
+# ---------------------------------------------------------------------------
+
+#: segments per quarter circle of the contact layer's offsets (its dents around stone corners)
+CONTACT_QUAD_SEGS = 4
+
+#: Thickness of the mortar layer between two stones that touch, mm: one effective binder film of the
+#: reference mixture, 34 um (:func:`film_thickness_from_binder`, FDOT gradation at OBC 6.5 %, binder
+#: basis; tests/test_contact_layer.py checks the two agree). Assumption: compaction presses coated stones
+#: together until the fines of the mortar are squeezed out of the contact, but the binder that wets both
+#: surfaces stays; the two films squeezed to half each leave one film between the stones. The paper's
+#: deposition leaves the stones touching (zero gap), which no mesh can fill; measured on full windows,
+#: |E*| changes by -0.4 % from 17 to 68 um (results/contact_gap.md): the layer is stiff next to the
+#: stones it joins, so its exact thickness matters little.
+DEFAULT_CONTACT_GAP_MM = 0.034
+
+
+@dataclass(frozen=True)
+class ContactLayerReport:
+    """What :func:`contact_layer` changed (lengths mm, areas mm^2).
+
+    n_pairs : pairs of stones closer than the layer thickness before trimming
+    n_trimmed : stones whose outline was trimmed
+    n_removed : stones left with no area (wholly within the layer of a neighbour)
+    area_removed : stone area turned into mortar
+    max_shift : largest distance by which a trimmed outline moved inwards
+        (Hausdorff distance between a stone and its trimmed self); at most the
+        offset radius g / cos(pi / 16) = 1.02 g (whose chords keep g where
+        the layer wraps a corner) plus the overlap it removed (outlines
+        sampled at a tenth of each segment)
+    """
+
+    n_pairs: int
+    n_trimmed: int
+    n_removed: int
+    area_removed: float
+    max_shift: float
+
+    def as_dict(self) -> dict:
+        return {f"contact_{k}": v for k, v in self.__dict__.items()}
+
+
+def check_contact_gap(g: float, field: str = "coating.contact_gap") -> float:
+    try:
+        g = float(g)
+    except (TypeError, ValueError):
+        raise ConfigError(field, g, "a layer thickness in mm, 0 <= g < 1") from None
+    if not (np.isfinite(g) and 0 <= g < 1):
+        raise ConfigError(field, g, "a layer thickness in mm, 0 <= g < 1")
+    return g
+
+
+def contact_layer(stones: Sequence[shapely.Polygon], g: float, quad_segs: int = CONTACT_QUAD_SEGS):
+    """Stones trimmed so that no two of them are closer than ``g`` (mm): the contact-zone model.
+
+    What lies between two stones that touch (or overlap by the rigid-body
+    engine's slop) after a bare-stone deposition is a **mortar layer of
+    thickness g** (:data:`DEFAULT_CONTACT_GAP_MM` and its argument). For each
+    pair (i, j), i < j, closer than g, stone j loses the part of itself that
+    lies within g of stone i: ``j' = j - buffer(union of its lower-index
+    neighbours, g)``. Then for every pair ``dist(i', j') >= dist(i, j') >= g``
+    (i' is a subset of i), so the gap is at least g everywhere; j's outline
+    follows i's at exactly g over the contact (a layer of uniform thickness)
+    and meets its own outline again where the two stones are g apart, at the
+    angle the stones' faces make there (never a zero-thickness wedge).
+    Stones already g or more apart are not touched. The lower-index stone
+    keeps its shape, as in the overlap removal of the mesh stage.
+
+    ``stones``: interior-disjoint polygons (mm). Returns ``(trimmed, report)``:
+    an object array of (Multi)Polygons in the same order (empty where a stone
+    vanished) and a :class:`ContactLayerReport`. ``g = 0`` returns the stones
+    unchanged.
+    """
+    g = check_contact_gap(g)
+    st = np.asarray(list(stones), dtype=object)
+    if g == 0 or len(st) < 2:
+        return st.copy(), ContactLayerReport(0, 0, 0, 0.0, 0.0)
+    tree = shapely.STRtree(st)
+    a, b = tree.query(st, predicate="dwithin", distance=g)
+    sel = a < b  # b is trimmed by the lower-index a
+    a, b = a[sel], b[sel]
+    out = st.copy()
+    if len(a) == 0:
+        return out, ContactLayerReport(0, 0, 0, 0.0, 0.0)
+    order = np.lexsort((a, b))
+    a, b = a[order], b[order]
+    ub, inv = np.unique(b, return_inverse=True)
+    # the buffer of a collection is the union of its members' buffers (one GEOS offset per trimmed stone);
+    # its radius is inflated by 1 / cos(pi / (4 q)) so that the chords of the round corners stay g away
+    r = g / np.cos(np.pi / (4 * quad_segs))
+    cut = offset(shapely.geometrycollections(list(st[a]), indices=inv), r, quad_segs=quad_segs)
+    out[ub] = shapely.difference(st[ub], cut)
+    area0, area1 = shapely.area(st[ub]), shapely.area(out[ub])
+    changed = area1 < area0
+    kept = changed & (area1 > 0)
+    # outline to outline (a polygon's own Hausdorff would see the dent only through vertices inside it)
+    shift = shapely.hausdorff_distance(shapely.boundary(st[ub][kept]), shapely.boundary(out[ub][kept]), densify=0.1)
+    return out, ContactLayerReport(
+        n_pairs=int(len(a)),
+        n_trimmed=int(np.sum(changed)),
+        n_removed=int(np.sum(area1 <= 0)),
+        area_removed=float(np.sum(area0 - area1)),
+        max_shift=float(np.max(shift, initial=0.0)),
+    )
 
 
 # ---------------------------------------------------------------------------

@@ -35,6 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from .coating import offset
+
 #: gaps at or below this are "touching" (no usable shortest line), mm
 TOUCH_EPS_MM = 1e-9
 
@@ -160,7 +162,7 @@ def find_contacts(
     order = np.lexsort((b, a))
     a, b, gap = a[order], b[order], gap[order]
     m = len(a)
-    films = shapely.buffer(stones, h, quad_segs=quad_segs)
+    films = offset(stones, h, quad_segs=quad_segs)
     bridge = shapely.intersection(films[a], films[b]) if m else np.empty(0, object)
     normal_vec = np.zeros((m, 2))
     point = np.zeros((m, 2))

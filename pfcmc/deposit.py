@@ -18,23 +18,32 @@ Drop height DH
     at ``y = DH + film``. DH = 0 means the lowest stone rests on the floor at
     t = 0. The rest of the set keeps the relative placement of the generation
     box (the paper dropped the 100 x 300 mm generation box as a whole).
-Coated contact (default)
-    The mortar film thickness t is the engine's ``Poly`` radius: every shape is
-    its stone grown by t (rounded corners), so stones settle about 2t apart and
-    every contact carries a mortar bridge of real thickness. Walls and floor
-    have no film: a stone rests t from them. ``film=0`` deposits bare stones.
+Bare stones (default)
+    ``film=0``: the stones collide as their own outlines and come to rest
+    touching, or overlapping by up to the engine's collision slop; the mortar
+    film is added afterwards (the paper's procedure: LMGC90 dropped bare
+    aggregates, which were coated before the FE test), and the mesh stage puts
+    a mortar layer between touching stones
+    (:data:`pfcmc.coating.DEFAULT_CONTACT_GAP_MM`).
+Coated contact
+    ``film=t``: the mortar film thickness t is the engine's ``Poly`` radius:
+    every shape is its stone grown by t (rounded corners), so stones settle
+    about 2t apart and every contact carries a mortar bridge of thickness
+    about 2t. Walls and floor have no film: a stone rests t from them.
 Core overlap
     Penetration depth of two stones (not their films) at the end; the engine's
     shells may overlap by about the collision slop, which is a small fraction
     of t, so cores stay apart in a settled coated pile.
 Settled
-    The mean body speed (centroid speed plus |omega| times circumradius, the
-    bound on the fastest point), averaged over the last ``settle_time``, is
-    below ``settle_speed`` and no body exceeded ``10 * settle_speed`` in that
-    window. Default ``settle_speed = film / settle_time``: at that speed a
-    stone moves less than one film thickness during the settling window, so
-    the contact network (defined to within about t) is frozen. Frictionless
-    piles creep: the run stops at ``max_time`` with ``settled = False``.
+    Over the last ``settle_time``, the stones' mean drift (the displacement of
+    each stone's farthest point over that time, divided by it) is below
+    ``settle_speed`` and no stone drifted at ten times that
+    (:class:`SettleWindow`). Default ``settle_speed = t / settle_time``, t the
+    mortar film (the engine's, or for bare stones the 60 um they are coated
+    with afterwards): a stone moves less than one film thickness during the
+    settling window, so the contact network (bridges where two stones are
+    closer than 2 t) is frozen. A pile that has not met the rule at
+    ``max_time`` is returned with ``settled = False``.
 
 Assumptions
 -----------
@@ -62,6 +71,7 @@ import shapely
 
 from . import geometry as geo
 from .aggregates import AggregateSet
+from .coating import DEFAULT_CONTACT_GAP_MM, DEFAULT_FILM_MM
 from .decompose import convex_pieces, min_convex_pieces
 from .errors import ConfigError, DepositionError, GeometryError, check
 from .packing import DepositionDiagnostics, Packing
@@ -101,7 +111,9 @@ class DepositParams:
         Assumption: the ordered layer a flat floor imposes extends about one
         coarse stone (the 9.5 mm sieve) up; 10 mm excludes it.
     surface_margin : distance the window top keeps below the free surface [mm]
-    film : mortar film thickness t used as contact radius [mm] (0: bare stones)
+    film : contact radius of the stones [mm]: 0 (default) drops bare stones,
+        coated afterwards (the paper's procedure); the mortar film thickness t
+        gives the coated-contact route
     thickness : out-of-plane thickness for mass and moment [mm]
     courant : largest displacement per step at the impact speed, as a fraction
         of the smallest particle width [1]
@@ -118,14 +130,15 @@ class DepositParams:
         each other (500 stones: core overlaps 0.06-0.12 mm against the
         0.03 mm tolerance), so it is refused for friction 0
     settle_time : duration of the settling window [s]
-    settle_speed : settling threshold on the windowed mean speed [mm/s];
-        None means film / settle_time (or 1 % of the smallest width per
-        settle_time for bare stones)
+    settle_speed : settling threshold on the windowed mean drift speed
+        [mm/s] (:class:`SettleWindow`); None means one film thickness per
+        settle_time (for bare stones the film of the coating that follows,
+        :data:`pfcmc.coating.DEFAULT_FILM_MM`)
     max_time : cap on the simulated time [s]
     sample_every : period of the speed samples [s]
     overlap_every : period of the engine-penetration samples [s]
-    overlap_tol : core-overlap tolerance [mm]; None means film / 2 (bare: 1 % of
-        the smallest width)
+    overlap_tol : core-overlap tolerance [mm]; None means film / 2 (bare: half
+        the contact layer, :attr:`default_tolerance`)
     wall_thickness : thickness of the static walls and floor [mm]
     shape_model : "pieces" (default: concave stones as convex pieces, the true
         outline) or "hull" (each stone collides as its convex hull: an
@@ -160,7 +173,7 @@ class DepositParams:
     window: tuple[float, float] = (100.0, 150.0)
     floor_margin: float = 10.0
     surface_margin: float = 0.0
-    film: float = 0.06
+    film: float = 0.0
     thickness: float = 1.0
     courant: float = 0.5
     dt: float | None = None
@@ -243,17 +256,33 @@ class DepositParams:
         """Per-shape elasticity sqrt(e): Chipmunk multiplies the pair's values."""
         return math.sqrt(float(self.restitution))
 
+    @property
+    def default_tolerance(self) -> float:
+        """The core-overlap tolerance without ``overlap_tol`` [mm]: half the film (coated contact), or
+        for bare stones half the mortar layer the mesh stage puts between stones that touch
+        (:data:`pfcmc.coating.DEFAULT_CONTACT_GAP_MM`): an overlap the cleaning gives to one stone then
+        changes its outline by less than the modelled layer does."""
+        return self.film / 2 if self.film > 0 else DEFAULT_CONTACT_GAP_MM / 2
+
+    @property
+    def slop(self) -> float:
+        """Chipmunk's collision slop [mm]: a tenth of the default tolerance, whatever ``overlap_tol`` is."""
+        return 0.1 * self.default_tolerance
+
     def tolerance(self, w_min: float) -> float:
-        """Core-overlap tolerance [mm] for a scene whose smallest width is ``w_min``."""
+        """Core-overlap tolerance [mm]: ``overlap_tol`` or :attr:`default_tolerance` (``w_min``, the
+        scene's smallest width in mm, is not used by the default)."""
         if self.overlap_tol is not None:
             return float(self.overlap_tol)
-        return self.film / 2 if self.film > 0 else 0.01 * w_min
+        return self.default_tolerance
 
     def settle_threshold(self, w_min: float) -> float:
-        """Settling threshold on the windowed mean speed [mm/s]."""
+        """Settling threshold on the windowed mean drift speed [mm/s] (:class:`SettleWindow`):
+        ``settle_speed``, or one mortar film per ``settle_time`` (the engine's film, or for bare stones
+        the film they are coated with afterwards, :data:`pfcmc.coating.DEFAULT_FILM_MM`)."""
         if self.settle_speed is not None:
             return float(self.settle_speed)
-        d = self.film if self.film > 0 else 0.01 * w_min
+        d = self.film if self.film > 0 else DEFAULT_FILM_MM
         return d / self.settle_time
 
 
@@ -320,13 +349,16 @@ def solver_iterations(areas: np.ndarray, sizes: np.ndarray, params: DepositParam
     ceil(L), at least Chipmunk's default 10 and at most 100. (Fewer sweeps
     lean on warm starting; that holds for frictional piles but lets
     frictionless piles sink into each other: 250 stones, Phi = 0, 10 sweeps
-    left 0.14 mm core overlaps, 40 sweeps none.)
+    left 0.14 mm core overlaps, 40 sweeps none.) Frictionless piles get at
+    least 20: without tangential impulses to lock the contacts the sweeps
+    converge more slowly (40 bare stones, Phi = 0: 10 sweeps left 39 um core
+    overlaps and 12 um through the floor, 20 sweeps 5 um and 1.4 um).
     """
     if params.iterations is not None:
         return int(params.iterations)
     height = float(np.sum(areas)) / (params.box_width * params.packing_estimate)
     layers = height / max(float(np.median(sizes)), 1e-9)
-    return int(np.clip(math.ceil(layers), 10, 100))
+    return int(np.clip(math.ceil(layers), 20 if params.friction == 0 else 10, 100))
 
 
 #: fraction of the shell overlap beyond the slop corrected per step; Chipmunk's
@@ -521,34 +553,47 @@ class SettleWindow:
     """The settling rule of :func:`deposit`, shared with the Box2D comparison
     (:mod:`pfcmc.bench.box2d_scene`) so both engines stop on the same test.
 
-    Each sample takes the bodies' speed bound ``|v| + |omega| r`` (``r`` the
-    body's largest vertex radius plus its film); the pile is settled when the
-    last ``n_window`` samples' mean speeds average below ``v_settle`` and no
-    sample's largest speed reached ``10 v_settle``. Speeds in mm/s.
+    At each sample the bodies' poses are recorded. A body's drift over the
+    last ``n_window`` sample periods is the bound on the displacement of its
+    farthest point, ``|x_now - x_then| + |angle_now - angle_then| r`` (``r``
+    its largest vertex radius plus its film), divided by that time: a speed
+    in mm/s. The pile is settled when the mean drift is below ``v_settle`` and
+    no body drifted at ``10 v_settle`` or more. Displacements, not
+    instantaneous velocities: the iterative contact solver leaves resting
+    frictionless stones jittering at mm/s velocities that alternate in sign
+    and move them by microns (measured on a frictionless full window: median
+    |v| x 0.05 s = 160-310 um, median displacement over 0.05 s 5-11 um), and
+    the contact network is what the rule is about.
     """
 
     def __init__(self, n_window: int, v_settle: float, radius: np.ndarray):
         self.n_window, self.v_settle, self.radius = n_window, v_settle, radius
-        self.means: deque = deque(maxlen=n_window)
-        self.maxes: deque = deque(maxlen=n_window)
-        self.max_speed_run = 0.0
+        self.poses: deque = deque(maxlen=n_window + 1)
+        self.mean_drift, self.max_drift = float("inf"), float("inf")
+        self.max_speed_run = self.last_max_speed = 0.0
 
-    def sample(self, vel: np.ndarray, om: np.ndarray, t: float, engine: str = "rigid-body") -> bool:
-        """Record one sample at simulated time ``t`` [s]; whether the pile is settled.
-        DepositionError on non-finite velocities (a diverged run)."""
-        if not (np.all(np.isfinite(vel)) and np.all(np.isfinite(om))):
-            raise DepositionError(f"the {engine} run diverged (non-finite velocity) at t = {t:.4f} s")
+    def sample(self, vel: np.ndarray, om: np.ndarray, t: float, pos: np.ndarray, ang: np.ndarray,
+               engine: str = "rigid-body") -> bool:
+        """Record one sample at simulated time ``t`` [s] (velocities mm/s, rad/s; poses mm, rad);
+        whether the pile is settled. DepositionError on non-finite values (a diverged run)."""
+        if not (np.all(np.isfinite(vel)) and np.all(np.isfinite(om)) and np.all(np.isfinite(pos))):
+            raise DepositionError(f"the {engine} run diverged (non-finite velocity or position) at t = {t:.4f} s")
         speed = np.hypot(vel[:, 0], vel[:, 1]) + np.abs(om) * self.radius
-        self.means.append(float(speed.mean()))
-        self.maxes.append(float(speed.max()))
-        self.max_speed_run = max(self.max_speed_run, self.maxes[-1])
-        return (len(self.means) == self.n_window and np.mean(self.means) < self.v_settle
-                and max(self.maxes) < 10 * self.v_settle)
+        self.last_max_speed = float(speed.max())
+        self.max_speed_run = max(self.max_speed_run, self.last_max_speed)
+        self.poses.append((float(t), np.array(pos, float), np.array(ang, float)))
+        if len(self.poses) <= self.n_window:
+            return False
+        t0, p0, a0 = self.poses[0]
+        d = np.hypot(*(pos - p0).T) + np.abs(ang - a0) * self.radius
+        drift = d / max(t - t0, 1e-300)
+        self.mean_drift, self.max_drift = float(drift.mean()), float(drift.max())
+        return self.mean_drift < self.v_settle and self.max_drift < 10 * self.v_settle
 
     @property
     def residual(self) -> float:
-        """Mean speed over the last window, mm/s."""
-        return float(np.mean(self.means))
+        """Mean drift speed over the last window, mm/s (inf before the window is full)."""
+        return self.mean_drift
 
 
 def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
@@ -592,7 +637,7 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
     dt = time_step(w_min, top, params)
     iters = solver_iterations(areas, sizes, params)
     tol = params.tolerance(w_min)
-    slop = 0.1 * (t / 2 if t > 0 else 0.01 * w_min)  # a tenth of the default tolerance, whatever tol is
+    slop = params.slop
     v_settle = params.settle_threshold(w_min)
     space = _space(params, iters, slop, dt)
     add_walls(space, params, height=top + 2 * params.wall_thickness + 100.0)
@@ -629,9 +674,9 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
         samples += 1
         vel = np.array([tuple(b.velocity) for b in bodies]).reshape(-1, 2)
         om = np.array([b.angular_velocity for b in bodies])
-        now_settled = window.sample(vel, om, t_sim)
+        now_settled = window.sample(vel, om, t_sim, *_poses(bodies))
         if params.adaptive_dt:
-            h_new = adaptive_step(window.maxes[-1], w_min, dt, h_cap, params)
+            h_new = adaptive_step(window.last_max_speed, w_min, dt, h_cap, params)
             if h_new != h:
                 h = h_new
                 space.collision_bias = (1.0 - BIAS_PER_STEP) ** (1.0 / h)

@@ -74,6 +74,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
+from .coating import DEFAULT_CONTACT_GAP_MM, check_contact_gap
 from .errors import ConfigError, MeshError
 from .meshgeom import (PHASE_AGGREGATE, PHASE_MORTAR, build_geometry, connected_faces, face_segments,
                        split_segments, subgraph)
@@ -277,6 +278,13 @@ class MeshParams:
         of a bridge: re-entrant corners where the stress is singular):
         element size ``neck * h_bridge`` there, growing with slope
         ``grading``; None: off. In (0, 1].
+    contact_gap : float
+        Thickness g of the mortar layer left between two stones that touch or
+        come closer than g, mm (:func:`pfcmc.meshgeom.contact_layers`; default
+        :data:`pfcmc.coating.DEFAULT_CONTACT_GAP_MM`, with its argument); 0
+        leaves touching stones touching (a zero-thickness mortar wedge no mesh
+        can fill). In [4 snap, 2 film) when set. Stones deposited with the
+        film as contact radius rest about 2 t apart and are not touched.
     min_angle : float
         Quality bound: smallest element angle accepted, degree. A mesh below
         it raises MeshError (0 disables the check). Assumption: the
@@ -306,6 +314,7 @@ class MeshParams:
     bridge_gap: str = "segment"
     neck: float | None = None
     min_angle: float = 0.1
+    contact_gap: float = DEFAULT_CONTACT_GAP_MM
 
     def __post_init__(self):
         for name in ("film", "h_bridge", "h_mortar", "h_stone", "snap"):
@@ -363,6 +372,11 @@ class MeshParams:
             raise ConfigError("mesh.min_angle", self.min_angle, "0 <= min_angle < 60 degree")
         if self.snap > self.film / 5:
             raise ConfigError("mesh.snap", self.snap, f"<= film / 5 = {self.film / 5} mm")
+        cg = check_contact_gap(self.contact_gap, "mesh.contact_gap")
+        if cg > 0 and not (4 * self.snap <= cg < 2 * self.film):
+            raise ConfigError("mesh.contact_gap", self.contact_gap,
+                              f"0 (off) or 4 snap = {4 * self.snap:g} <= gap < 2 film = {2 * self.film:g} mm")
+        object.__setattr__(self, "contact_gap", cg)
         if self.h_min_eff > self.h_bridge:
             raise ConfigError("mesh.h_min", self.h_min, f"<= h_bridge = {self.h_bridge}")
 
@@ -1132,7 +1146,7 @@ def mesh(packing, params: MeshParams | None = None) -> Mesh:
     # the geometry depends on the physical parameters only; element sizes
     # enter after it (segment split, size field)
     graph = build_geometry(packing, params.film, params.closing_eff, params.film_margin, params.snap,
-                           params.min_face_area, params.edge_snap_eff, params.bridge_gap)
+                           params.min_face_area, params.edge_snap_eff, params.bridge_gap, params.contact_gap)
     total_area = float(np.sum(graph.face_areas()))
     present = np.unique(graph.particle[graph.particle >= 0])
     refs = face_segments(graph)

@@ -14,7 +14,9 @@ Pipeline (:func:`build_geometry`):
    the window edge would leave a sliver wedge there); snapped to a grid of
    ``snap`` mm (merges vertices closer than that: drops tiny edges);
 2. overlaps between stones (rigid-body penetration) are given to the
-   lower-index stone;
+   lower-index stone; stones closer than the contact gap g are separated by
+   a mortar layer of thickness g (:func:`contact_layers`: the higher-index
+   stone of the pair is trimmed);
 3. coated region = union of films (``pfcmc.coating.coated_union``), closed
    morphologically with radius ``closing`` (fills the cusps and slivers of
    air where two films barely touch; computed bridge zone by bridge zone,
@@ -240,7 +242,7 @@ def bridges(stones, ids, t: float, tol: float = 0.0):
     r = (2.0 * t + tol) / np.cos(np.pi / (4 * _ZONE_QUAD_SEGS))
     used = np.unique(pairs)
     buf = np.empty(len(st), dtype=object)
-    buf[used] = shapely.buffer(st[used], r, quad_segs=_ZONE_QUAD_SEGS)
+    buf[used] = coating.offset(st[used], r, quad_segs=_ZONE_QUAD_SEGS)
     a, b = pairs[:, 0], pairs[:, 1]
     zone = shapely.intersection(buf[a], buf[b])
     return shapely.difference(shapely.union_all(zone), shapely.union_all(st[used]))
@@ -291,7 +293,7 @@ def _closing_added(stones, ids, t: float, closing: float, snap: float):
     r = (2.0 * t + snap) / np.cos(np.pi / (4 * _ZONE_QUAD_SEGS))
     used = np.unique(pairs)
     buf = np.empty(len(st), dtype=object)
-    buf[used] = shapely.buffer(st[used], r, quad_segs=_ZONE_QUAD_SEGS)
+    buf[used] = coating.offset(st[used], r, quad_segs=_ZONE_QUAD_SEGS)
     zone = shapely.intersection(buf[pairs[:, 0]], buf[pairs[:, 1]])
     b = shapely.bounds(zone)
     m = 2.0 * closing + 4.0 * snap
@@ -299,9 +301,9 @@ def _closing_added(stones, ids, t: float, closing: float, snap: float):
     q = coating.QUAD_SEGS
     i, s = shapely.STRtree(st).query(boxes, predicate="dwithin", distance=t)
     has = np.unique(i)  # every box holds its own pair's stones: all of them
-    films = shapely.buffer(shapely.geometrycollections(st[s], indices=i)[has], t, quad_segs=q, join_style="round")
+    films = coating.offset(shapely.geometrycollections(st[s], indices=i)[has], t, quad_segs=q, join_style="round")
     local = shapely.intersection(films, boxes[has])
-    closed = shapely.buffer(shapely.buffer(local, closing, quad_segs=q), -closing, quad_segs=q)
+    closed = coating.offset(coating.offset(local, closing, quad_segs=q), -closing, quad_segs=q)
     add = shapely.difference(shapely.intersection(closed, zone[has]), local)
     add = _explode(add[~shapely.is_empty(add)])
     add = add[shapely.area(add) > 0]
@@ -746,15 +748,35 @@ def _owner_off_outline(owner, on_stone, mid, btree, stone_ids, snap: float) -> N
     owner[lost[q]] = np.asarray(stone_ids)[b]
 
 
+def contact_layers(ids, stones, gap: float, snap: float, min_area: float):
+    """Cleaned stones separated by a mortar layer of at least ``gap`` mm (:func:`pfcmc.coating.contact_layer`).
+
+    The trimmed outlines are put back on the snap grid (each vertex moves less
+    than snap / sqrt 2, so the layer keeps at least ``gap - 2 snap``; the mesh
+    stage requires ``gap >= 4 snap``) and debris below ``min_area`` is dropped.
+    Returns ``(ids, stones, report)``, report a dict of
+    :class:`pfcmc.coating.ContactLayerReport` fields (``contact_*``).
+    """
+    trimmed, rep = coating.contact_layer(stones, gap)
+    if rep.n_trimmed == 0:
+        return ids, stones, rep.as_dict()
+    g = shapely.set_precision(trimmed, snap)
+    g, ids = _explode(g, ids)
+    ok = shapely.area(g) > min_area
+    return ids[ok], g[ok], rep.as_dict()
+
+
 def build_geometry(packing, film: float, closing: float, film_margin: float | None,
                    snap: float, min_face_area: float, edge_snap: float = 0.0,
-                   gap_from: str = "segment") -> PlanarGraph:
+                   gap_from: str = "segment", contact_gap: float = 0.0) -> PlanarGraph:
     """Cleaned planar graph of the stones and mortar of ``packing``'s window.
 
     Parameters (all mm): ``film`` t, ``closing`` radius, ``film_margin`` (None:
     keep all the coating), ``snap`` grid, ``min_face_area`` (mm^2),
     ``edge_snap`` (:func:`snap_to_window`; 0 leaves boundaries as they are);
-    ``gap_from`` (:data:`GAP_FROM`: how a segment's bridge gap is measured). No
+    ``gap_from`` (:data:`GAP_FROM`: how a segment's bridge gap is measured);
+    ``contact_gap`` (the mortar layer between touching stones,
+    :func:`contact_layers`; 0 leaves touching stones touching). No
     element size enters: the mesh stage refines this one geometry
     (:func:`split_segments` then the size field), so refinement only refines.
     """
@@ -767,6 +789,7 @@ def build_geometry(packing, film: float, closing: float, film_margin: float | No
     min_area = max(min_face_area, 0.0)
     polys = snap_to_window(polys, w, h, edge_snap)
     ids, stones = clean_stones(ids, polys, snap, min_area)
+    ids, stones, layer_report = contact_layers(ids, stones, contact_gap, snap, min_area)
     # not disjoint_subset_union_all: cleaned stones may still overlap by sub-grid slivers (the overlap
     # removal is snap-rounded; 3 pairs, 8e-4 mm^2, on a 400-cell Voronoi window), which breaks its
     # precondition; with film_margin the stones' union shapes the bare stone edges (measured: stone
@@ -776,7 +799,9 @@ def build_geometry(packing, film: float, closing: float, film_margin: float | No
     if gap_from not in GAP_FROM:
         raise MeshError(f"gap_from must be one of {GAP_FROM}, got {gap_from!r}")
     g = planar_graph(stones, ids, coated, w, h, film, min_face_area, snap, origin=(xmin, ymin), gap_from=gap_from)
+    g.info.update(layer_report)
     g.info.update({
+        "contact_gap_mm": float(contact_gap),
         "stone_area_mm2": float(shapely.area(stones_u)),
         "coated_area_mm2": float(coated.area),
     })

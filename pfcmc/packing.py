@@ -23,14 +23,14 @@ class DepositionDiagnostics:
     simulated_time: float  # s
     dt: float  # s
     max_overlap: float  # mm, largest core-core penetration at the end
-    residual_speed: float  # mm/s, windowed mean speed at the end
+    residual_speed: float  # mm/s, windowed mean drift speed at the end (pfcmc.deposit.SettleWindow)
     settled: bool
     wall_time: float = float("nan")  # s
     n_attempts: int = 1
     iterations: int = 0  # solver iterations per step
     collision_slop: float = float("nan")  # mm, allowed shell overlap in the engine
     overlap_tol: float = float("nan")  # mm, core-overlap tolerance of the run
-    settle_speed: float = float("nan")  # mm/s, settling threshold on the windowed mean speed
+    settle_speed: float = float("nan")  # mm/s, settling threshold on the windowed mean drift speed
     max_shell_penetration: float = float("nan")  # mm, deepest engine contact at the end
     max_shell_penetration_run: float = float("nan")  # mm, deepest sampled engine contact during the run
     max_speed_run: float = float("nan")  # mm/s, fastest sampled point speed during the run

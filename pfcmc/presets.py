@@ -64,9 +64,12 @@ from .mesh import MeshParams
 _GMSH = dict(algorithm=5, smoothing=0)
 
 PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
-    # P3 on level L0 sizes, size growth 2 away from every boundary, 1 mm free stone faces
+    # P3 on level L0 sizes, size growth 2 away from every boundary, 1 mm free stone faces.
+    # draft and standard: no element below h_bridge (h_min = h_bridge): a mortar layer thinner than
+    # h_bridge (the contact layer between touching stones) is spanned by one P3 element instead of being
+    # refined to its thickness (results/bench_fidelity_bare.md: the refinement buys nothing there)
     "draft": (
-        MeshParams(h_bridge=0.08, h_mortar=0.5, h_stone=8.0, grading=2.0, h_free=1.0, **_GMSH),
+        MeshParams(h_bridge=0.08, h_mortar=0.5, h_stone=8.0, grading=2.0, h_free=1.0, h_min=0.08, **_GMSH),
         FemParams(order=3),
     ),
     # P3, level L0 sizes but 0.35 mm boundary pieces near stones (free stone
@@ -74,7 +77,7 @@ PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
     # of nine piles within 2 % of issue 5 (results/bench_fidelity_spread.md)
     "standard": (
         MeshParams(h_bridge=0.08, h_mortar=0.35, h_free=0.5, h_stone=8.0, grading=2.0, bridge_grading=1.0,
-                   **_GMSH),
+                   h_min=0.08, **_GMSH),
         FemParams(order=3),
     ),
     # P3 on level L2 sizes: within 0.04 % of the Richardson limit of the P3 levels

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 import shapely
 
+from pfcmc import coating
 from pfcmc.errors import ConfigError
 from pfcmc.mesh import PHASE_MORTAR
 from pfcmc.study.runner import plan
@@ -39,7 +40,7 @@ def test_unset_closing_is_not_dumped_and_keeps_mesh_inputs():
     p = plan(study())
     s = p.samples[0]
     assert "closing" not in p.sets[0].resolved["coating"]
-    assert s.inputs["mesh"] == {"film": T, "preset": "draft"}
+    assert s.inputs["mesh"] == {"film": T, "preset": "draft", "contact_gap": coating.DEFAULT_CONTACT_GAP_MM}
 
 
 def test_real_identity_passes_closing_to_the_mesh_key():

@@ -114,7 +114,7 @@ def test_min_width_of_rectangle_and_disk():
 # ---------------------------------------------------------------- pair materials
 @pytest.mark.parametrize("phi,e", [(0.0, 0.3), (0.35, 0.3), (0.7, 0.5)])
 def test_every_pair_gets_study_friction_and_restitution(phi, e):
-    p = DepositParams(friction=phi, restitution=e, box_width=20.0, window=(20.0, 150.0))
+    p = DepositParams(friction=phi, restitution=e, box_width=20.0, window=(20.0, 150.0), film=0.06)
     space = _space(p, 10, 0.003)
     add_walls(space, p, 50.0)
     sq = np.array([[0, 0], [4, 0], [4, 4], [0, 4]], float)
@@ -258,7 +258,8 @@ def _params(W, **kw):
         dict(name="dh50", params=dict(drop_height=50.0)),
         dict(name="slivers", params={}, set=dict(elong=3.6, sizes=np.linspace(1.18, 6.0, 40))),
         dict(name="concave", params={}, set=dict(concave=True)),
-        dict(name="bare", params=dict(film=0.0)),
+        dict(name="coated", params=dict(film=0.06)),
+        dict(name="coated phi0", params=dict(film=0.06, friction=0.0)),
     ],
     ids=lambda c: c["name"],
 )
@@ -275,7 +276,7 @@ def test_big_stone_beside_fine_grains():
     W = 30.0
     sizes = np.r_[19.0, np.full(60, 1.18), np.full(10, 4.0)]
     aggs = random_set(len(sizes), 5, box_width=W, sizes=sizes)
-    params = _params(W, friction=0.4)
+    params = _params(W, friction=0.4, window=(W, 3.0))  # the bare pile's lowest column top is at 5.3 mm
     pk = deposit(aggs, params)
     _check_pile(aggs, params, pk)
 

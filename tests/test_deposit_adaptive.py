@@ -46,7 +46,8 @@ def _square(dh):
     sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float) + [0.25, 0.0]
     a = AggregateSet(vertices=(sq,), size=np.array([1.0]), size_class=np.zeros(1, np.int64), box=(1.5, 10.0),
                      AI=np.zeros(1), FI=np.zeros(1), meta={})
-    return a, DepositParams(box_width=1.5, window=(1.5, 0.5), floor_margin=0.0, drop_height=dh, max_time=1.0)
+    return a, DepositParams(box_width=1.5, window=(1.5, 0.5), floor_margin=0.0, drop_height=dh, max_time=1.0,
+                            film=0.06)
 
 
 def test_dropped_square_rests_where_the_fixed_step_puts_it():

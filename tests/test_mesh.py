@@ -177,7 +177,7 @@ def test_film_margin_keeps_bridges_removes_free_coating():
 def test_overlapping_stones_are_de_overlapped():
     polys = [square(0, 0, 2), square(1.9, 0, 2)]  # 0.1 mm overlap
     p = packing(polys, (0.0, 0.0, 3.9, 2.0))
-    m = mesh(p, MeshParams(**FAST))
+    m = mesh(p, MeshParams(**FAST, contact_gap=0.0))  # the overlap removal alone (the layer: test_contact_layer)
     assert m.phase_areas()[0] == pytest.approx(shapely.union_all([shapely.Polygon(q) for q in polys]).area, rel=1e-9)
 
 

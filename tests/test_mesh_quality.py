@@ -90,10 +90,11 @@ def test_needle_stone_inside_the_window_is_still_refused():
     slab = [[-0.5, -0.5], [W + 0.5, -0.5], [W + 0.5, 1.0], [-0.5, 1.0]]
     slab2 = [[-0.5, 1.0 + 0.05], [0.8, 1.05], [0.8, H + 0.5], [-0.5, H + 0.5]]
     p = packing([slab, slab2, needle], (0.0, 0.0, W, H))
-    m = mesh(p, MeshParams(**FAST, min_angle=0.0))
+    # without the contact layer: 30 um from the slab, a layer of 34 um would trim the needle away
+    m = mesh(p, MeshParams(**FAST, min_angle=0.0, contact_gap=0.0))
     assert 2 in set(m.particle.tolist())  # the needle is in the load-carrying mesh
     with pytest.raises(MeshError, match="quality"):
-        mesh(p, MeshParams(**FAST))
+        mesh(p, MeshParams(**FAST, contact_gap=0.0))
 
 
 def test_edge_snap_validation():

@@ -184,14 +184,16 @@ def test_schema_cli_prints_json(capsys):
     assert "deposition" in s["properties"] and "replicates" in s["required"]
 
 
-@pytest.mark.parametrize("name", ["quick", "paper_calibration", "paper_validation", "monte_carlo"])
+@pytest.mark.parametrize("name", ["quick", "paper_calibration", "paper_validation", "monte_carlo", "contact_gap",
+                                  "window_size"])
 def test_shipped_studies_are_valid(name):
     st = load_study(ROOT / "studies" / f"{name}.yaml")
     assert st.name == name
     assert st.source == (ROOT / "studies" / f"{name}.yaml").read_text()
     sets = parameter_sets(st)
     if name == "paper_calibration":
-        assert len(sets) == 12 and st.replicates == 3 and st.fem.frequencies == [10.0]
+        assert len(sets) == 12 and st.replicates == 3 and st.fem.frequencies == [4.0, 10.0, 16.0]
+        assert st.deposition.film == 0.0 and st.fem.preset == "standard"  # the paper's procedure
         assert sorted({s.overrides["deposition.friction"] for s in sets}) == [0.0, 0.35, 0.4, 0.7]
         assert sorted({s.overrides["deposition.drop_height"] for s in sets}) == [0.0, 10.0, 15.0]
     if name == "paper_validation":

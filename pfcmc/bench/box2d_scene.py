@@ -141,7 +141,7 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
     dt = time_step(w_min, top, params)
     iters = solver_iterations(areas, sizes, params)
     tol = params.tolerance(w_min)
-    slop = 0.1 * (t / 2 if t > 0 else 0.01 * w_min)  # the pymunk stage's collision slop
+    slop = params.slop  # the pymunk stage's collision slop
     grow = effective_growth(t, slop, B)
     v_settle = params.settle_threshold(w_min)
     maxv = int(B.b2_maxPolygonVertices)
@@ -192,7 +192,9 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
         steps += k
         vel = np.array([tuple(b.linearVelocity) for b in bodies]).reshape(-1, 2)
         om = np.array([b.angularVelocity for b in bodies])
-        if window.sample(vel, om, steps * dt, engine="Box2D"):
+        pos = np.array([tuple(b.position) for b in bodies]).reshape(-1, 2)
+        ang = np.array([b.angle for b in bodies])
+        if window.sample(vel, om, steps * dt, pos, ang, engine="Box2D"):
             settled = True
             break
     polys = []

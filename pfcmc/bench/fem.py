@@ -3,6 +3,8 @@
 Config keys (studies/bench_fem.yaml):
     seeds : list of int            replicate seeds of the microstructures
     friction, drop_height          deposition parameters (paper: 0.4, 0 mm)
+    film                           the engine's contact radius, mm (0: bare stones; absent: the
+                                   deposition stage's default)
     window : [w, h] mm             sub-window sawn from the bottom-left of the
                                    deposited window (null: the whole window)
     cases : list of {window, presets, solvers} (instead of window/presets/
@@ -68,6 +70,8 @@ def packing_for(seed: int, cfg: dict):
     from ..generator import GeneratorParams
 
     dep_kw = dict(friction=float(cfg.get("friction", 0.4)), drop_height=float(cfg.get("drop_height", 0.0)))
+    if cfg.get("film") is not None:  # the engine's contact radius (0: bare stones); else the stage default
+        dep_kw["film"] = float(cfg["film"])
     cache = Path(cfg.get("cache", "results/bench_fem/cache"))
     cache.mkdir(parents=True, exist_ok=True)
     fn = cache / f"packing_{seed}_{_key([dep_kw, code_version()])}.pkl"

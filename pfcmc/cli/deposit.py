@@ -14,7 +14,9 @@ def register(sub):
     p.add_argument("--drop-height", type=float, default=0.0, help="drop height DH, mm (default 0)")
     p.add_argument("--restitution", type=float, default=0.3, help="restitution coefficient e (default 0.3)")
     p.add_argument("--density", type=float, default=1000.0, help="aggregate density, kg/m^3 (default 1000)")
-    p.add_argument("--film", type=float, default=0.06, help="mortar film / contact radius, mm (default 0.06; 0 bare)")
+    p.add_argument("--film", type=float, default=0.0,
+                   help="contact radius of the stones, mm (default 0: bare stones, coated afterwards; "
+                   "0.06: the coated-contact route)")
     p.add_argument("--box-width", type=float, default=100.0, help="box width, mm (default 100)")
     p.add_argument("--window", type=float, nargs=2, metavar=("W", "H"), default=(100.0, 150.0),
                    help="sawn window, mm (default 100 150)")

@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 #: bump when a stage's cached format or meaning changes
-CACHE_VERSION = 9  # 2: size-independent mesh geometry, spatial-hash deposition; 3: whole-segment bridge rule, window-edge snap, new draft/standard sizes; 4: closing per bridge zone (geometry equal up to snap-scale reordering), presets mesh with gmsh Delaunay without smoothing; 5: P3 presets (draft, standard, reference); 6: stone-edge pieces bent by snap rounding get their own bridge gap (meshes with film_margin, some synthetic packings), standard h_mortar 0.35; 7: sweep tolerances (output 1e-7, energy 1e-4 with their checks scheduled on whichever can pass first): |E*| and fields move within the certified bounds; 8: node-block assembly (summation order) and sweep output tolerance 1e-6; 9: no BLAS in the generator and deposition (stone areas and world coordinates elementwise): piles no longer depend on the CPU's BLAS kernel, and differ from 8's
+CACHE_VERSION = 10  # 2: size-independent mesh geometry, spatial-hash deposition; 3: whole-segment bridge rule, window-edge snap, new draft/standard sizes; 4: closing per bridge zone (geometry equal up to snap-scale reordering), presets mesh with gmsh Delaunay without smoothing; 5: P3 presets (draft, standard, reference); 6: stone-edge pieces bent by snap rounding get their own bridge gap (meshes with film_margin, some synthetic packings), standard h_mortar 0.35; 7: sweep tolerances (output 1e-7, energy 1e-4 with their checks scheduled on whichever can pass first): |E*| and fields move within the certified bounds; 8: node-block assembly (summation order) and sweep output tolerance 1e-6; 9: no BLAS in the generator and deposition (stone areas and world coordinates elementwise): piles no longer depend on the CPU's BLAS kernel, and differ from 8's; 10: bare-stone deposition by default, the contact layer between touching stones, draft/standard without elements below h_bridge
 
 
 def _canon(obj):
@@ -67,8 +67,8 @@ def stage_inputs(resolved: dict, outputs: dict, replicate: int) -> dict:
 
     generate: mixture, box, window, replicate; deposit: the deposition section
     and the generate inputs (to draw a bigger set when the pile is short);
-    measure: film thickness; mesh: film thickness, preset and (when set) the
-    closing radius; solve: the fem
+    measure: film thickness; mesh: film thickness, contact layer, preset and
+    (when set) the closing radius; solve: the fem
     section without frequencies, plus whether stress fields are wanted.
     """
     mix, dep, coat, fem = resolved["mixture"], resolved["deposition"], resolved["coating"], resolved["fem"]
@@ -78,7 +78,7 @@ def stage_inputs(resolved: dict, outputs: dict, replicate: int) -> dict:
         "deposit": {"deposition": dict(dep), "generate": gen},
         "measure": {"film": coat["thickness"], "contact_tol": coat.get("contact_tol", 0.0)},
         # coating.closing enters the mesh key only when set, so default identities are unchanged
-        "mesh": {"film": coat["thickness"], "preset": fem["preset"],
+        "mesh": {"film": coat["thickness"], "preset": fem["preset"], "contact_gap": coat["contact_gap"],
                  **({"closing": coat["closing"]} if coat.get("closing") is not None else {})},
         "solve": {**{k: fem[k] for k in sorted(fem) if k != "frequencies"},
                   "fields": bool(outputs.get("fields", False))},

@@ -190,6 +190,9 @@ def _run_sample(sample: Sample, stages: StageTable, cache: StageCache, pictures_
         meta["film"] = float(geo["film"])
         for name in ("coords", "offsets", "particle_ids", "size", "AI", "FI"):
             arrays[name] = np.asarray(geo[name])
+        if stages.deposit_scalars is not None:
+            meta["scalars"].update({n: [float(v), str(u), str(ln)]
+                                    for n, (v, u, ln) in stages.deposit_scalars(packing).items()})
         if out.get("pictures") and pictures_dir is not None and stages.picture is not None:
             current = "picture"
             p = Path(pictures_dir) / f"{sample.label}.png"
@@ -199,8 +202,8 @@ def _run_sample(sample: Sample, stages: StageTable, cache: StageCache, pictures_
         if out.get("metrics"):
             current = "measure"
             metrics = c_meas.get(lambda: stages.measure.compute(packing, inp["measure"]))
-            meta["scalars"] = {n: [None if v is None else float(v), str(u), str(ln)]
-                               for n, (v, u, ln) in stages.scalars(metrics).items()}
+            meta["scalars"].update({n: [None if v is None else float(v), str(u), str(ln)]
+                                    for n, (v, u, ln) in stages.scalars(metrics).items()})
         if out.get("modulus"):
             current = "solve"
             results, t_solve = _solve(sample, stages, cache, c_mesh, packing)

@@ -13,7 +13,7 @@ A study file::
     replicates: 2               # random microstructures per parameter set
     mixture: {...}              # gradation, cut-off, shape controls (generator)
     deposition: {...}           # Phi, DH, restitution, density, box, window, film
-    coating: {thickness: 0.06}  # mortar film, mm
+    coating: {thickness: 0.06}  # mortar film and the layer between touching stones, mm
     fem: {preset: draft, plane: stress, thickness: 100, frequencies: [10]}
     outputs: {metrics: true, modulus: true, fields: false, pictures: false}
     parameters:                 # parameter sets (default: one set, the base values)
@@ -30,6 +30,7 @@ import yaml
 from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_serializer,
                       model_validator)
 
+from ..coating import DEFAULT_CONTACT_GAP_MM
 from ..errors import ConfigError
 
 
@@ -111,7 +112,12 @@ class Deposition(_Model):
     density: float = Field(1000.0, gt=0, description="aggregate density, kg/m^3")
     box: tuple[float, float] = Field((100.0, 300.0), description="generation/deposition box (width, height), mm")
     window: tuple[float, float] = Field((100.0, 150.0), description="sawn microstructure window (width, height), mm")
-    film: float = Field(0.06, ge=0, description="contact radius of the stones in the engine (mortar film), mm")
+    film: float = Field(
+        0.0, ge=0, lt=5,
+        description="contact radius of the stones in the engine, mm (0, the default: bare stones dropped, coated "
+        "afterwards with coating.thickness, the paper's procedure; coating.thickness: the coated-contact route, "
+        "stones rest about two films apart)",
+    )
 
     @field_validator("box", "window")
     @classmethod
@@ -143,6 +149,24 @@ class Coating(_Model):
         "A physical choice, not a fidelity knob: |E*| depends strongly on it (results/closing_radius.md). "
         "To vary it in `parameters`, give a base value here (an unset closing is not a parameter path)",
     )
+
+    contact_gap: float = Field(
+        DEFAULT_CONTACT_GAP_MM, ge=0, lt=1,
+        description="thickness of the mortar layer left between two stones that touch after a bare-stone "
+        "deposition, mm (one binder film; pfcmc.coating.DEFAULT_CONTACT_GAP_MM). 0: touching stones stay "
+        "touching (a zero-thickness wedge the mesh cannot fill); else at least 4 x the mesh snap grid and "
+        "below 2 x thickness",
+    )
+
+    @model_validator(mode="after")
+    def _layer_fits(self):
+        from ..mesh import MeshParams
+
+        try:  # the mesh stage owns the limits
+            MeshParams(film=self.thickness, contact_gap=self.contact_gap)
+        except ConfigError as exc:
+            raise ValueError(f"contact_gap {self.contact_gap!r}: {exc.allowed}") from None
+        return self
 
     @model_serializer(mode="wrap")
     def _dump(self, handler):

@@ -63,6 +63,8 @@ class StageTable:
     mechanical_floating: Callable[[Any, np.ndarray], float] | None = None
     #: (packing, path) -> None: write a picture of the microstructure
     picture: Callable[[Any, Any], None] | None = None
+    #: packing -> {name: (value, units, long_name)}: how the deposition ended (settled, time, overlaps)
+    deposit_scalars: Callable[[Any], dict] | None = None
 
     def replaced(self, **changes) -> "StageTable":
         """A new table with some entries replaced (``stages.replaced(deposit=Stage(...))``)."""
@@ -195,7 +197,9 @@ def mesh_real(packing, params: dict):
 
     mp, _ = _presets(params["preset"])
     # coating.closing (mm; absent or None: the mesh stage's default t / 2)
-    return mesh(packing, replace(mp, film=params["film"], closing=params.get("closing")))
+    # coating.contact_gap (mm; absent: the mesh stage's default)
+    return mesh(packing, replace(mp, film=params["film"], closing=params.get("closing"),
+                                 contact_gap=params.get("contact_gap", mp.contact_gap)))
 
 
 def solve_real(mesh, frequencies, params: dict) -> list[dict]:
@@ -301,6 +305,19 @@ def scalars_real(metrics) -> dict:
     return dict(metrics.scalars())
 
 
+def deposit_scalars_real(packing) -> dict:
+    """How the deposition of a sample ended, stored beside its metrics (a pile that hit the time cap
+    unsettled is kept, and flagged by ``deposit_settled = 0``)."""
+    d = packing.diagnostics
+    return {
+        "deposit_settled": (float(bool(d.settled)), "1", "1 if the pile met the settling rule, 0 if it hit the time cap"),
+        "deposit_time": (float(d.simulated_time), "s", "simulated time of the deposition"),
+        "deposit_residual_speed": (float(d.residual_speed), "mm s-1", "windowed mean speed at the end of the deposition"),
+        "deposit_max_overlap": (float(d.max_overlap), "mm", "largest stone-stone penetration at the end"),
+        "deposit_attempts": (float(d.n_attempts), "1", "aggregate sets drawn until the pile was tall enough"),
+    }
+
+
 def picture_real(packing, path) -> None:
     """PNG of the stones of the pile with the window outline (matplotlib, Agg)."""
     import matplotlib
@@ -335,4 +352,5 @@ def default_stages() -> StageTable:
         scalars=scalars_real,
         mechanical_floating=mechanical_floating_real,
         picture=picture_real,
+        deposit_scalars=deposit_scalars_real,
     )
