@@ -199,7 +199,8 @@ def paired_ratios(ds: xr.Dataset, reference: dict, frequency: float = 10.0) -> p
 
 
 # --------------------------------------------------------------------------- output
-def _md(df: pd.DataFrame, floatfmt=".4g") -> str:
+def markdown_table(df: pd.DataFrame, floatfmt=".4g") -> str:
+    """A DataFrame as a Markdown table (``(none)`` when empty)."""
     if df is None or df.empty:
         return "(none)"
     return df.to_markdown(index=False, floatfmt=floatfmt)
@@ -215,7 +216,8 @@ def _param_cols(ds: xr.Dataset) -> list[str]:
     return data.varied_parameters(ds)
 
 
-def _study_line(ds: xr.Dataset) -> str:
+def study_line(ds: xr.Dataset) -> str:
+    """One line naming the study, its sets and replicates, done / failed counts, window, preset and commit."""
     import yaml
 
     try:
@@ -266,7 +268,7 @@ def _regression_md(reg: pd.DataFrame) -> str:
         return "(no fit: too few microstructures or no variation)"
     t = reg[["frequency", "predictor", "slope", "slope_lo", "slope_hi", "intercept", "r2", "p_value", "n",
              "slope_units"]].copy()
-    return _md(t, ".3g")
+    return markdown_table(t, ".3g")
 
 
 def write_band_tables(ds: xr.Dataset, stem, title: str = "", lab: LabTable | None = None,
@@ -282,17 +284,17 @@ def write_band_tables(ds: xr.Dataset, stem, title: str = "", lab: LabTable | Non
     reg = regressions(ds, conf=conf)
     csv = stem.with_suffix(".csv")
     pairs.to_csv(csv, index=False, float_format="%.6g")
-    lines = [f"# {title or stem.name}", "", _study_line(ds) + ".", "",
+    lines = [f"# {title or stem.name}", "", study_line(ds) + ".", "",
              "Laboratory (paper.md, 4 specimens): "
              + ", ".join(f"{f:g} Hz {m:.0f} ± {s:.0f} MPa" for f, m, s in zip(lab.frequency, lab.mean, lab.std))
              + ". A parameter set is *in band* when its replicate mean |E*| lies within lab mean ± std.", ""]
     if notes:
         lines += [notes, ""]
     lines += ["## |E*| per parameter set (mean ± sample std over done replicates) and metrics", "",
-              _md(_compact_pairs(ds, pairs)), "",
+              markdown_table(_compact_pairs(ds, pairs)), "",
               "AV [%], CN [1], ACL [mm]: mean ± std over the same microstructures.", "",
-              "## Sets in the laboratory band (or the closest, when none is)", "", _md(match, ".4g"), "",
-              "## AV, CN, ACL of the matching (or closest) microstructures", "", _md(mm, ".4g"), "",
+              "## Sets in the laboratory band (or the closest, when none is)", "", markdown_table(match, ".4g"), "",
+              "## AV, CN, ACL of the matching (or closest) microstructures", "", markdown_table(mm, ".4g"), "",
               f"## Linear regressions of |E*| on the metrics (all done microstructures, {conf:.0%} intervals)", "",
               _regression_md(reg), "", f"Full table: `{csv.name}`.", ""]
     md = stem.with_suffix(".md")
@@ -300,7 +302,33 @@ def write_band_tables(ds: xr.Dataset, stem, title: str = "", lab: LabTable | Non
     return md, csv
 
 
-def write_set_tables(ds: xr.Dataset, stem, title: str = "", metrics=METRICS, notes: str = "",
+#: stages whose wall time per sample the set tables report
+COST_STAGES = ("deposit", "mesh", "solve")
+
+
+def stage_costs(ds: xr.Dataset) -> pd.DataFrame:
+    """Per parameter set, the mean wall time per done sample of each stage of :data:`COST_STAGES` and
+    their sum [s] (each stage's original computation: a cached stage reports the time it took when
+    computed), the number of piles that met the settling rule, and the mean number of elements."""
+    tab = data.set_table(ds)[["set"]].copy()
+    mask = np.asarray(data.done_mask(ds).values, bool)
+    total = np.zeros(len(tab))
+    for s in COST_STAGES:
+        name = f"time_{s}"
+        if name not in ds.data_vars:
+            continue
+        v = np.where(mask, np.asarray(ds[name].transpose("set", "replicate").values, float), np.nan)
+        m, _, _ = _nanstats(v, axis=1)
+        tab[f"{s}_s"] = m
+        total = total + np.nan_to_num(m)
+    tab["sample_s"] = total
+    if "deposit_settled" in ds.data_vars:
+        v = np.where(mask, np.asarray(ds["deposit_settled"].transpose("set", "replicate").values, float), np.nan)
+        tab["settled"] = [f"{int(np.nansum(r))}/{int(np.isfinite(r).sum())}" for r in v]
+    return tab
+
+
+def write_set_tables(ds: xr.Dataset, stem, title: str = "", metrics=METRICS + ("theta_N",), notes: str = "",
                      mesh: pd.DataFrame | None = None, ratios: pd.DataFrame | None = None) -> tuple[Path, Path]:
     """``<stem>.md`` and ``<stem>.csv``: :func:`set_summary` for any study
     (e.g. the closing radius x contact radius grid), no laboratory test;
@@ -323,11 +351,15 @@ def write_set_tables(ds: xr.Dataset, stem, title: str = "", metrics=METRICS, not
         failed = pd.DataFrame({"set": s_idx, "replicate": r_idx,
                                **{p: np.asarray(ds[p].values)[s_idx] for p in _param_cols(ds)},
                                "reason": [rs[i, j][:120] for i, j in zip(s_idx, r_idx)]})
-    lines = [f"# {title or stem.name}", "", _study_line(ds) + ".", ""]
+    lines = [f"# {title or stem.name}", "", study_line(ds) + ".", ""]
     if notes:
         lines += [notes, ""]
+    cost = stage_costs(ds)
+    cost = pd.concat([data.set_table(ds), cost.drop(columns="set")], axis=1)
     lines += ["## |E*| (mean ± sample std, n done) and metrics per parameter set", "",
-              _md(_compact_pairs(ds, tab, metrics)), "", "## Failed samples", "", _md(failed), "",
+              markdown_table(_compact_pairs(ds, tab, metrics)), "",
+              "## Cost per sample (wall seconds, mean over the done samples; piles that met the settling rule)", "",
+              markdown_table(cost, ".3g"), "", "## Failed samples", "", markdown_table(failed), "",
               f"Full table: `{csv.name}`.", ""]
     md = stem.with_suffix(".md")
     md.write_text("\n".join(lines))

@@ -1,0 +1,67 @@
+"""Figures of the paper tables (``pfcmc paper ... --plot``): matplotlib, returns Figures, saves nothing."""
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from ..analysis import data
+
+
+def sets_figure(ds, summary: pd.DataFrame, labels: list[str], frequency: float = 10.0,
+                metrics=("AV", "CN", "ACL", "theta_N")):
+    """|E*| at ``frequency`` (mean, sample std and every done window) and the metrics per parameter set,
+    one row of panels, the sets on the x axis labelled by ``labels``."""
+    f = data.nearest_frequency(ds, frequency)
+    mets = [m for m in metrics if f"{m}_mean" in summary]
+    fig, axes = plt.subplots(1, 1 + len(mets), figsize=(3.2 * (1 + len(mets)), 4.2), layout="constrained",
+                             squeeze=False)
+    axes = axes.ravel()
+    x = np.arange(len(summary))
+    mask = np.asarray(data.done_mask(ds).values, bool)
+    E = np.where(mask, np.asarray(ds["E_abs"].sel(frequency=f).transpose("set", "replicate").values, float), np.nan)
+    ax = axes[0]
+    for i in range(len(summary)):
+        ax.plot(np.full(E.shape[1], x[i]), E[i], "o", color="0.6", ms=3, zorder=1)
+    ax.errorbar(x, summary[f"E_mean_{f:g}Hz"], yerr=summary[f"E_std_{f:g}Hz"], fmt="s", color="C0", capsize=3,
+                zorder=2)
+    ax.set_ylabel(f"|E*| at {f:g} Hz [MPa]")
+    for ax, m in zip(axes[1:], mets):
+        ax.errorbar(x, summary[f"{m}_mean"], yerr=summary[f"{m}_std"], fmt="s", color="C1", capsize=3)
+        ax.set_ylabel(data.label(ds, m) if m in ds.data_vars else m)
+    for ax in axes:
+        ax.set_xticks(x)
+        ax.set_xticklabels(labels, rotation=60, ha="right", fontsize=7)
+        ax.grid(alpha=0.3)
+    return fig
+
+
+def windows_figure(table: pd.DataFrame, running: pd.DataFrame, frequency: float, lab_cov=(9.1, 11.0)):
+    """Three panels: between-window CoV of |E*| against the width (90 % intervals, a width^-1/2 line
+    through the middle width, the laboratory's specimen-to-specimen CoV band); mean |E*| +- std
+    against the width; the 95 % half-width of the mean against the number of windows."""
+    t = table[table["frequency_Hz"] == frequency].sort_values("width_mm")
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(13, 4), layout="constrained")
+    w = t["width_mm"].to_numpy(float)
+    cov = t["CoV_pct"].to_numpy(float)
+    a.errorbar(w, cov, yerr=[cov - t["CoV_lo90_pct"], t["CoV_hi90_pct"] - cov], fmt="o", capsize=3,
+               label="windows of one width")
+    if len(w):
+        k = len(w) // 2
+        ww = np.linspace(w.min() * 0.9, w.max() * 1.1, 50)
+        a.plot(ww, cov[k] * np.sqrt(w[k] / ww), "--", color="0.4", label="∝ width$^{-1/2}$")
+    a.axhspan(*lab_cov, color="C2", alpha=0.2, label="laboratory, specimen to specimen")
+    a.set_xlabel("window width [mm]")
+    a.set_ylabel(f"CoV of |E*| at {frequency:g} Hz [%]")
+    a.legend(fontsize=8)
+    b.errorbar(w, t["E_mean_MPa"], yerr=t["E_std_MPa"], fmt="s", capsize=3)
+    b.set_xlabel("window width [mm]")
+    b.set_ylabel(f"|E*| at {frequency:g} Hz [MPa] (mean ± std)")
+    for width, g in running.groupby("width_mm"):
+        c.plot(g["n"], g["halfwidth95_pct"], "o-", ms=3, label=f"{width:g} mm")
+    c.set_xlabel("windows n")
+    c.set_ylabel("95 % half-width of the mean [% of mean]")
+    c.legend(fontsize=8, title="width")
+    for ax in (a, b, c):
+        ax.grid(alpha=0.3)
+    return fig
