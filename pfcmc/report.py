@@ -51,7 +51,7 @@ class ReportParams:
     seed : seed of every bootstrap
     targets : {"particle_AI"|"particle_FI": (family, scipy params)} target
         laws; None (default): the generator calibration's stated default
-        targets (:data:`pfcmc.calibration.DEFAULT_TARGETS`: AI normal, FI
+        targets (:data:`pfcmc.aggregates.fitting.DEFAULT_TARGETS`: AI normal, FI
         log-normal), {} for none
     gallery_size : microstructures in the gallery
     figures : write the figures (False: tables only, fast)
@@ -104,12 +104,12 @@ def find_dataset(path) -> Path:
 
 def shape_targets(targets) -> dict:
     """Target laws {variable: (family, scipy params)}; None -> the generator
-    calibration's defaults (:data:`pfcmc.calibration.DEFAULT_TARGETS`) when
+    calibration's defaults (:data:`pfcmc.aggregates.fitting.DEFAULT_TARGETS`) when
     that module is available."""
     if targets is not None:
         return dict(targets)
     try:
-        from .calibration import DEFAULT_TARGETS as t
+        from .aggregates.fitting import DEFAULT_TARGETS as t
     except ImportError:  # pragma: no cover - generator calibration not installed
         return {}
     return {"particle_AI": ("normal", (t.ai_mean, t.ai_std)),

@@ -2,7 +2,7 @@
 # solve in a fresh process (peak resident memory). Issue 5 goal for the
 # standard preset: <= 5 s per sample and <= 1.5 GB.
 # Solvers: "sweep" (the default: one real SPD factorisation + reduced-basis
-# projection, pfcmc.sweep), "reuse" (one real SPD factorisation + GMRES per
+# projection, pfcmc.fem.linalg.sweep), "reuse" (one real SPD factorisation + GMRES per
 # frequency) and "direct" (one complex factorisation per frequency), all with
 # the default backend (MKL PARDISO where installed). Time-domain Prony
 # reference at 10 Hz: its error against the frequency domain and cost ratio.

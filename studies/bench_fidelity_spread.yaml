@@ -6,7 +6,7 @@
 # and the first P3 standard (h_mortar 0.5) for comparison. Three piles did
 # not bound the spread: the first P3 standard was +0.7..+0.9 % on piles 0-2
 # and +2.28 % on pile 4 (H4's scan, studies/bench_fidelity_p3.yaml).
-# The presets mesh with gmsh Delaunay without smoothing (pfcmc.presets).
+# The presets mesh with gmsh Delaunay without smoothing (pfcmc.fem.presets).
 # Rebuild: .venv/bin/pfcmc bench studies/bench_fidelity_spread.yaml
 kind: benchmark
 benchmark: fidelity

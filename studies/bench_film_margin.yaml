@@ -23,7 +23,7 @@ reference_order: 3
 presets: [standard]
 margins: [0.5, 1.0, 2.0]
 margin_levels: [L2]
-# the standard preset's sizing (pfcmc.presets) with the margins
+# the standard preset's sizing (pfcmc.fem.presets) with the margins
 extra:
   - {name: "standard + margin 0.5", h_bridge: 0.08, h_mortar: 0.35, h_free: 0.5, h_stone: 8.0, grading: 2.0, bridge_grading: 1.0,
      algorithm: 5, smoothing: 0, film_margin: 0.5, orders: [3]}

@@ -3,7 +3,7 @@
 # and for the presets the solve of the full window at their order (DOFs, solve s,
 # memory). Earlier tables (git history of results/bench_mesh.md) hold the P2-era
 # comparisons of gmsh algorithms and sizings.
-# Samples: a deposited window (pfcmc.deposit.make_packing, default generator,
+# Samples: a deposited window (pfcmc.deposition.engine.make_packing, default generator,
 # friction 0.4; deposition time not counted) and a synthetic Voronoi stone
 # skeleton (pfcmc.bench.mesh.voronoi_packing): ~330 stones after 15 % voids,
 # neighbour gaps U(t, 4t), faces tilted +-4 degrees. The Voronoi skeleton has
@@ -23,7 +23,7 @@ backend: auto          # PARDISO where the mkl package is installed, else SuperL
 cache: results/bench_fidelity/cache
 # min_angle gate off in every case: the smallest angle is measured, not refused
 cases:
-  # pfcmc.presets (P3; gmsh Delaunay (5) without smoothing)
+  # pfcmc.fem.presets (P3; gmsh Delaunay (5) without smoothing)
   - {label: "draft", h_bridge: 0.08, h_mortar: 0.5, h_stone: 8.0, grading: 2.0, h_free: 1.0, algorithm: 5,
      smoothing: 0, min_angle: 0.0, sources: [deposit], solve: true}
   - {label: "standard", h_bridge: 0.08, h_mortar: 0.35, h_free: 0.5, h_stone: 8.0, grading: 2.0,

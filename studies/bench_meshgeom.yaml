@@ -1,5 +1,5 @@
 # Mesh-stage geometry (issue 5: "meshing seconds or less per sample"): CPU per
-# stage of what pfcmc.mesh.mesh takes from pfcmc.meshgeom before gmsh starts
+# stage of what pfcmc.meshing.mesher.mesh takes from pfcmc.meshing.graph before gmsh starts
 # (build_geometry; face areas; face_segments + connected_faces + subgraph;
 # split_segments at h_mortar), current code against the frozen previous
 # implementation (tests/test_mesh_geometry_v0.py, commit 4872a7d), with a

@@ -1,7 +1,7 @@
 # The linear solve against the best sparse direct solvers from PyPI and an
 # independent FE code (issue 9): the same complex symmetric system
 # K(w) = Ka + G*(w) Km of a deposited sample's mesh at 4, 10, 16 Hz, solved by
-# SciPy SuperLU and MKL PARDISO (pfcmc.linsolve; 1 and 2 threads; ordering and
+# SciPy SuperLU and MKL PARDISO (pfcmc.fem.linalg.solvers; 1 and 2 threads; ordering and
 # symbolic analysis fresh at every frequency or reused from the first), by the
 # "reuse" strategy (one real SPD factorisation as GMRES preconditioner), and by
 # NGSolve (own P2 space, assembly and sparse Cholesky) on the same mesh.

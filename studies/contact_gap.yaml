@@ -1,7 +1,7 @@
 # The contact-zone model measured: what lies between two stones that touch after a bare-stone
 # deposition (the paper's procedure: stones dropped bare, coated afterwards). The mesh stage leaves a
-# mortar layer of thickness coating.contact_gap between them (pfcmc.coating.contact_layer); its default,
-# one binder film (34 um), is argued in pfcmc.coating.DEFAULT_CONTACT_GAP_MM, not chosen from this table.
+# mortar layer of thickness coating.contact_gap between them (pfcmc.microstructure.coating.contact_layer); its default,
+# one binder film (34 um), is argued in pfcmc.microstructure.coating.DEFAULT_CONTACT_GAP_MM, not chosen from this table.
 # Rows: the layer at half, one and two binder films; the meniscus radius (coating.closing) at 0 and t
 # around its default t/2; and, for comparison, the coated-contact route (the engine's contact radius is
 # the film: stones rest about 2 t apart) with its meniscus at t/2 and 0.

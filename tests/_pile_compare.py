@@ -7,8 +7,8 @@ import numpy as np
 import shapely
 
 from pfcmc import geometry as geo
-from pfcmc.deposit import DepositParams, core_overlaps, deposit
-from pfcmc.deposit_sets import random_set
+from pfcmc.deposition.engine import DepositParams, core_overlaps, deposit
+from deposit_sets import random_set
 
 
 def band_fraction(pk, lo, hi):

@@ -22,10 +22,10 @@ import shapely
 B = pytest.importorskip("Box2D")
 
 from pfcmc import geometry as geo  # noqa: E402
-from pfcmc.aggregates import AggregateSet  # noqa: E402
-from pfcmc.decompose import convex_pieces  # noqa: E402
-from pfcmc.deposit import DepositParams, PileTooShort, deposit  # noqa: E402
-from pfcmc.deposit_sets import random_set  # noqa: E402
+from pfcmc.aggregates.aggregate_set import AggregateSet  # noqa: E402
+from pfcmc.deposition.decompose import convex_pieces  # noqa: E402
+from pfcmc.deposition.engine import DepositParams, PileTooShort, deposit  # noqa: E402
+from deposit_sets import random_set  # noqa: E402
 from pfcmc.bench.box2d_scene import deposit_box2d, effective_growth, fans, grown_pieces  # noqa: E402
 
 

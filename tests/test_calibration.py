@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from pfcmc.calibration import (
+from pfcmc.aggregates.fitting import (
     DEFAULT_TARGETS,
     EmpiricalTargets,
     ShapeTargets,
@@ -13,7 +13,7 @@ from pfcmc.calibration import (
     objective,
 )
 from pfcmc.errors import ConfigError
-from pfcmc.shapes import ShapeParams, angularity_index, draw_uniforms, form_index, unit_shapes
+from pfcmc.aggregates.shapes import ShapeParams, angularity_index, draw_uniforms, form_index, unit_shapes
 
 
 def synthetic_targets(params: ShapeParams, n=1500, seed=123) -> EmpiricalTargets:
@@ -88,7 +88,7 @@ def test_bad_calibration_inputs():
 
 
 def test_transforms_round_trip_and_stay_valid():
-    from pfcmc.calibration import FREE_PARAMS, _from_x, _to_x
+    from pfcmc.aggregates.fitting import FREE_PARAMS, _from_x, _to_x
 
     base = ShapeParams(r_a=1.7, r_b=0.4, f_a=2.5, f_b=3.0, elong=1.2, r_min=0.3, r_max=0.7, angle_jitter=0.6)
     for k in FREE_PARAMS:

@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 import shapely
 
-from pfcmc import coating
+from pfcmc.microstructure import coating
 from pfcmc.errors import ConfigError
-from pfcmc.mesh import PHASE_MORTAR
+from pfcmc.meshing.mesher import PHASE_MORTAR
 from pfcmc.study.runner import plan
 from pfcmc.study.schema import Coating, parse_study
 from pfcmc.study.stages import mesh_real
@@ -88,7 +88,7 @@ def meshes():
 
 
 def test_closing_zero_is_the_plain_film_union(meshes):
-    from pfcmc import coating
+    from pfcmc.microstructure import coating
 
     p, m = meshes
     stones = [shapely.Polygon(x) for x in p.polygons]

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import shapely
 
-from pfcmc.coating import (
+from pfcmc.microstructure.coating import (
     BinderFilmParams,
     coated_union,
     film_thickness_from_binder,
@@ -16,7 +16,7 @@ from pfcmc.coating import (
     surface_area,
 )
 from pfcmc.errors import ConfigError, GeometryError
-from pfcmc.gradation import Gradation
+from pfcmc.aggregates.gradation import Gradation
 
 # Asphalt Institute surface-area factors as published in ft^2/lb (max size, #4 ... #200)
 FT2_PER_LB = [2, 2, 4, 8, 14, 30, 60, 160]

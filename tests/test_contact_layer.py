@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 import shapely
 
-from pfcmc import coating
+from pfcmc.microstructure import coating
 from pfcmc.errors import ConfigError, MeshError
-from pfcmc.mesh import PHASE_AGGREGATE, MeshParams, mesh
-from pfcmc.packing import DepositionDiagnostics, Packing
+from pfcmc.meshing.mesher import PHASE_AGGREGATE, MeshParams, mesh
+from pfcmc.deposition.packing import DepositionDiagnostics, Packing
 
 G = 0.034  # mm, layer thickness of the tests
 R = G / math.cos(math.pi / 16)  # the layer's offset radius: g at the chords of its rounded corners

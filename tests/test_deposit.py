@@ -5,6 +5,7 @@ import hashlib
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pymunk
@@ -12,9 +13,9 @@ import pytest
 import shapely
 
 from pfcmc import geometry as geo
-from pfcmc.aggregates import AggregateSet
-from pfcmc.decompose import convex_pieces, is_convex
-from pfcmc.deposit import (
+from pfcmc.aggregates.aggregate_set import AggregateSet
+from pfcmc.deposition.decompose import convex_pieces, is_convex
+from pfcmc.deposition.engine import (
     DepositParams,
     PileTooShort,
     _space,
@@ -26,7 +27,7 @@ from pfcmc.deposit import (
     min_width,
     time_step,
 )
-from pfcmc.deposit_sets import random_set
+from deposit_sets import random_set
 from pfcmc.errors import ConfigError, GeometryError
 from pfcmc.units import GRAVITY_MM_S2
 
@@ -320,8 +321,8 @@ def test_short_pile_error_says_by_how_much():
 # ---------------------------------------------------------------- determinism
 _SNIPPET = """
 import hashlib, numpy as np
-from pfcmc.deposit import deposit, DepositParams
-from pfcmc.deposit_sets import random_set
+from pfcmc.deposition.engine import deposit, DepositParams
+from deposit_sets import random_set
 pk = deposit(random_set(30, 7, box_width=25.0, concave=True), DepositParams(box_width=25.0, window=(25.0, 5.0),
              floor_margin=1.0, max_time=0.5))
 h = hashlib.sha256()
@@ -332,8 +333,9 @@ print(h.hexdigest(), pk.diagnostics.steps)
 
 
 def test_bit_identical_across_processes():
-    outs = [subprocess.run([sys.executable, "-c", _SNIPPET], capture_output=True, text=True, check=True).stdout
-            for _ in range(2)]
+    here = str(Path(__file__).parent)  # deposit_sets, the tests' own sets
+    outs = [subprocess.run([sys.executable, "-c", _SNIPPET], capture_output=True, text=True, check=True,
+                           cwd=here).stdout for _ in range(2)]
     assert outs[0] == outs[1]
     assert len(outs[0].split()[0]) == 64
 

@@ -15,8 +15,8 @@ import math
 import numpy as np
 import pytest
 
-from pfcmc.aggregates import AggregateSet
-from pfcmc.deposit import DepositParams, adaptive_step, adaptive_step_cap, deposit
+from pfcmc.aggregates.aggregate_set import AggregateSet
+from pfcmc.deposition.engine import DepositParams, adaptive_step, adaptive_step_cap, deposit
 
 from _pile_compare import assert_same_packing
 from pfcmc.errors import ConfigError

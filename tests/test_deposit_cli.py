@@ -4,9 +4,9 @@ from __future__ import annotations
 import numpy as np
 
 from pfcmc.cli import main
-from pfcmc.deposit import DepositParams, deposit
-from pfcmc.deposit_sets import random_set
-from pfcmc.packing import Packing
+from pfcmc.deposition.engine import DepositParams, deposit
+from deposit_sets import random_set
+from pfcmc.deposition.packing import Packing
 
 
 def test_packing_round_trip(tmp_path):

@@ -19,8 +19,8 @@ import sys
 import pytest
 
 _SCRIPT = r"""
-from pfcmc.deposit import DepositParams, make_packing
-from pfcmc.generator import GeneratorParams
+from pfcmc.deposition.engine import DepositParams, make_packing
+from pfcmc.aggregates.generator import GeneratorParams
 dep = DepositParams(box_width=30.0, window=(30.0, 12.0), floor_margin=3.0, height_allowance=6.0, max_time=1.0)
 p = make_packing(GeneratorParams(box=(30.0, 80.0)), dep, 3)
 print(len(p.polygons), p.stones_digest())

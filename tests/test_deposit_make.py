@@ -4,9 +4,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pfcmc.deposit import DepositParams, core_overlaps, deposit, make_packing
-from pfcmc.generator import GeneratorParams, generate
-from pfcmc.shapes import ShapeParams
+from pfcmc.deposition.engine import DepositParams, core_overlaps, deposit, make_packing
+from pfcmc.aggregates.generator import GeneratorParams, generate
+from pfcmc.aggregates.shapes import ShapeParams
 
 
 def _small(**kw):

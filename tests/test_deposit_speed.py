@@ -17,8 +17,8 @@ import pytest
 import shapely
 
 from pfcmc import geometry as geo
-from pfcmc.decompose import convex_pieces
-from pfcmc.deposit import (
+from pfcmc.deposition.decompose import convex_pieces
+from pfcmc.deposition.engine import (
     DepositParams,
     _space,
     add_particle,
@@ -26,7 +26,7 @@ from pfcmc.deposit import (
     hash_cell_size,
     use_broadphase,
 )
-from pfcmc.deposit_sets import random_set
+from deposit_sets import random_set
 
 from _pile_compare import assert_same_packing
 from pfcmc.errors import ConfigError, GeometryError
@@ -143,7 +143,7 @@ def _reflex(v):
 
 
 def test_min_pieces_tile_and_beat_hertel_mehlhorn():
-    from pfcmc.decompose import is_convex, min_convex_pieces
+    from pfcmc.deposition.decompose import is_convex, min_convex_pieces
 
     proven_better = 0
     for seed in range(4):
@@ -169,7 +169,7 @@ def test_min_pieces_tile_and_beat_hertel_mehlhorn():
 
 
 def test_min_pieces_known_optima():
-    from pfcmc.decompose import min_convex_pieces
+    from pfcmc.deposition.decompose import min_convex_pieces
 
     ell = np.array([[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]], float)
     assert len(min_convex_pieces(ell)) == 2

@@ -1,11 +1,11 @@
-"""pfcmc.elasticity against scikit-fem's own quadrature assembly, rigid-body modes and a patch test."""
+"""pfcmc.fem.elasticity against scikit-fem's own quadrature assembly, rigid-body modes and a patch test."""
 import numpy as np
 import pytest
 import scipy.sparse as sp
 from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, MeshTri, asm
 from skfem.helpers import ddot, sym_grad, trace
 
-from pfcmc.elasticity import assemble_stiffness, reference_gradient_integrals, vector_dofs
+from pfcmc.fem.elasticity import assemble_stiffness, reference_gradient_integrals, vector_dofs
 
 
 def _mesh(kind):
@@ -124,7 +124,7 @@ def test_reduced_map_equals_ptkp():
 
 @pytest.mark.parametrize("order", [1, 2])
 def test_element_mean_gradients_match_skfem_interpolation(order):
-    from pfcmc.elasticity import element_mean_gradients
+    from pfcmc.fem.elasticity import element_mean_gradients
 
     m = _mesh("distorted")
     e = ElementVector(ElementTriP1() if order == 1 else ElementTriP2())
@@ -140,7 +140,7 @@ def test_element_mean_gradients_match_skfem_interpolation(order):
 
 
 def test_element_mean_gradients_exact_for_linear_field():
-    from pfcmc.elasticity import element_mean_gradients
+    from pfcmc.fem.elasticity import element_mean_gradients
 
     m = _mesh("distorted")
     xy = np.vstack([m.p.T, m.p[:, m.facets].mean(axis=1).T])
@@ -154,7 +154,7 @@ def test_element_mean_gradients_exact_for_linear_field():
 
 def test_system_basis_numbering_matches_the_assembly():
     """System.basis (for notebooks) uses the same DOF numbering as P: skfem's own stiffness equals P^T K P."""
-    from pfcmc.fem import FemParams, assemble
+    from pfcmc.fem.modulus import FemParams, assemble
     from tests.test_sweep import _two_phase_mesh
 
     mesh = _two_phase_mesh()
@@ -231,7 +231,7 @@ def test_p3_matches_skfem_after_condensation(kind):
 
 
 def test_p3_reference_integrals_and_mean_gradients():
-    from pfcmc.elasticity import element_mean_gradients
+    from pfcmc.fem.elasticity import element_mean_gradients
 
     S = reference_gradient_integrals(3)
     assert S.shape == (2, 2, 10, 10)
@@ -261,7 +261,7 @@ def test_p3_reference_integrals_and_mean_gradients():
 @pytest.mark.parametrize("order", [1, 2, 3])
 def test_element_matrices_equal_the_gradient_integral_route(order):
     """The (ne, 16) @ (16, m^2) product route equals lam D_ab + mu (delta_ab lap + D_ba) built from D."""
-    from pfcmc.elasticity import condense_bubble, element_gradient_integrals, element_matrices, element_stiffness
+    from pfcmc.fem.elasticity import condense_bubble, element_gradient_integrals, element_matrices, element_stiffness
 
     m = _mesh("distorted")
     p, t = m.p.T, m.t.T
@@ -281,7 +281,7 @@ def test_element_node_blocks_are_the_element_matrices_pair_blocks(order):
     """``element_node_block_array`` (only the upper node-pair entries formed, P3 condensed on them alone)
     equals the pair blocks cut from the whole element matrices of the gradient-integral route (an
     independent code path), a node's own block with its upper entry in both off-diagonal places."""
-    from pfcmc.elasticity import condense_bubble, element_gradient_integrals, element_node_block_array, element_stiffness
+    from pfcmc.fem.elasticity import condense_bubble, element_gradient_integrals, element_node_block_array, element_stiffness
 
     m = _mesh("distorted")
     p, t = m.p.T, m.t.T
@@ -330,7 +330,7 @@ def test_assembled_csr_holds_no_buffer_beyond_its_entries(upper):
     buffers SciPy sums the duplicates in (which would stay allocated)."""
     m = MeshTri.init_tensor(np.linspace(0, 1, 6), np.linspace(0, 1, 5))
     p, t = m.p.T.copy(), m.t.T.copy()
-    from pfcmc.fem import _edges
+    from pfcmc.fem.modulus import _edges
 
     edges, eid = _edges(t)
     d = vector_dofs(len(p), t, eid.T, 3, edges.T)

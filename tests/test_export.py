@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from pfcmc.errors import ConfigError
-from pfcmc.export import write_abaqus, write_meshio
-from pfcmc.materials import paper_aggregate, paper_mortar
-from pfcmc.mesh import PHASE_AGGREGATE, MeshParams, mesh
-from pfcmc.packing import DepositionDiagnostics, Packing
+from pfcmc.meshing.export import write_abaqus, write_meshio
+from pfcmc.fem.materials import paper_aggregate, paper_mortar
+from pfcmc.meshing.mesher import PHASE_AGGREGATE, MeshParams, mesh
+from pfcmc.deposition.packing import DepositionDiagnostics, Packing
 
 DIAG = DepositionDiagnostics(steps=0, simulated_time=0.0, dt=0.0, max_overlap=0.0, residual_speed=0.0, settled=True)
 

@@ -9,9 +9,9 @@ import pytest
 import skfem
 
 from pfcmc.errors import ConfigError, SolverError
-from pfcmc.fem import FemParams, edge_components, peak_von_mises, solve
-from pfcmc.materials import Elastic, Prony, paper_mortar
-from pfcmc.mesh import Mesh
+from pfcmc.fem.modulus import FemParams, edge_components, peak_von_mises, solve
+from pfcmc.fem.materials import Elastic, Prony, paper_mortar
+from pfcmc.meshing.mesher import Mesh
 
 STONE = Elastic(10_000.0, 0.25)
 MORTAR = paper_mortar()
@@ -326,7 +326,7 @@ def test_p3_converges_faster_than_p2_on_a_two_phase_block():
 @pytest.mark.parametrize("kw", [dict(), dict(support="rollers", top="platen")])
 def test_expand_is_the_reduction_matrix(kw):
     """``System.expand(u)`` equals ``P @ u`` (constrained DOFs zero, the platen's tied DOFs equal)."""
-    from pfcmc.fem import assemble
+    from pfcmc.fem.modulus import assemble
 
     s = assemble(checkerboard(0, nx=6, ny=9, cx=2, cy=3), FemParams(order=2, **kw))
     u = np.random.default_rng(0).standard_normal(s.ndof) * (1 + 0.5j)

@@ -4,9 +4,9 @@ import pytest
 
 from pfcmc.bench.fidelity import richardson
 from pfcmc.errors import ConfigError
-from pfcmc.fem import FemParams, solve
-from pfcmc.mesh import MeshParams
-from pfcmc.presets import PRESETS, preset
+from pfcmc.fem.modulus import FemParams, solve
+from pfcmc.meshing.mesher import MeshParams
+from pfcmc.fem.presets import PRESETS, preset
 from test_fem import checkerboard
 
 

@@ -3,7 +3,7 @@
 With a margin, the film cut where the margin ends meets a stone edge between
 its vertices; snap rounding bends the stone edge through that grid point
 (up to snap / sqrt 2 off the stone's outline). The pieces of such an edge
-must still be measured against the other stones (pfcmc.meshgeom._owner_off_outline),
+must still be measured against the other stones (pfcmc.meshing.graph._owner_off_outline),
 not inherit the smallest gap of their whole parent segment.
 """
 from __future__ import annotations
@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 import shapely
 
-from pfcmc import meshgeom
-from pfcmc.mesh import PHASE_MORTAR, bridge_classes, mesh, split_for_sizes
-from pfcmc.meshgeom import build_geometry, connected_faces, face_segments, subgraph
-from pfcmc.presets import preset
+from pfcmc.meshing import graph as meshgeom
+from pfcmc.meshing.mesher import PHASE_MORTAR, bridge_classes, mesh, split_for_sizes
+from pfcmc.meshing.graph import build_geometry, connected_faces, face_segments, subgraph
+from pfcmc.fem.presets import preset
 from test_mesh_geometry_identity import deposit_pile
 
 STANDARD = dataclasses.replace(preset("standard")[0], min_angle=0.0)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from pfcmc import ConfigError, PfcmcError, geometry as geo
-from pfcmc.aggregates import AggregateSet
+from pfcmc.aggregates.aggregate_set import AggregateSet
 from pfcmc.cli import main
 
 

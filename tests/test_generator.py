@@ -6,11 +6,11 @@ import pytest
 import shapely
 
 from pfcmc import geometry as geo
-from pfcmc.aggregates import AggregateSet
+from pfcmc.aggregates.aggregate_set import AggregateSet
 from pfcmc.errors import ConfigError
-from pfcmc.generator import GeneratorParams, generate
-from pfcmc.gradation import Gradation
-from pfcmc.shapes import ShapeParams
+from pfcmc.aggregates.generator import GeneratorParams, generate
+from pfcmc.aggregates.gradation import Gradation
+from pfcmc.aggregates.shapes import ShapeParams
 
 
 def brute_min_width(v, k=3600):
@@ -76,7 +76,7 @@ def test_placed_set_is_inside_box_and_disjoint():
 
 
 def test_indices_stored_match_shape_functions():
-    from pfcmc.shapes import angularity_index, form_index
+    from pfcmc.aggregates.shapes import angularity_index, form_index
 
     a = generate(GeneratorParams(n_particles=50, place=False), 2)
     np.testing.assert_allclose(a.AI, angularity_index(list(a.vertices)))

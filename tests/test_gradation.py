@@ -6,7 +6,7 @@ import pytest
 from scipy import stats
 
 from pfcmc.errors import ConfigError
-from pfcmc.gradation import Gradation, achieved_shares
+from pfcmc.aggregates.gradation import Gradation, achieved_shares
 
 
 def test_fdot_coarse_shares_from_table_by_hand():

@@ -1,8 +1,8 @@
-"""Sparse direct backends (pfcmc.linsolve) against SciPy's SuperLU and each other.
+"""Sparse direct backends (pfcmc.fem.linalg.solvers) against SciPy's SuperLU and each other.
 
 The reference is an independent dense solve (numpy.linalg.solve) of a small
 complex symmetric FE system (stones + viscoelastic mortar, assembled by
-pfcmc.fem) and SuperLU, the long-standing default; singular systems are an FE
+pfcmc.fem.modulus) and SuperLU, the long-standing default; singular systems are an FE
 stiffness without any support (three rigid-body modes) and a matrix with an
 empty row.
 """
@@ -11,11 +11,11 @@ import pytest
 import scipy.sparse as sp
 import skfem
 
-from pfcmc import linsolve
+from pfcmc.fem.linalg import solvers as linsolve
 from pfcmc.errors import ConfigError, SolverError
-from pfcmc.fem import FemParams, _check_solution, assemble, solve
-from pfcmc.materials import paper_mortar
-from pfcmc.mesh import Mesh
+from pfcmc.fem.modulus import FemParams, _check_solution, assemble, solve
+from pfcmc.fem.materials import paper_mortar
+from pfcmc.meshing.mesher import Mesh
 
 BACKENDS = linsolve.available()
 needs_pardiso = pytest.mark.skipif("pardiso" not in BACKENDS, reason="MKL (pip package 'mkl') not installed")
@@ -101,7 +101,7 @@ def test_unsupported_fe_stiffness_raises(fe_system, backend):
     mesh = checker_mesh()
     from skfem import MeshTri
 
-    from pfcmc.elasticity import assemble_stiffness, vector_dofs
+    from pfcmc.fem.elasticity import assemble_stiffness, vector_dofs
     m = MeshTri(mesh.points.T.copy(), mesh.triangles.T.copy())
     t = m.t.T
     dofs = vector_dofs(len(mesh.points), t, m.t2f, 2)
@@ -320,11 +320,11 @@ def test_block_upper_sum_refuses_a_node_without_its_diagonal_block():
 
 @pytest.mark.parametrize("order", [1, 2, 3])
 def test_node_blocks_are_what_a_fixed_bottom_system_stores_and_round_trip(order):
-    """Fixed bottom: System keeps Ka and Km as NodeBlocks (assembled by node pairs, pfcmc.nodepairs);
-    their scalar CSR is the scalar assembly's upper triangle (the COO route of pfcmc.elasticity, an
+    """Fixed bottom: System keeps Ka and Km as NodeBlocks (assembled by node pairs, pfcmc.fem.linalg.block_assembly);
+    their scalar CSR is the scalar assembly's upper triangle (the COO route of pfcmc.fem.elasticity, an
     independent code): the same pattern, the values to summation-order rounding; the diagonal too; and
     the block sum equals the CSR route bit for bit. Rollers + platen (unpaired): plain CSR."""
-    from pfcmc.elasticity import assemble_stiffness
+    from pfcmc.fem.elasticity import assemble_stiffness
 
     m = checker_mesh()
     s = assemble(m, FemParams(order=order))

@@ -4,7 +4,7 @@ import pytest
 from scipy import integrate
 
 from pfcmc.errors import ConfigError
-from pfcmc.materials import Elastic, Prony, bulk_over_shear, lame_over_shear, paper_aggregate, paper_mortar
+from pfcmc.fem.materials import Elastic, Prony, bulk_over_shear, lame_over_shear, paper_aggregate, paper_mortar
 
 
 def test_paper_constants_in_mpa():

@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 import shapely
 
-from pfcmc import coating
+from pfcmc.microstructure import coating
 from pfcmc.errors import ConfigError, MeshError
-from pfcmc.mesh import PHASE_AGGREGATE, PHASE_MORTAR, MeshParams, connected_elements, element_edges, mesh
-from pfcmc.packing import DepositionDiagnostics, Packing
+from pfcmc.meshing.mesher import PHASE_AGGREGATE, PHASE_MORTAR, MeshParams, connected_elements, element_edges, mesh
+from pfcmc.deposition.packing import DepositionDiagnostics, Packing
 
 T = 0.06
 DIAG = DepositionDiagnostics(steps=0, simulated_time=0.0, dt=0.0, max_overlap=0.0, residual_speed=0.0, settled=True)

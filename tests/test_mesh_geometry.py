@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 import shapely
 
-from pfcmc.fem import FemParams, solve
-from pfcmc.mesh import PHASE_AGGREGATE, PHASE_MORTAR, MeshParams, mesh
-from pfcmc.meshgeom import bridge_pairs, build_geometry, face_segments, split_segments
-from pfcmc.presets import PRESETS
+from pfcmc.fem.modulus import FemParams, solve
+from pfcmc.meshing.mesher import PHASE_AGGREGATE, PHASE_MORTAR, MeshParams, mesh
+from pfcmc.meshing.graph import bridge_pairs, build_geometry, face_segments, split_segments
+from pfcmc.fem.presets import PRESETS
 from test_mesh import T, packing
 
 

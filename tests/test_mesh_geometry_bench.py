@@ -12,7 +12,7 @@ import shapely
 from pfcmc.bench import meshgeom as bench
 from pfcmc.bench.mesh import voronoi_packing
 from pfcmc.errors import ConfigError
-from pfcmc.mesh import MeshParams
+from pfcmc.meshing.mesher import MeshParams
 
 V0 = str(Path(__file__).parent / "test_mesh_geometry_v0.py")
 SMALL = {"sources": ["voronoi"], "stones": 25, "voronoi_window": [0.0, 0.0, 15.0, 22.0], "seeds": [0, 1]}

@@ -1,8 +1,8 @@
 """The mesh geometry matches the frozen previous implementation up to snap rounding.
 
-tests/test_mesh_geometry_v0.py is a verbatim copy of pfcmc/meshgeom.py at 4872a7d, kept as the
+tests/test_mesh_geometry_v0.py is a verbatim copy of pfcmc/meshing/graph.py at 4872a7d, kept as the
 reference implementation. The current module does the morphological closing one bridge zone at a
-time (pfcmc.meshgeom._closing_added): in exact arithmetic the same region, in floating point GEOS
+time (pfcmc.meshing.graph._closing_added): in exact arithmetic the same region, in floating point GEOS
 orders its overlays differently, so snap rounding may put a few vertices on a neighbouring grid node
 and polygonize may start loops elsewhere or order faces differently. Bit identity is therefore no
 longer the test; the comparison (pfcmc.bench.meshgeom.graph_diff / tolerance_failures) is:
@@ -35,12 +35,12 @@ import pytest
 import shapely
 
 import test_mesh_geometry_v0 as v0
-from pfcmc import coating
-from pfcmc import meshgeom as v1
+from pfcmc.microstructure import coating
+from pfcmc.meshing import graph as v1
 from pfcmc.bench import meshgeom as cmp
 from pfcmc.errors import GeometryError, MeshError
-from pfcmc.mesh import MeshParams
-from pfcmc.packing import DepositionDiagnostics, Packing
+from pfcmc.meshing.mesher import MeshParams
+from pfcmc.deposition.packing import DepositionDiagnostics, Packing
 from test_mesh import grid, packing, square
 
 DATA = Path(__file__).parent / "data"
@@ -95,7 +95,7 @@ def _geometry(mod, p, mp):
 
 
 def _run(mod, p, mp):
-    """Everything the mesh stage takes from the geometry module, as pfcmc.mesh.mesh calls it."""
+    """Everything the mesh stage takes from the geometry module, as pfcmc.meshing.mesher.mesh calls it."""
     try:
         g = _geometry(mod, p, mp)
     except (GeometryError, MeshError) as e:

@@ -1,4 +1,4 @@
-# FROZEN copy of pfcmc/meshgeom.py as of commit 4872a7d (before the CPU rewrite); no tests here.
+# FROZEN copy of pfcmc/meshing/graph.py as of commit 4872a7d (before the CPU rewrite); no tests here.
 # tests/test_mesh_geometry_identity.py runs it next to the current module and asserts
 # bit-identical outputs (points, segments, loops, phases, gaps, on_stone flags, info, split
 # segments). Do not edit it; delete it with the identity test once the rewrite is the accepted
@@ -20,7 +20,7 @@ Pipeline (:func:`build_geometry`):
    ``snap`` mm (merges vertices closer than that: drops tiny edges);
 2. overlaps between stones (rigid-body penetration) are given to the
    lower-index stone;
-3. coated region = union of films (``pfcmc.coating.coated_union``), closed
+3. coated region = union of films (``pfcmc.microstructure.coating.coated_union``), closed
    morphologically with radius ``closing`` (fills the cusps and slivers of
    air where two films barely touch), clipped to the window, its vertices
    within ``edge_snap`` of a window edge moved onto it;
@@ -45,7 +45,7 @@ import shapely
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from pfcmc import coating
+from pfcmc.microstructure import coating
 from pfcmc.errors import GeometryError, MeshError
 
 log = logging.getLogger(__name__)
@@ -525,7 +525,7 @@ def split_segments(graph: PlanarGraph, max_length) -> PlanarGraph:
         m_i, b_i = btree.query(shapely.points(mid[on_stone]), predicate="dwithin", distance=1e-9 + 1e-6)
         idx = np.flatnonzero(on_stone)
         owner[idx[m_i]] = graph.stone_ids[b_i]
-        # not frozen: pfcmc.meshgeom._owner_off_outline (pieces of stone edges bent by snap rounding
+        # not frozen: pfcmc.meshing.graph._owner_off_outline (pieces of stone edges bent by snap rounding
         # get their own gap, not their parent's: a deliberate change, tests/test_film_margin.py)
         lost = np.flatnonzero(on_stone & (owner < 0))
         if len(lost):

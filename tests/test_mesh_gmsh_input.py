@@ -1,6 +1,6 @@
 """The 1D mesh handed to gmsh from a file gives gmsh's own mesh, node for node and triangle for triangle.
 
-pfcmc.mesh.mesh_graph computes the nodes of every transfinite curve itself (pfcmc.mesh._transfinite_nodes,
+pfcmc.meshing.mesher.mesh_graph computes the nodes of every transfinite curve itself (pfcmc.meshing.mesher._transfinite_nodes,
 gmsh's arithmetic) and gmsh reads them from one MSH file (curve_mesh="import"), instead of letting gmsh
 mesh each transfinite curve (curve_mesh="gmsh"). The reference here is always gmsh itself:
 
@@ -22,9 +22,9 @@ import pytest
 from pfcmc.errors import ConfigError
 import gmsh as _gmsh
 
-from pfcmc.mesh import (MeshParams, _speed_by_reciprocal, _transfinite_nodes, gmsh_session, import_verified,
+from pfcmc.meshing.mesher import (MeshParams, _speed_by_reciprocal, _transfinite_nodes, gmsh_session, import_verified,
                         mesh_graph, split_for_sizes)
-from pfcmc.meshgeom import build_geometry, connected_faces, face_segments, subgraph
+from pfcmc.meshing.graph import build_geometry, connected_faces, face_segments, subgraph
 from test_mesh import FAST, grid
 from test_mesh_geometry_identity import deposit_pile
 
@@ -114,7 +114,7 @@ def test_grid_identical_and_mesh_unchanged():
 
 @pytest.mark.slow
 def test_full_window_standard_identical_to_gmsh_1d():
-    from pfcmc.presets import preset
+    from pfcmc.fem.presets import preset
 
     params = dataclasses.replace(preset("standard")[0], min_angle=0.0)
     assert_same_mesh(_graph(deposit_pile(0), params), params)

@@ -20,7 +20,7 @@ import pytest
 import shapely
 
 from pfcmc.errors import ConfigError, MeshError
-from pfcmc.mesh import PHASE_AGGREGATE, MeshParams, mesh
+from pfcmc.meshing.mesher import PHASE_AGGREGATE, MeshParams, mesh
 from test_mesh import FAST, T, packing
 
 W, H = 6.0, 6.05

@@ -13,9 +13,9 @@ import pytest
 import shapely
 
 from pfcmc.errors import ConfigError
-from pfcmc.mesh import (MeshParams, bridge_classes, element_edges, face_segments, mesh, neck_points,
+from pfcmc.meshing.mesher import (MeshParams, bridge_classes, element_edges, face_segments, mesh, neck_points,
                         split_for_sizes)
-from pfcmc.meshgeom import build_geometry, connected_faces, subgraph
+from pfcmc.meshing.graph import build_geometry, connected_faces, subgraph
 from test_mesh import FAST, T, packing
 
 

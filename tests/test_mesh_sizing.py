@@ -14,9 +14,9 @@ import pytest
 import shapely
 
 from pfcmc.errors import ConfigError
-from pfcmc.mesh import (PHASE_AGGREGATE, PHASE_MORTAR, MeshParams, bridge_classes, element_edges, face_segments,
+from pfcmc.meshing.mesher import (PHASE_AGGREGATE, PHASE_MORTAR, MeshParams, bridge_classes, element_edges, face_segments,
                         mesh, split_for_sizes)
-from pfcmc.meshgeom import build_geometry, connected_faces, subgraph
+from pfcmc.meshing.graph import build_geometry, connected_faces, subgraph
 from test_mesh import FAST, T, packing
 
 # the sizing proposed for a leaner `standard` (results/bench_fidelity.md):
@@ -172,7 +172,7 @@ def test_delaunay_without_smoothing_is_conforming_same_areas(vtf):
 
 @pytest.fixture(scope="module")
 def lean_vs_fine(vtf):
-    from pfcmc.fem import FemParams, solve
+    from pfcmc.fem.modulus import FemParams, solve
 
     fine = MeshParams(h_bridge=0.02, h_mortar=0.125, h_stone=2.0, grading=0.5)
     out = {}

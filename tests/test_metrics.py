@@ -11,7 +11,7 @@ import shapely.affinity
 
 from pfcmc.bench.metrics import voronoi_stones
 from pfcmc.errors import ConfigError, GeometryError
-from pfcmc.metrics import (
+from pfcmc.microstructure.metrics import (
     SCALARS,
     MetricsParams,
     axial_mean,
@@ -20,7 +20,7 @@ from pfcmc.metrics import (
     measure_polygons,
     mechanical_floating,
 )
-from pfcmc.packing import DepositionDiagnostics, Packing
+from pfcmc.deposition.packing import DepositionDiagnostics, Packing
 
 T = 0.06  # film, mm
 

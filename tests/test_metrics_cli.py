@@ -9,7 +9,7 @@ import shapely
 
 from pfcmc import geometry as geo
 from pfcmc.cli import main
-from pfcmc.metrics import MetricsParams, measure_polygons
+from pfcmc.microstructure.metrics import MetricsParams, measure_polygons
 
 
 def grid(k=4, side=5.0, gap=0.1):
@@ -31,7 +31,7 @@ def test_measure_cli_reads_a_packing_file_and_prints_json(tmp_path, capsys):
 
 
 def test_measure_cli_reads_a_saved_packing(tmp_path, capsys):
-    from pfcmc.packing import DepositionDiagnostics, Packing
+    from pfcmc.deposition.packing import DepositionDiagnostics, Packing
 
     polys, win = grid(3)
     pk = Packing(polygons=tuple(np.asarray(g.exterior.coords)[:-1] for g in polys), particle_ids=np.arange(9),
@@ -80,7 +80,7 @@ def test_network_picture_draws_every_contact(tmp_path):
 
 
 def test_measure_cli_film_from_binder(capsys):
-    from pfcmc.coating import film_thickness_from_binder
+    from pfcmc.microstructure.coating import film_thickness_from_binder
 
     assert main(["measure", "--demo", "40", "--binder", "6.5"]) == 0
     out = capsys.readouterr().out
@@ -93,7 +93,7 @@ def test_tolerance_sensitivity_plot_shows_the_table():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from pfcmc.metrics import contact_tolerance_sensitivity
+    from pfcmc.microstructure.metrics import contact_tolerance_sensitivity
     from pfcmc.plots.metrics import plot_tolerance_sensitivity
 
     polys, win = grid(4, 5.0, 0.13)  # gap 0.13 > 2t: contacts only from tol 0.01 on

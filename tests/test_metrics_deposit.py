@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import shapely
 
-from pfcmc.metrics import MetricsParams, contact_tolerance_sensitivity, measure
+from pfcmc.microstructure.metrics import MetricsParams, contact_tolerance_sensitivity, measure
 
 pytestmark = pytest.mark.slow
 
@@ -14,8 +14,8 @@ pytestmark = pytest.mark.slow
 def packing():
     from dataclasses import replace
 
-    from pfcmc.deposit import DepositParams, make_packing
-    from pfcmc.generator import GeneratorParams
+    from pfcmc.deposition.engine import DepositParams, make_packing
+    from pfcmc.aggregates.generator import GeneratorParams
 
     gen = GeneratorParams()
     gen = replace(gen, box=(50.0, gen.box[1]))
@@ -55,10 +55,10 @@ def test_mechanical_floating_contains_the_topological_one(packing):
     """FEM layer on the same window: a stone with fewer than two contacts or
     outside the load-path clusters is bridged to nothing that carries load, so
     it carries (almost) no stress; stones the mesh dropped carry none."""
-    from pfcmc.fem import solve
-    from pfcmc.mesh import mesh
-    from pfcmc.metrics import mechanical_floating
-    from pfcmc.presets import preset
+    from pfcmc.fem.modulus import solve
+    from pfcmc.meshing.mesher import mesh
+    from pfcmc.microstructure.metrics import mechanical_floating
+    from pfcmc.fem.presets import preset
 
     mp, fp = preset("draft")  # with the preset's own quality gate (MeshParams.min_angle)
     me = mesh(packing, mp)

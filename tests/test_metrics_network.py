@@ -1,4 +1,4 @@
-"""Graph-level CN / FA (pfcmc.network), reusable for 3D packings."""
+"""Graph-level CN / FA (pfcmc.microstructure.network), reusable for 3D packings."""
 from __future__ import annotations
 
 import itertools
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pfcmc.errors import ConfigError
-from pfcmc.metrics import network_metrics
+from pfcmc.microstructure.metrics import network_metrics
 
 
 def naive_floating(n, pairs, bottom, top, count_boundary=True):

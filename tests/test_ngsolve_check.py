@@ -1,8 +1,8 @@
-"""Independent FE code: NGSolve on the same mesh gives the same |E*| as pfcmc.fem.
+"""Independent FE code: NGSolve on the same mesh gives the same |E*| as pfcmc.fem.modulus.
 
 NGSolve's own P1/P2/P3 spaces, assembly, Dirichlet handling and sparse Cholesky
 (pfcmc.bench.solver.ngsolve_modulus) share nothing with scikit-fem and
-pfcmc.linsolve but the mesh, the materials and the definition of |E*|; on
+pfcmc.fem.linalg.solvers but the mesh, the materials and the definition of |E*|; on
 straight-sided triangles both integrate the stiffness exactly, so the two
 must agree to round-off (asserted: 1e-6).
 """
@@ -12,7 +12,7 @@ import pytest
 pytest.importorskip("ngsolve")
 
 from pfcmc.bench.solver import ngsolve_modulus  # noqa: E402
-from pfcmc.fem import FemParams, solve  # noqa: E402
+from pfcmc.fem.modulus import FemParams, solve  # noqa: E402
 from test_linsolve import checker_mesh  # noqa: E402
 
 
@@ -34,7 +34,7 @@ def test_ngsolve_check_sees_a_different_material():
     """The comparison can fail: a mortar twice as stiff in NGSolve only moves |E*| far beyond 1e-6."""
     import dataclasses
 
-    from pfcmc.materials import paper_mortar
+    from pfcmc.fem.materials import paper_mortar
 
     mesh = checker_mesh(nx=8, ny=12, seed=3)
     fp = FemParams(order=2)

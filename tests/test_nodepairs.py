@@ -1,14 +1,14 @@
-"""Node-block assembly (pfcmc.nodepairs) and its compiled kernels (pfcmc.blocks) against direct
+"""Node-block assembly (pfcmc.fem.linalg.block_assembly) and its compiled kernels (pfcmc.fem.linalg.node_blocks) against direct
 enumeration of each element's node pairs and SciPy's own sparse sums."""
 import numpy as np
 import pytest
 import scipy.sparse as sp
 import skfem
 
-from pfcmc import blocks, linsolve, nodepairs
-from pfcmc.elasticity import assemble_stiffness
-from pfcmc.fem import FemParams, _edges, assemble
-from pfcmc.mesh import Mesh
+from pfcmc.fem.linalg import node_blocks as blocks, solvers as linsolve, block_assembly as nodepairs
+from pfcmc.fem.elasticity import assemble_stiffness
+from pfcmc.fem.modulus import FemParams, _edges, assemble
+from pfcmc.meshing.mesher import Mesh
 
 
 def _mesh(nx=5, ny=4, seed=0):

@@ -1,4 +1,4 @@
-"""The mesh's nested-dissection elimination order (pfcmc.ordering): a permutation, deterministic, what PARDISO
+"""The mesh's nested-dissection elimination order (pfcmc.fem.linalg.ordering): a permutation, deterministic, what PARDISO
 is given, solution-neutral, and a fill no worse than PARDISO's own minimum degree; a broken placement rule of the
 edge nodes is measurably worse."""
 import dataclasses
@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 import skfem
 
-from pfcmc import linsolve, ordering
+from pfcmc.fem.linalg import solvers as linsolve, ordering
 from pfcmc.errors import ConfigError
-from pfcmc.fem import FemParams, _node_map, assemble, solve
-from pfcmc.mesh import Mesh
+from pfcmc.fem.modulus import FemParams, _node_map, assemble, solve
+from pfcmc.meshing.mesher import Mesh
 
 pytestmark = pytest.mark.skipif(not ordering.available() or not linsolve._load_mkl(),
                                 reason="needs pymetis and MKL PARDISO")

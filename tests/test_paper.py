@@ -1,4 +1,4 @@
-"""The paper's calibration/validation tables (pfcmc.analysis.paper) on synthetic studies with known answers.
+"""The paper's calibration/validation tables (pfcmc.experiments.paper) on synthetic studies with known answers.
 
 The synthetic model (pfcmc.analysis.synthetic) is E_f(Phi, DH) = lab_f (1 + g)
 with g = c ((Phi - Phi*) / s_Phi)^2 + c ((DH - DH*) / s_DH)^2, plus metric
@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 import xarray as xr
 
-from pfcmc.analysis import paper
+from pfcmc.experiments import paper
 from pfcmc.analysis.lab import LabTable, paper_lab
 from pfcmc.analysis.synthetic import synthetic_study
 from pfcmc.cli import main
@@ -145,7 +145,7 @@ def test_partial_dataset_of_a_stopped_study(tmp_path):
 
 
 def test_mesh_areas_from_the_stage_cache(tmp_path):
-    from pfcmc.mesh import PHASE_MORTAR
+    from pfcmc.meshing.mesher import PHASE_MORTAR
     from pfcmc.study import run
     from pfcmc.study.cache import StageCache
     from pfcmc.study.runner import plan

@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 
 from pfcmc import geometry as geo
 from pfcmc.errors import ConfigError
-from pfcmc.placement import place
-from pfcmc.shapes import ShapeParams, sample_unit_shapes
+from pfcmc.aggregates.placement import place
+from pfcmc.aggregates.shapes import ShapeParams, sample_unit_shapes
 
 
 def _check_placed(verts, box, clearance):

@@ -30,7 +30,7 @@ def tiny(**over):
 
 @pytest.mark.slow
 def test_real_metrics_study_stores_geometry_that_remeasures_to_the_same_metrics(tmp_path):
-    from pfcmc.metrics import MetricsParams, measure_polygons
+    from pfcmc.microstructure.metrics import MetricsParams, measure_polygons
     import shapely
 
     ds = run(tiny(), tmp_path / "t", jobs=1)
@@ -62,7 +62,7 @@ def test_real_metrics_study_stores_geometry_that_remeasures_to_the_same_metrics(
 
 @pytest.mark.slow
 def test_real_modulus_study_jobs1_equals_jobs2(tmp_path):
-    pytest.importorskip("pfcmc.presets")
+    pytest.importorskip("pfcmc.fem.presets")
     d = tiny(outputs={"metrics": True, "modulus": True},
              parameters={"method": "list", "sets": [{"deposition.friction": 0.4}]}, replicates=3)
     a = run(d, tmp_path / "a", jobs=1)
@@ -82,7 +82,7 @@ def test_real_modulus_study_jobs1_equals_jobs2(tmp_path):
 
 @pytest.mark.slow
 def test_quick_study_cli_writes_dataset_and_figure(tmp_path):
-    pytest.importorskip("pfcmc.presets")
+    pytest.importorskip("pfcmc.fem.presets")
     from pfcmc.cli import main
 
     out = tmp_path / "quick"

@@ -6,12 +6,12 @@ import importlib.util
 import numpy as np
 import pytest
 
-import pfcmc.metrics as metrics
+import pfcmc.microstructure.metrics as metrics
 from pfcmc.errors import ConfigError
-from pfcmc.gradation import Gradation
-from pfcmc.section2 import grading, sections
-from pfcmc.section2.experiment import DiskParams, Section2Params, measure_3d, measure_cuts
-from pfcmc.section2.spheres import SphereParams, SpherePacking, SphereDiagnostics, settle_spheres, sphere_slab_volume
+from pfcmc.aggregates.gradation import Gradation
+from pfcmc.experiments.section2 import grading, sections
+from pfcmc.experiments.section2.experiment import DiskParams, Section2Params, measure_3d, measure_cuts
+from pfcmc.experiments.section2.spheres import SphereParams, SpherePacking, SphereDiagnostics, settle_spheres, sphere_slab_volume
 
 
 #: the 3D stage needs MuJoCo (a declared dependency); skip, loudly, where it is missing
@@ -130,7 +130,7 @@ def test_sphere_stack_rests_at_analytic_heights():
 
 @pytest.fixture
 def network_calls(monkeypatch):
-    """Spy on pfcmc.metrics.network_metrics: the list of particle counts it was called with."""
+    """Spy on pfcmc.microstructure.metrics.network_metrics: the list of particle counts it was called with."""
     calls = []
     real = metrics.network_metrics
 
@@ -145,7 +145,7 @@ def network_calls(monkeypatch):
 @pytest.fixture(scope="module")
 def small_packing():
     p = SphereParams(n_spheres=40, box=(30.0, 30.0), cutoff=4.75, timestep=2e-4)
-    from pfcmc.section2.spheres import deposit_spheres
+    from pfcmc.experiments.section2.spheres import deposit_spheres
 
     return deposit_spheres(p, 7), p
 
@@ -168,7 +168,7 @@ def test_small_packing_no_overlap_inside_box(small_packing):
 @needs_mujoco
 def test_deposition_is_deterministic():
     p = SphereParams(n_spheres=12, box=(20.0, 20.0), cutoff=4.75, timestep=2e-4, max_time=0.6)
-    from pfcmc.section2.spheres import deposit_spheres
+    from pfcmc.experiments.section2.spheres import deposit_spheres
 
     a, b = deposit_spheres(p, 11), deposit_spheres(p, 11)
     assert np.array_equal(a.centres, b.centres) and np.array_equal(a.radii, b.radii)
@@ -211,7 +211,7 @@ def test_params_validation():
 
 
 def test_disk_part_uses_deposition_disk_mode_and_same_metrics(network_calls):
-    from pfcmc.section2.experiment import disk_packing, measure_disks
+    from pfcmc.experiments.section2.experiment import disk_packing, measure_disks
 
     calls = network_calls
     params = Section2Params(spheres=SphereParams(box=(30.0, 30.0), cutoff=4.75), offsets=(0.0,),
@@ -228,7 +228,7 @@ def test_disk_part_uses_deposition_disk_mode_and_same_metrics(network_calls):
 
 
 def test_grid_solid_fraction_matches_analytic_volume():
-    from pfcmc.section2.spheres import grid_solid_fraction
+    from pfcmc.experiments.section2.spheres import grid_solid_fraction
 
     c = np.array([[5.0, 5.0, 5.0], [12.0, 5.0, 5.0]])
     r = np.array([3.0, 2.0])

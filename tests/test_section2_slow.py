@@ -6,8 +6,8 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from pfcmc.section2.experiment import DiskParams, Section2Params, measure_3d, measure_cuts
-from pfcmc.section2.spheres import SphereParams, deposit_spheres
+from pfcmc.experiments.section2.experiment import DiskParams, Section2Params, measure_3d, measure_cuts
+from pfcmc.experiments.section2.spheres import SphereParams, deposit_spheres
 
 
 @pytest.fixture(scope="module")

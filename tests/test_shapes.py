@@ -7,7 +7,7 @@ import shapely
 
 from pfcmc import geometry as geo
 from pfcmc.errors import ConfigError
-from pfcmc.shapes import (
+from pfcmc.aggregates.shapes import (
     AI_POINTS,
     ShapeParams,
     angularity_index,

@@ -14,10 +14,10 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from pfcmc.aggregates import AggregateSet
+from pfcmc.aggregates.aggregate_set import AggregateSet
 from pfcmc.errors import DepositionError
-from pfcmc.mesh import Mesh
-from pfcmc.packing import DepositionDiagnostics, Packing
+from pfcmc.meshing.mesher import Mesh
+from pfcmc.deposition.packing import DepositionDiagnostics, Packing
 from pfcmc.study import stages as real
 
 

@@ -1,13 +1,13 @@
-"""Reduced-basis frequency sweep (pfcmc.sweep) against dense and direct solves."""
+"""Reduced-basis frequency sweep (pfcmc.fem.linalg.sweep) against dense and direct solves."""
 import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from pfcmc import linsolve
+from pfcmc.fem.linalg import solvers as linsolve
 from pfcmc.errors import ConfigError
-from pfcmc.fem import FemParams, solve
-from pfcmc.materials import paper_mortar
-from pfcmc.sweep import frequency_groups, sweep, sweep_group
+from pfcmc.fem.modulus import FemParams, solve
+from pfcmc.fem.materials import paper_mortar
+from pfcmc.fem.linalg.sweep import frequency_groups, sweep, sweep_group
 
 
 def _pencil(n=120, seed=0, mortar_frac=0.4):
@@ -159,7 +159,7 @@ def test_fem_params_sweep_validation(kw):
 
 def _two_phase_mesh():
     """A 10 x 12 mm block: stone disc-like polygon in mortar, structured triangles."""
-    from pfcmc.mesh import Mesh
+    from pfcmc.meshing.mesher import Mesh
 
     nx, ny = 20, 24
     x, y = np.meshgrid(np.linspace(0, 10, nx + 1), np.linspace(0, 12, ny + 1))
@@ -206,7 +206,7 @@ def test_fem_sweep_equals_direct(freqs):
 def test_fem_system_energy_criterion_equals_direct():
     """The fem system swept with the energy criterion: |E*| equal to the direct route's, and fewer
     vectors than the residual criterion at the same tolerance (the residual is dominated by stiff modes)."""
-    from pfcmc.fem import assemble
+    from pfcmc.fem.modulus import assemble
 
     m = _two_phase_mesh()
     freqs = [4.0, 10.0, 16.0]
@@ -245,7 +245,7 @@ def test_sweep_on_upper_triangles_equals_full(crit):
 def test_sweep_on_node_blocks_equals_the_csr_sweep(crit):
     """The fem system's NodeBlocks (fixed bottom) and their scalar CSR give the same sweep: solutions,
     residuals (from the products stored on each phase's rows) and basis size."""
-    from pfcmc.fem import assemble
+    from pfcmc.fem.modulus import assemble
 
     s = assemble(_two_phase_mesh(), FemParams(order=2))
     assert isinstance(s.Ka_stored, linsolve.NodeBlocks)

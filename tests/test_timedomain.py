@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 
 from pfcmc.errors import ConfigError
-from pfcmc.fem import FemParams, solve
-from pfcmc.materials import Prony, paper_mortar
-from pfcmc.timedomain import TimeDomainParams, solve_time_domain
+from pfcmc.fem.modulus import FemParams, solve
+from pfcmc.fem.materials import Prony, paper_mortar
+from pfcmc.fem.timedomain import TimeDomainParams, solve_time_domain
 from test_fem import checkerboard, grid, uniaxial_stress_modulus
 
 TD = TimeDomainParams(steps_per_cycle=100, cycles=4, fit_cycles=1)

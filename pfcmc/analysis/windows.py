@@ -124,7 +124,7 @@ def write_window_tables(ds: xr.Dataset, stem, title: str = "", notes: str = "", 
     """``<stem>.md`` and ``<stem>.csv`` (the full :func:`window_table`); returns both paths."""
     from pathlib import Path
 
-    from .paper import markdown_table, study_line
+    from ..experiments.paper import markdown_table, study_line
 
     stem = Path(stem)
     stem.parent.mkdir(parents=True, exist_ok=True)

@@ -9,7 +9,7 @@ hours apart. Run as a script so that ``PYTHONPATH`` picks the checkout::
 
 A checkout from ``git worktree add`` needs its compiled module built in place
 first (``.venv/bin/python setup.py build_ext --inplace`` in it) where it has
-``pfcmc/_blocks.pyx``.
+``pfcmc/fem/linalg/_node_blocks.pyx``.
 
 The mesh is the full 100 x 150 mm window of deposit seed 0 (friction 0.4),
 built by this checkout's pipeline and cached in ``results/bench_fem/cache``
@@ -56,8 +56,8 @@ def main(argv=None) -> None:
     from threadpoolctl import threadpool_limits
 
     import pfcmc
-    from pfcmc import fem
-    from pfcmc.presets import preset
+    from pfcmc.fem.modulus import modulus as fem
+    from pfcmc.fem.modulus.presets import preset
 
     mp, fp = preset(a.preset)
     fn = Path(a.cache) / f"ab_mesh_{a.preset}.pkl"
@@ -65,7 +65,7 @@ def main(argv=None) -> None:
         m = pickle.loads(fn.read_bytes())
     else:
         from pfcmc.bench.fem import packing_for
-        from pfcmc.mesh import mesh
+        from pfcmc.meshing.mesher import mesh
 
         fn.parent.mkdir(parents=True, exist_ok=True)
         m = mesh(packing_for(0, {"cache": a.cache}), mp)
@@ -100,7 +100,8 @@ def _instrument() -> dict:
     """
     import functools
 
-    from pfcmc import fem, linsolve, nodepairs, sweep
+    from pfcmc.fem.modulus import modulus as fem
+    from pfcmc.fem.modulus.linalg import solvers as linsolve, block_assembly as nodepairs, sweep
 
     steps: dict = {}
     targets = [(fem, "assemble", "assemble"), (linsolve, "block_upper_sum", "Ka+cKm"),
@@ -133,7 +134,7 @@ def _tolerances(m, fp) -> None:
 
     import numpy as np
 
-    from pfcmc import fem
+    from pfcmc.fem.modulus import modulus as fem
 
     freqs = [4.0, 10.0, 16.0]
 

@@ -1,18 +1,18 @@
-"""The deposition scene of :func:`pfcmc.deposit.deposit` rebuilt in a second 2D engine: Box2D.
+"""The deposition scene of :func:`pfcmc.deposition.engine.deposit` rebuilt in a second 2D engine: Box2D.
 
 Benchmark-only (issue 9: "deposition against a second 2D engine on the same
 scene"): the optional PyPI package ``box2d`` (pybox2d 2.3.10, Erin Catto's
 Box2D 2.3) is imported lazily; nothing in the pipeline depends on it.
 
 What is the same as the pymunk stage (same function of the same
-:class:`~pfcmc.deposit.DepositParams`): the set and its placement (lowest
-shell at DH), the convex pieces of each stone (:func:`pfcmc.decompose.convex_pieces`
+:class:`~pfcmc.deposition.engine.DepositParams`): the set and its placement (lowest
+shell at DH), the convex pieces of each stone (:func:`pfcmc.deposition.decompose.convex_pieces`
 or the hull), mass and moment of the true outline (set explicitly, so
 overlapping grown pieces do not count twice), pair friction Phi and
 restitution e (Box2D mixes friction as sqrt(f1 f2) and restitution as
 max(e1, e2), so every fixture gets Phi and e themselves), gravity, thick
-static floor and walls, the time step (:func:`pfcmc.deposit.time_step`), the
-velocity iterations (:func:`pfcmc.deposit.solver_iterations`), no sleeping,
+static floor and walls, the time step (:func:`pfcmc.deposition.engine.time_step`), the
+velocity iterations (:func:`pfcmc.deposition.engine.solver_iterations`), no sleeping,
 no damping, and the settling criterion (windowed mean speed, the same
 sampling and thresholds) and time cap.
 
@@ -52,9 +52,9 @@ import numpy as np
 import shapely
 
 from .. import geometry as geo
-from ..aggregates import AggregateSet
-from ..decompose import convex_pieces, min_convex_pieces
-from ..deposit import (
+from ..aggregates.aggregate_set import AggregateSet
+from ..deposition.decompose import convex_pieces, min_convex_pieces
+from ..deposition.engine import (
     DepositParams,
     PileTooShort,
     SettleWindow,
@@ -65,7 +65,7 @@ from ..deposit import (
     time_step,
 )
 from ..errors import ConfigError, DepositionError, GeometryError
-from ..packing import DepositionDiagnostics, Packing
+from ..deposition.packing import DepositionDiagnostics, Packing
 from ..units import GRAVITY_MM_S2, KG_PER_M3_IN_KG_PER_MM3
 
 log = logging.getLogger(__name__)
@@ -115,9 +115,9 @@ def effective_growth(film: float, slop: float, B) -> float:
 
 def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
                   position_iterations: int = POSITION_ITERATIONS) -> Packing:
-    """:func:`pfcmc.deposit.deposit` in Box2D: same scene, same stopping rule, same outputs.
+    """:func:`pfcmc.deposition.engine.deposit` in Box2D: same scene, same stopping rule, same outputs.
 
-    Raises :class:`~pfcmc.deposit.PileTooShort` (with ``diagnostics``) like
+    Raises :class:`~pfcmc.deposition.engine.PileTooShort` (with ``diagnostics``) like
     the pymunk stage. The engine's shell penetrations are not measured
     (pybox2d does not expose contact separations): NaN; ``collision_slop``
     is ``b2_linearSlop``; ``n_pieces`` counts Box2D fixtures.
@@ -179,7 +179,7 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
     log.info("box2d: %d stones (%d fixtures), dt %.3g s, %d/%d iterations, growth %.4g mm", n, n_fix, dt,
              iters, position_iterations, grow)
 
-    # the settling loop of pfcmc.deposit.deposit, step for step
+    # the settling loop of pfcmc.deposition.engine.deposit, step for step
     per = max(1, int(round(params.sample_every / dt)))
     n_window = max(1, int(math.ceil(params.settle_time / (per * dt))))
     max_steps = int(math.ceil(params.max_time / dt))

@@ -18,7 +18,7 @@ the CPU time of the convex decomposition of the set alone (included in
 ``cpu_s``). Rows with seed ``mean`` average each case over its seeds.
 
 ``engine`` (per case or for the whole file): ``pymunk`` (the stage,
-:func:`pfcmc.deposit.deposit`) or ``box2d`` (the same scene in Box2D,
+:func:`pfcmc.deposition.engine.deposit`) or ``box2d`` (the same scene in Box2D,
 :func:`pfcmc.bench.box2d_scene.deposit_box2d`; ``n_pieces`` then counts its
 fixtures and the shell penetrations are not measured).
 """
@@ -33,8 +33,8 @@ import pandas as pd
 import shapely
 
 from .. import geometry as geo
-from ..decompose import convex_pieces, min_convex_pieces
-from ..deposit import DepositParams, PileTooShort, deposit
+from ..deposition.decompose import convex_pieces, min_convex_pieces
+from ..deposition.engine import DepositParams, PileTooShort, deposit
 
 log = logging.getLogger(__name__)
 
@@ -55,8 +55,8 @@ def _engine(name: str):
 
 
 def run(config: dict) -> pd.DataFrame:
-    from ..generator import GeneratorParams, generate
-    from ..shapes import ShapeParams
+    from ..aggregates.generator import GeneratorParams, generate
+    from ..aggregates.shapes import ShapeParams
 
     base = dict(config.get("deposit", {}))
     if "window" in base:

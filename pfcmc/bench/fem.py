@@ -10,7 +10,7 @@ Config keys (studies/bench_fem.yaml):
     cases : list of {window, presets, solvers} (instead of window/presets/
             solvers; the time-domain row runs on the first case only)
     frequencies : list of Hz
-    presets : list of preset names (pfcmc.presets)
+    presets : list of preset names (pfcmc.fem.presets)
     solvers : list of "sweep" | "reuse" | "direct"
     timedomain : {preset, steps_per_cycle, cycles, fit_cycles} or null
     mesh : extra MeshParams keywords applied to every preset (e.g. min_angle)
@@ -61,13 +61,14 @@ def code_version() -> str:
 
     from ..study.identity import CACHE_VERSION
 
-    return f"cache{CACHE_VERSION}-pymunk{pymunk.version}"
+    # "stages": the pickles hold the stage types under their package paths (pfcmc.deposition.packing, ...)
+    return f"cache{CACHE_VERSION}-stages-pymunk{pymunk.version}"
 
 
 def packing_for(seed: int, cfg: dict):
     """Deposited packing of replicate ``seed`` (cached), its window cut to ``cfg['window']``."""
-    from ..deposit import DepositParams, make_packing
-    from ..generator import GeneratorParams
+    from ..deposition.engine import DepositParams, make_packing
+    from ..aggregates.generator import GeneratorParams
 
     dep_kw = dict(friction=float(cfg.get("friction", 0.4)), drop_height=float(cfg.get("drop_height", 0.0)))
     if cfg.get("film") is not None:  # the engine's contact radius (0: bare stones); else the stage default
@@ -92,7 +93,7 @@ def packing_for(seed: int, cfg: dict):
 
 def mesh_for(packing, mesh_params, cfg: dict, tag: str):
     """Mesh (cached by packing window, parameters and tag); returns (mesh, mesh_s)."""
-    from ..mesh import mesh
+    from ..meshing.mesher import mesh
 
     cache = Path(cfg.get("cache", "results/bench_fem/cache"))
     # the packing itself enters the key (its stones' coordinates), not only its window:
@@ -117,8 +118,8 @@ def _child_solve(mesh_bytes: bytes, fem_params, freqs, kind: str, td: dict | Non
         m = pickle.loads(mesh_bytes)
         t0 = time.perf_counter()
         if kind == "td":
-            from ..fem import solve
-            from ..timedomain import TimeDomainParams, solve_time_domain
+            from ..fem.modulus import solve
+            from ..fem.timedomain import TimeDomainParams, solve_time_domain
 
             t1 = time.perf_counter()
             ref = solve(m, [freqs[0]], fem_params)
@@ -129,7 +130,7 @@ def _child_solve(mesh_bytes: bytes, fem_params, freqs, kind: str, td: dict | Non
         elif kind == "idle":
             out = {"E_abs": [], "phase": [], "ndof": 0, "iters": []}
         else:
-            from ..fem import solve
+            from ..fem.modulus import solve
 
             walls = []
             for _ in range(max(1, repeat)):  # the same solve again: what a worker pays once warm
@@ -153,7 +154,7 @@ def isolated_solve(mesh, fem_params, freqs, kind: str = "fd", td: dict | None = 
 
 
 def run(config: dict) -> pd.DataFrame:
-    from ..presets import preset
+    from ..fem.presets import preset
 
     seeds = [int(s) for s in config.get("seeds", [0])]
     freqs = [float(f) for f in config.get("frequencies", [4.0, 10.0, 16.0])]

@@ -46,7 +46,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import ConfigError
-from ..fem import FemParams
+from ..fem.modulus import FemParams
 from .fem import isolated_solve, mesh_for, packing_for
 
 log = logging.getLogger(__name__)
@@ -71,8 +71,8 @@ def _signed_max(x: np.ndarray) -> float:
 
 
 def run(config: dict) -> pd.DataFrame:
-    from ..mesh import MeshParams
-    from ..presets import preset
+    from ..meshing.mesher import MeshParams
+    from ..fem.presets import preset
 
     seeds = [int(s) for s in config.get("seeds", [0])]
     freqs = [float(f) for f in config.get("frequencies", [4.0, 10.0, 16.0])]

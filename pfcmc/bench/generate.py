@@ -20,8 +20,8 @@ import pandas as pd
 
 def run(config: dict) -> pd.DataFrame:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    from ..generator import GeneratorParams, generate
-    from ..shapes import ShapeParams
+    from ..aggregates.generator import GeneratorParams, generate
+    from ..aggregates.shapes import ShapeParams
 
     seeds = list(config.get("seeds", range(10)))
     repeat = int(config.get("repeat", 3))

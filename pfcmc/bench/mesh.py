@@ -1,7 +1,7 @@
 """Benchmark of the mesh stage: wall time, size and quality per 100 x 150 mm sample.
 
 ``run(config)`` meshes ``samples`` microstructures with each mesh-parameter case
-of ``cases`` (dicts of :class:`pfcmc.mesh.MeshParams` fields) and returns one
+of ``cases`` (dicts of :class:`pfcmc.meshing.mesher.MeshParams` fields) and returns one
 row per (case, sample): geometry and gmsh times (wall s, and CPU s per part:
 geometry, gmsh setup + 1D, gmsh 2D, post-processing), elements, nodes,
 smallest angle (degree), phase areas (mm^2), dropped stones and peak memory
@@ -14,7 +14,7 @@ default "auto": ndof, solve_3f_s wall, solve_peak_MiB, E_10Hz_MPa) and
 them is a MeshParams field.
 
 Samples come from the deposition stage (``deposit`` in ``sources``:
-``pfcmc.deposit.make_packing`` with the default generator, friction
+``pfcmc.deposition.engine.make_packing`` with the default generator, friction
 ``friction``) and/or from :func:`voronoi_packing` (``voronoi``), a synthetic stone skeleton with the features that cost
 mesh time: a few hundred angular stones, gaps between neighbours spread across
 [0, 2 t] (bridges of every thickness), near-parallel faces and air voids.
@@ -30,7 +30,7 @@ import pandas as pd
 import shapely
 
 from ..errors import ConfigError
-from ..packing import DepositionDiagnostics, Packing
+from ..deposition.packing import DepositionDiagnostics, Packing
 
 log = logging.getLogger(__name__)
 
@@ -100,7 +100,7 @@ def _solve_columns(m, case: dict, config: dict, freqs) -> dict:
     """DOFs, solve wall s (all frequencies) and peak MiB of a case with ``solve: true`` (NaN otherwise)."""
     if not case.get("solve"):
         return {"ndof": np.nan, "solve_3f_s": np.nan, "solve_peak_MiB": np.nan, "E_10Hz_MPa": np.nan}
-    from ..fem import FemParams  # noqa: PLC0415
+    from ..fem.modulus import FemParams  # noqa: PLC0415
     from .fem import isolated_solve  # noqa: PLC0415
 
     fp = FemParams(order=int(case.get("order", 3)), backend=config.get("backend", "auto"))
@@ -110,7 +110,7 @@ def _solve_columns(m, case: dict, config: dict, freqs) -> dict:
 
 
 def run(config: dict) -> pd.DataFrame:
-    from ..mesh import MeshParams, mesh  # noqa: PLC0415
+    from ..meshing.mesher import MeshParams, mesh  # noqa: PLC0415
 
     cases = config.get("cases") or [{}]
     rows = []

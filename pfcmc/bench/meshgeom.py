@@ -1,10 +1,10 @@
 """Benchmark of the mesh stage's geometry (shapely planar graph): CPU per stage, before / after.
 
-``run(config)`` builds, for every sample and case, what :func:`pfcmc.mesh.mesh`
-takes from :mod:`pfcmc.meshgeom` before gmsh starts: ``build_geometry``, the face
+``run(config)`` builds, for every sample and case, what :func:`pfcmc.meshing.mesher.mesh`
+takes from :mod:`pfcmc.meshing.graph` before gmsh starts: ``build_geometry``, the face
 areas, ``face_segments`` + ``connected_faces`` + ``subgraph``, and
 ``split_segments`` of the kept faces at ``h_mortar`` (the first cut of
-``pfcmc.mesh.split_for_sizes``; the second, with ``h_free > h_mortar``, is not
+``pfcmc.meshing.mesher.split_for_sizes``; the second, with ``h_free > h_mortar``, is not
 timed). CPU seconds (``time.process_time``, one thread) per stage and in total.
 
 With ``reference: <path of a module>`` (e.g. the frozen previous
@@ -29,7 +29,7 @@ Config: ``sources`` (``deposit``: :func:`pfcmc.bench.fem.packing_for`, piles
 ``voronoi_window`` (xmin, ymin, xmax, ymax; default the 100 x 150 mm window)),
 ``windows`` (list of ``null`` = the full sawn window or ``[w, h]`` sub-windows
 at its lower-left corner, deposit only), ``cases`` (dicts of
-:class:`pfcmc.mesh.MeshParams` fields plus an optional ``label``). The machine
+:class:`pfcmc.meshing.mesher.MeshParams` fields plus an optional ``label``). The machine
 is shared: each row carries the 1-minute load average when it ran.
 """
 from __future__ import annotations
@@ -312,8 +312,8 @@ def _samples(cfg: dict):
 
 
 def run(config: dict) -> pd.DataFrame:
-    from .. import meshgeom  # noqa: PLC0415
-    from ..mesh import MeshParams  # noqa: PLC0415
+    from ..meshing import graph as meshgeom  # noqa: PLC0415
+    from ..meshing.mesher import MeshParams  # noqa: PLC0415
 
     ref = _load_module(config["reference"]) if config.get("reference") else None
     rows = []

@@ -6,9 +6,9 @@ points in the window (convex, angular polygons of about 6 vertices, a stand-in
 for crushed stone), each shrunk by a random inward offset so that neighbour
 gaps spread around the contact threshold 2 t; a ``shrink`` factor keeps part
 of the area void. Times are the best of ``repeats`` runs of
-:func:`pfcmc.metrics.measure_polygons` (wall clock, one process).
+:func:`pfcmc.microstructure.metrics.measure_polygons` (wall clock, one process).
 ``deposited_seeds`` adds real windows (default generator and deposition,
-minutes each) measured with :func:`pfcmc.metrics.measure`.
+minutes each) measured with :func:`pfcmc.microstructure.metrics.measure`.
 """
 from __future__ import annotations
 
@@ -63,10 +63,10 @@ def run(config: dict) -> pd.DataFrame:
     """
     import os
 
-    from ..coating import coated_union
-    from ..contacts import EDGE_BOTTOM, EDGE_TOP, find_contacts
-    from ..metrics import MetricsParams, measure_polygons
-    from ..network import network_metrics
+    from ..microstructure.coating import coated_union
+    from ..microstructure.contacts import EDGE_BOTTOM, EDGE_TOP, find_contacts
+    from ..microstructure.metrics import MetricsParams, measure_polygons
+    from ..microstructure.network import network_metrics
 
     sizes = config.get("n_aggregates", [500])
     voids = config.get("void", [0.0])
@@ -107,9 +107,9 @@ def _deposited_case(seed: int, params, repeats: int) -> dict:
     """A real window: default generator + deposition (minutes), then measured."""
     import os
 
-    from ..deposit import DepositParams, make_packing
-    from ..generator import GeneratorParams
-    from ..metrics import measure
+    from ..deposition.engine import DepositParams, make_packing
+    from ..aggregates.generator import GeneratorParams
+    from ..microstructure.metrics import measure
 
     pk = make_packing(GeneratorParams(), DepositParams(film=params.film), seed)
     times, cpu = [], []

@@ -4,7 +4,7 @@ Config keys (``studies/bench_scaling.yaml``):
 
 * ``windows``: list of ``[width, height]`` mm; each window is deposited in a
   box of its width (paper mixture: Table 1 gradation, cutoff ``cutoff``), the
-  set sized by the deposition stage's own rule (:func:`pfcmc.deposit.make_packing`)
+  set sized by the deposition stage's own rule (:func:`pfcmc.deposition.engine.make_packing`)
 * ``seeds``: replicate seeds
 * ``stages``: subset of generate, deposit, measure, mesh, solve (in that order)
 * ``preset`` (mesh + solve, default ``draft``), ``frequency`` (Hz, one)
@@ -93,7 +93,7 @@ def _stage(name: str, inp: str | None, out: str, args: dict, as_limit: int | Non
         resource.setrlimit(resource.RLIMIT_AS, (as_limit, as_limit))
     from threadpoolctl import threadpool_limits
 
-    import pfcmc.deposit, pfcmc.fem, pfcmc.generator, pfcmc.mesh, pfcmc.metrics  # noqa: F401,E401 (same as "idle")
+    import pfcmc.deposition.engine, pfcmc.fem.modulus, pfcmc.aggregates.generator, pfcmc.meshing.mesher, pfcmc.microstructure.metrics  # noqa: F401,E401 (same as "idle")
 
     with threadpool_limits(1):
         obj = pickle.loads(Path(inp).read_bytes()) if inp else None
@@ -102,12 +102,12 @@ def _stage(name: str, inp: str | None, out: str, args: dict, as_limit: int | Non
         if name == "idle":
             res = None
         elif name == "generate":
-            from ..generator import generate
+            from ..aggregates.generator import generate
 
             res = generate(args["gen"], args["seed"])
             info["n_particles"] = len(res)
         elif name == "deposit":
-            from ..deposit import PileTooShort, deposit
+            from ..deposition.engine import PileTooShort, deposit
 
             try:
                 res = deposit(obj, args["dep"])
@@ -118,17 +118,17 @@ def _stage(name: str, inp: str | None, out: str, args: dict, as_limit: int | Non
                 res = None
                 info.update(short=exc.needed / max(exc.surface, 1e-9))
         elif name == "measure":
-            from ..metrics import MetricsParams, measure
+            from ..microstructure.metrics import MetricsParams, measure
 
             res = measure(obj, MetricsParams(film=obj.film))
             info["n_in_window"] = int(len(np.unique(res.particle)))
         elif name == "mesh":
-            from ..mesh import mesh
+            from ..meshing.mesher import mesh
 
             res = mesh(obj, args["mesh"])
             info["n_elements"] = int(res.n_elements)
         elif name == "solve":
-            from ..fem import solve
+            from ..fem.modulus import solve
 
             r = solve(obj, [args["frequency"]], args["fem"])
             res = None
@@ -157,8 +157,8 @@ def isolated(name, inp, out, args, as_limit=None) -> dict:
 
 # ---------------------------------------------------------------- parent side
 def _params(cfg: dict, window):
-    from ..deposit import DepositParams
-    from ..generator import GeneratorParams
+    from ..deposition.engine import DepositParams
+    from ..aggregates.generator import GeneratorParams
 
     w, h = (float(x) for x in window)
     dep = DepositParams(friction=float(cfg.get("friction", 0.4)), drop_height=float(cfg.get("drop_height", 0.0)),
@@ -176,7 +176,7 @@ def _sized(gen, area):
 
 
 def run(config: dict) -> pd.DataFrame:
-    from ..presets import preset
+    from ..fem.presets import preset
 
     windows = config.get("windows")
     if not windows:

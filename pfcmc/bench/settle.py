@@ -3,7 +3,7 @@
 For each friction and seed, a full-window set is deposited to fixed simulated
 times (the settling rule switched off: ``settle_speed`` 1e-12 mm/s, so every
 run goes to its cap) and once with the stage's own rule; each pile's AV, CN,
-ACL and FA are measured (:func:`pfcmc.metrics.measure`, the coating film).
+ACL and FA are measured (:func:`pfcmc.microstructure.metrics.measure`, the coating film).
 ``dAV``, ``dCN``, ``dACL`` are the differences to the longest fixed time of
 the same seed: how far a pile stopped earlier is from one left to run. The
 rule's row says when it stopped, whether the pile met it, and what that
@@ -25,11 +25,11 @@ log = logging.getLogger(__name__)
 
 def _set_for(dep, seed: int):
     """One set for every run of a seed: 10 % more stone than the deposition stage's first sizing
-    (:func:`pfcmc.deposit.make_packing`), so that no run comes out short and draws another set; a taller
+    (:func:`pfcmc.deposition.engine.make_packing`), so that no run comes out short and draws another set; a taller
     generation box when the set would overfill it, as the stage does."""
     from dataclasses import replace
 
-    from ..generator import GeneratorParams, generate
+    from ..aggregates.generator import GeneratorParams, generate
 
     area = 1.1 * dep.box_width * (dep.floor_margin + dep.window[1] + dep.surface_margin + dep.height_allowance) \
         * dep.packing_estimate
@@ -41,8 +41,8 @@ def _set_for(dep, seed: int):
 
 
 def run(config: dict) -> pd.DataFrame:
-    from ..deposit import DepositParams, deposit
-    from ..metrics import MetricsParams, measure
+    from ..deposition.engine import DepositParams, deposit
+    from ..microstructure.metrics import MetricsParams, measure
 
     seeds = [int(s) for s in config.get("seeds", [0])]
     frictions = [float(f) for f in config.get("frictions", [0.0, 0.35])]

@@ -2,7 +2,7 @@
 
 Issue 9, "the solver against the physical limit of this machine": the same
 complex symmetric system ``K(w) = Ka + G*(w) Km`` of a deposited sample's
-mesh is solved by every backend of :mod:`pfcmc.linsolve` (SuperLU, MKL
+mesh is solved by every backend of :mod:`pfcmc.fem.linalg.solvers` (SuperLU, MKL
 PARDISO) at 1 and 2 threads, fresh analysis at every frequency or the first
 frequency's ordering/symbolic analysis reused, and with the ``reuse``
 strategy (one real SPD factorisation as the GMRES preconditioner). Then NGSolve
@@ -24,7 +24,7 @@ resident set, the assembled system included; ``baseline_MiB`` an idle process).
 Times: ``analyse_s`` ordering + symbolic factorisation (once per row),
 ``factor_s`` numerical factorisations summed over the frequencies,
 ``solve_s`` triangular solves (and GMRES, or the sweep's basis and
-projections) summed; for ``strategy: sweep`` (:mod:`pfcmc.sweep`)
+projections) summed; for ``strategy: sweep`` (:mod:`pfcmc.fem.linalg.sweep`)
 ``factor_s`` includes the analysis and ``gmres_iters`` holds the basis size
 of each frequency group, ``linear_s`` = all of the
 linear algebra for the frequencies, ``cpu_s`` the process CPU time of it
@@ -72,15 +72,15 @@ def ngsolve_modulus(mesh, frequencies, params=None, mortar=None, aggregate=None,
     ``params.amplitude`` on the top. Only ``support="fixed"``,
     ``top="traction"``, ``sides="free"`` (the paper's test) are implemented.
     ``E* = sigma / eps`` with ``sigma = -amplitude * L_top / W`` and
-    ``eps = mean_top(u_y) / H`` exactly as :mod:`pfcmc.fem` defines them.
+    ``eps = mean_top(u_y) / H`` exactly as :mod:`pfcmc.fem.modulus` defines them.
 
     Returns ``(E_star (nf,) complex, info dict with ndof, assemble_s, solve_s)``.
     """
     import netgen.meshing as ngm
     import ngsolve as ngs
 
-    from ..fem import FemParams
-    from ..materials import paper_aggregate, paper_mortar
+    from ..fem.modulus import FemParams
+    from ..fem.materials import paper_aggregate, paper_mortar
 
     params = FemParams(order=2) if params is None else params
     if (params.support, params.top, params.sides) != ("fixed", "traction", "free"):
@@ -185,10 +185,10 @@ def _child(mesh_bytes, order: int, freqs, job: dict) -> dict:
     threads = int(job.get("threads", 1))
     os.environ["MKL_NUM_THREADS"] = str(threads)
     with threadpool_limits(threads):
-        from .. import linsolve
-        from ..fem import FemParams, assemble, solve_system
-        from ..linsolve import Solver
-        from ..materials import paper_mortar
+        from ..fem.linalg import solvers as linsolve
+        from ..fem.modulus import FemParams, assemble, solve_system
+        from ..fem.linalg.solvers import Solver
+        from ..fem.materials import paper_mortar
 
         if job["kind"] == "idle":
             return {"peak_MiB": _rss_MiB()}
@@ -211,7 +211,7 @@ def _child(mesh_bytes, order: int, freqs, job: dict) -> dict:
         rss_asm = _rss_MiB()
         c0, t0 = _cpu(), time.perf_counter()
         out = {"analyse_s": 0.0, "factor_s": 0.0, "solve_s": 0.0, "iters": "", "backend_MiB": np.nan}
-        if job["strategy"] in ("reuse", "sweep"):  # one real SPD factorisation + GMRES / reduced basis (pfcmc.fem)
+        if job["strategy"] in ("reuse", "sweep"):  # one real SPD factorisation + GMRES / reduced basis (pfcmc.fem.modulus)
             u, info = solve_system(s, G, FemParams(order=order, solver=job["strategy"], backend=job["backend"],
                                                    threads=threads))
             out["factor_s"] = float(sum(info["factor_s"]))  # sweep: analysis included
@@ -226,7 +226,7 @@ def _child(mesh_bytes, order: int, freqs, job: dict) -> dict:
             solver = Solver(job["backend"], threads, reuse=job["analysis"] == "reuse")
             E = []
             for g in G:
-                K = (s.Ka_upper + g * s.Km_upper).tocsr()  # upper triangle, as pfcmc.fem's direct route
+                K = (s.Ka_upper + g * s.Km_upper).tocsr()  # upper triangle, as pfcmc.fem.modulus's direct route
                 t1 = time.perf_counter()
                 F = solver.factorize(K, upper=True)
                 t2 = time.perf_counter()
@@ -265,7 +265,7 @@ def _r(x, nd: int = 2):
 
 
 def _jobs(case: dict) -> list[dict]:
-    from ..linsolve import available
+    from ..fem.linalg.solvers import available
 
     have = available()
     jobs = []
@@ -277,7 +277,7 @@ def _jobs(case: dict) -> list[dict]:
             threads = [1] if backend == "superlu" else list(case.get("threads", [1, 2]))
             analyses = ["reuse"] if strategy in ("reuse", "sweep") else list(case.get("analysis", ["fresh", "reuse"]))
             if backend == "superlu" and strategy == "direct":
-                analyses = ["fresh"]  # SciPy's SuperLU cannot keep an analysis (pfcmc.linsolve)
+                analyses = ["fresh"]  # SciPy's SuperLU cannot keep an analysis (pfcmc.fem.linalg.solvers)
             orderings = list(case.get("orderings", [None])) if backend == "pardiso" else [None]
             for th in threads:
                 for an in analyses:
@@ -300,7 +300,7 @@ def _jobs(case: dict) -> list[dict]:
 
 
 def run(config: dict) -> pd.DataFrame:
-    from ..presets import preset
+    from ..fem.presets import preset
     from .fem import mesh_for, packing_for
 
     seeds = [int(s) for s in config.get("seeds", [0])]

@@ -25,7 +25,7 @@ def register(sub):
 def _main(args) -> int:
     from dataclasses import replace
 
-    from ..calibration import DEFAULT_TARGETS, EmpiricalTargets, calibrate
+    from ..aggregates.fitting import DEFAULT_TARGETS, EmpiricalTargets, calibrate
 
     if args.targets_csv:
         import pandas as pd

@@ -31,7 +31,7 @@ def register(sub):
 
 
 def _main(args) -> int:
-    from ..deposit import DepositParams, deposit, make_packing
+    from ..deposition.engine import DepositParams, deposit, make_packing
 
     dep = DepositParams(
         friction=args.friction,
@@ -46,12 +46,12 @@ def _main(args) -> int:
         shape_model=args.shape_model,
     )
     if args.set:
-        from ..aggregates import AggregateSet
+        from ..aggregates.aggregate_set import AggregateSet
 
         pk = deposit(AggregateSet.load(args.set), dep)
     else:
-        from ..generator import GeneratorParams
-        from ..shapes import ShapeParams
+        from ..aggregates.generator import GeneratorParams
+        from ..aggregates.shapes import ShapeParams
 
         gen = GeneratorParams(shape=ShapeParams(kind=args.kind), box=(args.box_width, 300.0))
         pk = make_packing(gen, dep, args.seed)

@@ -19,8 +19,8 @@ def register(sub):
 
 
 def _main(args) -> int:
-    from ..generator import DEFAULT_TARGET_AREA, GeneratorParams, generate
-    from ..shapes import ShapeParams
+    from ..aggregates.generator import DEFAULT_TARGET_AREA, GeneratorParams, generate
+    from ..aggregates.shapes import ShapeParams
 
     params = GeneratorParams(
         cutoff=args.cutoff,

@@ -6,7 +6,7 @@ Input, one of:
   a minimal ``.npz`` with ``coords`` (N, 2) and ``offsets`` (n + 1,) ragged
   stone outlines in mm, ``window`` (4,) mm and optionally ``film`` mm;
 * ``--seed N``: generate and deposit a microstructure with the default
-  parameters (pfcmc.generator, pfcmc.deposit; can take minutes);
+  parameters (pfcmc.aggregates.generator, pfcmc.deposition.engine; can take minutes);
 * ``--demo N``: a synthetic window of about N Voronoi stones (no deposition,
   for a quick look at the metrics and the picture).
 """
@@ -46,7 +46,7 @@ def _load_packing(path):
 
     from .. import geometry as geo
     from ..errors import ConfigError
-    from ..packing import DepositionDiagnostics, Packing
+    from ..deposition.packing import DepositionDiagnostics, Packing
 
     try:
         d = np.load(path, allow_pickle=False)
@@ -74,11 +74,11 @@ def _load_packing(path):
 def _main(args) -> int:
     from dataclasses import replace
 
-    from ..metrics import MetricsParams, contact_tolerance_sensitivity, measure, measure_polygons
+    from ..microstructure.metrics import MetricsParams, contact_tolerance_sensitivity, measure, measure_polygons
 
     kw = {"contact_tol": args.tol, "count_boundary": not args.no_boundary}
     if args.binder is not None:
-        from ..coating import BinderFilmParams, film_thickness_from_binder
+        from ..microstructure.coating import BinderFilmParams, film_thickness_from_binder
 
         args.film = film_thickness_from_binder(None, BinderFilmParams(binder_content=args.binder, basis=args.basis))
         print(f"film from binder content {args.binder:g} % ({args.basis} basis, FDOT gradation): {args.film:.4f} mm",
@@ -97,8 +97,8 @@ def _main(args) -> int:
         m = measure_polygons(stones, window, params)
     else:
         if args.seed is not None:
-            from ..deposit import DepositParams, make_packing
-            from ..generator import GeneratorParams
+            from ..deposition.engine import DepositParams, make_packing
+            from ..aggregates.generator import GeneratorParams
 
             pk = make_packing(GeneratorParams(), DepositParams(), args.seed)
         else:

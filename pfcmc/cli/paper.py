@@ -54,7 +54,7 @@ def register(sub):
 
 def _main(args) -> int:
 
-    from ..analysis import paper
+    from ..experiments import paper
     from ..analysis.lab import lab_from_file, paper_lab
     from ..errors import ConfigError
 

@@ -15,7 +15,7 @@ def register(sub):
 
 
 def _main(args) -> int:
-    from ..section2.experiment import run_file
+    from ..experiments.section2.experiment import run_file
 
     res = run_file(args.study, args.out, disks=not args.no_2d)
     print(res["summary"].to_string(index=False))

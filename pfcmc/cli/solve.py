@@ -29,7 +29,7 @@ def register(sub):
 def _load_mesh(path):
     import numpy as np
 
-    from ..mesh import Mesh
+    from ..meshing.mesher import Mesh
 
     with np.load(path) as d:
         return Mesh(points=d["points"], triangles=d["triangles"], phase=d["phase"], particle=d["particle"],
@@ -39,8 +39,8 @@ def _load_mesh(path):
 def _main(args) -> int:
     import dataclasses
 
-    from ..fem import solve
-    from ..presets import preset
+    from ..fem.modulus import solve
+    from ..fem.presets import preset
 
     mp, fp = preset(args.preset)
     fp = dataclasses.replace(fp, plane=args.plane, thickness=args.thickness)
@@ -49,9 +49,9 @@ def _main(args) -> int:
     if args.mesh:
         m = _load_mesh(args.mesh)
     else:
-        from ..deposit import DepositParams, make_packing
-        from ..generator import GeneratorParams
-        from ..mesh import mesh
+        from ..deposition.engine import DepositParams, make_packing
+        from ..aggregates.generator import GeneratorParams
+        from ..meshing.mesher import mesh
 
         pk = make_packing(GeneratorParams(target_area=1.0),
                           DepositParams(friction=args.friction, drop_height=args.drop_height), args.seed)

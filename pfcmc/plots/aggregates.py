@@ -14,7 +14,7 @@ log = logging.getLogger(__name__)
 
 
 def draw_set(aggs, ax=None, color_by: str = "size_class", show_box: bool = True, cmap: str = "viridis_r"):
-    """Draw the particles of an :class:`~pfcmc.aggregates.AggregateSet` (mm axes).
+    """Draw the particles of an :class:`~pfcmc.aggregates.aggregate_set.AggregateSet` (mm axes).
 
     ``color_by``: "size_class", "AI" or "FI".
     """
@@ -66,8 +66,8 @@ def save_set_png(aggs, path, title: str | None = None, color_by: str = "size_cla
 def plot_shape_pdfs(AI, FI, targets=None, axes=None, label: str = "generated"):
     """Histograms (densities) of AI and FI over the target pdfs (paper's Figure 5).
 
-    ``targets``: :class:`pfcmc.calibration.ShapeTargets` (pdf curves),
-    :class:`pfcmc.calibration.EmpiricalTargets` (step histograms) or None.
+    ``targets``: :class:`pfcmc.aggregates.fitting.ShapeTargets` (pdf curves),
+    :class:`pfcmc.aggregates.fitting.EmpiricalTargets` (step histograms) or None.
     Returns the two Axes.
     """
     import matplotlib.pyplot as plt

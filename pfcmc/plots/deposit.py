@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..packing import Packing
+from ..deposition.packing import Packing
 
 
 def draw_packing(packing: Packing, ax=None, color_by: str = "size"):

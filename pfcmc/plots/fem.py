@@ -17,8 +17,8 @@ def stress_map(mesh, modulus, k: int = 0, ax=None, log_scale: bool = True, cmap:
 
     Parameters
     ----------
-    mesh : pfcmc.mesh.Mesh (the one solved)
-    modulus : pfcmc.fem.Modulus from ``solve(..., fields=True)``
+    mesh : pfcmc.meshing.mesher.Mesh (the one solved)
+    modulus : pfcmc.fem.modulus.Modulus from ``solve(..., fields=True)``
     k : index of the frequency to draw
     """
     import matplotlib.pyplot as plt

@@ -23,7 +23,7 @@ LOOSE = "0.45"
 
 
 def draw_contact_network(metrics, ax=None, max_width: float = 4.0, show_stones: bool = True):
-    """Draw ``metrics`` (:class:`pfcmc.metrics.Metrics`) on ``ax``; returns the Axes.
+    """Draw ``metrics`` (:class:`pfcmc.microstructure.metrics.Metrics`) on ``ax``; returns the Axes.
 
     ``max_width``: line width (points) of the longest contact; widths scale
     linearly with the contact length [mm].
@@ -108,7 +108,7 @@ def save_network_png(metrics, path, title: str | None = None, dpi: int = 150) ->
 def plot_tolerance_sensitivity(df, ax=None):
     """CN (left axis) and FA [%] (right axis) against the contact tolerance [mm].
 
-    ``df``: the table of :func:`pfcmc.metrics.contact_tolerance_sensitivity`
+    ``df``: the table of :func:`pfcmc.microstructure.metrics.contact_tolerance_sensitivity`
     (or any with columns contact_tol_mm, CN, FA_pct). Returns (ax, ax_right).
     """
     import matplotlib.pyplot as plt

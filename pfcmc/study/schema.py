@@ -30,7 +30,7 @@ import yaml
 from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_serializer,
                       model_validator)
 
-from ..coating import DEFAULT_CONTACT_GAP_MM
+from ..microstructure.coating import DEFAULT_CONTACT_GAP_MM
 from ..errors import ConfigError
 
 
@@ -140,7 +140,7 @@ class Coating(_Model):
     contact_tol: float = Field(
         0.0, ge=0, lt=10,
         description="contact tolerance, mm: two stones are in contact where their gap is <= 2 t + contact_tol "
-        "(0: where the films meet; see pfcmc.metrics.contact_tolerance_sensitivity)",
+        "(0: where the films meet; see pfcmc.microstructure.metrics.contact_tolerance_sensitivity)",
     )
     closing: float | None = Field(
         None, ge=0, lt=10,
@@ -153,14 +153,14 @@ class Coating(_Model):
     contact_gap: float = Field(
         DEFAULT_CONTACT_GAP_MM, ge=0, lt=1,
         description="thickness of the mortar layer left between two stones that touch after a bare-stone "
-        "deposition, mm (one binder film; pfcmc.coating.DEFAULT_CONTACT_GAP_MM). 0: touching stones stay "
+        "deposition, mm (one binder film; pfcmc.microstructure.coating.DEFAULT_CONTACT_GAP_MM). 0: touching stones stay "
         "touching (a zero-thickness wedge the mesh cannot fill); else at least 4 x the mesh snap grid and "
         "below 2 x thickness",
     )
 
     @model_validator(mode="after")
     def _layer_fits(self):
-        from ..mesh import MeshParams
+        from ..meshing.mesher import MeshParams
 
         try:  # the mesh stage owns the limits
             MeshParams(film=self.thickness, contact_gap=self.contact_gap)
@@ -183,7 +183,7 @@ class Fem(_Model):
     """FEM dynamic-modulus test."""
 
     preset: Literal["draft", "standard", "reference"] = Field(
-        "standard", description="mesh/solver fidelity preset (pfcmc.presets.PRESETS)"
+        "standard", description="mesh/solver fidelity preset (pfcmc.fem.presets.PRESETS)"
     )
     plane: Literal["strain", "stress"] = Field("stress", description="2D condition: plane 'stress' or 'strain'")
     thickness: float = Field(100.0, gt=0, description="out-of-plane thickness, mm (plane stress)")

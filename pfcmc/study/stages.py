@@ -73,7 +73,7 @@ class StageTable:
 
 # =========================================================================== real stages
 def _gradation(spec):
-    from ..gradation import Gradation
+    from ..aggregates.gradation import Gradation
 
     if spec == "fdot":
         return Gradation.fdot()
@@ -81,14 +81,14 @@ def _gradation(spec):
 
 
 def _shape(spec: dict):
-    from ..shapes import ShapeParams
+    from ..aggregates.shapes import ShapeParams
 
     names = {f.name for f in fields(ShapeParams)}
     return ShapeParams(**{k: v for k, v in spec.items() if k in names})
 
 
 def _generator_params(params: dict):
-    from ..generator import GeneratorParams
+    from ..aggregates.generator import GeneratorParams
 
     mix = params["mixture"]
     kw = dict(gradation=_gradation(mix["gradation"]), cutoff=mix["cutoff"], shape=_shape(mix["shape"]),
@@ -100,7 +100,7 @@ def _generator_params(params: dict):
 
 def _deposit_params(params: dict):
     """DepositParams from the deposition section (other fields: the stage's defaults)."""
-    from ..deposit import DepositParams
+    from ..deposition.engine import DepositParams
 
     names = {f.name for f in fields(DepositParams)}
     kw = {
@@ -117,11 +117,11 @@ def _deposit_params(params: dict):
 
 def _first_area(params: dict) -> float:
     """Stone area of the first set drawn for a window, mm^2: the deposition
-    stage's own sizing rule (:func:`pfcmc.deposit.make_packing`): box width x
+    stage's own sizing rule (:func:`pfcmc.deposition.engine.make_packing`): box width x
     (floor margin + window height + surface margin + height allowance) x
     packing estimate. It depends on box and window only, never on friction or
     drop height, so replicate r is the same set in every (Phi, DH)."""
-    from ..deposit import DepositParams
+    from ..deposition.engine import DepositParams
 
     d = DepositParams(box_width=params["box"][0], window=tuple(params["window"]))
     return d.box_width * (d.floor_margin + d.window[1] + d.surface_margin + d.height_allowance) * d.packing_estimate
@@ -131,7 +131,7 @@ def _sized(params: dict, area: float):
     """GeneratorParams for ``area`` mm^2 of stone; as in make_packing, a set that
     would overfill the generation box (above ``max_fill``) gets a taller box
     (same width, so it is dropped from higher up)."""
-    from ..generator import GeneratorParams
+    from ..aggregates.generator import GeneratorParams
 
     g = GeneratorParams(**_generator_params(params), target_area=float(area))
     w, h = g.box
@@ -142,7 +142,7 @@ def _sized(params: dict, area: float):
 
 def generate_real(params: dict, seed: np.random.SeedSequence):
     """Draw the aggregate set of one replicate, sized for the window (see :func:`_first_area`)."""
-    from ..generator import generate
+    from ..aggregates.generator import generate
 
     return generate(_sized(params, _first_area(params)), seed)
 
@@ -150,14 +150,14 @@ def generate_real(params: dict, seed: np.random.SeedSequence):
 def deposit_real(aggregates, params: dict, seed: np.random.SeedSequence):
     """Deposit the set; when the pile is short, draw bigger sets and retry.
 
-    The retry rule is :func:`pfcmc.deposit.make_packing`'s (next area = area x
+    The retry rule is :func:`pfcmc.deposition.engine.make_packing`'s (next area = area x
     needed / reached surface height x 1.05, at most ``max_attempts`` sets).
     Assumption: a retried set is drawn with this stage's seed (derived from the
     deposit key), so it is reproducible; it is no longer common to every
     parameter set, which only happens for piles that came out short.
     """
-    from ..deposit import PileTooShort, deposit
-    from ..generator import generate
+    from ..deposition.engine import PileTooShort, deposit
+    from ..aggregates.generator import generate
 
     dp = _deposit_params(params["deposition"])
     try:
@@ -181,19 +181,19 @@ def deposit_real(aggregates, params: dict, seed: np.random.SeedSequence):
 
 
 def measure_real(packing, params: dict):
-    from ..metrics import MetricsParams, measure
+    from ..microstructure.metrics import MetricsParams, measure
 
     return measure(packing, MetricsParams(film=params["film"], contact_tol=params.get("contact_tol", 0.0)))
 
 
 def _presets(name: str):
-    from .. import presets
+    from ..fem import presets
 
     return presets.PRESETS[name]
 
 
 def mesh_real(packing, params: dict):
-    from ..mesh import mesh
+    from ..meshing.mesher import mesh
 
     mp, _ = _presets(params["preset"])
     # coating.closing (mm; absent or None: the mesh stage's default t / 2)
@@ -205,7 +205,7 @@ def mesh_real(packing, params: dict):
 def solve_real(mesh, frequencies, params: dict) -> list[dict]:
     """|E*| and phase per frequency; with fields, the area-mean von Mises stress of
     each stone (MPa, indexed by particle id, NaN for stones not in the mesh)."""
-    from ..fem import solve
+    from ..fem.modulus import solve
 
     _, fp = _presets(params["preset"])
     fp = replace(fp, plane=params["plane"], thickness=params["thickness"])
@@ -225,7 +225,7 @@ def solve_real(mesh, frequencies, params: dict) -> list[dict]:
 
 
 def mechanical_floating_real(metrics, particle_stress) -> float:
-    from ..metrics import mechanical_floating
+    from ..microstructure.metrics import mechanical_floating
 
     r = mechanical_floating(metrics, particle_stress)
     if isinstance(r, dict):
@@ -239,7 +239,7 @@ def encode_aggregates(a):
 
 
 def decode_aggregates(arrays, meta):
-    from ..aggregates import AggregateSet
+    from ..aggregates.aggregate_set import AggregateSet
 
     a = AggregateSet.from_arrays(arrays)
     return replace(a, meta=dict(meta.get("meta", {})))
@@ -257,7 +257,7 @@ def encode_packing(p):
 
 def decode_packing(arrays, meta):
     from .. import geometry as geo
-    from ..packing import DepositionDiagnostics, Packing
+    from ..deposition.packing import DepositionDiagnostics, Packing
 
     return Packing(
         polygons=geo.from_ragged(arrays["coords"], arrays["offsets"]),
@@ -278,7 +278,7 @@ def encode_mesh(m):
 
 
 def decode_mesh(arrays, meta):
-    from ..mesh import Mesh
+    from ..meshing.mesher import Mesh
 
     return Mesh(points=arrays["points"], triangles=arrays["triangles"], phase=arrays["phase"],
                 particle=arrays["particle"], window=tuple(meta["window"]),
