@@ -34,7 +34,7 @@ def checker_mesh(nx=8, ny=12, seed=0):
 
 @pytest.fixture(scope="module")
 def fe_system():
-    s = assemble(checker_mesh(), FemParams(order=2))
+    s = assemble(checker_mesh(), FemParams(top="traction", order=2))
     G = complex(paper_mortar().G_star(np.array([10.0]))[0])
     K = (s.Ka + G * s.Km).tocsr()
     return s, G, K, s.f.astype(complex)
@@ -170,9 +170,9 @@ def test_bad_backend_and_threads_are_config_errors():
 def test_fem_solve_same_modulus_with_every_backend(strategy):
     mesh = checker_mesh(seed=3)
     freqs = [0.01, 4.0, 10.0, 16.0]
-    ref = solve(mesh, freqs, FemParams(order=2, backend="superlu", solver="direct"))
+    ref = solve(mesh, freqs, FemParams(top="traction", order=2, backend="superlu", solver="direct"))
     for backend in BACKENDS:
-        r = solve(mesh, freqs, FemParams(order=2, backend=backend, solver=strategy))
+        r = solve(mesh, freqs, FemParams(top="traction", order=2, backend=backend, solver=strategy))
         assert r.info["backend"] == backend
         np.testing.assert_allclose(r.E_star, ref.E_star, rtol=1e-8)
 
@@ -197,9 +197,10 @@ def test_upper_triangle_helpers():
 
 
 @needs_pardiso
-@pytest.mark.parametrize("kw", [dict(), dict(support="rollers", top="platen")])
+@pytest.mark.parametrize("kw", [dict(top="traction"), dict(support="rollers", top="platen")])
 def test_pardiso_block_format_for_node_paired_spd_systems(kw):
-    """Fixed bottom: every node keeps both DOFs, PARDISO gets 2 x 2 blocks; rollers + platen tie: plain CSR.
+    """Fixed bottom and a traction top: every node keeps both DOFs, PARDISO gets 2 x 2 blocks; rollers + platen
+    tie: plain CSR.
 
     Both must solve the real SPD system to round-off (against the dense solve),
     from the upper triangle, with one or several right-hand sides.
@@ -208,7 +209,8 @@ def test_pardiso_block_format_for_node_paired_spd_systems(kw):
     A = (s.Ka_upper + 3.0 * s.Km_upper).tocsr()
     full = linsolve.full_from_upper(A).toarray()
     h = linsolve._Pardiso(A, 1, upper=True)
-    assert h.block == (2 if not kw else 1)
+    paired = kw["top"] == "traction"
+    assert h.block == (2 if paired else 1)
     h.factor(A)
     rng = np.random.default_rng(2)
     B = rng.standard_normal((A.shape[0], 2))
@@ -241,7 +243,7 @@ def test_block_upper_mirrors_diagonal_blocks_and_refuses_unpaired():
 def test_block_upper_object_round_trips_and_passes_unpaired_through():
     """:func:`linsolve.block_upper`: node-paired real upper triangles become BlockUpper (whose
     ``tocsr`` gives the same upper triangle back); unpaired, complex or unsorted ones come back as given."""
-    s = assemble(checker_mesh(), FemParams(order=3))
+    s = assemble(checker_mesh(), FemParams(top="traction", order=3))
     U = (s.Ka_upper + 3.0 * s.Km_upper).tocsr()
     B = linsolve.block_upper(U)
     assert isinstance(B, linsolve.BlockUpper)
@@ -262,7 +264,7 @@ def test_factor_of_block_upper_solves_after_its_values_are_dropped(backend):
     factorisation (a zero-filled placeholder stands in: the solve phase reads
     only the factor when no pivot was perturbed and no refinement is asked
     for). Were the placeholder read, the solutions would be wrong here."""
-    s = assemble(checker_mesh(), FemParams(order=3))
+    s = assemble(checker_mesh(), FemParams(top="traction", order=3))
     U = (s.Ka_upper + 3.0 * s.Km_upper).tocsr()
     full = linsolve.full_from_upper(U).toarray()
     B = linsolve.block_upper(U)
@@ -275,7 +277,7 @@ def test_factor_of_block_upper_solves_after_its_values_are_dropped(backend):
     F.release()
 
 
-@pytest.mark.parametrize("kw", [dict(), dict(support="rollers", top="platen")])
+@pytest.mark.parametrize("kw", [dict(top="traction"), dict(support="rollers", top="platen")])
 def test_block_upper_sum_equals_the_scalar_sum(kw):
     """``block_upper_sum(Ka, Km, c)`` is ``Ka + c Km``: node-paired systems (fixed bottom) come as
     BlockUpper built by index arithmetic, the others through the CSR sum; the same matrix either way."""
@@ -283,10 +285,11 @@ def test_block_upper_sum_equals_the_scalar_sum(kw):
     c = 3.7
     ref = linsolve.full_from_upper((s.Ka_upper + c * s.Km_upper).tocsr()).toarray()
     K = linsolve.block_upper_sum(s.Ka_upper, s.Km_upper, c)
-    assert isinstance(K, linsolve.BlockUpper) == (not kw)
+    paired = kw["top"] == "traction"
+    assert isinstance(K, linsolve.BlockUpper) == paired
     got = linsolve.full_from_upper(K.tocsr() if isinstance(K, linsolve.BlockUpper) else K).toarray()
     assert np.array_equal(got, ref)
-    if not kw:
+    if paired:
         assert linsolve._paired_blocks(s.Ka_upper) is not None and linsolve._paired_blocks(s.Km_upper) is not None
 
 
@@ -327,7 +330,7 @@ def test_node_blocks_are_what_a_fixed_bottom_system_stores_and_round_trip(order)
     from pfcmc.fem.elasticity import assemble_stiffness
 
     m = checker_mesh()
-    s = assemble(m, FemParams(order=order))
+    s = assemble(m, FemParams(top="traction", order=order))
     assert isinstance(s.Ka_stored, linsolve.NodeBlocks) and isinstance(s.Km_stored, linsolve.NodeBlocks)
     # the CSR the assembly gives, built again here through the scalar route
     col = np.full(s.P.shape[0], -1)
@@ -363,7 +366,7 @@ def test_node_blocks_are_what_a_fixed_bottom_system_stores_and_round_trip(order)
 def test_node_blocks_matvec_and_support_match_the_scalar_matrix():
     """``NodeBlocks.matvec`` is the whole symmetric matrix times x (real and complex, dense reference);
     ``support`` marks exactly the rows of the whole matrix that hold an entry."""
-    s = assemble(checker_mesh(), FemParams(order=3))
+    s = assemble(checker_mesh(), FemParams(top="traction", order=3))
     rng = np.random.default_rng(7)
     for B in (s.Ka_stored, s.Km_stored):
         full = linsolve.full_from_upper(B.tocsr()).toarray()

@@ -125,7 +125,7 @@ def test_repeated_triangle_is_summed_twice_as_the_scalar_route_does():
     phase = np.zeros(len(t2), np.int8)
     phase[len(t2) // 2:] = 1
     mesh = Mesh(points=p, triangles=t2, phase=phase, particle=np.where(phase == 0, 0, -1), window=(0, 0, 5, 4))
-    s = assemble(mesh, FemParams(order=3))
+    s = assemble(mesh, FemParams(top="traction", order=3))
     assert isinstance(s.Ka_stored, linsolve.NodeBlocks)
     col = s.dof_map.astype(np.int64)
     agg = s.phase == 0

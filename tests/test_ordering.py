@@ -30,7 +30,7 @@ def _mesh(n=24, seed=0):
 
 @pytest.mark.parametrize("order", [1, 2, 3])
 def test_node_order_is_a_deterministic_permutation_of_the_reduced_nodes(order):
-    s = assemble(_mesh(8), FemParams(order=order))
+    s = assemble(_mesh(8), FemParams(top="traction", order=order))
     nm = _node_map(s.dof_map)
     perm = ordering.node_order(len(s.points), s.facets, order, nm)
     assert perm.dtype == np.int32 and np.array_equal(np.sort(perm), np.arange(s.ndof // 2))
@@ -62,7 +62,7 @@ def test_mesh_order_fills_no_more_than_minimum_degree_and_a_broken_rule_fills_mo
     """P3 on a 24 x 36 grid: the composed dissection order fills no more than PARDISO's minimum degree;
     placing the edge nodes after the later of their vertices (edges across a separator then join it) fills
     more: the comparison can fail."""
-    s = assemble(_mesh(24), FemParams(order=3))
+    s = assemble(_mesh(24), FemParams(top="traction", order=3))
     nm = _node_map(s.dof_map)
     good = ordering.node_order(len(s.points), s.facets, 3, nm)
     md = _fill(s, None)
@@ -80,7 +80,7 @@ def test_mesh_order_fills_no_more_than_minimum_degree_and_a_broken_rule_fills_mo
 def test_solution_does_not_depend_on_the_ordering():
     m = _mesh(10)
     for solver in ("sweep", "reuse"):
-        fp = FemParams(order=3, solver=solver)
+        fp = FemParams(top="traction", order=3, solver=solver)
         a = solve(m, [4.0, 10.0, 16.0], dataclasses.replace(fp, ordering="mesh"))
         b = solve(m, [4.0, 10.0, 16.0], dataclasses.replace(fp, ordering="solver"))
         assert np.max(np.abs(a.E_star / b.E_star - 1)) < 1e-9

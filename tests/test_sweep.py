@@ -180,25 +180,25 @@ def _two_phase_mesh():
 @pytest.mark.parametrize("freqs", [[4.0, 10.0, 16.0], [0.01, 1.0, 100.0, 1000.0]])
 def test_fem_sweep_equals_direct(freqs):
     m = _two_phase_mesh()
-    a = solve(m, freqs, FemParams(order=2, solver="direct"))
-    b = solve(m, freqs, FemParams(order=2, solver="sweep"))
+    a = solve(m, freqs, FemParams(top="traction", order=2, solver="direct"))
+    b = solve(m, freqs, FemParams(top="traction", order=2, solver="sweep"))
     assert all(h == "sweep" for h in b.info["method"])
     # only |E*| asked for: accepted on the certified compliance bound, which bounds the |E*| error
     bound = max(max(g["compliance_bound"]) for g in b.info["sweep_groups"])
     assert bound <= FemParams().sweep_output_tol
     err = np.abs(b.E_star / a.E_star - 1)
     assert err.max() <= bound * (1 + 1e-6) + 1e-12
-    tight = solve(m, freqs, FemParams(order=2, solver="sweep", sweep_output_tol=1e-12, sweep_energy_tol=None))
+    tight = solve(m, freqs, FemParams(top="traction", order=2, solver="sweep", sweep_output_tol=1e-12, sweep_energy_tol=None))
     assert np.allclose(tight.E_star, a.E_star, rtol=1e-9, atol=0)
     # fields asked for: on the certified energy bound, with at least as many vectors
-    e = solve(m, freqs, FemParams(order=2, solver="sweep"), fields=True)
+    e = solve(m, freqs, FemParams(top="traction", order=2, solver="sweep"), fields=True)
     be = max(max(g["energy_bound"]) for g in e.info["sweep_groups"])
     assert be <= FemParams().sweep_energy_tol
     # the compliance error is the squared energy error (Galerkin): |E*| to about the bound squared
     assert np.abs(e.E_star / a.E_star - 1).max() <= 2 * be**2 + 1e-12
     assert sum(g["basis"] for g in b.info["sweep_groups"]) <= sum(g["basis"] for g in e.info["sweep_groups"])
     # on the residual when asked
-    c = solve(m, freqs, FemParams(order=2, solver="sweep", sweep_energy_tol=None, sweep_output_tol=None))
+    c = solve(m, freqs, FemParams(top="traction", order=2, solver="sweep", sweep_energy_tol=None, sweep_output_tol=None))
     assert np.allclose(c.E_star, a.E_star, rtol=1e-8, atol=0)
     assert max(c.info["relative_residual"]) <= FemParams().residual_tol
 
@@ -210,8 +210,8 @@ def test_fem_system_energy_criterion_equals_direct():
 
     m = _two_phase_mesh()
     freqs = [4.0, 10.0, 16.0]
-    a = solve(m, freqs, FemParams(order=2, solver="direct"))
-    s = assemble(m, FemParams(order=2))
+    a = solve(m, freqs, FemParams(top="traction", order=2, solver="direct"))
+    s = assemble(m, FemParams(top="traction", order=2))
     G = paper_mortar().G_star(np.array(freqs))
     kw = dict(outputs=s.m, upper=True, residual_tol=1e-6)
     args = (s.Ka_upper, s.Km_upper, s.f, G, lambda K: linsolve.factorize(K, "superlu", upper=True))
@@ -224,8 +224,8 @@ def test_fem_system_energy_criterion_equals_direct():
 
 def test_fem_sweep_falls_back_to_direct():
     m = _two_phase_mesh()
-    a = solve(m, [4.0, 16.0], FemParams(order=1, solver="direct"))
-    b = solve(m, [4.0, 16.0], FemParams(order=1, solver="sweep", sweep_basis=1))
+    a = solve(m, [4.0, 16.0], FemParams(top="traction", order=1, solver="direct"))
+    b = solve(m, [4.0, 16.0], FemParams(top="traction", order=1, solver="sweep", sweep_basis=1))
     assert all("sweep not converged" in h for h in b.info["method"])
     assert np.allclose(b.E_star, a.E_star, rtol=1e-10, atol=0)
 
@@ -247,7 +247,7 @@ def test_sweep_on_node_blocks_equals_the_csr_sweep(crit):
     residuals (from the products stored on each phase's rows) and basis size."""
     from pfcmc.fem.modulus import assemble
 
-    s = assemble(_two_phase_mesh(), FemParams(order=2))
+    s = assemble(_two_phase_mesh(), FemParams(top="traction", order=2))
     assert isinstance(s.Ka_stored, linsolve.NodeBlocks)
     G = paper_mortar().G_star(np.array([4.0, 10.0, 16.0]))
     fac = lambda K: linsolve.factorize(K, "superlu", upper=True)  # noqa: E731

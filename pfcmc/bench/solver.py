@@ -68,11 +68,16 @@ def ngsolve_modulus(mesh, frequencies, params=None, mortar=None, aggregate=None,
     (regions "stone"/"mortar", boundaries "bottom"/"top"); ``VectorH1`` of
     ``params.order`` (complex); stones elastic, mortar ``G*(w)`` with constant
     Poisson ratio; plane strain (Lame lambda = 2 G nu / (1 - 2 nu)) or plane
-    stress (lambda* = 2 G nu / (1 - nu)); bottom fixed, uniform traction
-    ``params.amplitude`` on the top. Only ``support="fixed"``,
-    ``top="traction"``, ``sides="free"`` (the paper's test) are implemented.
+    stress (lambda* = 2 G nu / (1 - nu)); bottom fixed, sides free, and on the
+    top either a uniform traction ``params.amplitude`` (``top="traction"``:
     ``E* = sigma / eps`` with ``sigma = -amplitude * L_top / W`` and
-    ``eps = mean_top(u_y) / H`` exactly as :mod:`pfcmc.fem.modulus` defines them.
+    ``eps = mean_top(u_y) / H``) or a rigid platen (``top="platen"``), which
+    NGSolve does its own way: the top's vertical displacement prescribed
+    (Dirichlet, unit), its horizontal one free, and the platen force from the
+    residual of the solved system on the top's vertical DOFs (pfcmc ties those
+    DOFs to one master DOF loaded by a force instead):
+    ``E* = (F / W) / (u_top / H)``, F per unit thickness. Both as
+    :mod:`pfcmc.fem.modulus` defines |E*|.
 
     Returns ``(E_star (nf,) complex, info dict with ndof, assemble_s, solve_s)``.
     """
@@ -83,8 +88,9 @@ def ngsolve_modulus(mesh, frequencies, params=None, mortar=None, aggregate=None,
     from ..fem.materials import paper_aggregate, paper_mortar
 
     params = FemParams(order=2) if params is None else params
-    if (params.support, params.top, params.sides) != ("fixed", "traction", "free"):
-        raise NotImplementedError("the NGSolve check covers the paper's test only (fixed/traction/free)")
+    if (params.support, params.sides) != ("fixed", "free"):
+        raise NotImplementedError("the NGSolve check covers the paper's test only (bottom fixed, sides free)")
+    platen = params.top == "platen"
     mortar = paper_mortar() if mortar is None else mortar
     aggregate = paper_aggregate() if aggregate is None else aggregate
     freq = np.atleast_1d(np.asarray(frequencies, float))
@@ -125,7 +131,10 @@ def ngsolve_modulus(mesh, frequencies, params=None, mortar=None, aggregate=None,
     def lam_of(Gv, nu):
         return 2 * Gv * nu / (1 - 2 * nu) if params.plane == "strain" else 2 * Gv * nu / (1 - nu)
 
-    fes = ngs.VectorH1(m, order=params.order, dirichlet="bottom", complex=True)
+    if platen:
+        fes = ngs.VectorH1(m, order=params.order, dirichletx="bottom", dirichlety="bottom|top", complex=True)
+    else:
+        fes = ngs.VectorH1(m, order=params.order, dirichlet="bottom", complex=True)
     u, v = fes.TnT()
     mu_cf = ngs.Parameter(1.0)  # mortar shear modulus: real and imaginary parts set per frequency
     mu_ci = ngs.Parameter(0.0)
@@ -141,9 +150,13 @@ def ngsolve_modulus(mesh, frequencies, params=None, mortar=None, aggregate=None,
     a += params.thickness * (2 * mu * ngs.InnerProduct(eps(u), eps(v))
                              + lam * ngs.Trace(eps(u)) * ngs.Trace(eps(v))) * ngs.dx
     f = ngs.LinearForm(fes)
-    f += -params.amplitude * params.thickness * v[1] * ngs.ds("top")
+    if not platen:
+        f += -params.amplitude * params.thickness * v[1] * ngs.ds("top")
     f.Assemble()
     gfu = ngs.GridFunction(fes)
+    if platen:  # unit vertical displacement of the top; w: 1 on the top's vertical DOFs, the force's weights
+        gfw = ngs.GridFunction(fes)
+        gfw.components[1].Set(1.0, definedon=m.Boundaries("top"))
     assemble_s = time.perf_counter() - t0
     out, t_solve, t_asm = [], 0.0, 0.0
     for g in G:
@@ -153,14 +166,25 @@ def ngsolve_modulus(mesh, frequencies, params=None, mortar=None, aggregate=None,
         a.Assemble()
         t2 = time.perf_counter()
         inv = a.mat.Inverse(fes.FreeDofs(), inverse=inverse)
-        gfu.vec.data = inv * f.vec
-        t3 = time.perf_counter()
+        if platen:
+            gfu.vec[:] = 0
+            gfu.components[1].Set(-1.0, definedon=m.Boundaries("top"))
+            r = gfu.vec.CreateVector()
+            r.data = -1 * (a.mat * gfu.vec)
+            gfu.vec.data += inv * r
+            r.data = a.mat * gfu.vec  # the reaction: nonzero only on the Dirichlet DOFs
+            force = complex(ngs.InnerProduct(r, gfw.vec, conjugate=False)) / params.thickness
+            t3 = time.perf_counter()
+            out.append((force / W) / (-1.0 / H))
+        else:
+            gfu.vec.data = inv * f.vec
+            t3 = time.perf_counter()
+            uy_top = ngs.Integrate(gfu.components[1] * ngs.ds("top"), m)  # VectorH1 = H1 x H1
+            eps_m = (uy_top / L_top) / H
+            sigma = -params.amplitude * L_top / W
+            out.append(sigma / eps_m)
         t_asm += t2 - t1
         t_solve += t3 - t2
-        uy_top = ngs.Integrate(gfu.components[1] * ngs.ds("top"), m)  # VectorH1 = H1 x H1
-        eps_m = (uy_top / L_top) / H
-        sigma = -params.amplitude * L_top / W
-        out.append(sigma / eps_m)
     info = {"ndof": int(sum(fes.FreeDofs())), "assemble_s": assemble_s + t_asm, "solve_s": t_solve,
             "inverse": inverse}
     return np.array(out, complex), info

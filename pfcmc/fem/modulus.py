@@ -7,10 +7,11 @@ The test (paper.md, "FEM dynamic-modulus test")
 * Bottom edge ``y = ymin``: displacement fully fixed (``support="fixed"``,
   the paper) or vertical rollers plus one horizontal pin at the bottom-left
   node (``support="rollers"``, verification).
-* Top edge ``y = ymax``: uniform compressive traction of amplitude
-  ``amplitude`` [MPa] on the material part of the edge (``top="traction"``,
-  the paper's cyclic compression), or a rigid platen carrying the same total
-  force (``top="platen"``: every top vertical DOF tied to one master DOF).
+* Top edge ``y = ymax``: a rigid loading platen (``top="platen"``, the
+  default: every top vertical DOF tied to one master DOF) carrying the force
+  of a compressive traction of amplitude ``amplitude`` [MPa] on the material
+  part of the edge, or that uniform traction itself (``top="traction"``); see
+  :class:`FemParams` for why the platen.
 * Sides: free (``sides="free"``, the paper) or rollers ``u_x = 0``.
 * Steady-state harmonic response: all fields ``x(t) = Re(x^ exp(i w t))``,
   ``w = 2 pi f``. Quasi-static (inertia neglected: the 150 mm specimen's first
@@ -119,7 +120,16 @@ class FemParams:
         linear: only field magnitudes depend on it).
     support : "fixed" | "rollers"
         Bottom edge condition (see module docstring).
-    top : "traction" | "platen"
+    top : "platen" | "traction"
+        "platen" (default): the top edge moves as one rigid loading platen, as
+        the steel platen of the laboratory test; "traction": a uniform
+        pressure on the material of the top edge. Why the platen: the top edge
+        of a sawn window cuts stones, and a piece held to the skeleton by one
+        thin bridge punches in under a uniform pressure; the mean top
+        displacement, and so |E*|, is then that piece's. Measured on full
+        bare-stone windows (standard preset, 10 Hz): traction 78 / 198 /
+        1,852 / 2,545 MPa, platen 2,700 / 2,005 / 2,406 / 2,657 MPa on the
+        same four meshes.
     sides : "free" | "rollers"
     solver : "sweep" | "direct" | "reuse"
         "sweep" (default): one real factorisation per group of frequencies
@@ -199,7 +209,7 @@ class FemParams:
     thickness: float = 100.0
     amplitude: float = PAPER_STRESS_AMPLITUDE
     support: str = "fixed"
-    top: str = "traction"
+    top: str = "platen"
     sides: str = "free"
     solver: str = "sweep"
     backend: str = "auto"

@@ -187,6 +187,9 @@ class Fem(_Model):
     )
     plane: Literal["strain", "stress"] = Field("stress", description="2D condition: plane 'stress' or 'strain'")
     thickness: float = Field(100.0, gt=0, description="out-of-plane thickness, mm (plane stress)")
+    top: Literal["platen", "traction"] = Field(
+        "platen", description="loading of the top edge: 'platen' (a rigid platen, as in the laboratory) or "
+        "'traction' (a uniform pressure on its material; pfcmc.fem.modulus.FemParams says why the platen)")
     frequencies: list[float] = Field([10.0], min_length=1, description="loading frequencies, Hz (> 0, distinct)")
 
     @field_validator("frequencies")

@@ -208,7 +208,7 @@ def solve_real(mesh, frequencies, params: dict) -> list[dict]:
     from ..fem.modulus import solve
 
     _, fp = _presets(params["preset"])
-    fp = replace(fp, plane=params["plane"], thickness=params["thickness"])
+    fp = replace(fp, plane=params["plane"], thickness=params["thickness"], top=params.get("top", fp.top))
     fields_ = bool(params.get("fields", False))
     m = solve(mesh, list(frequencies), fp, fields=fields_)
     out = []
