@@ -3,14 +3,15 @@
 # mortar layer of thickness coating.contact_gap between them (pfcmc.microstructure.coating.contact_layer); its default,
 # one binder film (34 um), is argued in pfcmc.microstructure.coating.DEFAULT_CONTACT_GAP_MM, not chosen from this table.
 # Rows: the layer at half, one and two binder films; the meniscus radius (coating.closing) at 0 and t
-# around its default t/2; and, for comparison, the coated-contact route (the engine's contact radius is
-# the film: stones rest about 2 t apart) with its meniscus at t/2 and 0.
+# around its default t/2; for comparison, the coated-contact route (the engine's contact radius is
+# the film: stones rest about 2 t apart) with its meniscus at t/2 and 0; and the default microstructure
+# loaded by a uniform traction instead of the rigid platen.
 # Six full 100 x 150 mm windows at the realistic friction Phi 0.35, DH 0, standard preset, 4/10/16 Hz;
 # replicate r is the same aggregate set in every row (common random numbers): the ratios to the default
 # row are paired.
 # Run:   pfcmc run studies/contact_gap.yaml
 # Table: pfcmc paper sets results/contact_gap --out results/contact_gap \
-#          --reference deposition_film=0,coating_contact_gap=0.034,coating_closing=0.03 \
+#          --reference deposition_film=0,coating_contact_gap=0.034,coating_closing=0.03,fem_top=platen \
 #          --plot results/contact_gap.png
 name: contact_gap
 description: contact layer {17, 34, 68} um and meniscus {0, t/2, t} on bare-stone piles, and the coated-contact route
@@ -32,6 +33,7 @@ coating:
 fem:
   preset: standard
   plane: stress
+  top: platen
   frequencies: [4.0, 10.0, 16.0]   # Hz
 outputs: {metrics: true, modulus: true, fields: false, pictures: false}
 parameters:
@@ -44,3 +46,4 @@ parameters:
     - {deposition.film: 0.0, coating.contact_gap: 0.034, coating.closing: 0.06}
     - {deposition.film: 0.06, coating.contact_gap: 0.034, coating.closing: 0.03}
     - {deposition.film: 0.06, coating.contact_gap: 0.034, coating.closing: 0.0}
+    - {deposition.film: 0.0, coating.contact_gap: 0.034, coating.closing: 0.03, fem.top: traction}

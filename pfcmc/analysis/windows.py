@@ -63,10 +63,18 @@ def _values(ds: xr.Dataset, name: str, frequency: float | None = None) -> np.nda
     return np.where(mask, np.asarray(v.transpose("set", "replicate").values, float), np.nan)
 
 
+def _others(ds: xr.Dataset, parameter: str) -> dict:
+    """The other varied parameters (the box excepted) of each set: {name: values}, e.g. fem_top."""
+    return {p: np.asarray(ds[p].values) for p in data.varied_parameters(ds)
+            if p not in (parameter, "deposition_box")}
+
+
 def window_table(ds: xr.Dataset, parameter: str = "deposition_window", target_cov: float = 10.0,
                  precision: float = 5.0) -> pd.DataFrame:
-    """One row per (window size, frequency); columns described in the module doc."""
+    """One row per (parameter set, frequency); columns described in the module doc, plus ``set`` and
+    the set's other varied parameters."""
     size = _sizes(ds, parameter)
+    others = _others(ds, parameter)
     rows = []
     z = stats.norm.ppf(0.975)
     for f in data.frequencies(ds):
@@ -78,7 +86,8 @@ def window_table(ds: xr.Dataset, parameter: str = "deposition_window", target_co
             s = float(e.std(ddof=1)) if n >= 2 else np.nan
             cov = 100.0 * s / m if n >= 2 else np.nan
             lo, hi = _cov_interval(s, m, n)
-            row = {"width_mm": size[i, 0], "height_mm": size[i, 1], "frequency_Hz": float(f), "n": n,
+            row = {"set": i, **{k: v[i] for k, v in others.items()},
+                   "width_mm": size[i, 0], "height_mm": size[i, 1], "frequency_Hz": float(f), "n": n,
                    "E_mean_MPa": m, "E_std_MPa": s, "CoV_pct": cov, "CoV_lo90_pct": lo, "CoV_hi90_pct": hi,
                    "CoV_of_mean_pct": cov / np.sqrt(n) if n else np.nan,
                    f"n_for_mean_within_{precision:g}pct": float(np.ceil((z * cov / precision) ** 2)) if n >= 2
@@ -91,13 +100,16 @@ def window_table(ds: xr.Dataset, parameter: str = "deposition_window", target_co
                     row[f"{name}_mean"] = float(v.mean()) if len(v) else np.nan
                     row[f"{name}_CoV_pct"] = 100.0 * float(v.std(ddof=1) / v.mean()) if len(v) >= 2 else np.nan
             rows.append(row)
-    return pd.DataFrame(rows).sort_values(["frequency_Hz", "width_mm"], kind="stable").reset_index(drop=True)
+    return pd.DataFrame(rows).sort_values(["frequency_Hz", "set"], kind="stable").reset_index(drop=True)
 
 
-def scaling_exponent(table: pd.DataFrame, frequency: float) -> tuple[float, float]:
+def scaling_exponent(table: pd.DataFrame, frequency: float, where: dict | None = None) -> tuple[float, float]:
     """Least-squares slope of log CoV against log width at one frequency and its standard error
-    (-0.5 if the scatter falls as for independent sub-windows)."""
+    (-0.5 if the scatter falls as for independent sub-windows); ``where``: {column: value} selecting
+    the rows of one family (e.g. one top loading)."""
     t = table[(table["frequency_Hz"] == frequency) & np.isfinite(table["CoV_pct"])]
+    for k, v in (where or {}).items():
+        t = t[t[k] == v]
     if len(t) < 3:
         return np.nan, np.nan
     r = stats.linregress(np.log(t["width_mm"]), np.log(t["CoV_pct"]))
@@ -107,6 +119,7 @@ def scaling_exponent(table: pd.DataFrame, frequency: float) -> tuple[float, floa
 def running_means(ds: xr.Dataset, frequency: float, parameter: str = "deposition_window") -> pd.DataFrame:
     """Per size, the mean of the first n windows (replicate order) and its 95 % t half-width [% of it]."""
     size = _sizes(ds, parameter)
+    others = _others(ds, parameter)
     E = _values(ds, "E_abs", data.nearest_frequency(ds, frequency))
     rows = []
     for i in range(len(size)):
@@ -115,7 +128,8 @@ def running_means(ds: xr.Dataset, frequency: float, parameter: str = "deposition
             x = e[:n]
             m, s = float(x.mean()), float(x.std(ddof=1))
             hw = stats.t.ppf(0.975, n - 1) * s / np.sqrt(n)
-            rows.append({"width_mm": size[i, 0], "n": n, "mean_MPa": m, "halfwidth95_pct": 100.0 * hw / m})
+            rows.append({"set": i, **{k: v[i] for k, v in others.items()}, "width_mm": size[i, 0], "n": n,
+                         "mean_MPa": m, "halfwidth95_pct": 100.0 * hw / m})
     return pd.DataFrame(rows)
 
 
@@ -134,13 +148,18 @@ def write_window_tables(ds: xr.Dataset, stem, title: str = "", notes: str = "", 
     f = data.nearest_frequency(ds, frequency)
     show = tab[tab["frequency_Hz"] == f].copy()
     keep = [c for c in show.columns if c not in ("frequency_Hz", "height_mm")]
+    fams = [c for c in _others(ds, parameter)]
+    keys = [dict(zip(fams, k if isinstance(k, tuple) else (k,))) for k in
+            (tab.groupby(fams).groups if fams else [()])] if fams else [{}]
     slopes = []
     for fr in data.frequencies(ds):
-        b, se = scaling_exponent(tab, float(fr))
-        slopes.append({"frequency_Hz": float(fr), "CoV ~ width^b: b": b, "std error": se})
+        for where in keys:
+            b, se = scaling_exponent(tab, float(fr), where)
+            slopes.append({**where, "frequency_Hz": float(fr), "CoV ~ width^b: b": b, "std error": se})
     run = running_means(ds, f, parameter)
-    conv = run[run["n"].isin([3, 6, 12, 24])].pivot(index="n", columns="width_mm", values="halfwidth95_pct")
-    conv.columns = [f"{c:g} mm" for c in conv.columns]
+    run["case"] = [", ".join([f"{w:g} mm"] + [f"{r[c]}" for c in fams]) for w, (_, r) in
+                   zip(run["width_mm"], run.iterrows())]
+    conv = run[run["n"].isin([3, 6, 12, 24])].pivot(index="n", columns="case", values="halfwidth95_pct")
     lines = [f"# {title or stem.name}", "", study_line(ds) + ".", ""]
     if notes:
         lines += [notes, ""]

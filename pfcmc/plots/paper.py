@@ -40,25 +40,34 @@ def windows_figure(table: pd.DataFrame, running: pd.DataFrame, frequency: float,
     """Three panels: between-window CoV of |E*| against the width (90 % intervals, a width^-1/2 line
     through the middle width, the laboratory's specimen-to-specimen CoV band); mean |E*| +- std
     against the width; the 95 % half-width of the mean against the number of windows."""
-    t = table[table["frequency_Hz"] == frequency].sort_values("width_mm")
     fig, (a, b, c) = plt.subplots(1, 3, figsize=(13, 4), layout="constrained")
-    w = t["width_mm"].to_numpy(float)
-    cov = t["CoV_pct"].to_numpy(float)
-    a.errorbar(w, cov, yerr=[cov - t["CoV_lo90_pct"], t["CoV_hi90_pct"] - cov], fmt="o", capsize=3,
-               label="windows of one width")
-    if len(w):
-        k = len(w) // 2
-        ww = np.linspace(w.min() * 0.9, w.max() * 1.1, 50)
-        a.plot(ww, cov[k] * np.sqrt(w[k] / ww), "--", color="0.4", label="∝ width$^{-1/2}$")
+    t0 = table[table["frequency_Hz"] == frequency]
+    fam = "fem_top" if "fem_top" in t0 else None
+    groups = t0.groupby(fam) if fam else [("", t0)]
+    for j, (name, t) in enumerate(groups):
+        t = t.sort_values("width_mm")
+        w = t["width_mm"].to_numpy(float)
+        cov = t["CoV_pct"].to_numpy(float)
+        lab = f"top {name}" if fam else "windows of one width"
+        a.errorbar(w * (1 + 0.02 * j), cov, yerr=[cov - t["CoV_lo90_pct"], t["CoV_hi90_pct"] - cov], fmt="o",
+                   capsize=3, color=f"C{j}", label=lab)
+        b.errorbar(w * (1 + 0.02 * j), t["E_mean_MPa"], yerr=t["E_std_MPa"], fmt="s", capsize=3, color=f"C{j}",
+                   label=lab)
+        if j == 0 and len(w):
+            k = len(w) // 2
+            ww = np.linspace(w.min() * 0.9, w.max() * 1.1, 50)
+            a.plot(ww, cov[k] * np.sqrt(w[k] / ww), "--", color="0.4", label="∝ width$^{-1/2}$")
     a.axhspan(*lab_cov, color="C2", alpha=0.2, label="laboratory, specimen to specimen")
     a.set_xlabel("window width [mm]")
     a.set_ylabel(f"CoV of |E*| at {frequency:g} Hz [%]")
     a.legend(fontsize=8)
-    b.errorbar(w, t["E_mean_MPa"], yerr=t["E_std_MPa"], fmt="s", capsize=3)
     b.set_xlabel("window width [mm]")
     b.set_ylabel(f"|E*| at {frequency:g} Hz [MPa] (mean ± std)")
-    for width, g in running.groupby("width_mm"):
-        c.plot(g["n"], g["halfwidth95_pct"], "o-", ms=3, label=f"{width:g} mm")
+    b.legend(fontsize=8)
+    keys = ["width_mm"] + ([fam] if fam else [])
+    for key, g in running.groupby(keys):
+        key = key if isinstance(key, tuple) else (key,)
+        c.plot(g["n"], g["halfwidth95_pct"], "o-", ms=3, label=", ".join([f"{key[0]:g} mm", *map(str, key[1:])]))
     c.set_xlabel("windows n")
     c.set_ylabel("95 % half-width of the mean [% of mean]")
     c.legend(fontsize=8, title="width")
