@@ -1,8 +1,8 @@
-# Wall and CPU time per gravimetric deposit (issue 3: goal 250 stones <= 1 s, 500 stones <= 3 s on one core),
+# Wall and CPU time per gravimetric deposit (goal 250 stones <= 1 s, 500 stones <= 3 s on one core),
 # with the overlap and settling figures. Sets from the generator (Table 1 gradation, calibrated shapes,
 # 100 x 300 mm box). The window is kept low (20 mm) so that every case yields a packing; the timing covers
 # the whole run (fall + settling).
-# Before/after (issue 9), same sets, same seeds, same process:
+# Before/after, same sets, same seeds, same process:
 #   fixed dt    = one time step for the whole run from the impact speed of a fall from the top of the set
 #                 (the default; Hertel-Mehlhorn pieces, spatial hash)
 #   adaptive dt = deposit.adaptive_dt: the step re-chosen after each speed sample from the measured

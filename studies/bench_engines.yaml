@@ -1,4 +1,4 @@
-# Deposition in two 2D rigid-body engines on the same scenes (issue 9): pymunk 7 (Chipmunk 7, the
+# Deposition in two 2D rigid-body engines on the same scenes: pymunk 7 (Chipmunk 7, the
 # stage) and Box2D 2.3.10 (pybox2d, pfcmc/bench/box2d_scene.py). Same sets (generator, Table 1
 # gradation, calibrated shapes, 100 x 300 mm box), same convex pieces, masses, pair friction and
 # restitution, gravity, walls, drop, time step, velocity iterations and settling criterion; the

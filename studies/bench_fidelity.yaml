@@ -1,4 +1,4 @@
-# What accuracy costs in time (issue 5): the same microstructure meshed at
+# What accuracy costs in time: the same microstructure meshed at
 # halving element sizes, P1, P2 and P3, film margin (every level, read at L2);
 # |E*| error against P3 on the finest level (the `reference` preset) and the
 # Richardson estimate of the P3 levels (P2's own sequence is in the P2 rows:
@@ -37,7 +37,7 @@ extra:
   - {name: "std + h_free 0.5", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, h_free: 0.5}
   - {name: "std + neck 0.25", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, neck: 0.25}
   - {name: "std + margin 0.5", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, film_margin: 0.5}
-  # sizing study (M1, issue 5): growth away from the bridges (bridge_grading)
+  # sizing study (M1): growth away from the bridges (bridge_grading)
   # separate from the stone-interior growth (grading), coarse free faces
   - {name: "std + g2", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 2.0}
   - {name: "std + h_free 1", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, h_free: 1.0}

@@ -1,4 +1,4 @@
-# What the 2 % accuracy budget of `standard` buys in cost (issue 5): P3 sizings
+# What the 2 % accuracy budget of `standard` buys in cost: P3 sizings
 # cheaper than `standard`, with and without the film margin (mortar kept only
 # within 0.5 mm of bridges and loaded edges), on the 30 x 45 mm window of the
 # nine piles of studies/bench_fidelity_spread.yaml, each against its own

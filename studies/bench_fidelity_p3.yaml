@@ -1,4 +1,4 @@
-# P3 sizing study (issue 5, 5 s goal): the error-vs-DOF front of P3 sizings
+# P3 sizing study (5 s goal): the error-vs-DOF front of P3 sizings
 # on the 30 x 45 mm window of three deposited piles (seeds 0, 1, 2; Phi 0.4,
 # DH 0), each against its own reference (P3 on level L2), max over 4/10/16 Hz.
 # Target: the fewest DOFs at <= 1.0 % on all three piles (half of the 2 %

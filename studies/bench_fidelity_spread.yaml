@@ -1,4 +1,4 @@
-# Sample-to-sample spread of the discretisation error (issue 5: "standard within
+# Sample-to-sample spread of the discretisation error ("standard within
 # 2 % of the reference"): the presets and the lean sizing on the 30 x 45 mm
 # window of nine deposited piles (seeds 0-8; Phi 0.4, DH 0), each against
 # its own reference (P3 on level L2) and the Richardson estimate of its P3

@@ -1,4 +1,4 @@
-# Time to generate and place aggregate sets (issue 2: 500 particles < 0.5 s on one core).
+# Time to generate and place aggregate sets (500 particles < 0.5 s on one core).
 kind: benchmark
 benchmark: generate
 goal_s: 0.5

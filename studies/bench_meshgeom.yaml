@@ -1,4 +1,4 @@
-# Mesh-stage geometry (issue 5: "meshing seconds or less per sample"): CPU per
+# Mesh-stage geometry ("meshing seconds or less per sample"): CPU per
 # stage of what pfcmc.meshing.mesher.mesh takes from pfcmc.meshing.graph before gmsh starts
 # (build_geometry; face areas; face_segments + connected_faces + subgraph;
 # split_segments at h_mortar), current code against the frozen previous

@@ -1,5 +1,5 @@
 # Time to measure a window (pfcmc.microstructure.metrics.measure_polygons): AV, contacts,
-# bridges, CN/FA network, fabric. Goal (issue 4): 500 aggregates in < 0.1 s.
+# bridges, CN/FA network, fabric. Goal: 500 aggregates in < 0.1 s.
 # Synthetic Voronoi windows (pfcmc/bench/metrics.py): void 0 is a dense
 # worst case (every neighbour within reach of a contact), void 0.2 leaves
 # a fifth of the cells empty (AV about 20 %, as in PFC).

@@ -1,4 +1,4 @@
-# Cost of each stage against the particle count (issue 9: goal no stage worse than n^1.3).
+# Cost of each stage against the particle count (goal no stage worse than n^1.3).
 # Windows keep the paper's 2:3 aspect (100 x 150 mm gives ~560 stones); each is deposited in a box
 # of its own width, the set sized by the deposition stage's rule (box width x (floor margin 10 +
 # window height + allowance 20 mm) x 0.75). Widths chosen for about 250, 500, 1,000 and 2,000

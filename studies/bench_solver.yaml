@@ -1,5 +1,5 @@
 # The linear solve against the best sparse direct solvers from PyPI and an
-# independent FE code (issue 9): the same complex symmetric system
+# independent FE code: the same complex symmetric system
 # K(w) = Ka + G*(w) Km of a deposited sample's mesh at 4, 10, 16 Hz, solved by
 # SciPy SuperLU and MKL PARDISO (pfcmc.fem.linalg.solvers; 1 and 2 threads; ordering and
 # symbolic analysis fresh at every frequency or reused from the first), by the

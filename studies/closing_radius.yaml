@@ -1,4 +1,4 @@
-# The two modelling choices |E*| is most sensitive to (issue 8), side by side:
+# The two modelling choices |E*| is most sensitive to, side by side:
 # * coating.closing: radius of the mortar meniscus the mesh stage fills where
 #   two films meet (morphological closing of the film union, only inside the
 #   bridge zones, so it never joins stones farther apart than 2 t):

@@ -1,4 +1,4 @@
-# How the engine's contact radius decides |E*| (issue 8 finding): the quick
+# How the engine's contact radius decides |E*|: the quick
 # study's two aggregate sets and two friction values, deposited with three
 # contact radii: bare stones (0), half the film (0.03 mm) and the default
 # coated contact (0.06 mm = the mortar film t). Coating, mesh and FEM identical.

@@ -1,4 +1,4 @@
-"""Analysis on synthetic data with known answers (issue 7).
+"""Analysis on synthetic data with known answers.
 
 Regressions recover known slopes; fits recover known laws; Clopper-Pearson
 covers at its nominal rate; calibration finds the known best pair. Every

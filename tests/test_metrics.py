@@ -1,4 +1,4 @@
-"""Metrics of hand-built windows with known answers (issue 4)."""
+"""Metrics of hand-built windows with known answers."""
 from __future__ import annotations
 
 import math

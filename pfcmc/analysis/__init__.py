@@ -1,4 +1,4 @@
-"""Post-processing of finished studies (issue 7).
+"""Post-processing of finished studies.
 
 Input is the study runner's :class:`xarray.Dataset` (layout: dims ``set``,
 ``replicate``, ``frequency``, ``particle``; see :mod:`pfcmc.analysis.data`).

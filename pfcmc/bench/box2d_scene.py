@@ -1,6 +1,6 @@
 """The deposition scene of :func:`pfcmc.deposition.engine.deposit` rebuilt in a second 2D engine: Box2D.
 
-Benchmark-only (issue 9: "deposition against a second 2D engine on the same
+Benchmark-only ("deposition against a second 2D engine on the same
 scene"): the optional PyPI package ``box2d`` (pybox2d 2.3.10, Erin Catto's
 Box2D 2.3) is imported lazily; nothing in the pipeline depends on it.
 

@@ -1,4 +1,4 @@
-"""Benchmark: cost of each stage against the particle count (issue 9, goal n^1.3).
+"""Benchmark: cost of each stage against the particle count (goal n^1.3).
 
 Config keys (``studies/bench_scaling.yaml``):
 

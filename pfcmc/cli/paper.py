@@ -1,4 +1,4 @@
-"""``pfcmc paper``: the paper's calibration / validation tables (issue 8).
+"""``pfcmc paper``: the paper's calibration / validation tables.
 
 * ``pfcmc paper band RESULT --out results/paper_calibration``: |E*| mean and
   std per (Phi, DH), the pairs inside the laboratory band at each frequency

@@ -1,4 +1,4 @@
-"""The paper's calibration / validation tables (issue 8) from a study Dataset.
+"""The paper's calibration / validation tables from a study Dataset.
 
 The paper (paper.md, "Calibration in the paper") ran 36 microstructures (3
 aggregate sets x Phi x DH) at 10 Hz, kept the (Phi, DH) whose |E*| fell inside

@@ -6,7 +6,7 @@ preset     meaning
 draft      P3, level L0 sizes, growth 2, 1 mm free stone faces: trends,
            smoke tests
 standard   the default of studies: P3, level L0 sizes with 0.35 mm pieces
-           near stones, growth 2 in the stones and 1 near bridges; issue 5
+           near stones, growth 2 in the stones and 1 near bridges; its
            goal: within 2 % of ``reference`` |E*| (and <= 5 s per sample
            for three frequencies on one core, <= 1.5 GB: see README for
            what is reached)
@@ -74,7 +74,7 @@ PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
     ),
     # P3, level L0 sizes but 0.35 mm boundary pieces near stones (free stone
     # faces 0.5 mm), growth 2 inside the stones and 1 near bridges: the worst
-    # of nine piles within 2 % of issue 5 (results/bench_fidelity_spread.md)
+    # of nine piles within 2 % of the reference (results/bench_fidelity_spread.md)
     "standard": (
         MeshParams(h_bridge=0.08, h_mortar=0.35, h_free=0.5, h_stone=8.0, grading=2.0, bridge_grading=1.0,
                    h_min=0.08, **_GMSH),

@@ -327,7 +327,7 @@ def coated_region(stones, ids, t: float, width: float, height: float, closing: f
     of a pair closer than 2 t + snap), so it never joins two films whose stones
     are farther apart (that would invent contacts).
     Assumption (film_margin): free coating farther than ``film_margin`` from any
-    bridge zone or loaded edge carries almost no load (issue 5); removing it
+    bridge zone or loaded edge carries almost no load; removing it
     is an approximation whose effect on |E*| the fidelity study measures.
     Every bridge zone is kept whole, so no bridge is cut from its stones.
     ``stones_union``: ``shapely.union_all(stones)`` when the caller has it already.

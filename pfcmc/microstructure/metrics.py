@@ -1,7 +1,7 @@
 """Microstructure metrics of a coated 2D window: AV, CN, FA, ACL, theta_N, fabric.
 
 Units: mm, mm^2, %, degree. Definitions (paper.md "Microstructure metrics",
-issue 4):
+docs/method.md):
 
 * **AV** [%]: area of the window that is neither stone nor mortar, where the
   mortar is the union of every stone's film of thickness t (stones just

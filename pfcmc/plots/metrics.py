@@ -1,4 +1,4 @@
-"""Picture of a window's contact network (issue 4).
+"""Picture of a window's contact network.
 
 Stones in grey (topological floating aggregates in orange, mechanical ones
 hatched when that layer exists); each aggregate-aggregate contact is a
