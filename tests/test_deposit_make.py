@@ -4,7 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pfcmc.deposition.engine import DepositParams, core_overlaps, deposit, make_packing
+from pfcmc.deposition.engine import (DepositParams, core_overlaps, deposit, first_set_area, make_packing,
+                                    sized_set)
 from pfcmc.aggregates.generator import GeneratorParams, generate
 from pfcmc.aggregates.shapes import ShapeParams
 
@@ -39,6 +40,17 @@ def test_make_packing_retries_with_more_stones_when_short():
     p = make_packing(_gen(), dep, 5)
     assert p.diagnostics.n_attempts >= 2
     assert p.diagnostics.surface >= p.window[3]
+
+
+def test_a_given_first_set_follows_the_same_retry_rule():
+    """The study passes its generate stage's set as the first one; with the set make_packing would have
+    drawn, both retry alike (a pile that comes out short), to the same packing bit for bit."""
+    dep = _small(packing_estimate=0.98, height_allowance=0.0)
+    first = generate(sized_set(_gen(), first_set_area(dep)), 5)
+    a = make_packing(_gen(), dep, 5)
+    b = make_packing(_gen(), dep, 5, first=first)
+    assert a.diagnostics.n_attempts == b.diagnostics.n_attempts >= 2
+    assert all(np.array_equal(p, q) for p, q in zip(a.polygons, b.polygons))
 
 
 def test_box_width_mismatch_is_config_error():

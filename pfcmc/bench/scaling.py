@@ -116,7 +116,7 @@ def _stage(name: str, inp: str | None, out: str, args: dict, as_limit: int | Non
                             n_pieces=d.n_pieces, core_overlap_max_mm=d.max_overlap)
             except PileTooShort as exc:
                 res = None
-                info.update(short=exc.needed / max(exc.surface, 1e-9))
+                info.update(short_needed=exc.needed, short_surface=exc.surface)
         elif name == "measure":
             from ..microstructure.metrics import MetricsParams, measure
 
@@ -157,22 +157,13 @@ def isolated(name, inp, out, args, as_limit=None) -> dict:
 
 # ---------------------------------------------------------------- parent side
 def _params(cfg: dict, window):
-    from ..deposition.engine import DepositParams
     from ..aggregates.generator import GeneratorParams
+    from ..deposition.engine import DepositParams, first_set_area
 
     w, h = (float(x) for x in window)
     dep = DepositParams(friction=float(cfg.get("friction", 0.4)), drop_height=float(cfg.get("drop_height", 0.0)),
                         box_width=w, window=(w, h))
-    area = dep.box_width * (dep.floor_margin + h + dep.surface_margin + dep.height_allowance) * dep.packing_estimate
-    return dep, area, GeneratorParams(cutoff=float(cfg.get("cutoff", 1.18)), box=(w, 300.0))
-
-
-def _sized(gen, area):
-    g = dataclasses.replace(gen, target_area=float(area))
-    w, h = g.box
-    if area > g.max_fill * w * h:
-        g = dataclasses.replace(g, box=(w, area / (g.max_fill * w) * 1.05))
-    return g
+    return dep, first_set_area(dep), GeneratorParams(cutoff=float(cfg.get("cutoff", 1.18)), box=(w, 300.0))
 
 
 def run(config: dict) -> pd.DataFrame:
@@ -234,6 +225,10 @@ def run(config: dict) -> pd.DataFrame:
 
 
 def _phase1(case, folder: Path, config: dict, ctx: dict, done: dict):
+    from types import SimpleNamespace
+
+    from ..deposition.engine import grown_area, sized_set
+
     window, seed = case
     folder.mkdir(parents=True, exist_ok=True)
     cache, base = ctx["cache"], ctx["base"]
@@ -243,7 +238,7 @@ def _phase1(case, folder: Path, config: dict, ctx: dict, done: dict):
     files = {s: str(folder / f"{s}.pkl") for s in STAGES}
     # generate + deposit, retried with a bigger set when the pile is short (make_packing's rule)
     for attempt in range(1, dep.max_attempts + 1):
-        gp = _sized(gen, area)
+        gp = sized_set(gen, area)
         key = _key([repr(gp), repr(dep), seed, _code_version()])
         hit = cache / f"pile_{key}.pkl" if cache else None
         if hit is not None and hit.exists():
@@ -260,9 +255,9 @@ def _phase1(case, folder: Path, config: dict, ctx: dict, done: dict):
                 blobs = {s_: Path(files[s_]).read_bytes() for s_ in ("generate", "deposit")
                          if Path(files[s_]).exists()}
                 hit.write_bytes(pickle.dumps((g, d, blobs)))
-        if "short" not in d:
+        if "short_needed" not in d:
             break
-        area *= d["short"] * 1.05
+        area = grown_area(area, SimpleNamespace(needed=d["short_needed"], surface=d["short_surface"]))
     if "error" in g:
         d = {"error": "no set"}
     row["attempts"] = attempt

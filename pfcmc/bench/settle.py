@@ -24,20 +24,12 @@ log = logging.getLogger(__name__)
 
 
 def _set_for(dep, seed: int):
-    """One set for every run of a seed: 10 % more stone than the deposition stage's first sizing
-    (:func:`pfcmc.deposition.engine.make_packing`), so that no run comes out short and draws another set; a taller
-    generation box when the set would overfill it, as the stage does."""
-    from dataclasses import replace
-
+    """One set for every run of a seed: 10 % more stone than the deposition stage's first set
+    (:func:`pfcmc.deposition.engine.first_set_area`), so that no run comes out short and draws another."""
     from ..aggregates.generator import GeneratorParams, generate
+    from ..deposition.engine import first_set_area, sized_set
 
-    area = 1.1 * dep.box_width * (dep.floor_margin + dep.window[1] + dep.surface_margin + dep.height_allowance) \
-        * dep.packing_estimate
-    g = GeneratorParams(target_area=area, box=(dep.box_width, 300.0))
-    w, h = g.box
-    if area > g.max_fill * w * h:
-        g = replace(g, box=(w, area / (g.max_fill * w) * 1.05))
-    return generate(g, seed)
+    return generate(sized_set(GeneratorParams(box=(dep.box_width, 300.0)), 1.1 * first_set_area(dep)), seed)
 
 
 def run(config: dict) -> pd.DataFrame:

@@ -762,42 +762,66 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
     )
 
 
-def make_packing(gen, dep: DepositParams, seed) -> Packing:
-    """Generate a set sized for the window, deposit it, retry with more when short.
+def first_set_area(dep: DepositParams) -> float:
+    """Stone area [mm^2] of the first set drawn for a window: ``box_width * (floor_margin + window
+    height + surface_margin + height_allowance) * packing_estimate``. It depends on the box and window
+    only, never on friction or drop height, so a study's replicate r is the same set in every (Phi, DH)."""
+    return dep.box_width * (dep.floor_margin + dep.window[1] + dep.surface_margin + dep.height_allowance) \
+        * dep.packing_estimate
 
-    The first set's stone area is ``box_width * (floor_margin + window height +
-    surface_margin + height_allowance) * packing_estimate``. When the pile is
-    short, the next set's area is scaled by the ratio of needed to reached
-    surface height (the pile's own packing) plus 5 %. ``seed`` is passed to
-    the generator unchanged on every attempt (same inputs, same result).
+
+def sized_set(gen, area: float):
+    """The generator parameters ``gen`` asked for ``area`` mm^2 of stone; a set that would fill its
+    generation box beyond ``max_fill`` gets a taller box (same width: the set is dropped from higher up)."""
+    g = replace(gen, target_area=float(area))
+    w, h = g.box
+    if area > g.max_fill * w * h:
+        g = replace(g, box=(w, area / (g.max_fill * w) * 1.05))
+    return g
+
+
+def grown_area(area: float, short) -> float:
+    """The next set's stone area [mm^2] after a pile came out ``short`` (a :class:`PileTooShort`, or
+    anything with its ``needed`` and ``surface`` heights in mm): scaled by the ratio of needed to
+    reached surface height (the pile's own packing), plus 5 %."""
+    return area * short.needed / max(short.surface, 1e-9) * 1.05
+
+
+def make_packing(gen, dep: DepositParams, seed, first=None) -> Packing:
+    """Generate a set sized for the window, deposit it, retry with more stone when the pile is short.
+
+    The one rule for sizing and retrying (the CLI and the study runner both call it): the first set
+    has :func:`first_set_area`, each retry :func:`grown_area`, every set :func:`sized_set`'s box; at
+    most ``dep.max_attempts`` sets. ``first``: the first set, already generated (the study's generate
+    stage, cached and common to every parameter set); else it is drawn here. Every set drawn here uses
+    ``seed`` (same inputs, same result). A generator with a fixed ``n_particles`` is scaled by count
+    instead of area. Raises DepositionError when the last pile is still short.
     """
-    try:
-        from ..aggregates.generator import generate
-    except ImportError as exc:  # pragma: no cover - depends on the generator stage
-        raise DepositionError(f"make_packing needs pfcmc.aggregates.generator.generate, which is not available ({exc})") from None
+    from ..aggregates.generator import generate
+
     box = tuple(float(x) for x in getattr(gen, "box", (dep.box_width, 0.0)))
     if abs(box[0] - dep.box_width) > 1e-9:
         raise ConfigError("generator.box", box, f"a width equal to deposit.box_width = {dep.box_width} mm")
-    height = dep.floor_margin + dep.window[1] + dep.surface_margin + dep.height_allowance
-    area = dep.box_width * height * dep.packing_estimate
+    area = first_set_area(dep)
     count = getattr(gen, "n_particles", None)  # a fixed count takes priority in the generator: scale it instead
     last = None
     for attempt in range(1, dep.max_attempts + 1):
-        g = replace(gen, n_particles=int(count)) if count is not None else replace(gen, target_area=float(area))
-        fill = getattr(g, "max_fill", None)
-        if count is None and fill and area > fill * box[0] * box[1]:
-            # a bigger set needs a taller generation box (the set is then dropped from higher up)
-            g = replace(g, box=(box[0], area / (fill * box[0]) * 1.05))
-        aggs = generate(g, seed)
+        if attempt == 1 and first is not None:
+            aggs = first
+        elif count is not None:
+            aggs = generate(replace(gen, n_particles=int(count)), seed)
+        else:
+            aggs = generate(sized_set(gen, area), seed)
         try:
             p = deposit(aggs, dep)
         except PileTooShort as exc:
             last = exc
-            ratio = exc.needed / max(exc.surface, 1e-9) * 1.05
-            log.info("make_packing: attempt %d short by %.2f mm; scaling the set by %.3f", attempt, exc.shortfall, ratio)
-            area *= ratio
+            grown = grown_area(area, exc)
+            log.info("make_packing: attempt %d short by %.2f mm; scaling the set by %.3f", attempt, exc.shortfall,
+                     grown / area)
             if count is not None:
-                count = int(math.ceil(count * ratio))
+                count = int(math.ceil(count * grown / area))
+            area = grown
             continue
         return replace(p, diagnostics=replace(p.diagnostics, n_attempts=attempt))
     raise DepositionError(f"make_packing: pile still short after {dep.max_attempts} attempts ({last})")

@@ -115,69 +115,33 @@ def _deposit_params(params: dict):
     return DepositParams(**{k: v for k, v in kw.items() if k in names})
 
 
-def _first_area(params: dict) -> float:
-    """Stone area of the first set drawn for a window, mm^2: the deposition
-    stage's own sizing rule (:func:`pfcmc.deposition.engine.make_packing`): box width x
-    (floor margin + window height + surface margin + height allowance) x
-    packing estimate. It depends on box and window only, never on friction or
-    drop height, so replicate r is the same set in every (Phi, DH)."""
+def _deposit_params_of(params: dict):
+    """The DepositParams that size the sets of a window (box and window; the rest at its defaults)."""
     from ..deposition.engine import DepositParams
 
-    d = DepositParams(box_width=params["box"][0], window=tuple(params["window"]))
-    return d.box_width * (d.floor_margin + d.window[1] + d.surface_margin + d.height_allowance) * d.packing_estimate
-
-
-def _sized(params: dict, area: float):
-    """GeneratorParams for ``area`` mm^2 of stone; as in make_packing, a set that
-    would overfill the generation box (above ``max_fill``) gets a taller box
-    (same width, so it is dropped from higher up)."""
-    from ..aggregates.generator import GeneratorParams
-
-    g = GeneratorParams(**_generator_params(params), target_area=float(area))
-    w, h = g.box
-    if area > g.max_fill * w * h:
-        g = replace(g, box=(w, area / (g.max_fill * w) * 1.05))
-    return g
+    return DepositParams(box_width=params["box"][0], window=tuple(params["window"]))
 
 
 def generate_real(params: dict, seed: np.random.SeedSequence):
-    """Draw the aggregate set of one replicate, sized for the window (see :func:`_first_area`)."""
-    from ..aggregates.generator import generate
+    """Draw the aggregate set of one replicate, sized for the window
+    (:func:`pfcmc.deposition.engine.first_set_area`, :func:`~pfcmc.deposition.engine.sized_set`)."""
+    from ..aggregates.generator import GeneratorParams, generate
+    from ..deposition.engine import first_set_area, sized_set
 
-    return generate(_sized(params, _first_area(params)), seed)
+    return generate(sized_set(GeneratorParams(**_generator_params(params)),
+                              first_set_area(_deposit_params_of(params))), seed)
 
 
 def deposit_real(aggregates, params: dict, seed: np.random.SeedSequence):
-    """Deposit the set; when the pile is short, draw bigger sets and retry.
+    """Deposit the set; when the pile is short, draw bigger sets and retry, by the deposition stage's own
+    rule (:func:`pfcmc.deposition.engine.make_packing`, which the CLI calls too). The retried sets are
+    drawn with this stage's seed (derived from the deposit key), so they are reproducible; they are no
+    longer common to every parameter set, which only happens for piles that came out short."""
+    from ..aggregates.generator import GeneratorParams
+    from ..deposition.engine import make_packing
 
-    The retry rule is :func:`pfcmc.deposition.engine.make_packing`'s (next area = area x
-    needed / reached surface height x 1.05, at most ``max_attempts`` sets).
-    Assumption: a retried set is drawn with this stage's seed (derived from the
-    deposit key), so it is reproducible; it is no longer common to every
-    parameter set, which only happens for piles that came out short.
-    """
-    from ..deposition.engine import PileTooShort, deposit
-    from ..aggregates.generator import generate
-
-    dp = _deposit_params(params["deposition"])
-    try:
-        return deposit(aggregates, dp)
-    except PileTooShort as exc:
-        last = exc
-    area = _first_area(params["generate"])
-    for attempt in range(2, dp.max_attempts + 1):
-        area *= last.needed / max(last.surface, 1e-9) * 1.05
-        log.info("pile short by %.2f mm: attempt %d with %.0f mm^2 of stone", last.shortfall, attempt, area)
-        aggs = generate(_sized(params["generate"], area), seed)
-        try:
-            p = deposit(aggs, dp)
-        except PileTooShort as exc:
-            last = exc
-            continue
-        return replace(p, diagnostics=replace(p.diagnostics, n_attempts=attempt))
-    from ..errors import DepositionError
-
-    raise DepositionError(f"pile still short after {dp.max_attempts} sets ({last})")
+    gen = GeneratorParams(**_generator_params(params["generate"]))
+    return make_packing(gen, _deposit_params(params["deposition"]), seed, first=aggregates)
 
 
 def measure_real(packing, params: dict):
