@@ -221,9 +221,8 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
     ww, wh = params.window
     need = params.floor_margin + wh + params.surface_margin
     if surface < need:
-        err = PileTooShort(need - surface, surface, need, float(areas.sum()) / (W * max(surface, 1e-9)))
-        err.diagnostics = diag
-        raise err
+        raise PileTooShort(need - surface, surface, need, float(areas.sum()) / (W * max(surface, 1e-9)),
+                           diagnostics=diag)
     x0 = 0.5 * (W - ww)
     return Packing(polygons=polys, particle_ids=np.arange(n),
                    window=(x0, params.floor_margin, x0 + ww, params.floor_margin + wh),

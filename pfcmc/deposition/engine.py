@@ -83,10 +83,14 @@ log = logging.getLogger(__name__)
 class PileTooShort(DepositionError):
     """The settled pile's free surface is below the top of the window.
 
-    ``shortfall`` (mm) is how much higher the free surface must be.
+    ``shortfall`` (mm) is how much higher the free surface must be; ``surface`` and ``needed`` the
+    reached and needed heights (mm), ``packing_fraction`` the pile's, ``diagnostics`` the run's
+    :class:`~pfcmc.deposition.packing.DepositionDiagnostics` (None when not known).
     """
 
-    def __init__(self, shortfall: float, surface: float, needed: float, packing_fraction: float):
+    def __init__(self, shortfall: float, surface: float, needed: float, packing_fraction: float,
+                 diagnostics=None):
+        self.diagnostics = diagnostics
         self.shortfall = float(shortfall)
         self.surface = float(surface)
         self.needed = float(needed)
@@ -746,9 +750,7 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
         min_width=w_min,
     )
     if surface < need:
-        err = PileTooShort(need - surface, surface, need, phi)
-        err.diagnostics = diag
-        raise err
+        raise PileTooShort(need - surface, surface, need, phi, diagnostics=diag)
     return Packing(
         polygons=polys,
         particle_ids=np.arange(n),

@@ -21,17 +21,13 @@ def _set_labels(ds) -> list[str]:
     return out
 
 
-def _label(ds, name):
-    a = ds[name].attrs
-    return f"{a.get('long_name', name)} [{a.get('units', '')}]"
 
 
 def summary_figure(ds, path) -> Path:
     """Write a PNG: CN vs AV (left) and |E*| vs AV per frequency (right); done samples only."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
+
+    from ..analysis.data import label
 
     path = Path(path)
     done = ds["status"].values == "done"
@@ -44,8 +40,8 @@ def summary_figure(ds, path) -> Path:
     for i, lab in enumerate(labels):
         m = done[i]
         axes[0, 0].plot(av[i][m], ds["CN"].values[i][m], "o", color=cmap(i), label=lab, ms=5)
-    axes[0, 0].set_xlabel(_label(ds, "AV"))
-    axes[0, 0].set_ylabel(_label(ds, "CN"))
+    axes[0, 0].set_xlabel(label(ds, "AV"))
+    axes[0, 0].set_ylabel(label(ds, "CN"))
     if has_e:
         markers = "o^sDv<>"
         for i in range(ds.sizes["set"]):
@@ -55,8 +51,8 @@ def summary_figure(ds, path) -> Path:
                                 color=cmap(i), ms=5)
         for k, f in enumerate(ds["frequency"].values):  # marker legend, colour-neutral
             axes[0, 1].plot([], [], markers[k % len(markers)], color="0.3", label=f"{f:g} Hz")
-        axes[0, 1].set_xlabel(_label(ds, "AV"))
-        axes[0, 1].set_ylabel(_label(ds, "E_abs"))
+        axes[0, 1].set_xlabel(label(ds, "AV"))
+        axes[0, 1].set_ylabel(label(ds, "E_abs"))
         axes[0, 1].legend(fontsize=7, title="frequency")
     if len(labels) <= 12:
         axes[0, 0].legend(fontsize=7)

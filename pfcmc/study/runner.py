@@ -172,16 +172,15 @@ def _run_sample(sample: Sample, stages: StageTable, cache: StageCache, pictures_
     c_dep = _Cached(cache, stages.deposit, k["deposit"], sample.seed)
     c_meas = _Cached(cache, stages.measure, k["measure"], sample.seed)
     c_mesh = _Cached(cache, stages.mesh, k["mesh"], sample.seed)
-    current = "generate"
+    current = ["generate"]  # the stage running now, named in a failure's reason
     try:
         def aggregates():
-            nonlocal current
-            current = "generate"
+            current[0] = "generate"
             a = c_gen.get(lambda: stages.generate.compute(inp["generate"], c_gen.seed()))
-            current = "deposit"
+            current[0] = "deposit"
             return a
 
-        current = "deposit"
+        current[0] = "deposit"
         packing = c_dep.get(lambda aggs: stages.deposit.compute(aggs, inp["deposit"], c_dep.seed()), aggregates)
         if np.isnan(c_gen.time):
             c_gen.time = c_gen.cached_time()
@@ -194,19 +193,19 @@ def _run_sample(sample: Sample, stages: StageTable, cache: StageCache, pictures_
             meta["scalars"].update({n: [float(v), str(u), str(ln)]
                                     for n, (v, u, ln) in stages.deposit_scalars(packing).items()})
         if out.get("pictures") and pictures_dir is not None and stages.picture is not None:
-            current = "picture"
+            current[0] = "picture"
             p = Path(pictures_dir) / f"{sample.label}.png"
             p.parent.mkdir(parents=True, exist_ok=True)
             stages.picture(packing, p)
         metrics = None
         if out.get("metrics"):
-            current = "measure"
+            current[0] = "measure"
             metrics = c_meas.get(lambda: stages.measure.compute(packing, inp["measure"]))
             meta["scalars"].update({n: [None if v is None else float(v), str(u), str(ln)]
                                     for n, (v, u, ln) in stages.scalars(metrics).items()})
         if out.get("modulus"):
-            current = "solve"
-            results, t_solve = _solve(sample, stages, cache, c_mesh, packing)
+            current[0] = "solve"
+            results, t_solve = _solve(sample, stages, cache, c_mesh, packing, current)
             meta["times"]["solve"] = t_solve
             freqs = list(sample.frequencies)
             meta["frequency"] = freqs
@@ -218,12 +217,11 @@ def _run_sample(sample: Sample, stages: StageTable, cache: StageCache, pictures_
                     ps = _per_polygon(np.asarray(ps, float), len(arrays["offsets"]) - 1)
                     arrays["particle_stress"] = ps
                     if metrics is not None and stages.mechanical_floating is not None:
-                        current = "mechanical_floating"
+                        current[0] = "mechanical_floating"
                         meta["FA_mech"] = float(stages.mechanical_floating(metrics, ps))
     except Exception as exc:  # noqa: BLE001 - any failure is recorded and the sweep goes on
         meta["status"] = "failed"
-        current = getattr(exc, "pfcmc_stage", current)
-        meta["reason"] = f"{current}: {type(exc).__name__}: {exc}"
+        meta["reason"] = f"{current[0]}: {type(exc).__name__}: {exc}"
         log.warning("sample %s (%s) failed: %s", sample.label, sample.sample_id[:12], meta["reason"])
     meta["times"].update({"generate": c_gen.time, "deposit": c_dep.time, "measure": c_meas.time,
                           "mesh": c_mesh.time})
@@ -238,8 +236,9 @@ def _per_polygon(ps: np.ndarray, n: int) -> np.ndarray:
     return np.concatenate([ps, np.full(n - len(ps), np.nan)])
 
 
-def _solve(sample: Sample, stages: StageTable, cache: StageCache, c_mesh: _Cached, packing):
-    """Per-frequency results, solving only frequencies missing from the cache."""
+def _solve(sample: Sample, stages: StageTable, cache: StageCache, c_mesh: _Cached, packing, stage: list):
+    """Per-frequency results, solving only frequencies missing from the cache. ``stage``: a one-item
+    list that holds the name of the stage running now (for the reason of a failure)."""
     st = stages.solve
     results, t_total, missing = {}, 0.0, []
     for f in sample.frequencies:
@@ -255,11 +254,9 @@ def _solve(sample: Sample, stages: StageTable, cache: StageCache, c_mesh: _Cache
             results[f] = rec
             t_total += float(hit[1].get("__time__", np.nan))
     if missing:
-        try:
-            mesh = c_mesh.get(lambda: stages.mesh.compute(packing, sample.inputs["mesh"]))
-        except Exception as exc:
-            exc.pfcmc_stage = "mesh"  # the failure reason names the stage
-            raise
+        stage[0] = "mesh"  # a failure's reason names the stage that failed
+        mesh = c_mesh.get(lambda: stages.mesh.compute(packing, sample.inputs["mesh"]))
+        stage[0] = "solve"
         t0 = time.perf_counter()
         recs = st.compute(mesh, list(missing), sample.inputs["solve"])
         dt = time.perf_counter() - t0
@@ -377,10 +374,10 @@ def run(study, out_dir=None, jobs: int | None = None, backend: str = "loky", sch
     if not todo and nc.exists():
         try:
             ds = open_dataset(nc)
-            from .store import _digest_ids
+            from .store import digest_ids
 
             grid = [[s.sample_id for s in p.samples if s.set_index == i] for i in range(len(p.sets))]
-            if ds.attrs.get("samples_digest") == _digest_ids(grid) and ds.attrs.get("study") == st.source:
+            if ds.attrs.get("samples_digest") == digest_ids(grid) and ds.attrs.get("study") == st.source:
                 log.info("study %s: all %d samples done; nothing to do", st.name, len(p.samples))
                 return ds
         except Exception as exc:  # noqa: BLE001 - a corrupt dataset is re-assembled

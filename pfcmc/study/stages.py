@@ -283,25 +283,10 @@ def deposit_scalars_real(packing) -> dict:
 
 
 def picture_real(packing, path) -> None:
-    """PNG of the stones of the pile with the window outline (matplotlib, Agg)."""
-    import matplotlib
+    """PNG of the stones of the pile with the window outline (:func:`pfcmc.plots.deposit.save_packing_png`)."""
+    from ..plots.deposit import save_packing_png
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-    from matplotlib.collections import PolyCollection
-
-    fig, ax = plt.subplots(figsize=(4, 6), dpi=100)
-    ax.add_collection(PolyCollection(list(packing.polygons), facecolor="0.55", edgecolor="k", linewidth=0.3))
-    x0, y0, x1, y1 = packing.window
-    ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], "r-", lw=1)
-    ax.set_xlim(x0 - 5, x1 + 5)
-    ax.set_ylim(y0 - 5, y1 + 5)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [mm]")
-    ax.set_ylabel("y [mm]")
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    save_packing_png(packing, path, color_by="window", dpi=100)
 
 
 def default_stages() -> StageTable:

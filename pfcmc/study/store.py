@@ -260,7 +260,7 @@ def assemble(study, sets, records: dict, coord_names: dict) -> xr.Dataset:
         "pfcmc_version": __version__,
         "versions": json.dumps(versions(), sort_keys=True),
         "git_commit": git_commit(),
-        "samples_digest": _digest_ids(ids),
+        "samples_digest": digest_ids(ids),
         "Conventions": "CF-1.8",
     }
     return xr.Dataset(dv, coords=coords, attrs=attrs)
@@ -302,7 +302,8 @@ def _param_units(path: str) -> str:
     return "1"
 
 
-def _digest_ids(ids) -> str:
+def digest_ids(ids) -> str:
+    """sha256 of the sample ids of a study grid (its dataset's ``samples_digest``)."""
     from .identity import digest
 
     return digest(ids)
