@@ -116,10 +116,34 @@ def shape_targets(targets) -> dict:
             "particle_FI": ("lognormal", (t.fi_sigma, 0.0, t.fi_median))}
 
 
-def _md(df: pd.DataFrame, floatfmt=".4g") -> str:
+def markdown_table(df: pd.DataFrame, floatfmt=".4g") -> str:
+    """A DataFrame as a Markdown table, ``_(none)_`` when empty: the one table writer of the reports and
+    of the paper, window and set tables."""
     if df is None or len(df) == 0:
-        return "_(empty)_"
+        return "_(none)_"
     return df.to_markdown(index=False, floatfmt=floatfmt)
+
+
+def study_line(ds: xr.Dataset) -> str:
+    """One line naming the study, its sets and replicates, done / failed counts, window, preset and commit."""
+    import yaml
+
+    try:
+        st = yaml.safe_load(ds.attrs.get("study", "")) or {}
+    except yaml.YAMLError:
+        st = {}
+    dep, fem = st.get("deposition", {}) or {}, st.get("fem", {}) or {}
+    mask = np.asarray(data.done_mask(ds).values, bool)
+    status = np.asarray(ds["status"].values).astype(str) if "status" in ds.variables else np.full(mask.shape, "done")
+    parts = [f"study `{st.get('name', '?')}`", f"{mask.shape[0]} parameter sets x {mask.shape[1]} replicates",
+             f"{int(mask.sum())} done, {int((status == 'failed').sum())} failed"]
+    if dep.get("window"):
+        parts.append(f"window {dep['window'][0]:g} x {dep['window'][1]:g} mm")
+    if fem.get("preset"):
+        parts.append(f"preset {fem['preset']}, plane {fem.get('plane', '?')}")
+    if ds.attrs.get("git_commit"):
+        parts.append(f"computed at commit {str(ds.attrs['git_commit'])[:10]}")
+    return "; ".join(parts)
 
 
 def _save(fig, out: Path, name: str, lines: list, caption: str):
@@ -142,46 +166,60 @@ def build_report(path, out=None, params: ReportParams | None = None) -> Path:
     return write_report(ds, out, params, source=nc)
 
 
-def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source=None) -> Path:
-    """Report of an in-memory study Dataset into folder ``out``."""
-    params = ReportParams() if params is None else params
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    name = ds.attrs.get("study_name", Path(str(source)).stem if source else "study")
-    L: list[str] = [f"# Report: {name}", ""]
-    mask = data.done_mask(ds).values
-    L += [f"Source: `{source}`; pfcmc {ds.attrs.get('pfcmc_version', '?')}, seed {ds.attrs.get('seed', '?')}.",
-          f"Samples done: {int(mask.sum())} of {mask.size} ({ds.sizes.get('set', 0)} sets x "
-          f"{ds.sizes.get('replicate', 0)} replicates). Only done samples enter the analyses.", ""]
-    params_v = data.varied_parameters(ds)
-    have_E = data.has(ds, "E_abs")
-    f_main = data.nearest_frequency(ds, params.frequency) if data.frequencies(ds).size else None
-    figs: list[Path] = []
+class _Sections:
+    """What every section of :func:`write_report` reads and appends to: the Dataset, the parameters, the
+    Markdown lines ``L`` and the figures written so far."""
 
-    class _Lazy:  # pfcmc.plots.report (and matplotlib) imported only when figures are drawn
-        def __getattr__(self, name):
-            from .plots import report as mod
+    def __init__(self, ds: xr.Dataset, params: ReportParams, out: Path, L: list):
+        self.ds, self.params, self.out, self.L = ds, params, out, L
+        self.figs: list[Path] = []
+        self.mask = data.done_mask(ds).values
+        self.params_v = data.varied_parameters(ds)
+        self.have_E = data.has(ds, "E_abs")
+        self.f_main = data.nearest_frequency(ds, params.frequency) if data.frequencies(ds).size else None
 
-            return getattr(mod, name)
+    def fig(self, make, fname: str, caption: str) -> None:
+        if self.params.figures:
+            self.figs.append(_save(make(), self.out, fname, self.L, caption))
 
-    plots = _Lazy()
 
-    def _fig(make, fname: str, caption: str) -> None:
-        if params.figures:
-            figs.append(_save(make(), out, fname, L, caption))
+def _plots():
+    """pfcmc.plots.report, imported (with matplotlib) only when a figure is drawn."""
+    from .plots import report as mod
 
+    return mod
+
+
+def _samples_section(w: _Sections) -> None:
+    """Samples that are not done, with their reasons."""
+    ds = w.ds
+    L = w.L
+    mask = w.mask
     if "status" in ds.variables and not mask.all():
         st = pd.DataFrame({"status": ds["status"].values.astype(str).ravel(),
                            "reason": (ds["reason"].values.astype(str).ravel() if "reason" in ds.variables
                                       else np.full(mask.size, ""))})
         st["reason"] = st["reason"].str.slice(0, 120)
-        L += ["## Samples not done", "", _md(st[st.status != "done"].value_counts().rename("count").reset_index()), ""]
+        L += ["## Samples not done", "", markdown_table(st[st.status != "done"].value_counts().rename("count").reset_index()), ""]
 
-    # ---- sets and laboratory
-    L += ["## Parameter sets", "", _md(data.set_table(ds)), ""]
-    L += ["## Laboratory |E*| (calibration target)", "", _md(params.lab.to_frame()), ""]
 
-    # ---- regressions
+def _sets_section(w: _Sections) -> None:
+    """The parameter sets and the laboratory table."""
+    ds = w.ds
+    params = w.params
+    L = w.L
+    L += ["## Parameter sets", "", markdown_table(data.set_table(ds)), ""]
+    L += ["## Laboratory |E*| (calibration target)", "", markdown_table(params.lab.to_frame()), ""]
+
+
+def _regressions_section(w: _Sections) -> None:
+    """OLS regressions of |E*| and CN on the metrics."""
+    ds = w.ds
+    params = w.params
+    L = w.L
+    have_E = w.have_E
+    _fig = w.fig
+    plots = _plots
     L += ["## Regressions (OLS, per frequency)", ""]
     reg = regression.paper_regressions(ds, params.conf)
     if not have_E:
@@ -190,36 +228,45 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
     if len(reg):
         cols = ["frequency", "response", "predictor", "slope", "slope_lo", "slope_hi", "slope_units",
                 "intercept", "r2", "p_value", "n"]
-        L += [f"Intervals: {100 * params.conf:g} % (t quantiles).", "", _md(reg[cols]), ""]
+        L += [f"Intervals: {100 * params.conf:g} % (t quantiles).", "", markdown_table(reg[cols]), ""]
         if have_E:
-            _fig(lambda: plots.modulus_vs_metrics(ds, reg), "fig_modulus_vs_metrics", "|E*| against metrics")
+            _fig(lambda: plots().modulus_vs_metrics(ds, reg), "fig_modulus_vs_metrics", "|E*| against metrics")
         if data.has(ds, "AV") and data.has(ds, "CN"):
-            _fig(lambda: plots.cn_vs_av(ds, reg), "fig_cn_vs_av", "CN against AV")
+            _fig(lambda: plots().cn_vs_av(ds, reg), "fig_cn_vs_av", "CN against AV")
     else:
         L += ["_Not enough samples with varying metrics for a regression._", ""]
     if have_E:
         mv = regression.multivariate_table(ds, conf=params.conf)
         if len(mv):
-            L += ["### Multivariate fit of |E*| on all metrics", "", _md(mv), ""]
+            L += ["### Multivariate fit of |E*| on all metrics", "", markdown_table(mv), ""]
 
-    # ---- distributions
+
+def _distributions_section(w: _Sections) -> None:
+    """Fitted distributions of |E*| and of the stones' AI and FI."""
+    ds = w.ds
+    params = w.params
+    L = w.L
+    have_E = w.have_E
+    f_main = w.f_main
+    _fig = w.fig
+    plots = _plots
     L += ["## Fitted distributions", "",
           "AIC ranks the families (smaller is better). KS / AD p-values with fitted parameters are optimistic; "
           "`*_p_boot` are parametric-bootstrap p-values when computed.", ""]
     if have_E:
         mf = distributions.modulus_fits(ds, f_main, n_boot=params.n_boot_gof, seed=params.seed)
-        L += [f"### |E*| at {f_main:g} Hz (per set with >= 5 samples, and all sets pooled)", "", _md(mf), ""]
+        L += [f"### |E*| at {f_main:g} Hz (per set with >= 5 samples, and all sets pooled)", "", markdown_table(mf), ""]
         allx = np.concatenate(list(data.modulus_samples(ds, f_main).values()))
         if allx.size >= 3 and np.ptp(allx) > 0:
-            _fig(lambda: plots.fitted_pdfs(allx, data.label(ds, "E_abs"), f"|E*| at {f_main:g} Hz, all sets"),
+            _fig(lambda: plots().fitted_pdfs(allx, data.label(ds, "E_abs"), f"|E*| at {f_main:g} Hz, all sets"),
                  "fig_modulus_pdf", "fitted pdfs of |E*|")
-        _fig(lambda: plots.modulus_by_set(ds, params.lab), "fig_modulus_by_set", "|E*| per set")
+        _fig(lambda: plots().modulus_by_set(ds, params.lab), "fig_modulus_by_set", "|E*| per set")
         if any(x.size >= 5 for x in data.modulus_samples(ds, f_main).values()):
-            _fig(lambda: plots.modulus_pdfs_by_set(ds, f_main, 5, params.lab), "fig_modulus_pdf_by_set",
+            _fig(lambda: plots().modulus_pdfs_by_set(ds, f_main, 5, params.lab), "fig_modulus_pdf_by_set",
                  "fitted pdf of |E*| per set")
     sf = distributions.shape_fits(ds, n_boot=params.n_boot_gof, seed=params.seed)
     if len(sf):
-        L += ["### Generated aggregates: AI and FI", "", _md(sf), ""]
+        L += ["### Generated aggregates: AI and FI", "", markdown_table(sf), ""]
         targets = shape_targets(params.targets)
         rows = []
         for v in ("particle_AI", "particle_FI"):
@@ -235,29 +282,38 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
                                  "n": x.size, "sample_mean": x.mean(), "target_mean": dist.mean(),
                                  "sample_sd": x.std(ddof=1), "target_sd": dist.std(),
                                  "ks_stat": ks.statistic, "ks_p": ks.pvalue})
-                _fig(lambda: plots.fitted_pdfs(x, data.label(ds, v), f"generated aggregates, n = {x.size}", targets=tg),
+                _fig(lambda: plots().fitted_pdfs(x, data.label(ds, v), f"generated aggregates, n = {x.size}", targets=tg),
                      f"fig_{v}", v)
         if rows:
             L += ["Against the target laws (fully specified, so the one-sample KS p-value is exact; each generated "
                   "aggregate counted once):", "",
-                  _md(pd.DataFrame(rows)), ""]
+                  markdown_table(pd.DataFrame(rows)), ""]
         else:
             L += ["_No target AI/FI laws._", ""]
     else:
         L += ["_No per-particle AI / FI in this study._", ""]
 
-    # ---- reliability
+
+def _reliability_section(w: _Sections) -> None:
+    """Failure probabilities and the Monte Carlo convergence."""
+    ds = w.ds
+    params = w.params
+    L = w.L
+    have_E = w.have_E
+    f_main = w.f_main
+    _fig = w.fig
+    plots = _plots
     if have_E:
         L += ["## Reliability", ""]
         rel = reliability.reliability_table(ds, params.e_required, params.conf, params.target_cov)
         L += ["P_f = P(|E*| < E_req) per set (empirical, Clopper-Pearson interval) and from the AIC-best law; "
               "beta = -Phi^-1(P_f); `n_needed` = samples for a CoV of P_f of "
               f"{params.target_cov:g}. E_req default: laboratory mean - std per frequency.", "",
-              _md(rel), ""]
+              markdown_table(rel), ""]
         if (rel.k == 0).any():
             L += ["_Where no sample failed (k = 0), P_f = 0, beta = inf and the CoV is undefined; the "
                   "Clopper-Pearson upper bound (about 3/n at 95 %) is what the data support._", ""]
-        _fig(lambda: plots.reliability(rel, ds), "fig_reliability", "P_f per set")
+        _fig(lambda: plots().reliability(rel, ds), "fig_reliability", "P_f per set")
         samples = data.sample_table(ds, frequency=f_main)
         e_req = float(rel[(rel.frequency == f_main)].e_required.iloc[0])
         conv = reliability.convergence(samples["E_abs"].to_numpy(float), e_req, params.conf)
@@ -269,10 +325,17 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
             L[-1] += (" Samples for a mean within +-2 % at "
                       f"{100 * params.conf:g} %: {reliability.samples_for_mean(samples['E_abs'], 0.02, params.conf):.0f}.")
         L += [""]
-        _fig(lambda: plots.convergence(conv, e_req, f"all done samples in set-major order, {f_main:g} Hz"),
+        _fig(lambda: plots().convergence(conv, e_req, f"all done samples in set-major order, {f_main:g} Hz"),
              "fig_convergence", "Monte Carlo convergence")
 
-    # ---- sensitivity
+
+def _sensitivity_section(w: _Sections) -> None:
+    """Sensitivity of |E*| to the study parameters."""
+    ds = w.ds
+    params = w.params
+    L = w.L
+    params_v = w.params_v
+    f_main = w.f_main
     if params_v:
         L += ["## Sensitivity to the study parameters (given data)", "",
               "S: grouped first-order variance index Var(E[Y|X])/Var(Y); epsilon2: its noise-corrected ANOVA "
@@ -280,45 +343,77 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
         if not params.delta:
             L += ["_SALib delta method not run (delta=False)._", ""]
         sens = sensitivity.sensitivity_table(ds, frequency=f_main, seed=params.seed, delta=params.delta)
-        L += [_md(sens), ""]
+        L += [markdown_table(sens), ""]
 
-    # ---- calibration
+
+def _calibration_section(w: _Sections) -> None:
+    """Agreement with the laboratory and the calibrated parameters."""
+    ds = w.ds
+    params = w.params
+    L = w.L
+    params_v = w.params_v
+    have_E = w.have_E
+    _fig = w.fig
+    plots = _plots
     if have_E:
         L += ["## Calibration to the laboratory |E*|", ""]
         try:
             ag = cal_mod.agreement_table(ds, params.lab, primary=params.frequency)
             L += ["Sets ranked by agreement: inside lab mean +- std at every frequency first, then mean z^2.", "",
-                  _md(ag), ""]
+                  markdown_table(ag), ""]
             if params_v:
                 c = cal_mod.calibrate(ds, params.lab, n_boot=params.n_boot, seed=params.seed)
                 L += [f"Quadratic response surface per frequency; best parameters minimise the surrogate misfit; "
                       f"{100 * c.conf:g} % replicate-bootstrap interval ({len(c.boot)} resamples).", "",
-                      _md(c.table()), "",
+                      markdown_table(c.table()), "",
                       "Surrogate |E*| at the best pair: " + ", ".join(f"{k:g} Hz: {v:.0f} MPa" for k, v in c.predicted.items())
                       + f"; misfit {c.misfit:.3g}; inside the lab band at every frequency: {c.inside_all}.", ""]
                 if c.on_boundary:
                     L += [f"_Best value on the edge of the tested range for {', '.join(c.on_boundary)}: the surrogate "
                           "is not extrapolated; the optimum may lie outside - widen the range._", ""]
-                _fig(lambda: plots.calibration(c, ag, ds), "fig_calibration", "calibration")
+                _fig(lambda: plots().calibration(c, ag, ds), "fig_calibration", "calibration")
         except ConfigError as exc:
             L += [f"_Calibration skipped: {exc}_", ""]
 
-    # ---- pictures
+
+def _pictures_section(w: _Sections) -> None:
+    """A microstructure gallery and a stress map."""
+    ds = w.ds
+    params = w.params
+    L = w.L
+    mask = w.mask
+    _fig = w.fig
+    plots = _plots
     L += ["## Microstructures", ""]
     done = list(zip(*np.nonzero(mask)))
     if done and data.sample_outlines(ds, int(done[0][0]), int(done[0][1]))[0]:
         pick = [done[i] for i in np.unique(np.linspace(0, len(done) - 1, min(params.gallery_size, len(done))).astype(int))]
         pick = [(int(s), int(r)) for s, r in pick]
-        _fig(lambda: plots.gallery(ds, pick), "fig_gallery", "microstructure gallery")
+        _fig(lambda: plots().gallery(ds, pick), "fig_gallery", "microstructure gallery")
         if data.has(ds, "particle_stress"):
             s, r = pick[0]
-            _fig(lambda: plots.stress_map(ds, s, r), "fig_stress_map", "stress map")
+            _fig(lambda: plots().stress_map(ds, s, r), "fig_stress_map", "stress map")
         else:
             L += ["_No particle stress in this study (outputs.fields false): no stress map._", ""]
     else:
         L += ["_No particle outlines in this study: no gallery._", ""]
 
+
+def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source=None) -> Path:
+    """Report of an in-memory study Dataset into folder ``out``: one section after the other."""
+    params = ReportParams() if params is None else params
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    name = ds.attrs.get("study_name", Path(str(source)).stem if source else "study")
+    L: list[str] = [f"# Report: {name}", ""]
+    w = _Sections(ds, params, out, L)
+    L += [f"Source: `{source}`; pfcmc {ds.attrs.get('pfcmc_version', '?')}, seed {ds.attrs.get('seed', '?')}.",
+          f"Samples done: {int(w.mask.sum())} of {w.mask.size} ({ds.sizes.get('set', 0)} sets x "
+          f"{ds.sizes.get('replicate', 0)} replicates). Only done samples enter the analyses.", ""]
+    for section in (_samples_section, _sets_section, _regressions_section, _distributions_section,
+                    _reliability_section, _sensitivity_section, _calibration_section, _pictures_section):
+        section(w)
     md = out / "report.md"
     md.write_text("\n".join(L))
-    log.info("report: %s (%d figures)", md, len(figs))
+    log.info("report: %s (%d figures)", md, len(w.figs))
     return md

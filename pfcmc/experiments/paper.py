@@ -36,6 +36,7 @@ import pandas as pd
 import xarray as xr
 
 from ..errors import ConfigError
+from ..report import markdown_table, study_line
 from ..analysis import data
 from ..analysis.calibration import agreement_table
 from ..analysis.lab import LabTable, paper_lab
@@ -199,13 +200,6 @@ def paired_ratios(ds: xr.Dataset, reference: dict, frequency: float = 10.0) -> p
 
 
 # --------------------------------------------------------------------------- output
-def markdown_table(df: pd.DataFrame, floatfmt=".4g") -> str:
-    """A DataFrame as a Markdown table (``(none)`` when empty)."""
-    if df is None or df.empty:
-        return "(none)"
-    return df.to_markdown(index=False, floatfmt=floatfmt)
-
-
 def _pm(mean, std, fmt="{:.0f}") -> str:
     if not np.isfinite(mean):
         return "-"
@@ -214,28 +208,6 @@ def _pm(mean, std, fmt="{:.0f}") -> str:
 
 def _param_cols(ds: xr.Dataset) -> list[str]:
     return data.varied_parameters(ds)
-
-
-def study_line(ds: xr.Dataset) -> str:
-    """One line naming the study, its sets and replicates, done / failed counts, window, preset and commit."""
-    import yaml
-
-    try:
-        st = yaml.safe_load(ds.attrs.get("study", "")) or {}
-    except yaml.YAMLError:
-        st = {}
-    dep, fem = st.get("deposition", {}) or {}, st.get("fem", {}) or {}
-    mask = np.asarray(data.done_mask(ds).values, bool)
-    status = np.asarray(ds["status"].values).astype(str) if "status" in ds.variables else np.full(mask.shape, "done")
-    parts = [f"study `{st.get('name', '?')}`", f"{mask.shape[0]} parameter sets x {mask.shape[1]} replicates",
-             f"{int(mask.sum())} done, {int((status == 'failed').sum())} failed"]
-    if dep.get("window"):
-        parts.append(f"window {dep['window'][0]:g} x {dep['window'][1]:g} mm")
-    if fem.get("preset"):
-        parts.append(f"preset {fem['preset']}, plane {fem.get('plane', '?')}")
-    if ds.attrs.get("git_commit"):
-        parts.append(f"computed at commit {str(ds.attrs['git_commit'])[:10]}")
-    return "; ".join(parts)
 
 
 def _compact_pairs(ds: xr.Dataset, pairs: pd.DataFrame, metrics=METRICS) -> pd.DataFrame:
