@@ -28,7 +28,6 @@ def _images(nb) -> int:
                if "image/png" in o.get("data", {}))
 
 
-@pytest.mark.slow
 def test_notebook_rebuilds_main_figures(tmp_path, monkeypatch):
     from pfcmc.analysis.synthetic import synthetic_study
 

@@ -80,14 +80,21 @@ def test_real_modulus_study_jobs1_equals_jobs2(tmp_path):
     assert np.all(c["time_deposit"].values[done] == a["time_deposit"].values[done])
 
 
-@pytest.mark.slow
 def test_quick_study_cli_writes_dataset_and_figure(tmp_path):
-    pytest.importorskip("pfcmc.fem.presets")
+    """The README's main job, as a user runs it: every sample done, every pile settled, and the windows
+    behave like a porous mixture (AV of a PFC, |E*| between the all-mortar and all-stone moduli)."""
     from pfcmc.cli import main
 
     out = tmp_path / "quick"
     assert main(["run", str(ROOT / "studies" / "quick.yaml"), "--out", str(out), "--jobs", "2"]) == 0
     assert (out / "quick.nc").exists() and (out / "quick.png").stat().st_size > 1000
     ds = xr.load_dataset(out / "quick.nc")
-    assert (ds["status"].values == "done").any()
+    assert (ds["status"].values == "done").all()
+    assert (ds["deposit_settled"].values == 1).all()
+    assert np.all((ds["AV"].values > 8) & (ds["AV"].values < 30))
+    E = ds["E_abs"].values
+    # below the stones' 10 GPa (a porous two-phase window is softer than its stiffer phase), and of the
+    # order of the laboratory PFC's 1,300-1,600 MPa at 10 Hz: above 500 MPa (the coated-contact default
+    # with a traction load gave 50-120 MPa on these windows)
+    assert np.all((E > 500.0) & (E < 10_000.0))
     assert main(["run", str(ROOT / "studies" / "quick.yaml"), "--out", str(out)]) == 0  # nothing to do
