@@ -204,7 +204,7 @@ def test_low_frequency_thin_bridges_finite_and_bounded():
     f = np.array([0.01, 10.0])
     assert abs(MORTAR.G_star(0.01)) < STONE.G / 100
     for order in (1, 2, 3):
-        r = solve(mesh, f, FemParams(order=order), mortar=MORTAR, aggregate=STONE, fields=True)
+        r = solve(mesh, f, FemParams(order=order, plane="strain"), mortar=MORTAR, aggregate=STONE, fields=True)
         assert np.all(np.isfinite(r.E_star)) and np.all(np.isfinite(r.von_mises))
         Ea, Em = phases_moduli(f, "strain", uniaxial_stress_modulus)
         Ma, Mm = phases_moduli(f, "strain", uniaxial_strain_modulus)

@@ -18,7 +18,8 @@ def register(sub):
                    help="solve only a W x H mm sub-window at the bottom-left of the sawn window")
     p.add_argument("--preset", default="standard", help="fidelity preset: draft, standard, reference")
     p.add_argument("--order", type=int, choices=(1, 2), help="override the preset's element order")
-    p.add_argument("--plane", choices=("strain", "stress"), default="strain")
+    p.add_argument("--plane", choices=("strain", "stress"), default="stress",
+                   help="2D idealisation (default stress, as studies)")
     p.add_argument("--thickness", type=float, default=100.0, help="out-of-plane thickness, mm")
     p.add_argument("--frequencies", type=float, nargs="+", default=[4.0, 10.0, 16.0], help="Hz")
     p.add_argument("--plot", help="write the von Mises stress map of the first frequency to this PNG")

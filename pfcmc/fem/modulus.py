@@ -110,8 +110,9 @@ class FemParams:
         Lagrange triangle order (P1: 3-node, P2: 6-node, P3: 10-node with its
         centroid bubble condensed element by element; straight sides).
     plane : "strain" | "stress"
-        2D idealisation. Plane strain is the default (the paper's Abaqus
-        elements were CPE3R/CPE4R); plane stress uses ``thickness``.
+        2D idealisation. Plane stress is the default, the paper's stated
+        choice (with a 100 mm thickness); plane strain, the type of the
+        paper's Abaqus elements (CPE3R/CPE4R), is available.
     thickness : float
         Out-of-plane thickness, mm (scales forces and stiffness alike; |E*|
         does not depend on it).
@@ -205,7 +206,7 @@ class FemParams:
     """
 
     order: int = 1
-    plane: str = "strain"
+    plane: str = "stress"
     thickness: float = 100.0
     amplitude: float = PAPER_STRESS_AMPLITUDE
     support: str = "fixed"
