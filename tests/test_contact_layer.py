@@ -194,3 +194,34 @@ def test_without_the_layer_the_snap_grid_bonds_touching_faces():
         by_stone = [set(key[owner == k]) for k in (0, 1)]
         shared.append(len(by_stone[0] & by_stone[1]))
     assert shared[0] > 0 and shared[1] == 0
+
+
+def test_default_layer_is_one_binder_film_of_the_reference_mixture():
+    """The default layer is the surface-area method's binder film of the FDOT gradation at OBC 6.5 %, not a
+    number of its own (to the micron the constant is written to)."""
+    from pfcmc.microstructure.coating import DEFAULT_CONTACT_GAP_MM, BinderFilmParams, film_thickness_from_binder
+
+    film = film_thickness_from_binder(None, BinderFilmParams(binder_content=6.5, basis="binder"))
+    assert DEFAULT_CONTACT_GAP_MM == pytest.approx(film, abs=5e-4)
+    assert MeshParams().contact_gap == DEFAULT_CONTACT_GAP_MM
+
+
+@pytest.mark.slow
+def test_full_bare_stone_window_meshes_at_the_gate_and_solves():
+    """A full 100 x 150 mm window of bare stones (Phi 0.35, DH 0, the default procedure) meshes at the
+    standard preset without lowering the quality gate, moves no outline by more than the layer plus the
+    deposition's overlap tolerance, and gives a finite |E*| below the stones' modulus."""
+    from pfcmc.aggregates.generator import GeneratorParams
+    from pfcmc.deposition.engine import DepositParams, make_packing
+    from pfcmc.fem.modulus import solve
+    from pfcmc.fem.presets import preset
+
+    dep = DepositParams(friction=0.35)
+    pk = make_packing(GeneratorParams(), dep, 0)
+    mp, fp = preset("standard")
+    m = mesh(pk, mp)
+    assert m.min_angle() >= mp.min_angle
+    assert m.info["contact_n_pairs"] > 100  # a bare pile: stones touch everywhere
+    assert m.info["contact_max_shift"] <= R + dep.tolerance(pk.diagnostics.min_width) + 1e-9
+    r = solve(m, [10.0], fp)
+    assert np.isfinite(r.E_abs[0]) and 100.0 < r.E_abs[0] < 10_000.0
