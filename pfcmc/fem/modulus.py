@@ -168,37 +168,15 @@ class FemParams:
     sweep_energy_tol : float or None
         ``"sweep"`` accepts a group when the certified bound on the relative
         energy-norm error of every displacement field is at most this
-        (:mod:`pfcmc.fem.linalg.sweep`, "Error bounds"): the strain and stress fields
-        to that relative error in the energy-weighted L2 norm, |E*| to about
-        its square. The energy norm is the error measure of the finite
-        element solution itself; the Euclidean residual ``|K u - f| / |f|``
-        mixes DOFs of very different stiffness (on a full window it is
-        3e-5 when the energy error is 3e-7). 1e-4: the energy-norm
-        discretisation error of ``standard``'s fields is about the square
-        root of its |E*| error (Galerkin: the compliance error is the
-        squared energy error), 8-11 %, so the solver adds 1e-4 in quadrature
-        to 1e-1. Measured on the full 100 x 150 mm window at ``standard``
-        against a sweep to 1e-9: 5 vectors (6 triangular solves) where 1e-6
-        took 8 (9), 1.0 s less; element von Mises within 1.6e-4 (relative,
-        elements above 1 % of the peak), stone mean stresses 5e-5, |E*|
-        6e-9 (``python pfcmc/bench/ab.py --tolerances``, quoted in README).
-        The true residual is still
-        reported. None: accept on ``residual_tol`` instead.
+        (:mod:`pfcmc.fem.linalg.sweep`, "Error bounds"), 1e-4 (the fields'
+        own discretisation error at ``standard`` is about 1e-1; the Euclidean
+        residual is reported but mixes DOFs of very different stiffness).
+        None: accept on ``residual_tol`` instead.
     sweep_output_tol : float or None
-        When no field is asked for (``solve(..., fields=False)``: only |E*|
-        and the phase angle are outputs), ``"sweep"`` accepts a group as soon
-        as the certified bound on the relative error of the compliance, hence
-        of |E*|, is at most this: the displacement field is then not computed
-        to ``sweep_energy_tol`` (simulate only what the study's outputs
-        need). 1e-6: four orders below the discretisation error of
-        ``standard`` (about 1e-2 against the reference, README) and far
-        below the spread
-        between microstructures; on the full 100 x 150 mm window it stops at
-        4 vectors (5 triangular solves; bound 5.3e-7, true |E*| error 4.4e-7;
-        ``python pfcmc/bench/ab.py --tolerances``) where 1e-7 and 1e-8 need
-        5 (6), 0.4 s more. Tests that check |E*| against analytic values
-        tighter than that set their own tolerance. None: always
-        ``sweep_energy_tol``.
+        When no field is asked for, ``"sweep"`` accepts a group as soon as the
+        certified bound on the relative error of the compliance, hence of
+        |E*|, is at most this: 1e-6, four orders below ``standard``'s
+        discretisation error. None: always ``sweep_energy_tol``.
     residual_tol : float
         Largest accepted relative residual ``|K u - f| / |f|`` of the solve.
     edge_tol : float

@@ -6,50 +6,14 @@ preset     meaning
 draft      P3, level L0 sizes, growth 2, 1 mm free stone faces: trends,
            smoke tests
 standard   the default of studies: P3, level L0 sizes with 0.35 mm pieces
-           near stones, growth 2 in the stones and 1 near bridges; its
-           goal: within 2 % of ``reference`` |E*| (and <= 5 s per sample
-           for three frequencies on one core, <= 1.5 GB: see README for
-           what is reached)
+           near stones, growth 2 in the stones and 1 near bridges; within
+           2 % of ``reference``
 reference  finest affordable: P3 on level L2 sizes (growth 0.5)
 =========  ==========================================================
 
-Measured on the 30 x 45 mm window of nine deposited piles (seeds 0-8;
-Phi 0.4, DH 0; ``pfcmc bench studies/bench_fidelity_spread.yaml`` ->
-results/bench_fidelity_spread.md; max over 4/10/16 Hz), each against its own
-``reference``:
-
-* The reference: the P3 levels L0 / L1 / L2 converge at observed orders
-  0.6-3.4 and their Richardson limit is within 0.3 % of L2 (0.003-0.18 %
-  but for pile 6, 12 MPa, a marginal load path: 0.3 %). P2 L2 is +0.28..
-  +0.85 % above the P3 reference although the P2 sequence's own Richardson
-  estimate put it within 0.1 %: the P2 sequence is pre-asymptotic, so the
-  earlier P2 reference (finest P2 + Richardson) was itself up to 0.85 %
-  stiff. P3 contains P2 on the same mesh (the bubble is condensed exactly),
-  so P3 is never stiffer there (elastic energy bound).
-* ``standard``: +0.63..+1.27 % (median +0.70 %), 104-138k DOFs. The P2
-  standard used until P3 (0.04 / 0.25 / 4 mm, growth 1) is +0.95..+3.25 %
-  at the same DOFs (above 2 % on three piles); the first P3 standard
-  (h_mortar 0.5) +0.54..+2.28 % (0.7-0.9 % on the three piles it was chosen
-  on): h_mortar also sets how far the bridge refinement reaches past each
-  bridge end (results/bench_fidelity_p3.md, 44 P3 sizings), and 0.35 mm
-  keeps that reach while refining near the bridges.
-* ``draft``: +1.16..+3.12 % at 68-91k DOFs (the P2 draft used until P3:
-  +3.3..+4.3 % on piles 0-2).
-* P1 is far stiffer than P2 and P3 on the 60 um bridges
-  (results/bench_fidelity.md): no preset uses it.
-* Cost on the full 100 x 150 mm window: README ("Per sample, the FEM stages")
-  and results/bench_fem.md.
-* Earlier P2 sizing studies (results/bench_fidelity.md, ~45 P2 sizings): the
-  error sits in the stone boundary layers near bridges (the mortar's |E*|,
-  2.5-4.4 GPa at 4-16 Hz, is only 2.5-4x below the stones' 10 GPa, so stones
-  deform); neck refinement, coarse free faces and graded boundaries all lie
-  on one error-vs-DOF curve.
-* The film margin (mortar only near bridges) changes |E*| by -0.2..-0.3 %
-  at 0.5 mm for ~10 % fewer DOFs (results/bench_film_margin.md): a modelling
-  approximation the reference does not make, not in a preset.
-* |E*| depends strongly on the mesh stage's closing radius (the meniscus
-  filled where two films meet): it is a physical parameter of the
-  microstructure, not a fidelity knob (results/closing_radius*).
+What each costs and how far it is from the converged |E*|: docs/performance.md
+(results/bench_fidelity_bare.md for bare-stone piles, results/bench_fidelity_spread.md for the
+coated-contact route).
 """
 from __future__ import annotations
 

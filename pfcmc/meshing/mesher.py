@@ -196,21 +196,9 @@ class MeshParams:
         Keep mortar only within this distance of the bridge zones (points
         within 2 t + snap of both stones of a pair closer than that) and of
         the loaded edges (None keeps the whole coating), mm. Every bridge zone
-        is kept whole, so no load path is cut. Dropping the free coating is a
-        modelling approximation: measured at P3 on the finest level L2
-        (results/bench_film_margin.md, 30 x 45 mm windows of piles 0, 1, 2,
-        max over 4-16 Hz) it changes |E*| by -0.19..-0.30 % (0.5 mm),
-        -0.13..+0.02 % (1 mm), -0.02..-0.01 % (2 mm); at the standard preset
-        it saves 12.6-12.9 / 8-10 / 2-5 % of the elements (11.5-11.9 / 8-9 /
-        2-4 % of the DOFs), and |E*| moves by -0.29..+0.42 / -0.11..-0.02 /
-        -0.15..-0.01 %, that is the modelling effect plus a change of the
-        preset's discretisation error (the stone edges are cut where the
-        kept film ends, so the pieces near the bridges are laid out
-        differently). Before the owner fix of
-        :func:`pfcmc.meshing.graph.split_segments` the margin added elements
-        (16.2k -> 20.3k at film_margin 1 on pile 0): pieces of stone edges
-        bent by the cut kept their parent segment's gap and were meshed at
-        bridge size.
+        is kept whole, so no load path is cut. A modelling approximation, not
+        in a preset: at 1 mm it moves |E*| by at most 0.13 % for 8-10 % fewer
+        elements (results/bench_film_margin.md).
     closing : float or None
         Radius of the morphological closing of the film union inside the
         bridge zones (the meniscus where two films meet), mm; None -> t / 2.
@@ -226,18 +214,8 @@ class MeshParams:
         the stones and along the stone boundaries), dh/dx; None -> grading.
         A bridge loads its stones over a contact about a bridge wide, so the
         stone's stress concentrates there and decays over a few bridge
-        widths (a strip load on a half-space), while far from the bridges it
-        is smooth: a slow growth near the bridges with a fast ``grading``
-        elsewhere puts the elements where the field varies. Measured (P2,
-        fidelity window, max error over 4/10/16 Hz against the L2 reference,
-        results/bench_fidelity.md): standard sizes with grading 2 alone
-        +2.3 % at 84k DOFs; with bridge_grading 0.5 +0.62 % at 137k (the
-        standard preset: +0.99 % at 111k); h_bridge 0.08, grading 2,
-        bridge_grading 0.5, h_free 1: +1.5 % at 80k. Every sizing measured
-        lies near one error-DOF curve (about error ~ DOFs^-0.85): the
-        growth rate near the bridges is what buys accuracy, not h_bridge
-        (0.04 -> 0.02 mm: no change), but no sizing reached 1 % with a
-        third of the standard DOFs.
+        widths; slow growth near the bridges and fast ``grading`` elsewhere
+        puts the elements where the field varies (results/bench_fidelity.md).
     snap : float
         Coordinate grid of the geometry cleaning, mm (vertices closer merge).
     edge_snap : float or None
@@ -254,26 +232,15 @@ class MeshParams:
         Boundary pieces graded along a geometry segment: after the cut into
         pieces no longer than h_mortar, consecutive non-bridge pieces of one
         segment are merged while no longer than the size they want
-        (:func:`merge_pieces`), so the boundary size grows at
-        ``bridge_grading`` along a segment that reaches into a bridge at one
-        end instead of staying at h_mortar over its whole length. Off: the
-        previous rule (a segment is coarsened only when wholly far from the
-        bridges). Measured (P2, fidelity window): on the lean sizing 10 %
-        fewer boundary pieces, 80k -> 75k DOFs, error +1.5 -> +1.8 %: on the
-        same error-DOF curve as every other sizing, no gain; kept off.
+        (:func:`merge_pieces`). Off by default: it lies on the same error-DOF
+        curve as the other sizings (results/bench_fidelity.md).
     algorithm : int
         gmsh 2D algorithm (5 Delaunay, 6 Frontal-Delaunay, 1 MeshAdapt).
     smoothing : int
         gmsh ``Mesh.Smoothing``: Laplacian smoothing passes after the 2D
-        mesh (gmsh's default 1). 0 skips them: with ``algorithm=5`` the 2D
-        step took 0.73-0.86x the CPU of the default (Frontal-Delaunay, 1
-        pass) on the full window at standard sizes (9.9 vs 13.5 s back to
-        back; 10.4 vs 12.1 s in results/bench_mesh.md; 5 % more elements,
-        same smallest angle; 0.80x at the lean sizing), and |E*| moved by
-        +0.07 % on the fidelity window (results/bench_fidelity.md); 0..10. The size field itself is about
-        25-40 % of the 2D CPU (gmsh without the field, sizes from the
-        boundary: 39 / 22 us per element for algorithms 6 / 5, against
-        52 / 37 with it).
+        mesh (gmsh's default 1), 0..10. The presets use 0 with the Delaunay
+        algorithm 5: 0.73-0.86x the 2D CPU, the same smallest angle, |E*|
+        within 0.1 % (results/bench_mesh.md, results/bench_fidelity.md).
     bridge_gap : str
         How a stone-boundary segment's bridge gap is measured: "segment" (the
         smallest distance of the whole segment to the other stone: a segment

@@ -20,8 +20,8 @@ import math
 
 import numpy as np
 
-#: bump when a stage's cached format or meaning changes
-CACHE_VERSION = 10  # 2: size-independent mesh geometry, spatial-hash deposition; 3: whole-segment bridge rule, window-edge snap, new draft/standard sizes; 4: closing per bridge zone (geometry equal up to snap-scale reordering), presets mesh with gmsh Delaunay without smoothing; 5: P3 presets (draft, standard, reference); 6: stone-edge pieces bent by snap rounding get their own bridge gap (meshes with film_margin, some synthetic packings), standard h_mortar 0.35; 7: sweep tolerances (output 1e-7, energy 1e-4 with their checks scheduled on whichever can pass first): |E*| and fields move within the certified bounds; 8: node-block assembly (summation order) and sweep output tolerance 1e-6; 9: no BLAS in the generator and deposition (stone areas and world coordinates elementwise): piles no longer depend on the CPU's BLAS kernel, and differ from 8's; 10: bare-stone deposition by default, the contact layer between touching stones, draft/standard without elements below h_bridge
+#: bump when a stage's cached format or meaning changes (the history is in the commit log)
+CACHE_VERSION = 10
 
 
 def _canon(obj):
