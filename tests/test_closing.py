@@ -23,7 +23,7 @@ from pfcmc.meshing.mesher import PHASE_MORTAR
 from pfcmc.study.runner import plan
 from pfcmc.study.schema import Coating, parse_study
 from pfcmc.study.stages import mesh_real
-from test_mesh import T, packing
+from _meshes import T, packing
 
 def study(closing=None, grid=None):
     coat = {"thickness": T} if closing is None else {"thickness": T, "closing": closing}

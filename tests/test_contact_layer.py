@@ -155,7 +155,6 @@ def test_contact_cases_mesh_at_the_quality_gate(name):
     assert m.min_angle() >= 5.0  # the layer's own elements are fine: the worst angle is the coarse sizing's
     assert m.info["contact_n_pairs"] >= 1
     # the meshed stones are g apart (less twice the snap grid), and each lies within g of its own outline
-    x0, y0 = window[0], window[1]
     stones = {}
     for k in np.unique(m.particle[m.phase == PHASE_AGGREGATE]):
         tri = m.points[m.triangles[m.particle == k]]

@@ -6,58 +6,18 @@ known independently of the code under test.
 """
 import numpy as np
 import pytest
-import skfem
 
 from pfcmc.errors import ConfigError, SolverError
 from pfcmc.fem.modulus import FemParams, edge_components, peak_von_mises, solve
-from pfcmc.fem.materials import Elastic, Prony, paper_mortar
+from pfcmc.fem.materials import Elastic
 from pfcmc.meshing.mesher import Mesh
+from _fe_meshes import (MORTAR, STONE, block, checkerboard, grid, phases_moduli, uniaxial_strain_modulus,
+                        uniaxial_stress_modulus)
 
-STONE = Elastic(10_000.0, 0.25)
-MORTAR = paper_mortar()
 FREQS = np.array([0.01, 4.0, 10.0, 16.0, 1000.0])
 
 
-def block(xs, ys, phase_fn=None, keep_fn=None):
-    """Structured mesh of the rectangle spanned by xs x ys; phase 1 where phase_fn(centroids)."""
-    m = skfem.MeshTri.init_tensor(np.asarray(xs, float), np.asarray(ys, float))
-    p, t = m.p.T.copy(), m.t.T.copy()
-    c = p[t].mean(axis=1)
-    if keep_fn is not None:
-        t = t[keep_fn(c)]
-        c = p[t].mean(axis=1)
-    ph = np.zeros(len(t), np.int8) if phase_fn is None else np.asarray(phase_fn(c), np.int8)
-    part = np.where(ph == 0, 0, -1)
-    return Mesh(points=p, triangles=t, phase=ph, particle=part,
-                window=(float(xs[0]), float(ys[0]), float(xs[-1]), float(ys[-1])))
-
-
-def grid(nx, ny, W=10.0, H=15.0, **kw):
-    return block(np.linspace(0, W, nx + 1), np.linspace(0, H, ny + 1), **kw)
-
-
 # ---- independent closed forms ------------------------------------------------
-def young(G, nu):
-    return 2 * (1 + nu) * G
-
-
-def uniaxial_stress_modulus(G, nu, plane):
-    """sigma_yy / eps_yy with sigma_xx = 0: E (plane stress), E/(1-nu^2) (plane strain)."""
-    E = young(G, nu)
-    return E if plane == "stress" else E / (1 - nu**2)
-
-
-def uniaxial_strain_modulus(G, nu, plane):
-    """sigma_yy / eps_yy with eps_xx = 0 (P-wave modulus of the 2D law)."""
-    E = young(G, nu)
-    return E / (1 - nu**2) if plane == "stress" else E * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
-
-
-def phases_moduli(f, plane, fn):
-    G = MORTAR.G_star(f)
-    return fn(STONE.G, STONE.nu, plane), fn(G, MORTAR.nu, plane)
-
-
 # ---- analytic cases ----------------------------------------------------------
 @pytest.mark.parametrize("order", [1, 2, 3])
 @pytest.mark.parametrize("plane", ["stress", "strain"])
@@ -133,18 +93,6 @@ def test_parallel_strips_give_voigt(plane, order):
 
 
 # ---- bounds --------------------------------------------------------------------
-def checkerboard(seed, nx=18, ny=27, cx=6, cy=9, W=10.0, H=15.0):
-    rng = np.random.default_rng(seed)
-    cells = rng.random((cx, cy)) < rng.uniform(0.2, 0.8)
-
-    def fn(c):
-        i = np.minimum((c[:, 0] / W * cx).astype(int), cx - 1)
-        j = np.minimum((c[:, 1] / H * cy).astype(int), cy - 1)
-        return cells[i, j]
-
-    return grid(nx, ny, W, H, phase_fn=fn)
-
-
 @pytest.mark.parametrize("seed", range(4))
 @pytest.mark.parametrize("plane", ["stress", "strain"])
 def test_random_microstructure_within_voigt_reuss(seed, plane):

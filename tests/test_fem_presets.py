@@ -7,7 +7,7 @@ from pfcmc.errors import ConfigError
 from pfcmc.fem.modulus import FemParams, solve
 from pfcmc.meshing.mesher import MeshParams
 from pfcmc.fem.presets import PRESETS, preset
-from test_fem import checkerboard
+from _fe_meshes import checkerboard
 
 
 def test_presets_are_ordered_by_fidelity():

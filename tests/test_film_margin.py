@@ -18,7 +18,7 @@ from pfcmc.meshing import graph as meshgeom
 from pfcmc.meshing.mesher import PHASE_MORTAR, bridge_classes, mesh, split_for_sizes
 from pfcmc.meshing.graph import build_geometry, connected_faces, face_segments, subgraph
 from pfcmc.fem.presets import preset
-from test_mesh_geometry_identity import deposit_pile
+from _meshes import deposit_pile
 
 STANDARD = dataclasses.replace(preset("standard")[0], min_angle=0.0)
 
@@ -101,7 +101,7 @@ def test_film_margin_removes_elements(pile):
 
 def _split_cases():
     from pfcmc.bench.mesh import voronoi_packing
-    from test_mesh import grid
+    from _meshes import grid
 
     return {"grid off the snap grid": (grid(n=2, m=2, s=3.0, gap=0.05, x0=0.0013, y0=-0.0021), None),
             "voronoi 40": (voronoi_packing(40, window=(0.0, 0.0, 20.0, 30.0), seed=0), None),

@@ -9,27 +9,15 @@ empty row.
 import numpy as np
 import pytest
 import scipy.sparse as sp
-import skfem
 
 from pfcmc.fem.linalg import solvers as linsolve
 from pfcmc.errors import ConfigError, SolverError
 from pfcmc.fem.modulus import FemParams, _check_solution, assemble, solve
 from pfcmc.fem.materials import paper_mortar
-from pfcmc.meshing.mesher import Mesh
+from _meshes import checker_mesh
 
 BACKENDS = linsolve.available()
 needs_pardiso = pytest.mark.skipif("pardiso" not in BACKENDS, reason="MKL (pip package 'mkl') not installed")
-
-
-def checker_mesh(nx=8, ny=12, seed=0):
-    m = skfem.MeshTri.init_tensor(np.linspace(0, 10, nx + 1), np.linspace(0, 15, ny + 1))
-    p, t = m.p.T.copy(), m.t.T.copy()
-    rng = np.random.default_rng(seed)
-    c = p[t].mean(axis=1)
-    cell = (np.floor(c[:, 0] / 2.5) + 4 * np.floor(c[:, 1] / 2.5)).astype(int)
-    ph = (rng.random(cell.max() + 1) < 0.5)[cell].astype(np.int8)
-    part = np.where(ph == 0, cell, -1)
-    return Mesh(points=p, triangles=t, phase=ph, particle=part, window=(0.0, 0.0, 10.0, 15.0))
 
 
 @pytest.fixture(scope="module")

@@ -8,28 +8,9 @@ import shapely
 from pfcmc.microstructure import coating
 from pfcmc.errors import ConfigError, MeshError
 from pfcmc.meshing.mesher import PHASE_AGGREGATE, PHASE_MORTAR, MeshParams, connected_elements, element_edges, mesh
-from pfcmc.deposition.packing import DepositionDiagnostics, Packing
+from _meshes import FAST, T, grid, packing, square
 
-T = 0.06
-DIAG = DepositionDiagnostics(steps=0, simulated_time=0.0, dt=0.0, max_overlap=0.0, residual_speed=0.0, settled=True)
 # coarse but valid sizes: fast tests
-FAST = dict(h_bridge=0.06, h_mortar=0.3, h_stone=2.0, grading=1.0)
-
-
-def packing(polys, window):
-    return Packing(polygons=tuple(np.asarray(p, float) for p in polys), particle_ids=np.arange(len(polys)),
-                   window=window, film=T, box_width=window[2] - window[0], diagnostics=DIAG)
-
-
-def square(x0, y0, s):
-    return [[x0, y0], [x0 + s, y0], [x0 + s, y0 + s], [x0, y0 + s]]
-
-
-def grid(n=3, m=3, s=4.0, gap=0.05, x0=0.0, y0=0.0):
-    polys = [square(x0 + i * (s + gap), y0 + j * (s + gap), s) for i in range(n) for j in range(m)]
-    return packing(polys, (x0, y0, x0 + n * (s + gap) - gap, y0 + m * (s + gap) - gap))
-
-
 @pytest.fixture(scope="module")
 def grid_mesh():
     return mesh(grid(), MeshParams(**FAST, closing=0.0))

@@ -17,33 +17,8 @@ from pfcmc.fem.modulus import FemParams, solve
 from pfcmc.meshing.mesher import PHASE_AGGREGATE, PHASE_MORTAR, MeshParams, mesh
 from pfcmc.meshing.graph import bridge_pairs, build_geometry, face_segments, split_segments
 from pfcmc.fem.presets import PRESETS
-from test_mesh import T, packing
-
-
-def rotated_grid(n=2, m=3, s=3.0, gap=0.09, angle=0.8, seed=0, hair=True):
-    """Stones on a grid, each turned by U(-angle, angle) degrees; window cut through the top and
-    bottom rows, 0.5 mm of air (and free coating) on the left and right."""
-    rng = np.random.default_rng(seed)
-    sq = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], float) * s / 2
-    polys = []
-    for i in range(n):
-        for j in range(m):
-            a = np.radians(rng.uniform(-angle, angle))
-            R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
-            polys.append(sq @ R.T + np.array([i * (s + gap) + s / 2, j * (s + gap) + s / 2]))
-    W, H = n * (s + gap) - gap, m * (s + gap) - gap
-    if hair:
-        # a small triangle to the right of the grid, its vertex 2 t - 2e-4 mm
-        # from the bottom-right stone (placed by exact shapely distance)
-        tri = np.array([[0.0, 1.5], [1.0, 1.7], [0.8, 2.5]])
-        nb = shapely.Polygon(polys[(n - 1) * m])
-        x = W + 2 * T
-        for _ in range(4):
-            d = nb.distance(shapely.Polygon(tri + [x, 0.0]))
-            x += 2 * T - 2e-4 - d
-        polys.append(tri + [x, 0.0])
-        W = x + 1.0
-    return packing(polys, (-0.5, 0.2, W + 0.5, H - 0.2))
+from _meshes import T, packing
+from _meshes import rotated_grid
 
 
 def geometry(p, film_margin=None, **kw):

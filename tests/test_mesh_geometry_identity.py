@@ -28,7 +28,6 @@ global closing of the whole coated region.
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -40,10 +39,10 @@ from pfcmc.meshing import graph as v1
 from pfcmc.bench import meshgeom as cmp
 from pfcmc.errors import GeometryError, MeshError
 from pfcmc.meshing.mesher import MeshParams
-from pfcmc.deposition.packing import DepositionDiagnostics, Packing
-from test_mesh import grid, packing, square
+from pfcmc.deposition.packing import DepositionDiagnostics
+from _meshes import grid, packing, square
+from _meshes import deposit_pile
 
-DATA = Path(__file__).parent / "data"
 DIAG = DepositionDiagnostics(steps=0, simulated_time=0.0, dt=0.0, max_overlap=0.0, residual_speed=0.0, settled=True)
 
 # BOUNDS (pfcmc.bench.meshgeom.tolerance_failures applies them; its docstring has the numbers):
@@ -66,19 +65,6 @@ DIAG = DepositionDiagnostics(steps=0, simulated_time=0.0, dt=0.0, max_overlap=0.
 # - stones, labels, gaps on shared segments exact: stone cleaning comes before the step that changed, and
 #   gap / on_stone are functions of a segment's coordinates and the stones.
 assert cmp.HAUSDORFF_SNAPS == 3.0 * np.sqrt(2.0) and cmp.MORTAR_REL == 2e-3  # the values argued above
-
-
-def deposit_pile(seed: int, window=None) -> Packing:
-    """Deposited pile ``seed`` saved from results/bench_fidelity/cache (optionally a
-    ``window`` = (w, h) sub-window at its lower-left corner, as pfcmc.bench.fem.packing_for)."""
-    d = np.load(DATA / f"deposit_pile_{seed}.npz")
-    off = d["offsets"]
-    polys = tuple(d["xy"][a:b] for a, b in zip(off[:-1], off[1:]))
-    win = tuple(float(x) for x in d["window"])
-    if window is not None:
-        win = (win[0], win[1], win[0] + window[0], win[1] + window[1])
-    return Packing(polygons=polys, particle_ids=d["particle_ids"], window=win, film=float(d["film"]),
-                   box_width=float(d["box_width"]), diagnostics=DIAG)
 
 
 # --------------------------------------------------------------------------- comparisons
@@ -151,7 +137,7 @@ def assert_close(p, mp, exact=False):
 # --------------------------------------------------------------------------- packings
 
 def _rotated_grid():
-    from test_mesh_geometry import rotated_grid
+    from _meshes import rotated_grid
     return rotated_grid()
 
 

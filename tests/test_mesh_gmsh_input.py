@@ -25,8 +25,8 @@ import gmsh as _gmsh
 from pfcmc.meshing.mesher import (MeshParams, _speed_by_reciprocal, _transfinite_nodes, gmsh_session, import_verified,
                         mesh_graph, split_for_sizes)
 from pfcmc.meshing.graph import build_geometry, connected_faces, face_segments, subgraph
-from test_mesh import FAST, grid
-from test_mesh_geometry_identity import deposit_pile
+from _meshes import FAST, grid
+from _meshes import deposit_pile
 
 # the import route is used only for the gmsh versions whose arithmetic was checked
 pytestmark = pytest.mark.skipif(not import_verified(_gmsh.__version__),

@@ -21,7 +21,7 @@ import shapely
 
 from pfcmc.errors import ConfigError, MeshError
 from pfcmc.meshing.mesher import PHASE_AGGREGATE, MeshParams, mesh
-from test_mesh import FAST, T, packing
+from _meshes import FAST, T, packing
 
 W, H = 6.0, 6.05
 

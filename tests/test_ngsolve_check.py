@@ -16,7 +16,7 @@ pytest.importorskip("ngsolve")
 
 from pfcmc.bench.solver import ngsolve_modulus  # noqa: E402
 from pfcmc.fem.modulus import FemParams, solve  # noqa: E402
-from test_linsolve import checker_mesh  # noqa: E402
+from _meshes import checker_mesh  # noqa: E402
 
 
 @pytest.mark.parametrize("order", [1, 2, 3])

@@ -127,7 +127,7 @@ def test_partial_dataset_of_a_stopped_study(tmp_path):
     from pfcmc.study import run
     from pfcmc.study.runner import plan
     from pfcmc.study.store import sample_path
-    from test_study_fakes import fake_table, study_dict
+    from _study_fakes import fake_table, study_dict
 
     out = tmp_path / "fake"
     full = run(study_dict(), out, jobs=1, stages=fake_table())
@@ -150,7 +150,7 @@ def test_mesh_areas_from_the_stage_cache(tmp_path):
     from pfcmc.study.cache import StageCache
     from pfcmc.study.runner import plan
     from pfcmc.study.stages import decode_mesh
-    from test_study_fakes import fake_table, study_dict
+    from _study_fakes import fake_table, study_dict
 
     out = tmp_path / "fake"
     run(study_dict(), out, jobs=1, stages=fake_table())
@@ -192,7 +192,7 @@ def test_partial_dataset_planned_with_another_replicate_count(tmp_path):
     import yaml
 
     from pfcmc.study import run
-    from test_study_fakes import fake_table, study_dict
+    from _study_fakes import fake_table, study_dict
 
     out = tmp_path / "fake"
     full = run(study_dict(), out, jobs=1, stages=fake_table())  # 2 replicates

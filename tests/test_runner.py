@@ -16,7 +16,7 @@ import xarray as xr
 from pfcmc.study import run
 from pfcmc.study.runner import plan, status
 from pfcmc.study.store import sample_polygons
-from test_study_fakes import fake_generate, fake_table, read_log, strip, study_dict
+from _study_fakes import fake_generate, fake_table, read_log, strip, study_dict
 
 HERE = Path(__file__).parent
 
@@ -144,7 +144,7 @@ def test_stored_geometry_redraws_the_packing(tmp_path):
     from pfcmc.study.identity import seed_sequence
 
     aggs = fake_generate(s.inputs["generate"], seed_sequence(s.seed, s.keys["generate"]))
-    from test_study_fakes import fake_deposit
+    from _study_fakes import fake_deposit
 
     pack = fake_deposit(aggs, s.inputs["deposit"], None)
     polys = sample_polygons(ds, s.set_index, s.replicate)
@@ -177,7 +177,7 @@ def test_pictures_only_when_asked(tmp_path):
 _KILL_SCRIPT = """
 import sys
 sys.path.insert(0, {here!r})
-from test_study_fakes import fake_table, study_dict
+from _study_fakes import fake_table, study_dict
 from pfcmc.study import run
 run(study_dict(), {out!r}, jobs={jobs}, stages=fake_table(sleep=0.25))
 """

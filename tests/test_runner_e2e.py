@@ -8,7 +8,7 @@ import pytest
 import xarray as xr
 
 from pfcmc.study import run, sample_polygons
-from test_study_fakes import strip
+from _study_fakes import strip
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -9,7 +9,7 @@ from pfcmc.study import identity as ident
 from pfcmc.study.cache import StageCache, pack, unpack
 from pfcmc.study.runner import plan, run, status
 from pfcmc.study.store import assemble, open_dataset, read_records, sample_path, write_dataset, write_record
-from test_study_fakes import fake_table, read_log, strip, study_dict
+from _study_fakes import fake_table, read_log, strip, study_dict
 
 
 def test_netcdf_round_trip_is_identical(tmp_path):
@@ -156,7 +156,7 @@ def test_run_cli_writes_dataset_and_figure_then_does_nothing(tmp_path, capsys):
     f = tmp_path / "fake.yaml"
     f.write_text(yaml.safe_dump(study_dict()))
     out = tmp_path / "out"
-    args = ["run", str(f), "--out", str(out), "--jobs", "1", "--stages", "test_study_fakes:fake_table"]
+    args = ["run", str(f), "--out", str(out), "--jobs", "1", "--stages", "_study_fakes:fake_table"]
     assert main(args) == 0
     assert (out / "fake.nc").exists() and (out / "fake.png").stat().st_size > 1000
     assert "12 done, 0 failed of 12" in capsys.readouterr().out

@@ -6,7 +6,7 @@ from pfcmc.errors import ConfigError
 from pfcmc.fem.modulus import FemParams, solve
 from pfcmc.fem.materials import Prony, paper_mortar
 from pfcmc.fem.timedomain import TimeDomainParams, solve_time_domain
-from test_fem import checkerboard, grid, uniaxial_stress_modulus
+from _fe_meshes import checkerboard, grid, uniaxial_stress_modulus
 
 TD = TimeDomainParams(steps_per_cycle=100, cycles=4, fit_cycles=1)
 

@@ -16,7 +16,7 @@ from pfcmc.errors import ConfigError
 from pfcmc.meshing.mesher import (MeshParams, bridge_classes, element_edges, face_segments, mesh, neck_points,
                         split_for_sizes)
 from pfcmc.meshing.graph import build_geometry, connected_faces, subgraph
-from test_mesh import FAST, T, packing
+from _meshes import FAST, T, packing
 
 
 def _vertex_to_face():

@@ -17,7 +17,7 @@ from pfcmc.errors import ConfigError
 from pfcmc.meshing.mesher import (PHASE_AGGREGATE, PHASE_MORTAR, MeshParams, bridge_classes, element_edges, face_segments,
                         mesh, split_for_sizes)
 from pfcmc.meshing.graph import build_geometry, connected_faces, subgraph
-from test_mesh import FAST, T, packing
+from _meshes import FAST, T, packing
 
 # the sizing proposed for a leaner `standard` (results/bench_fidelity.md):
 # bridges 0.08 mm, stone boundaries 0.25 mm growing at 0.5 away from the
