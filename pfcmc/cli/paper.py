@@ -94,7 +94,7 @@ def _main(args) -> int:
         ratios = None
         if args.reference:
             try:
-                ref = {k.strip(): float(v) for k, v in (kv.split("=") for kv in args.reference.split(","))}
+                ref = {k.strip(): _value(v.strip()) for k, v in (kv.split("=") for kv in args.reference.split(","))}
             except ValueError:
                 raise ConfigError("--reference", args.reference, "PARAM=VALUE pairs separated by commas") from None
             ratios = paper.paired_ratios(ds, ref, args.frequency)
@@ -103,11 +103,23 @@ def _main(args) -> int:
             from ..plots.paper import sets_figure
 
             summary = paper.set_summary(ds, paper.METRICS + ("theta_N",))
-            labels = [", ".join(f"{p.split('_', 1)[-1]} {summary[p].iloc[i]:g}" for p in paper.data.varied_parameters(ds))
-                      for i in range(len(summary))]
+            labels = [", ".join(f"{p.split('_', 1)[-1]} {_text(summary[p].iloc[i])}"
+                                for p in paper.data.varied_parameters(ds)) for i in range(len(summary))]
             _save(sets_figure(ds, summary, labels, args.frequency), args.plot)
     print(f"wrote {md} and {csv}" + (f" and {args.plot}" if getattr(args, "plot", None) else ""))
     return 0
+
+
+def _text(v) -> str:
+    return f"{v:g}" if isinstance(v, (int, float)) else str(v)
+
+
+def _value(text: str):
+    """A --reference value: a number, or the text of a categorical parameter (fem_top=platen)."""
+    try:
+        return float(text)
+    except ValueError:
+        return text
 
 
 def _save(fig, path) -> None:

@@ -181,7 +181,8 @@ def paired_ratios(ds: xr.Dataset, reference: dict, frequency: float = 10.0) -> p
     for k, v in reference.items():
         if k not in tab:
             raise ConfigError("reference", k, f"a varied parameter ({', '.join(data.varied_parameters(ds))})")
-        sel &= np.isclose(tab[k].to_numpy(float), float(v))
+        col = tab[k].to_numpy()
+        sel &= (np.isclose(col.astype(float), float(v)) if not isinstance(v, str) else col.astype(str) == v)
     if sel.sum() != 1:
         raise ConfigError("reference", reference, "values that name exactly one parameter set")
     ref = int(np.flatnonzero(sel)[0])

@@ -14,7 +14,7 @@ def sets_figure(ds, summary: pd.DataFrame, labels: list[str], frequency: float =
     one row of panels, the sets on the x axis labelled by ``labels``."""
     f = data.nearest_frequency(ds, frequency)
     mets = [m for m in metrics if f"{m}_mean" in summary]
-    fig, axes = plt.subplots(1, 1 + len(mets), figsize=(3.2 * (1 + len(mets)), 4.2), layout="constrained",
+    fig, axes = plt.subplots(1, 1 + len(mets), figsize=(3.2 * (1 + len(mets)), 4.8), layout="constrained",
                              squeeze=False)
     axes = axes.ravel()
     x = np.arange(len(summary))
@@ -28,7 +28,8 @@ def sets_figure(ds, summary: pd.DataFrame, labels: list[str], frequency: float =
     ax.set_ylabel(f"|E*| at {f:g} Hz [MPa]")
     for ax, m in zip(axes[1:], mets):
         ax.errorbar(x, summary[f"{m}_mean"], yerr=summary[f"{m}_std"], fmt="s", color="C1", capsize=3)
-        ax.set_ylabel(data.label(ds, m) if m in ds.data_vars else m)
+        u = data.units(ds, m)
+        ax.set_ylabel(f"{m} [{u}]" if u not in ("", "1") else m)
     for ax in axes:
         ax.set_xticks(x)
         ax.set_xticklabels(labels, rotation=60, ha="right", fontsize=7)
