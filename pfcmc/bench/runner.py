@@ -8,6 +8,11 @@ Config keys (``studies/bench_runner.yaml``):
   take hours; the rate per sample does not depend on how many are queued)
 * ``jobs``: list of worker counts to time (each case in a fresh folder, so no
   stage cache is reused)
+* ``cases``: optional list of ``{name, set: {dotted.path: value}}``: the study
+  run once per case with those base values changed (e.g. the deposition
+  route), side by side in one process; default one case, the study as it is
+* ``rounds``: how many times the list of cases is run, in order (A B A B:
+  the first case of the first round also pays the process's warm-up)
 
 Columns: ``jobs``, ``samples``, ``done``, ``failed``, ``wall_s`` (whole run:
 worker start, all samples, store), ``samples_per_hour`` (samples / wall),
@@ -46,7 +51,22 @@ def run(config: dict) -> pd.DataFrame:
         raise ConfigError("replicates", reps, "an integer >= 1")
     data.setdefault("fem", {})["preset"] = preset
     data["replicates"] = reps
-    study = parse_study(data)
+    rows = []
+    for rnd in range(int(config.get("rounds", 1))):
+        for case in config.get("cases", [{"name": "study", "set": {}}]):
+            d = yaml.safe_load(yaml.safe_dump(data))
+            for dotted, value in dict(case.get("set", {})).items():
+                section, _, key = dotted.partition(".")
+                d.setdefault(section, {})[key] = value
+            for row in _time(parse_study(d), path, preset, config, str(case.get("name", ""))):
+                rows.append({"round": rnd + 1, **row})
+    return pd.DataFrame(rows)
+
+
+def _time(study, path, preset, config, case: str) -> list[dict]:
+    """One row per worker count of ``config['jobs']``: ``study`` run in a fresh folder."""
+    from ..study.runner import run as run_study
+
     rows = []
     for jobs in config.get("jobs", [2]):
         with tempfile.TemporaryDirectory(prefix="pfcmc-bench-") as tmp:
@@ -57,6 +77,7 @@ def run(config: dict) -> pd.DataFrame:
         done = st == "done"
         row = {
             "study": path.as_posix(),
+            "case": case,
             "preset": preset,
             "jobs": int(jobs),
             "samples": int(st.size),
@@ -72,6 +93,12 @@ def run(config: dict) -> pd.DataFrame:
         reasons = sorted(set(ds["reason"].values[st == "failed"].tolist()))
         row["failure_reasons"] = "; ".join(reasons)[:200]
         row["load_avg_1min"] = round(os.getloadavg()[0], 1)  # shared machine: other work slows the run
+        for m in ("AV", "CN", "ACL"):
+            if m in ds.data_vars:
+                row[f"{m}_mean"] = round(float(np.nanmean(ds[m].values[done])), 3) if done.any() else float("nan")
+        if "E_abs" in ds.data_vars and done.any():
+            f = float(ds["frequency"].values[len(ds["frequency"]) // 2])
+            row[f"E_{f:g}Hz_mean_MPa"] = round(float(np.nanmean(ds["E_abs"].sel(frequency=f).values[done])), 1)
         log.info("bench runner: %s", row)
         rows.append(row)
-    return pd.DataFrame(rows)
+    return rows
