@@ -45,7 +45,7 @@ def fake_generate(params, seed, log=None, sleep=0.0):
                         rng.uniform(1.0, 2.5, n))
 
 
-def fake_deposit(aggs, params, seed, log=None, sleep=0.0, fail_friction=None):
+def fake_deposit(aggs, params, seed, log=None, sleep=0.0, fail_friction=None, unsettled_friction=None):
     params = params["deposition"]
     _log(log, f"deposit {params['friction']} {params['drop_height']}")
     if sleep:
@@ -57,7 +57,7 @@ def fake_deposit(aggs, params, seed, log=None, sleep=0.0, fail_friction=None):
     polys = tuple(v * np.array([1.0, k]) for v in aggs.vertices)
     ww, wh = params["window"]
     diag = DepositionDiagnostics(steps=10, simulated_time=0.1, dt=0.01, max_overlap=0.0,
-                                 residual_speed=0.0, settled=True)
+                                 residual_speed=0.0, settled=params["friction"] != unsettled_friction)
     return Packing(polys, np.arange(len(polys)), (0.0, 0.0, ww, wh), params["film"], params["box"][0], diag,
                    size=aggs.size, AI=aggs.AI, FI=aggs.FI)
 
@@ -111,11 +111,12 @@ def fake_floating(metrics, particle_stress):
 
 
 def fake_table(log=None, sleep=0.0, fail_friction=None, picture=False, fail_mesh=False,
-               gen_sleep=0.0) -> real.StageTable:
+               gen_sleep=0.0, unsettled_friction=None) -> real.StageTable:
     P = functools.partial
     return real.StageTable(
         generate=real.Stage("generate", P(fake_generate, log=log, sleep=gen_sleep), real.encode_aggregates, real.decode_aggregates),
-        deposit=real.Stage("deposit", P(fake_deposit, log=log, sleep=sleep, fail_friction=fail_friction),
+        deposit=real.Stage("deposit", P(fake_deposit, log=log, sleep=sleep, fail_friction=fail_friction,
+                                        unsettled_friction=unsettled_friction),
                            real.encode_packing, real.decode_packing),
         measure=real.Stage("measure", P(fake_measure, log=log)),
         mesh=real.Stage("mesh", P(fake_mesh, log=log, fail=fail_mesh), real.encode_mesh, real.decode_mesh),
@@ -124,7 +125,13 @@ def fake_table(log=None, sleep=0.0, fail_friction=None, picture=False, fail_mesh
         scalars=real.scalars_real,
         mechanical_floating=fake_floating,
         picture=real.picture_real if picture else None,
+        deposit_scalars=real.deposit_scalars_real,
     )
+
+
+def fake_table_troubled() -> real.StageTable:
+    """Frictionless piles fail, piles at friction 0.7 hit the time cap unsettled (for the CLI tests)."""
+    return fake_table(fail_friction=0.0, unsettled_friction=0.7)
 
 
 def study_dict(**over):

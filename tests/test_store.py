@@ -164,7 +164,7 @@ def test_run_cli_writes_dataset_and_figure_then_does_nothing(tmp_path, capsys):
     assert main(args) == 0
     assert "nothing to do" in capsys.readouterr().out
     assert (out / "fake.nc").stat().st_mtime_ns == mtime
-    assert main(["run", str(f), "--stages", "nope:nothing"]) == 2
+    assert main(["run", str(f), "--stages", "nope:nothing"]) == 2  # a usage error
     assert main(["run", str(f), "--out", str(out), "--scheduler", "tcp://x:1"]) == 2
 
 
@@ -195,3 +195,28 @@ def test_varied_parameter_named_like_a_variable_gets_its_full_path(tmp_path):
     assert list(ds["deposition_film"].values) == [0.0, 0.03]
     assert ds["deposition_film"].attrs["units"] == "mm"
     assert "film" in ds.data_vars and ds["film"].dims == ("set", "replicate")
+
+
+def test_run_cli_exits_3_naming_failures_and_counts_unsettled_piles(tmp_path, capsys):
+    """A nightly script must notice: failed samples give exit code 3 (not 2, a usage error), the summary
+    names the failing stage and error, and piles kept unsettled are counted by run and named by status."""
+    import yaml
+
+    from pfcmc.cli import main
+
+    f = tmp_path / "fake.yaml"
+    f.write_text(yaml.safe_dump(study_dict()))
+    out = tmp_path / "out"
+    rc = main(["run", str(f), "--out", str(out), "--jobs", "1", "--stages", "_study_fakes:fake_table_troubled"])
+    text = capsys.readouterr().out
+    assert rc == 3
+    assert "8 done, 4 failed (4 x deposit: DepositionError) of 12" in text
+    assert "4 done with a pile that hit the time cap unsettled" in text
+    assert main(["status", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "4 done samples with a pile that hit the time cap unsettled: " in text
+    ds = xr.load_dataset(out / "fake.nc")
+    settled = ds["deposit_settled"].values
+    fr = ds["friction"].values
+    assert np.all(settled[fr == 0.7] == 0) and np.all(settled[fr == 0.4] == 1)
+    assert ds["deposit_settled"].attrs["units"] == "1"

@@ -3,7 +3,9 @@ from __future__ import annotations
 
 
 def register(sub):
-    p = sub.add_parser("run", help="run or resume a study file (parameter sets x replicates) into results/<name>/")
+    p = sub.add_parser("run", help="run or resume a study file (parameter sets x replicates) into results/<name>/",
+                       description="Exit code 0 when every sample is done, 3 when some failed (their reasons are "
+                       "stored; `pfcmc status DIR` lists them), 2 on a usage or input error.")
     p.add_argument("study", help="study file (YAML), see `pfcmc schema`")
     p.add_argument("--out", default=None, help="output folder (default: results/<study name>/)")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
@@ -34,18 +36,35 @@ def _main(args) -> int:
              stages=stages)
     st = ds["status"].values.ravel().tolist()
     n_done, n_failed = st.count("done"), st.count("failed")
+    unsettled = 0
+    if "deposit_settled" in ds.data_vars:
+        v = ds["deposit_settled"].values.ravel()
+        unsettled = int(((v == 0) & (ds["status"].values.ravel() == "done")).sum())
     changed = before is None or nc.stat().st_mtime_ns != before
     fig = out / f"{p.study.name}.png"
     if not args.no_figure and (changed or not fig.exists()):
         summary_figure(ds, fig)
-    print(f"{p.study.name}: {n_done} done, {n_failed} failed of {len(st)} samples"
-          + ("" if changed else " (nothing to do)"))
+    why = ""
+    if n_failed:
+        reasons = {}
+        for r in ds["reason"].values.ravel()[ds["status"].values.ravel() == "failed"].tolist():
+            key = ": ".join(part.strip() for part in str(r).split(":", 2)[:2])  # stage: error type
+            reasons[key] = reasons.get(key, 0) + 1
+        why = " (" + "; ".join(f"{n} x {k}" for k, n in sorted(reasons.items(), key=lambda kv: -kv[1])) + ")"
+    print(f"{p.study.name}: {n_done} done, {n_failed} failed{why} of {len(st)} samples"
+          + (f"; {unsettled} done with a pile that hit the time cap unsettled (deposit_settled = 0)"
+             if unsettled else "") + ("" if changed else " (nothing to do)"))
     print(f"dataset: {nc}")
     if not args.no_figure:
         print(f"figure:  {fig}")
     if n_failed:
         print(f"see `pfcmc status {out}` for the failure reasons", file=sys.stderr)
+        return FAILED_SAMPLES
     return 0
+
+
+#: exit code of a run that finished with failed samples (2 is a usage or input error)
+FAILED_SAMPLES = 3
 
 
 def _load_stages(spec: str):

@@ -15,5 +15,8 @@ def _main(args) -> int:
     print(f"{s['study']}: {s['done']} done, {s['failed']} failed, {s['pending']} pending of {s['total']} samples")
     for reason, n in sorted(s["reasons"].items(), key=lambda kv: -kv[1]):
         print(f"  {n} x {reason}")
+    if s["unsettled"]:
+        print(f"{len(s['unsettled'])} done samples with a pile that hit the time cap unsettled: "
+              + ", ".join(s["unsettled"][:10]) + (" ..." if len(s["unsettled"]) > 10 else ""))
     print(f"dataset: {s['dataset'] or '(not assembled yet)'}")
     return 0

@@ -409,7 +409,8 @@ def run(study, out_dir=None, jobs: int | None = None, backend: str = "loky", sch
 
 
 def status(out_dir) -> dict:
-    """Counts of done / failed / pending samples of the study stored in ``out_dir``."""
+    """Counts of done / failed / pending samples of the study stored in ``out_dir``, the failure reasons,
+    and the labels of the done samples whose pile hit the time cap unsettled."""
     out = Path(out_dir)
     y = out / "study.yaml"
     if not y.exists():
@@ -418,6 +419,7 @@ def status(out_dir) -> dict:
     records = read_records(out, p.ids, seed=p.study.seed)
     counts = {"done": 0, "failed": 0, "pending": 0}
     reasons: dict[str, int] = {}
+    unsettled = []
     for s in p.samples:
         rec = records.get(s.sample_id)
         if rec is None:
@@ -426,5 +428,8 @@ def status(out_dir) -> dict:
             counts[rec["meta"]["status"]] = counts.get(rec["meta"]["status"], 0) + 1
             if rec["meta"]["status"] == "failed":
                 reasons[rec["meta"]["reason"]] = reasons.get(rec["meta"]["reason"], 0) + 1
-    return {"study": p.study.name, "total": len(p.samples), **counts, "reasons": reasons,
+            settled = rec["meta"].get("scalars", {}).get("deposit_settled")
+            if rec["meta"]["status"] == "done" and settled is not None and settled[0] == 0:
+                unsettled.append(s.label)
+    return {"study": p.study.name, "total": len(p.samples), **counts, "reasons": reasons, "unsettled": unsettled,
             "dataset": str(dataset_path(out, p.study)) if dataset_path(out, p.study).exists() else None}
