@@ -100,8 +100,8 @@ CONTACT_QUAD_SEGS = 4
 #: basis; tests/test_contact_layer.py checks the two agree). Assumption: compaction presses coated stones
 #: together until the fines of the mortar are squeezed out of the contact, but the binder that wets both
 #: surfaces stays; the two films squeezed to half each leave one film between the stones. The paper's
-#: deposition leaves the stones touching (zero gap), which no mesh can fill; measured on full windows,
-#: |E*| changes by -0.4 % from 17 to 68 um (results/contact_gap.md): the layer is stiff next to the
+#: deposition leaves the stones touching (zero gap), which no mesh can fill. Measured on six full windows,
+#: |E*| changes by -0.7 % from 17 to 68 um (results/contact_gap.md): the layer is stiff next to the
 #: stones it joins, so its exact thickness matters little.
 DEFAULT_CONTACT_GAP_MM = 0.034
 
