@@ -214,3 +214,63 @@ def test_source_of_a_study_built_in_code_round_trips():
     again = parse_study(yaml.safe_load(st.source))
     assert again == st
     assert isinstance(st, Study)
+
+
+# ---------------------------------------------------------------- bad input: one clear error at load time
+@pytest.mark.parametrize("text,field,says", [
+    ("name: a\nseed: 1\nreplicates: 1\nreplicates: 2\n", "replicates", "lines 3 and 4"),
+    ("name: a\nseed: 1\nreplicates: 1\ndeposition: {drop_height: true}\n", "deposition.drop_height", "valid number"),
+    ('name: a\nseed: 1\nreplicates: 1\ndeposition: {friction: "5"}\n', "deposition.friction", "valid number"),
+    ("seed: 1\nreplicates: 1\n", "name", "required"),
+    ("name: a\nseed: 1\nreplicates: 100000\nparameters: {method: grid, values: {deposition.friction: [0.1, 0.2]}}\n",
+     "<study>", "max_samples = 100000 samples, not 200000"),
+])
+def test_bad_study_files_are_one_line_errors_naming_the_field(tmp_path, text, field, says):
+    f = tmp_path / "s.yaml"
+    f.write_text(text)
+    with pytest.raises(ConfigError) as e:
+        load_study(f)
+    assert e.value.field == field and says in str(e.value)
+    assert "\n" not in str(e.value) and "seed" not in str(e.value.value)  # the study is not echoed
+
+
+def test_binary_study_file_is_refused_by_name(tmp_path):
+    f = tmp_path / "s.yaml"
+    f.write_bytes(b"\xff\xfe\x00binary")
+    with pytest.raises(ConfigError, match="UTF-8 text"):
+        load_study(f)
+
+
+def test_raised_max_samples_admits_a_big_study():
+    st = parse_study(base(replicates=150_000, max_samples=200_000))
+    assert st.n_sets * st.replicates == 150_000
+
+
+@pytest.mark.parametrize("section,values", [
+    ("deposition", {"restitution": 1.0}), ("deposition", {"density": 1e9}), ("deposition", {"drop_height": 2e4}),
+    ("deposition", {"friction": 11.0}), ("deposition", {"film": 5.0}), ("coating", {"contact_gap": 0.2}),
+    ("coating", {"contact_gap": 0.01}),
+])
+def test_the_schema_refuses_what_the_stages_refuse(section, values):
+    """The stages own the limits: a value the deposition or mesh stage would refuse in every worker is
+    refused at load, naming the field."""
+    with pytest.raises(ConfigError) as e:
+        parse_study(base(**{section: values}))
+    assert e.value.field == f"{section}.{next(iter(values))}"
+
+
+@pytest.mark.parametrize("section,values", [
+    ("deposition", {"restitution": 0.99, "friction": 5.0, "density": 9.9e4, "drop_height": 9.9e3, "film": 4.9}),
+    ("coating", {"contact_gap": 0.0}), ("coating", {"contact_gap": 0.016}), ("coating", {"contact_gap": 0.119}),
+])
+def test_every_schema_valid_value_is_stage_valid(section, values):
+    """At the edges of what the schema takes, the stages take it too (a study never fails in the workers on
+    a value its file was allowed to hold)."""
+    from pfcmc.deposition.engine import DepositParams
+    from pfcmc.meshing.mesher import MeshParams
+
+    st = parse_study(base(**{section: values}))
+    d, c = st.deposition, st.coating
+    DepositParams(friction=d.friction, restitution=d.restitution, density=d.density, drop_height=d.drop_height,
+                  box_width=d.box[0], window=d.window, film=d.film)
+    MeshParams(film=c.thickness, contact_gap=c.contact_gap)

@@ -22,20 +22,31 @@ A study file::
 """
 from __future__ import annotations
 
+import re
 import typing
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 import yaml
-from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_serializer,
-                      model_validator)
+from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, ValidationError, field_validator,
+                      model_serializer, model_validator)
 
 from ..microstructure.coating import DEFAULT_CONTACT_GAP_MM
 from ..errors import ConfigError
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # strict: a YAML true, or the string "5", is not a number (an int is a float, a list is a pair)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+
+def _pair(v):
+    """A YAML list of two numbers as the (a, b) tuple a strict model wants."""
+    return tuple(v) if isinstance(v, list) else v
+
+
+#: two numbers, from a YAML list
+Pair = Annotated[tuple[float, float], BeforeValidator(_pair)]
 
 
 # --------------------------------------------------------------------------- mixture
@@ -110,8 +121,8 @@ class Deposition(_Model):
     drop_height: float = Field(0.0, ge=0, description="drop height DH, mm")
     restitution: float = Field(0.3, ge=0, le=1, description="restitution coefficient (1)")
     density: float = Field(1000.0, gt=0, description="aggregate density, kg/m^3")
-    box: tuple[float, float] = Field((100.0, 300.0), description="generation/deposition box (width, height), mm")
-    window: tuple[float, float] = Field((100.0, 150.0), description="sawn microstructure window (width, height), mm")
+    box: Pair = Field((100.0, 300.0), description="generation/deposition box (width, height), mm")
+    window: Pair = Field((100.0, 150.0), description="sawn microstructure window (width, height), mm")
     film: float = Field(
         0.0, ge=0, lt=5,
         description="contact radius of the stones in the engine, mm (0, the default: bare stones dropped, coated "
@@ -130,6 +141,13 @@ class Deposition(_Model):
     def _fits(self):
         if self.window[0] > self.box[0]:
             raise ValueError(f"window width {self.window[0]} mm exceeds the box width {self.box[0]} mm")
+        from ..deposition.engine import DepositParams
+
+        try:  # the deposition stage owns the limits: every value the schema takes, the stage takes
+            DepositParams(friction=self.friction, restitution=self.restitution, density=self.density,
+                          drop_height=self.drop_height, box_width=self.box[0], window=self.window, film=self.film)
+        except ConfigError as exc:
+            raise ValueError(f"{exc.field.removeprefix('deposit.')} = {exc.value!r}: expected {exc.allowed}") from None
         return self
 
 
@@ -165,7 +183,7 @@ class Coating(_Model):
         try:  # the mesh stage owns the limits
             MeshParams(film=self.thickness, contact_gap=self.contact_gap)
         except ConfigError as exc:
-            raise ValueError(f"contact_gap {self.contact_gap!r}: {exc.allowed}") from None
+            raise ValueError(f"contact_gap = {self.contact_gap!r}: expected {exc.allowed}") from None
         return self
 
     @model_serializer(mode="wrap")
@@ -254,7 +272,7 @@ class QmcSets(_Model):
     method: Literal["lhs", "sobol"] = Field(description="'lhs' (Latin hypercube) or 'sobol' (scrambled Sobol)")
     n: int = Field(ge=1, description="number of parameter sets (count; Sobol is balanced for powers of 2)")
     seed: int = Field(0, ge=0, description="seed of the design (int)")
-    ranges: dict[str, tuple[float, float]] = Field(
+    ranges: dict[str, Pair] = Field(
         min_length=1, description="dotted parameter path -> [low, high] (its units), low < high"
     )
 
@@ -271,6 +289,10 @@ ParameterSets = Annotated[Union[GridSets, ListSets, QmcSets], Field(discriminato
 
 
 # --------------------------------------------------------------------------- study
+#: default limit on the samples of a study (parameter sets x replicates)
+MAX_SAMPLES = 100_000
+
+
 class Study(_Model):
     """A study: parameter sets x replicates of random microstructures."""
 
@@ -284,8 +306,34 @@ class Study(_Model):
     fem: Fem = Field(default_factory=Fem, description="FEM dynamic-modulus test")
     outputs: Outputs = Field(default_factory=Outputs, description="outputs wanted")
     parameters: ParameterSets | None = Field(None, description="parameter sets (default: one set of base values)")
+    max_samples: int = Field(
+        MAX_SAMPLES, ge=1, description="largest number of samples (parameter sets x replicates) the study may "
+        "plan (count): a guard against a typo such as replicates: 100000; raise it for a study that big")
 
     _source: str | None = PrivateAttr(None)
+
+    @model_validator(mode="after")
+    def _size(self):
+        n = self.n_sets * self.replicates
+        if n > self.max_samples:
+            raise ValueError(f"at most max_samples = {self.max_samples} samples, not {n} ({self.n_sets} parameter "
+                             f"sets x {self.replicates} replicates); raise max_samples if that is intended")
+        return self
+
+    @property
+    def n_sets(self) -> int:
+        """Number of parameter sets, counted without building them."""
+        ps = self.parameters
+        if ps is None:
+            return 1
+        if ps.method == "grid":
+            n = 1
+            for vals in ps.values.values():
+                n *= len(vals)
+            return n
+        if ps.method == "list":
+            return len(ps.sets)
+        return ps.n
 
     @property
     def source(self) -> str:
@@ -322,6 +370,10 @@ def _valid_keys(root: type[BaseModel], loc: tuple) -> list[str] | None:
     return sorted(cands[0].model_fields) if cands else None
 
 
+#: "<field> = <value>: expected <allowed>", how a section's validator names one of its fields
+_FIELD_RULE = re.compile(r"^(?P<name>\w+) = (?P<value>.*?): expected (?P<allowed>.*)$", re.S)
+
+
 def to_config_error(exc: ValidationError, root: type[BaseModel] = Study, prefix: str = "") -> ConfigError:
     """Turn a pydantic ValidationError into a ConfigError naming the first field (others in the hint)."""
     errs = exc.errors()
@@ -335,8 +387,14 @@ def to_config_error(exc: ValidationError, root: type[BaseModel] = Study, prefix:
         elif e["type"] == "missing":
             allowed = "a value (required field)"
         else:
-            allowed = e["msg"]
-        items.append((path or "<study>", e.get("input"), allowed))
+            allowed = e["msg"].removeprefix("Value error, ")
+        # a missing field has no value, a whole-study rule's input is the study: echo neither
+        value = "(missing)" if e["type"] == "missing" else ("(the study)" if not loc else e.get("input"))
+        m = _FIELD_RULE.match(allowed)
+        if m:  # a section's rule that names its field (the stages' own limits): report that field
+            path = f"{path}.{m['name']}" if path else m["name"]
+            value, allowed = m["value"], m["allowed"]
+        items.append((path or "<study>", value, allowed))
     field, value, allowed = items[0]
     hint = None
     if len(items) > 1:
@@ -358,15 +416,38 @@ def parse_study(data: Any, source: str | None = None) -> Study:
     return st
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """YAML's safe loader refusing a key given twice in one mapping (YAML keeps the last one silently)."""
+
+
+def _unique_mapping(loader, node, deep=False):
+    seen = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise ConfigError(str(key), "given twice", f"a key given once in its mapping (lines {seen[key]} and "
+                              f"{key_node.start_mark.line + 1})")
+        seen[key] = key_node.start_mark.line + 1
+    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _unique_mapping)
+
+
 def load_study(path) -> Study:
-    """Read and validate a study YAML file (its text is kept as ``Study.source``)."""
+    """Read and validate a study YAML file (its text is kept as ``Study.source``): UTF-8 text, every key
+    once, then the schema."""
     path = Path(path)
     try:
-        text = path.read_text()
+        raw = path.read_bytes()
     except (FileNotFoundError, IsADirectoryError):
         raise ConfigError("study file", str(path), "an existing YAML file") from None
     try:
-        data = yaml.safe_load(text)
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError("study file", str(path), f"UTF-8 text (byte {exc.start} is not; a binary file?)") from None
+    try:
+        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
         raise ConfigError("study file", str(path), f"valid YAML ({exc})") from None
     return parse_study(data, source=text)
