@@ -220,3 +220,18 @@ def test_run_cli_exits_3_naming_failures_and_counts_unsettled_piles(tmp_path, ca
     fr = ds["friction"].values
     assert np.all(settled[fr == 0.7] == 0) and np.all(settled[fr == 0.4] == 1)
     assert ds["deposit_settled"].attrs["units"] == "1"
+
+
+def test_on_unsettled_fail_records_the_reason_and_keep_is_the_default(tmp_path):
+    """deposition.on_unsettled decides what an unsettled pile is: kept and flagged (default), or a failed
+    sample with the reason; the policy is not in the pile's identity (the same cached pile either way)."""
+    keep = run(study_dict(), tmp_path / "k", jobs=1, stages=fake_table(unsettled_friction=0.7))
+    assert (keep["status"].values == "done").all()
+    d = study_dict(deposition={"on_unsettled": "fail"})
+    fail = run(d, tmp_path / "k", jobs=1, stages=fake_table(unsettled_friction=0.7))
+    fr = fail["friction"].values
+    assert (fail["status"].values[fr == 0.7] == "failed").all() and (fail["status"].values[fr != 0.7] == "done").all()
+    assert all("time cap unsettled" in r for r in fail["reason"].values[fr == 0.7].ravel())
+    # the keep study's identity is the one it had before the field existed
+    assert "on_unsettled" not in plan(study_dict()).sets[0].resolved["deposition"]
+    assert plan(study_dict()).samples[0].keys["deposit"] == plan(d).samples[0].keys["deposit"]

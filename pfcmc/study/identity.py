@@ -75,7 +75,8 @@ def stage_inputs(resolved: dict, outputs: dict, replicate: int) -> dict:
     gen = {"mixture": mix, "box": list(dep["box"]), "window": list(dep["window"]), "replicate": int(replicate)}
     return {
         "generate": gen,
-        "deposit": {"deposition": dict(dep), "generate": gen},
+        # the policy for unsettled piles is the runner's, not the deposition's: it is not in the pile's key
+        "deposit": {"deposition": {k: v for k, v in dep.items() if k != "on_unsettled"}, "generate": gen},
         "measure": {"film": coat["thickness"], "contact_tol": coat.get("contact_tol", 0.0)},
         # coating.closing enters the mesh key only when set, so default identities are unchanged
         "mesh": {"film": coat["thickness"], "preset": fem["preset"], "contact_gap": coat["contact_gap"],

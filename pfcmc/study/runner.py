@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConfigError, StudyError
+from ..errors import ConfigError, DepositionError, StudyError
 from . import identity as ident
 from .cache import StageCache, atomic_write_bytes
 from .sampling import coord_names, parameter_sets, varied_paths
@@ -51,6 +51,7 @@ class Sample:
     frequencies: tuple
     outputs: dict
     label: str
+    on_unsettled: str = "keep"  # deposition.on_unsettled of its parameter set
 
 
 @dataclass(frozen=True)
@@ -100,7 +101,8 @@ def plan(study) -> Plan:
                 sample_id=ident.sample_id(s.resolved, outputs, r),
                 set_index=s.index, replicate=r, seed=int(study.seed), inputs=inputs,
                 keys=ident.stage_keys(study.seed, inputs, freqs), frequencies=freqs,
-                outputs=outputs, label=f"set{s.index:03d}_r{r:03d}"))
+                outputs=outputs, label=f"set{s.index:03d}_r{r:03d}",
+                on_unsettled=s.resolved["deposition"].get("on_unsettled", "keep")))
     return Plan(study=study, sets=sets, samples=samples, coord_names=coord_names(varied_paths(sets)))
 
 
@@ -182,6 +184,9 @@ def _run_sample(sample: Sample, stages: StageTable, cache: StageCache, pictures_
 
         current[0] = "deposit"
         packing = c_dep.get(lambda aggs: stages.deposit.compute(aggs, inp["deposit"], c_dep.seed()), aggregates)
+        if sample.on_unsettled == "fail" and not packing.diagnostics.settled:
+            raise DepositionError(f"the pile hit the time cap unsettled at {packing.diagnostics.simulated_time:.3g} s "
+                                  "(deposition.on_unsettled: fail)")
         if np.isnan(c_gen.time):
             c_gen.time = c_gen.cached_time()
         geo = stages.geometry(packing)

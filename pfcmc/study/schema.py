@@ -130,6 +130,19 @@ class Deposition(_Model):
         "stones rest about two films apart)",
     )
 
+    on_unsettled: Literal["keep", "fail"] = Field(
+        "keep", description="a pile that hits the time cap without meeting the settling rule: 'keep' it (the "
+        "default; the sample is done and flagged deposit_settled = 0) or 'fail' the sample with that reason")
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler):
+        # the default policy is left out of the dump: it decides nothing about a pile's geometry, so
+        # studies that do not set it keep their sample identities and cached piles
+        d = handler(self)
+        if isinstance(d, dict) and d.get("on_unsettled") == "keep":
+            del d["on_unsettled"]
+        return d
+
     @field_validator("box", "window")
     @classmethod
     def _positive(cls, v):
