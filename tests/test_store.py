@@ -235,3 +235,27 @@ def test_on_unsettled_fail_records_the_reason_and_keep_is_the_default(tmp_path):
     # the keep study's identity is the one it had before the field existed
     assert "on_unsettled" not in plan(study_dict()).sets[0].resolved["deposition"]
     assert plan(study_dict()).samples[0].keys["deposit"] == plan(d).samples[0].keys["deposit"]
+
+
+def test_a_second_run_on_the_same_folder_is_refused_and_a_stale_lock_taken_over(tmp_path):
+    import json
+    import socket
+    import subprocess
+    import sys
+
+    from pfcmc.errors import StudyError
+
+    out = tmp_path / "o"
+    out.mkdir()
+    alive = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        (out / "run.lock").write_text(json.dumps({"pid": alive.pid, "host": socket.gethostname()}))
+        with pytest.raises(StudyError, match="is being run by process"):
+            run(study_dict(), out, jobs=1, stages=fake_table())
+        assert not list(out.glob("samples/*"))  # nothing computed twice
+    finally:
+        alive.kill()
+        alive.wait()
+    # the holder is gone: its lock is taken over, the run completes and releases it
+    ds = run(study_dict(), out, jobs=1, stages=fake_table())
+    assert (ds["status"].values == "done").all() and not (out / "run.lock").exists()

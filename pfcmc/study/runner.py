@@ -369,6 +369,64 @@ def run(study, out_dir=None, jobs: int | None = None, backend: str = "loky", sch
         raise ConfigError("scheduler", str(scheduler), "no scheduler unless backend is 'dask'")
     out = Path(out_dir) if out_dir is not None else default_out_dir(st)
     out.mkdir(parents=True, exist_ok=True)
+    with _RunLock(out):
+        return _run_locked(p, out, jobs, backend, scheduler, stages, progress, retry_failed, cache)
+
+
+class _RunLock:
+    """``<out>/run.lock``, holding the pid and host of the run that owns the folder: a second run on the same
+    folder is refused (never double work); a lock left by a process that is gone from this host is taken
+    over. Released when the run ends, however it ends."""
+
+    def __init__(self, out: Path):
+        self.path = Path(out) / "run.lock"
+
+    def __enter__(self):
+        import json
+        import socket
+
+        me = {"pid": os.getpid(), "host": socket.gethostname()}
+        for _ in range(2):
+            try:
+                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+            except FileExistsError:
+                try:
+                    other = json.loads(self.path.read_text())
+                except (OSError, ValueError):
+                    other = {}
+                if other.get("host") == me["host"] and not _alive(int(other.get("pid", -1))):
+                    log.warning("taking over %s left by process %s, which is gone", self.path, other.get("pid"))
+                    self.path.unlink(missing_ok=True)
+                    continue
+                raise StudyError(f"{self.path.parent} is being run by process {other.get('pid', '?')} on "
+                                 f"{other.get('host', '?')} ({self.path}): wait for it, or delete the lock "
+                                 "if that run is gone") from None
+            with os.fdopen(fd, "w") as fh:
+                json.dump(me, fh)
+            return self
+        raise StudyError(f"could not take {self.path}")
+
+    def __exit__(self, *exc):
+        self.path.unlink(missing_ok=True)
+        return False
+
+
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` exists on this host."""
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _run_locked(p: Plan, out: Path, jobs, backend, scheduler, stages, progress, retry_failed, cache):
+    """The body of :func:`run`, with the folder's lock held."""
+    st = p.study
     stages = stages or default_stages()
     atomic_write_bytes(out / "study.yaml", st.source.encode())
 
