@@ -259,3 +259,19 @@ def test_a_second_run_on_the_same_folder_is_refused_and_a_stale_lock_taken_over(
     # the holder is gone: its lock is taken over, the run completes and releases it
     ds = run(study_dict(), out, jobs=1, stages=fake_table())
     assert (ds["status"].values == "done").all() and not (out / "run.lock").exists()
+
+
+def test_cli_takes_verbosity_after_the_subcommand_and_runs_without_a_bar(tmp_path, capsys):
+    import yaml
+
+    from pfcmc.cli import build_parser, main
+
+    a = build_parser().parse_args(["status", "-vv", "x"])
+    b = build_parser().parse_args(["-v", "status", "x"])
+    c = build_parser().parse_args(["-q", "status", "x"])
+    assert (a.verbose, b.verbose, c.quiet) == (2, 1, 1)
+    f = tmp_path / "fake.yaml"
+    f.write_text(yaml.safe_dump(study_dict()))
+    rc = main(["run", str(f), "--out", str(tmp_path / "o"), "--jobs", "1", "--no-progress", "-q",
+               "--stages", "_study_fakes:fake_table"])
+    assert rc == 0 and "sample/s" not in capsys.readouterr().err

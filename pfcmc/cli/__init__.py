@@ -41,7 +41,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--version", action="version", version=f"pfcmc {__version__}")
     p.add_argument("-v", "--verbose", action="count", default=0, help="more log output (-vv for debug)")
-    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    p.add_argument("-q", "--quiet", action="count", default=0, help="less log output (errors only)")
+    # the same two options after the subcommand (pfcmc run -v STUDY); unset there, they keep the main ones
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("-v", "--verbose", action="count", default=argparse.SUPPRESS, help="more log output")
+    common.add_argument("-q", "--quiet", action="count", default=argparse.SUPPRESS, help="less log output")
+    sub = _WithCommon(p.add_subparsers(dest="command", metavar="COMMAND"), common)
     for name in COMMANDS:
         modname = f"{__name__}.{name}"
         if importlib.util.find_spec(modname) is None:
@@ -50,10 +55,21 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+class _WithCommon:
+    """The subparsers action, adding the common options to every subcommand's parser."""
+
+    def __init__(self, sub, common):
+        self._sub, self._common = sub, common
+
+    def add_parser(self, *args, **kwargs):
+        kwargs["parents"] = [*kwargs.get("parents", []), self._common]
+        return self._sub.add_parser(*args, **kwargs)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    level = logging.WARNING - 10 * min(args.verbose, 2)
+    level = logging.WARNING - 10 * min(args.verbose, 2) + 10 * min(args.quiet, 1)
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
     if not getattr(args, "func", None):
         parser.print_help()

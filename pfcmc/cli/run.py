@@ -14,6 +14,7 @@ def register(sub):
     p.add_argument("--retry-failed", action="store_true", help="recompute samples stored as failed")
     p.add_argument("--no-cache", action="store_true", help="do not reuse or write stage results under <out>/cache/")
     p.add_argument("--no-figure", action="store_true", help="skip the summary figure")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (for logs of nightly runs)")
     p.add_argument("--stages", default=None, metavar="MODULE:FUNCTION",
                    help="advanced: a function returning a pfcmc.study.StageTable (default: the real pipeline)")
     p.set_defaults(func=_main)
@@ -32,7 +33,7 @@ def _main(args) -> int:
     nc = dataset_path(out, p.study)
     before = nc.stat().st_mtime_ns if nc.exists() else None
     ds = run(p.study, out, jobs=args.jobs, backend=args.backend, scheduler=args.scheduler,
-             progress=True, retry_failed=args.retry_failed, cache=not args.no_cache,
+             progress=not args.no_progress, retry_failed=args.retry_failed, cache=not args.no_cache,
              stages=stages)
     st = ds["status"].values.ravel().tolist()
     n_done, n_failed = st.count("done"), st.count("failed")
