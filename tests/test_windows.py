@@ -79,3 +79,5 @@ def test_unknown_parameter_is_named():
 
     with pytest.raises(ConfigError, match="deposition_box"):
         windows.window_table(dataset(3, 0), parameter="deposition_box")
+    with pytest.raises(ConfigError, match="varies deposition.window"):
+        windows.window_table(dataset(3, 0).rename({"deposition_window": "box_only"}))

@@ -33,8 +33,19 @@ from . import data
 METRICS = ("AV", "CN", "ACL", "theta_N")
 
 
-def _sizes(ds: xr.Dataset, parameter: str = "deposition_window") -> np.ndarray:
+def window_parameter(ds: xr.Dataset) -> str:
+    """The coordinate of the varied window: ``deposition_window``, or ``window`` when the study's coordinate
+    names are short (no other varied parameter is called window)."""
+    for name in ("deposition_window", "window"):
+        if name in data.varied_parameters(ds):
+            return name
+    raise ConfigError("parameters", ", ".join(data.varied_parameters(ds)) or "(none)",
+                      "a study that varies deposition.window")
+
+
+def _sizes(ds: xr.Dataset, parameter: str | None = None) -> np.ndarray:
     """(n_sets, 2) window width and height [mm] of each set."""
+    parameter = parameter or window_parameter(ds)
     if parameter not in ds.coords:
         raise ConfigError("parameter", parameter, f"a varied parameter ({', '.join(data.varied_parameters(ds))})")
     vals = []
@@ -63,13 +74,14 @@ def _values(ds: xr.Dataset, name: str, frequency: float | None = None) -> np.nda
     return np.where(mask, np.asarray(v.transpose("set", "replicate").values, float), np.nan)
 
 
-def _others(ds: xr.Dataset, parameter: str) -> dict:
+def _others(ds: xr.Dataset, parameter: str | None = None) -> dict:
     """The other varied parameters (the box excepted) of each set: {name: values}, e.g. fem_top."""
+    parameter = parameter or window_parameter(ds)
     return {p: np.asarray(ds[p].values) for p in data.varied_parameters(ds)
-            if p not in (parameter, "deposition_box")}
+            if p not in (parameter, "deposition_box", "box")}
 
 
-def window_table(ds: xr.Dataset, parameter: str = "deposition_window", target_cov: float = 10.0,
+def window_table(ds: xr.Dataset, parameter: str | None = None, target_cov: float = 10.0,
                  precision: float = 5.0) -> pd.DataFrame:
     """One row per (parameter set, frequency); columns described in the module doc, plus ``set`` and
     the set's other varied parameters."""
@@ -116,7 +128,7 @@ def scaling_exponent(table: pd.DataFrame, frequency: float, where: dict | None =
     return float(r.slope), float(r.stderr)
 
 
-def running_means(ds: xr.Dataset, frequency: float, parameter: str = "deposition_window") -> pd.DataFrame:
+def running_means(ds: xr.Dataset, frequency: float, parameter: str | None = None) -> pd.DataFrame:
     """Per size, the mean of the first n windows (replicate order) and its 95 % t half-width [% of it]."""
     size = _sizes(ds, parameter)
     others = _others(ds, parameter)
@@ -134,7 +146,7 @@ def running_means(ds: xr.Dataset, frequency: float, parameter: str = "deposition
 
 
 def write_window_tables(ds: xr.Dataset, stem, title: str = "", notes: str = "", frequency: float = 10.0,
-                        parameter: str = "deposition_window"):
+                        parameter: str | None = None):
     """``<stem>.md`` and ``<stem>.csv`` (the full :func:`window_table`); returns both paths."""
     from pathlib import Path
 

@@ -43,13 +43,13 @@ def windows_figure(table: pd.DataFrame, running: pd.DataFrame, frequency: float,
     against the width; the 95 % half-width of the mean against the number of windows."""
     fig, (a, b, c) = plt.subplots(1, 3, figsize=(13, 4), layout="constrained")
     t0 = table[table["frequency_Hz"] == frequency]
-    fam = "fem_top" if "fem_top" in t0 else None
+    fam = next((c for c in ("fem_top", "top") if c in t0), None)
     groups = t0.groupby(fam) if fam else [("", t0)]
     for j, (name, t) in enumerate(groups):
         t = t.sort_values("width_mm")
         w = t["width_mm"].to_numpy(float)
         cov = t["CoV_pct"].to_numpy(float)
-        lab = f"top {name}" if fam else "windows of one width"
+        lab = f"top: {name}" if fam else "windows of one width"
         a.errorbar(w * (1 + 0.02 * j), cov, yerr=[cov - t["CoV_lo90_pct"], t["CoV_hi90_pct"] - cov], fmt="o",
                    capsize=3, color=f"C{j}", label=lab)
         b.errorbar(w * (1 + 0.02 * j), t["E_mean_MPa"], yerr=t["E_std_MPa"], fmt="s", capsize=3, color=f"C{j}",
