@@ -55,6 +55,9 @@ class ReportParams:
         log-normal), {} for none
     gallery_size : microstructures in the gallery
     figures : write the figures (False: tables only, fast)
+    design_temperature, design_frequency : degree C, Hz: where a master-curve study's
+        P(|E*| < E_req) is given (E_req: the ``e_required`` at the nearest laboratory
+        frequency)
     """
 
     lab: LabTable = field(default_factory=paper_lab)
@@ -69,6 +72,8 @@ class ReportParams:
     targets: dict | None = None
     gallery_size: int = 4
     figures: bool = True
+    design_temperature: float = 21.1
+    design_frequency: float = 10.0
 
     def __post_init__(self):
         if not (0 < self.conf < 1):
@@ -399,6 +404,71 @@ def _pictures_section(w: _Sections) -> None:
         L += ["_No particle outlines in this study: no gallery._", ""]
 
 
+def reference_temperature(ds: xr.Dataset) -> xr.Dataset:
+    """The slice of a master-curve Dataset at the mortar's reference temperature (where the reduced
+    frequency is the frequency), its ``reference_temperature`` attribute in degree C; the temperature
+    nearest to it when the grid lacks it."""
+    fr, f = ds["reduced_frequency"].values, ds["frequency"].values[None, :]
+    k = int(np.argmin(np.abs(np.log10(fr / f)).max(axis=1)))
+    out = ds.isel(temperature=k).drop_vars("reduced_frequency")
+    out.attrs["reference_temperature"] = float(ds["temperature"].values[k])
+    return out
+
+
+def _master_curve_section(w: _Sections, full: xr.Dataset) -> None:
+    """Master curves: the fitted sigmoid per set (parameters over the replicates), the design table at every
+    (temperature, frequency) written as CSV, P(|E*| < E_req) at the design temperature and frequency, and
+    the figure of the curves with their FE points."""
+    from .analysis import mastercurve as mc
+    from .fem.shift import shift_from
+    from .study.schema import parse_study
+
+    L, params = w.L, w.params
+    st = parse_study(yaml_load(full.attrs["study"]))
+    shift = shift_from(st.fem.shift)
+    L += ["## Master curves", "",
+          "log10 |E*| = delta + alpha / (1 + exp(beta + gamma log10 f_r)), fitted per sample by least squares on its "
+          f"FE points; shift factor {shift}.", ""]
+    rows = []
+    for i in range(full.sizes["set"]):
+        row = {"set": i}
+        for p in (*mc.PARAMS, "rmse"):
+            v = full[f"master_{p}"].isel(set=i).values
+            v = v[np.isfinite(v)]
+            row[f"{p}_mean"] = float(v.mean()) if len(v) else np.nan
+            row[f"{p}_std"] = float(v.std(ddof=1)) if len(v) > 1 else np.nan
+        rows.append(row)
+    L += ["Parameters over the replicates (mean, std; delta and alpha in log10 MPa, rmse the fit's residual):", "",
+          markdown_table(pd.DataFrame(rows)), ""]
+    T, f = st.fem.temperature_list, st.fem.frequencies
+    for i in range(full.sizes["set"]):
+        tab = mc.design_table(full, T, f, shift, set_index=i)
+        csv = w.out / f"design_table_set{i}.csv"
+        with open(csv, "w") as fh:
+            fh.write(f"# pfcmc master-curve |E*| of parameter set {i} over {tab['n'].iloc[0]} replicates; "
+                     "temperature_C [degree C], frequency_Hz and reduced_frequency_Hz [Hz], E_* [MPa]\n")
+            tab.to_csv(fh, index=False, float_format="%.6g")
+        L += [f"Design table of set {i}: `{csv.name}` (|E*| at every test temperature and frequency, MPa: mean, "
+              "std and percentiles over the replicates' fitted curves).", ""]
+    from .analysis.reliability import default_requirement
+
+    req = params.e_required if params.e_required is not None else default_requirement(w.ds, params.lab)
+    e_req = float(req) if np.isscalar(req) else float(req[min(req, key=lambda k: abs(k - params.design_frequency))])
+    pf = [{"set": i, "temperature_C": params.design_temperature, "frequency_Hz": params.design_frequency,
+           "E_required_MPa": e_req, **mc.failure_probability(full, params.design_temperature, params.design_frequency,
+                                                            e_req, shift, i, params.conf)}
+          for i in range(full.sizes["set"])]
+    L += [f"P(|E*| < E_req) at {params.design_temperature:g} C and {params.design_frequency:g} Hz over the replicates' "
+          f"curves, Clopper-Pearson {100 * params.conf:g} % interval:", "", markdown_table(pd.DataFrame(pf)), ""]
+    w.fig(lambda: _plots().master_curves(full), "fig_master_curves", "master curves")
+
+
+def yaml_load(text: str):
+    import yaml
+
+    return yaml.safe_load(text)
+
+
 def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source=None) -> Path:
     """Report of an in-memory study Dataset into folder ``out``: one section after the other."""
     params = ReportParams() if params is None else params
@@ -406,13 +476,21 @@ def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source
     out.mkdir(parents=True, exist_ok=True)
     name = ds.attrs.get("study_name", Path(str(source)).stem if source else "study")
     L: list[str] = [f"# Report: {name}", ""]
+    full = ds
+    if "temperature" in ds.dims:  # a master-curve study: the other sections read the reference temperature
+        ds = reference_temperature(ds)
     w = _Sections(ds, params, out, L)
     L += [f"Source: `{source}`; pfcmc {ds.attrs.get('pfcmc_version', '?')}, seed {ds.attrs.get('seed', '?')}.",
           f"Samples done: {int(w.mask.sum())} of {w.mask.size} ({ds.sizes.get('set', 0)} sets x "
           f"{ds.sizes.get('replicate', 0)} replicates). Only done samples enter the analyses.", ""]
+    if "temperature" in full.dims:
+        L += [f"Master-curve study: the sections before the last read the {float(ds.attrs['reference_temperature']):g} C "
+              "slice (the mortar's reference temperature); the last one, every temperature.", ""]
     for section in (_samples_section, _sets_section, _regressions_section, _distributions_section,
                     _reliability_section, _sensitivity_section, _calibration_section, _pictures_section):
         section(w)
+    if "temperature" in full.dims:
+        _master_curve_section(w, full)
     md = out / "report.md"
     md.write_text("\n".join(L))
     log.info("report: %s (%d figures)", md, len(w.figs))

@@ -93,12 +93,21 @@ def fake_mesh(packing, params, log=None, fail=False):
                 particle=np.array([0, -1]), window=packing.window, info={"n": n})
 
 
-def fake_solve(mesh, frequencies, params, log=None):
+#: the sigmoid of fake_solve(master=True): log10 |E*| = 1.2 + 2.6 / (1 + exp(-0.9 - 0.55 log10 f)), MPa
+FAKE_SIGMOID = (1.2, 2.6, -0.9, -0.55)
+
+
+def fake_solve(mesh, frequencies, params, log=None, master=False):
     _log(log, "solve " + " ".join(f"{f:g}" for f in frequencies))
     n = mesh.info["n"]
     out = []
     for f in frequencies:
-        rec = {"E_abs": 1000.0 * (1 + np.log10(f)) * (1 + 0.01 * n), "phase_angle": 30.0 - f,
+        if master:  # a mixture-like master curve, scaled by the window's stone count
+            d, a, b, g = FAKE_SIGMOID
+            E = 10 ** (d + a / (1 + np.exp(b + g * np.log10(f)))) * (1 + 0.01 * n)
+        else:
+            E = 1000.0 * (1 + np.log10(f)) * (1 + 0.01 * n)
+        rec = {"E_abs": E, "phase_angle": 30.0 - f,
                "particle_stress": None}
         if params.get("fields"):
             rec["particle_stress"] = np.linspace(0.0, 1.0, n) * f
@@ -111,7 +120,7 @@ def fake_floating(metrics, particle_stress):
 
 
 def fake_table(log=None, sleep=0.0, fail_friction=None, picture=False, fail_mesh=False,
-               gen_sleep=0.0, unsettled_friction=None) -> real.StageTable:
+               gen_sleep=0.0, unsettled_friction=None, master=False) -> real.StageTable:
     P = functools.partial
     return real.StageTable(
         generate=real.Stage("generate", P(fake_generate, log=log, sleep=gen_sleep), real.encode_aggregates, real.decode_aggregates),
@@ -120,7 +129,7 @@ def fake_table(log=None, sleep=0.0, fail_friction=None, picture=False, fail_mesh
                            real.encode_packing, real.decode_packing),
         measure=real.Stage("measure", P(fake_measure, log=log)),
         mesh=real.Stage("mesh", P(fake_mesh, log=log, fail=fail_mesh), real.encode_mesh, real.decode_mesh),
-        solve=real.Stage("solve", P(fake_solve, log=log), real.encode_solve, real.decode_solve),
+        solve=real.Stage("solve", P(fake_solve, log=log, master=master), real.encode_solve, real.decode_solve),
         geometry=real.geometry_real,
         scalars=real.scalars_real,
         mechanical_floating=fake_floating,

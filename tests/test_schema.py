@@ -184,7 +184,7 @@ def test_schema_cli_prints_json(capsys):
     assert "deposition" in s["properties"] and "replicates" in s["required"]
 
 
-@pytest.mark.parametrize("name", ["quick", "paper_calibration", "paper_validation", "monte_carlo", "contact_gap",
+@pytest.mark.parametrize("name", ["quick", "paper_calibration", "paper_validation", "monte_carlo", "contact_gap", "master_curve",
                                   "window_size"])
 def test_shipped_studies_are_valid(name):
     st = load_study(ROOT / "studies" / f"{name}.yaml")

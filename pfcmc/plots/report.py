@@ -265,3 +265,34 @@ def close(fig) -> None:
 
 __all__ = ["modulus_vs_metrics", "cn_vs_av", "modulus_by_set", "fitted_pdfs", "modulus_pdfs_by_set", "reliability", "convergence",
            "calibration", "gallery", "stress_map", "close"]
+
+
+def master_curves(ds):
+    """|E*| against the reduced frequency, one panel per parameter set: every sample's FE points (coloured by
+    temperature), the median of the replicates' fitted sigmoids and their 10-90 % band."""
+    from ..analysis import mastercurve as mc
+
+    S = ds.sizes["set"]
+    fig, axes = _grid(S, width=4.6, height=3.6)
+    fr = ds["reduced_frequency"].values
+    temps = ds["temperature"].values
+    x = np.logspace(np.log10(fr.min()) - 0.5, np.log10(fr.max()) + 0.5, 200)
+    c = mc.curves(ds)
+    for i, ax in enumerate(axes):
+        E = ds["E_abs"].isel(set=i).values  # (replicate, temperature, frequency)
+        for t, T in enumerate(temps):
+            ax.loglog(np.broadcast_to(fr[t], E[:, t].shape).ravel(), E[:, t].ravel(), "o", ms=3,
+                      color=plt.cm.coolwarm(t / max(len(temps) - 1, 1)), label=f"{T:g} C")
+        ok = np.isfinite(c["delta"][i])
+        if ok.any():
+            curves = np.array([mc.modulus_at({p: c[p][i][r] for p in mc.PARAMS}, x) for r in np.flatnonzero(ok)])
+            ax.loglog(x, np.median(curves, axis=0), "k-", lw=1.2, label="median fit")
+            if curves.shape[0] > 1:
+                ax.fill_between(x, np.percentile(curves, 10, axis=0), np.percentile(curves, 90, axis=0),
+                                color="0.7", alpha=0.5, label="10-90 %")
+        ax.set_xlabel("reduced frequency [Hz]")
+        ax.set_ylabel(data.label(ds, "E_abs"))
+        ax.set_title(f"set {i}", fontsize=9)
+        ax.grid(alpha=0.3, which="both")
+    axes[0].legend(fontsize=7)
+    return fig

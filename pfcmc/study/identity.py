@@ -81,7 +81,8 @@ def stage_inputs(resolved: dict, outputs: dict, replicate: int) -> dict:
         # coating.closing enters the mesh key only when set, so default identities are unchanged
         "mesh": {"film": coat["thickness"], "preset": fem["preset"], "contact_gap": coat["contact_gap"],
                  **({"closing": coat["closing"]} if coat.get("closing") is not None else {})},
-        "solve": {**{k: fem[k] for k in sorted(fem) if k != "frequencies"},
+        # a solve at a reduced frequency is the same whatever temperature and shift led to it
+        "solve": {**{k: fem[k] for k in sorted(fem) if k not in ("frequencies", "temperatures", "shift")},
                   "fields": bool(outputs.get("fields", False))},
     }
 

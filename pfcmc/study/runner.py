@@ -29,7 +29,7 @@ from ..errors import ConfigError, DepositionError, StudyError
 from . import identity as ident
 from .cache import StageCache, atomic_write_bytes
 from .sampling import coord_names, parameter_sets, varied_paths
-from .schema import Study, load_study, parse_study
+from .schema import Fem, Study, load_study, parse_study
 from .stages import StageTable, default_stages
 from .store import assemble, open_dataset, read_records, write_dataset, write_record
 
@@ -92,9 +92,9 @@ def plan(study) -> Plan:
     study = as_study(study)
     sets = parameter_sets(study)
     outputs = study.outputs.model_dump(mode="json")
-    freqs = tuple(float(f) for f in study.fem.frequencies)
     samples = []
     for s in sets:
+        freqs = Fem.model_validate(s.resolved["fem"]).solve_frequencies()  # reduced ones with temperatures
         for r in range(study.replicates):
             inputs = ident.stage_inputs(s.resolved, outputs, r)
             samples.append(Sample(

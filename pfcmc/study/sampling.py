@@ -43,7 +43,8 @@ class ParameterSet:
 
 
 def _leaf_paths(study: Study) -> dict[str, object]:
-    """Every variable leaf path -> current value (fem.frequencies excluded: it is a dim)."""
+    """Every variable leaf path -> current value (fem.frequencies, fem.temperatures and fem.shift excluded:
+    they are the dims of the modulus)."""
     out = {}
 
     def walk(prefix, d):
@@ -58,6 +59,8 @@ def _leaf_paths(study: Study) -> dict[str, object]:
     for sec in VARIABLE_SECTIONS:
         walk(sec, base[sec])
     out.pop("fem.frequencies", None)
+    for k in [k for k in out if k == "fem.temperatures" or k.startswith("fem.shift.")]:
+        del out[k]  # the temperature grid is a dim, and its shift goes with it
     # gradation may be a table; varying it whole is allowed
     out.setdefault("mixture.gradation", base["mixture"]["gradation"])
     return out

@@ -210,6 +210,11 @@ class Coating(_Model):
         return d
 
 
+#: named test-temperature grids, degree C: the master-curve temperatures of AASHTO R 84 / T 342, and a
+#: smaller one for routine studies
+TEMPERATURE_GRIDS = {"aashto": (-10.0, 4.4, 21.1, 37.8, 54.4), "routine": (4.4, 21.1, 37.8)}
+
+
 class Fem(_Model):
     """FEM dynamic-modulus test."""
 
@@ -222,6 +227,14 @@ class Fem(_Model):
         "platen", description="loading of the top edge: 'platen' (a rigid platen, as in the laboratory) or "
         "'traction' (a uniform pressure on its material; pfcmc.fem.modulus.FemParams says why the platen)")
     frequencies: list[float] = Field([10.0], min_length=1, description="loading frequencies, Hz (> 0, distinct)")
+    temperatures: list[float] | Literal["aashto", "routine"] | None = Field(
+        None, description="test temperatures, degree C, or a grid: 'aashto' (-10, 4.4, 21.1, 37.8, 54.4) or "
+        "'routine' (4.4, 21.1, 37.8); None: the mortar's reference temperature only. Needs fem.shift: every "
+        "(temperature, frequency) is solved at its reduced frequency (pfcmc.fem.shift)")
+    shift: dict[str, Any] | None = Field(
+        None, description="shift factor of the mortar, {model: wlf, C1, C2 (degree C), T_ref (degree C)}, "
+        "{model: arrhenius, Ea (kJ/mol), T_ref} or {model: polynomial, a1, a2, T_ref}; pfcmc.fem.shift."
+        "EXAMPLE_SHIFT is an example for asphalt binders, not a property of the paper's mortar")
 
     @field_validator("frequencies")
     @classmethod
@@ -231,6 +244,59 @@ class Fem(_Model):
         if len(set(v)) != len(v):
             raise ValueError("frequencies must be distinct")
         return sorted(v)
+
+    @model_validator(mode="after")
+    def _master(self):
+        if (self.temperatures is None) != (self.shift is None):
+            raise ValueError("temperatures = "
+                             f"{self.temperatures!r}: expected both fem.temperatures and fem.shift, or neither "
+                             "(the paper gives no shift factor: a study states it)")
+        if self.temperatures is not None:
+            from ..fem.shift import reduced_frequencies, shift_from
+
+            T = self.temperature_list
+            if len(set(T)) != len(T):
+                raise ValueError(f"temperatures = {T!r}: expected distinct temperatures")
+            try:
+                reduced_frequencies(shift_from(self.shift), T, self.frequencies)
+            except ConfigError as exc:
+                raise ValueError(f"{exc.field.removeprefix('fem.')} = {exc.value!r}: expected {exc.allowed}") from None
+        return self
+
+    @property
+    def temperature_list(self) -> list[float] | None:
+        """The test temperatures in degree C (a named grid expanded), ascending; None without."""
+        if self.temperatures is None:
+            return None
+        if isinstance(self.temperatures, str):
+            return list(TEMPERATURE_GRIDS[self.temperatures])
+        return sorted(float(t) for t in self.temperatures)
+
+    def reduced_grid(self):
+        """(n_T, n_f) reduced frequencies [Hz] of the (temperature, frequency) grid; None without
+        temperatures."""
+        if self.temperatures is None:
+            return None
+        from ..fem.shift import reduced_frequencies, shift_from
+
+        return reduced_frequencies(shift_from(self.shift), self.temperature_list, self.frequencies)
+
+    def solve_frequencies(self) -> tuple[float, ...]:
+        """The frequencies the FE stage solves at, Hz: the study's, or the distinct reduced frequencies of
+        its (temperature, frequency) grid (the mortar at its reference temperature)."""
+        grid = self.reduced_grid()
+        if grid is None:
+            return tuple(float(f) for f in self.frequencies)
+        return tuple(sorted({float(f) for f in grid.ravel()}))
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler):
+        # without temperatures the section dumps as before they existed: identities and caches unchanged
+        d = handler(self)
+        if isinstance(d, dict) and d.get("temperatures") is None and d.get("shift") is None:
+            d.pop("temperatures", None)
+            d.pop("shift", None)
+        return d
 
 
 class Outputs(_Model):

@@ -143,6 +143,10 @@ def assemble(study, sets, records: dict, coord_names: dict) -> xr.Dataset:
     S, R = len(sets), study.replicates
     freqs = np.asarray(study.fem.frequencies, float)
     F = len(freqs)
+    grid = study.fem.reduced_grid()  # (n_T, n_f) reduced frequencies with temperatures, else None
+    temps = np.asarray(study.fem.temperature_list, float) if grid is not None else None
+    mdim = ("temperature", "frequency") if grid is not None else ("frequency",)
+    mshape = grid.shape if grid is not None else (F,)
     outputs = study.outputs.model_dump(mode="json")
     ids = [[sample_id(s.resolved, outputs, r) for r in range(R)] for s in sets]
 
@@ -151,8 +155,8 @@ def assemble(study, sets, records: dict, coord_names: dict) -> xr.Dataset:
     reason = np.full((S, R), "", dtype=object)
     sid_arr = np.array(ids, dtype=object).reshape(S, R)
     times = {s: nan(S, R) for s in STAGES}
-    E = nan(S, R, F)
-    ph = nan(S, R, F)
+    E = nan(S, R, *mshape)
+    ph = nan(S, R, *mshape)
     fam = nan(S, R)
     win = nan(S, R, 4)
     film = nan(S, R)
@@ -176,9 +180,11 @@ def assemble(study, sets, records: dict, coord_names: dict) -> xr.Dataset:
                     sc_units[name] = (units, long_name)
                 sc_vals[name][i, r] = np.nan if val is None else float(val)
             mf = dict(zip(m.get("frequency", []), zip(m.get("E_abs", []), m.get("phase_angle", []))))
-            for k, f in enumerate(freqs):
-                if float(f) in mf:
-                    E[i, r, k], ph[i, r, k] = mf[float(f)]
+            solved_at = grid if grid is not None else freqs  # the (reduced) frequency of every cell
+            for idx in np.ndindex(*mshape):
+                f = float(solved_at[idx])
+                if f in mf:
+                    E[(i, r, *idx)], ph[(i, r, *idx)] = mf[f]
             fam[i, r] = m.get("FA_mech", np.nan)
             if m.get("window") is not None:
                 win[i, r] = m["window"]
@@ -219,8 +225,12 @@ def assemble(study, sets, records: dict, coord_names: dict) -> xr.Dataset:
     for k, nm in enumerate(("xmin", "ymin", "xmax", "ymax")):
         dv[f"window_{nm}"] = (sr, win[:, :, k], {"units": "mm", "long_name": f"microstructure window {nm}"})
     dv["film"] = (sr, film, {"units": "mm", "long_name": "contact radius (film) the stones were deposited with"})
-    dv["E_abs"] = (("set", "replicate", "frequency"), E, {"units": "MPa", "long_name": "dynamic modulus |E*|"})
-    dv["phase_angle"] = (("set", "replicate", "frequency"), ph, {"units": "degree", "long_name": "phase angle of E*"})
+    dv["E_abs"] = (("set", "replicate", *mdim), E, {"units": "MPa", "long_name": "dynamic modulus |E*|"})
+    dv["phase_angle"] = (("set", "replicate", *mdim), ph, {"units": "degree", "long_name": "phase angle of E*"})
+    if grid is not None:
+        dv["reduced_frequency"] = (mdim, grid, {"units": "Hz", "long_name": "reduced frequency f a_T(T) at the "
+                                                "mortar's reference temperature"})
+        dv.update(_master_curves(grid, E))
     P = ("particle",)
     dv["particle_set"] = (P, cat("set", np.int64), {"units": "1", "long_name": "parameter set of the particle's sample"})
     dv["particle_replicate"] = (P, cat("replicate", np.int64), {"units": "1", "long_name": "replicate of the particle's sample"})
@@ -245,6 +255,8 @@ def assemble(study, sets, records: dict, coord_names: dict) -> xr.Dataset:
                       {"units": "1", "long_name": "replicate (same aggregate set across parameter sets)"}),
         "frequency": ("frequency", freqs, {"units": "Hz", "long_name": "loading frequency"}),
     }
+    if grid is not None:
+        coords["temperature"] = ("temperature", temps, {"units": "degree_Celsius", "long_name": "test temperature"})
     for path, cname in coord_names.items():
         if cname in dv or cname in coords:  # e.g. varied deposition.film vs the per-sample 'film' variable
             cname = path.replace(".", "_")
@@ -307,6 +319,33 @@ def digest_ids(ids) -> str:
     from .identity import digest
 
     return digest(ids)
+
+
+def _master_curves(grid: np.ndarray, E: np.ndarray) -> dict:
+    """The sigmoid master curve of every sample's FE points (:mod:`pfcmc.analysis.mastercurve`): its four
+    parameters and their standard errors, and the rms residual, as (set, replicate) variables."""
+    from ..analysis.mastercurve import PARAMS, fit
+
+    S, R = E.shape[:2]
+    vals = {k: np.full((S, R), np.nan) for k in [*PARAMS, *(f"{p}_se" for p in PARAMS), "rmse"]}
+    for i in range(S):
+        for r in range(R):
+            if np.isfinite(E[i, r]).any():
+                res = fit(grid, E[i, r])
+                for k in vals:
+                    vals[k][i, r] = res[k]
+    what = {"delta": ("log10 MPa", "master curve: log10 of the lower asymptote"),
+            "alpha": ("log10 MPa", "master curve: span of log10 |E*| between the asymptotes"),
+            "beta": ("1", "master curve: location of the transition"),
+            "gamma": ("1", "master curve: steepness of the transition (per decade of reduced frequency)")}
+    out = {}
+    for p in PARAMS:
+        u, ln = what[p]
+        out[f"master_{p}"] = (("set", "replicate"), vals[p], {"units": u, "long_name": ln})
+        out[f"master_{p}_se"] = (("set", "replicate"), vals[f"{p}_se"], {"units": u, "long_name": f"standard error: {ln}"})
+    out["master_rmse"] = (("set", "replicate"), vals["rmse"], {"units": "log10 MPa",
+                          "long_name": "rms residual of the master curve fit (the FE points about one curve)"})
+    return out
 
 
 def write_dataset(ds: xr.Dataset, path) -> Path:
