@@ -57,7 +57,7 @@ def _main(args) -> int:
         pk = make_packing(gen, dep, args.seed)
     d = pk.diagnostics
     print(f"{pk.n} stones, {'settled' if d.settled else 'NOT SETTLED'} after {d.simulated_time:.3f} s simulated "
-          f"({d.steps} steps of {d.dt:.3g} s, {d.iterations} iterations), residual mean speed "
+          f"({d.steps} steps of {d.dt:.3g} s, {d.iterations} iterations), residual mean drift "
           f"{d.residual_speed:.3g} mm/s (threshold {d.settle_speed:.3g})")
     print(f"core overlap max {d.max_overlap:.3g} mm (tolerance {d.overlap_tol:.3g}); shell penetration end "
           f"{d.max_shell_penetration:.3g} mm, run {d.max_shell_penetration_run:.3g} mm; free surface "

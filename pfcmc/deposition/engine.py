@@ -715,7 +715,7 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
     _, core_depth = core_overlaps(polys)
     max_core = float(core_depth.max()) if len(core_depth) else 0.0
     if not settled:
-        log.warning("deposit: pile not settled after %.3f s simulated (residual mean speed %.3g mm/s > %.3g)",
+        log.warning("deposit: pile not settled after %.3f s simulated (residual mean drift %.3g mm/s > %.3g)",
                     t_sim, residual, v_settle)
 
     # saw the window

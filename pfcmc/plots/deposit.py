@@ -40,7 +40,7 @@ def draw_packing(packing: Packing, ax=None, color_by: str = "size"):
     d = packing.diagnostics
     state = "settled" if d.settled else "NOT settled"
     ax.set_title(f"{packing.n} stones, {state} after {d.simulated_time:.2f} s\n"
-                 f"residual speed {d.residual_speed:.2g} mm/s, max core overlap {d.max_overlap:.2g} mm",
+                 f"residual drift {d.residual_speed:.2g} mm/s, max core overlap {d.max_overlap:.2g} mm",
                  fontsize=8)
     ax.set_xlim(-0.03 * W, 1.03 * W)
     ax.set_ylim(-0.02 * top, top)
