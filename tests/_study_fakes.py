@@ -135,6 +135,7 @@ def fake_table(log=None, sleep=0.0, fail_friction=None, picture=False, fail_mesh
         mechanical_floating=fake_floating,
         picture=real.picture_real if picture else None,
         deposit_scalars=real.deposit_scalars_real,
+        resolve=real.resolve_real,  # the real stages' keys, so that plans without a stage table agree
     )
 
 

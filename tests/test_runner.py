@@ -143,7 +143,7 @@ def test_stored_geometry_redraws_the_packing(tmp_path):
     s = p.samples[3]  # set 1, replicate 1
     from pfcmc.study.identity import seed_sequence
 
-    aggs = fake_generate(s.inputs["generate"], seed_sequence(s.seed, s.keys["generate"]))
+    aggs = fake_generate(s.inputs["generate"], seed_sequence(s.seed, s.seed_keys["generate"]))
     from _study_fakes import fake_deposit
 
     pack = fake_deposit(aggs, s.inputs["deposit"], None)

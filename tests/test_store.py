@@ -275,3 +275,43 @@ def test_cli_takes_verbosity_after_the_subcommand_and_runs_without_a_bar(tmp_pat
     rc = main(["run", str(f), "--out", str(tmp_path / "o"), "--jobs", "1", "--no-progress", "-q",
                "--stages", "_study_fakes:fake_table"])
     assert rc == 0 and "sample/s" not in capsys.readouterr().err
+
+
+def test_stage_keys_hold_every_resolved_default_and_the_preset_contents():
+    """A changed default or preset can never reuse an old pile or mesh: the keys digest the parameter
+    objects the stages run with, not only what the study file wrote."""
+    from dataclasses import fields
+
+    from pfcmc.deposition.engine import DepositParams
+    from pfcmc.fem.presets import PRESETS
+    from pfcmc.meshing.mesher import MeshParams
+    from pfcmc.study.stages import resolve_real
+
+    s = plan(study_dict()).samples[0]
+    dep = resolve_real("deposit", s.inputs)["deposition"]
+    assert set(dep) == {f.name for f in fields(DepositParams)}
+    mesh = resolve_real("mesh", s.inputs)
+    assert set(mesh) == {f.name for f in fields(MeshParams)}
+    assert mesh["h_bridge"] == PRESETS["draft"][0].h_bridge and mesh["h_min"] == PRESETS["draft"][0].h_min
+    assert "max_time" in dep and "iterations" in dep
+
+
+def test_an_upgraded_library_changes_the_fingerprint_and_stored_samples_are_recomputed(tmp_path, monkeypatch):
+    import importlib.metadata
+
+    from pfcmc.study import identity
+
+    before = identity.stage_fingerprint.__wrapped__("deposit")
+    real_version = importlib.metadata.version
+    monkeypatch.setattr(importlib.metadata, "version",
+                        lambda name: "999.0" if name == "pymunk" else real_version(name))
+    assert identity.stage_fingerprint.__wrapped__("deposit") != before
+    assert identity.stage_fingerprint.__wrapped__("mesh") == identity.stage_fingerprint("mesh")  # no pymunk there
+    monkeypatch.undo()
+    # a study run, then run again by "other code": every sample is recomputed, none reused
+    log = tmp_path / "log.txt"
+    run(study_dict(), tmp_path / "o", jobs=1, stages=fake_table(log=log))
+    n0 = read_log(log).count("solve 4 10")
+    monkeypatch.setattr(identity, "stage_fingerprint", lambda stage: "other code")
+    run(study_dict(), tmp_path / "o", jobs=1, stages=fake_table(log=log))
+    assert read_log(log).count("solve 4 10") == 2 * n0

@@ -54,15 +54,12 @@ def _key(obj) -> str:
 
 
 def code_version() -> str:
-    """The stage-cache version (:data:`pfcmc.study.identity.CACHE_VERSION`, bumped when a stage's
-    results change) and the pymunk version: part of every benchmark cache key, so that a cache
-    built by older code or another pymunk is not read back."""
-    import pymunk
+    """The fingerprints of every stage (:func:`pfcmc.study.identity.stage_fingerprint`: their code and
+    library versions): part of every benchmark cache key, so that a cache built by other code or other
+    libraries is not read back."""
+    from ..study.identity import STAGE_CODE, digest, stage_fingerprint
 
-    from ..study.identity import CACHE_VERSION
-
-    # "stages": the pickles hold the stage types under their package paths (pfcmc.deposition.packing, ...)
-    return f"cache{CACHE_VERSION}-stages-pymunk{pymunk.version}"
+    return digest([stage_fingerprint(s) for s in STAGE_CODE])[:16]
 
 
 def packing_for(seed: int, cfg: dict):

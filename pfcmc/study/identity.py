@@ -3,10 +3,12 @@
 * A sample's identity is the sha256 of the canonical JSON of its resolved
   parameters (mixture, deposition, coating, fem, outputs) and its replicate
   number; it does not depend on the set's position, the worker or the order.
-* Each stage result has a key: the sha256 of its stage name, its own inputs
-  (parameters) and the key of the stage it consumes. The stage's random seed is
-  ``SeedSequence([study seed, *key words])``, so it is reproducible from the
-  key alone.
+* Each stage result has a key: the sha256 of its stage name, its fully resolved
+  parameters, its code and library versions (:func:`stage_fingerprint`) and the
+  key of the stage it consumes. The stage's random seed is
+  ``SeedSequence([study seed, *key words])`` of its seed key
+  (:func:`seed_keys`: parameters as written, no code), so it is reproducible
+  from the study alone and survives an edit of the code.
 * Common random numbers: the generate key depends only on (study seed,
   mixture, box, window, replicate), so replicate r draws the same aggregate set
   in every parameter set that shares the mixture and box (the paper dropped the
@@ -14,14 +16,54 @@
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 
-#: bump when a stage's cached format or meaning changes (the history is in the commit log)
-CACHE_VERSION = 10
+#: the source of each stage (paths under pfcmc/): a stage's key holds a digest of these files, so that a
+#: change of its code never reuses a result of the old one (no hand-bumped cache version)
+STAGE_CODE = {
+    "generate": ("aggregates", "geometry.py", "units.py"),
+    "deposit": ("aggregates", "deposition", "geometry.py", "units.py", "microstructure/coating.py"),
+    "measure": ("microstructure", "geometry.py"),
+    "mesh": ("meshing", "microstructure/coating.py", "fem/presets.py", "geometry.py"),
+    "solve": ("fem", "meshing/mesher.py"),
+}
+#: the libraries whose versions can change a stage's result (absent ones are recorded as absent)
+STAGE_LIBRARIES = {
+    "generate": ("numpy", "scipy", "shapely"),
+    "deposit": ("numpy", "pymunk", "shapely"),
+    "measure": ("numpy", "shapely"),
+    "mesh": ("numpy", "shapely", "gmsh"),
+    "solve": ("numpy", "scipy", "scikit-fem", "mkl", "pymetis"),
+}
+
+
+@functools.lru_cache(maxsize=None)
+def stage_fingerprint(stage: str) -> str:
+    """sha256 of a stage's source files (:data:`STAGE_CODE`) and of the versions of its libraries
+    (:data:`STAGE_LIBRARIES`): part of the stage's cache key. Computed once per process."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    root = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    for rel in STAGE_CODE[stage]:
+        path = root / rel
+        files = sorted(path.rglob("*.py")) + sorted(path.rglob("*.pyx")) if path.is_dir() else [path]
+        for f in files:
+            h.update(str(f.relative_to(root)).encode())
+            h.update(f.read_bytes())
+    for lib in STAGE_LIBRARIES[stage]:
+        try:
+            v = version(lib)
+        except PackageNotFoundError:
+            v = "absent"
+        h.update(f"{lib}={v};".encode())
+    return h.hexdigest()
 
 
 def _canon(obj):
@@ -87,17 +129,41 @@ def stage_inputs(resolved: dict, outputs: dict, replicate: int) -> dict:
     }
 
 
-def stage_keys(study_seed: int, inputs: dict, frequencies) -> dict:
-    """Cache keys of every stage of one sample, from :func:`stage_inputs`.
-
-    Returns ``{"generate": k, "deposit": k, "measure": k, "mesh": k,
-    "solve": {frequency: k}}``.
-    """
-    v = CACHE_VERSION
+def seed_keys(study_seed: int, inputs: dict) -> dict:
+    """The keys the stages' random seeds derive from (:func:`seed_sequence`): the stage's inputs as the study
+    writes them and the key of the stage before, without the code or library versions, so that an edit of
+    the code or an upgrade does not redraw the aggregate sets. ``{"generate": k, "deposit": k}``."""
+    v = SEED_DERIVATION
     k_gen = digest({"stage": "generate", "v": v, "seed": int(study_seed), "params": inputs["generate"]})
     k_dep = digest({"stage": "deposit", "v": v, "input": k_gen, "params": inputs["deposit"]})
-    k_meas = digest({"stage": "measure", "v": v, "input": k_dep, "params": inputs["measure"]})
-    k_mesh = digest({"stage": "mesh", "v": v, "input": k_dep, "params": inputs["mesh"]})
-    k_solve = {float(f): digest({"stage": "solve", "v": v, "input": k_mesh, "params": inputs["solve"],
-                                 "frequency": float(f)}) for f in frequencies}
+    return {"generate": k_gen, "deposit": k_dep}
+
+
+#: a constant of the seed derivation, frozen: a study draws the aggregate sets it drew when its results were
+#: published (changing it would redraw every set)
+SEED_DERIVATION = 10
+
+
+def stage_keys(study_seed: int, inputs: dict, frequencies, resolve=None) -> dict:
+    """Cache keys of every stage of one sample, from :func:`stage_inputs`.
+
+    A key digests the stage's name, its fingerprint (:func:`stage_fingerprint`: its code and library
+    versions), the key of the stage it consumes and its parameters: ``resolve(stage, inputs)``, the
+    parameter objects the stage really runs with (defaults and preset contents included), when the stage
+    table gives one, else the inputs as written. Returns ``{"generate": k, "deposit": k, "measure": k,
+    "mesh": k, "solve": {frequency: k}}``.
+    """
+    def params(stage):
+        return resolve(stage, inputs) if resolve is not None else inputs[stage]
+
+    def key(stage, **kw):
+        return digest({"stage": stage, "code": stage_fingerprint(stage), "params": params(stage), **kw})
+
+    k_gen = key("generate", seed=int(study_seed))
+    k_dep = key("deposit", input=k_gen)
+    k_meas = key("measure", input=k_dep)
+    k_mesh = key("mesh", input=k_dep)
+    solve = params("solve")
+    k_solve = {float(f): digest({"stage": "solve", "code": stage_fingerprint("solve"), "input": k_mesh,
+                                 "params": solve, "frequency": float(f)}) for f in frequencies}
     return {"generate": k_gen, "deposit": k_dep, "measure": k_meas, "mesh": k_mesh, "solve": k_solve}

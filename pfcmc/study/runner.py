@@ -52,6 +52,7 @@ class Sample:
     outputs: dict
     label: str
     on_unsettled: str = "keep"  # deposition.on_unsettled of its parameter set
+    seed_keys: dict | None = None  # identity.seed_keys: what the random seeds derive from
 
 
 @dataclass(frozen=True)
@@ -87,9 +88,11 @@ def as_study(study) -> Study:
     raise ConfigError("study", type(study).__name__, "a Study, a YAML file path or a mapping")
 
 
-def plan(study) -> Plan:
-    """Expand a study into its samples (no computation)."""
+def plan(study, stages: StageTable | None = None) -> Plan:
+    """Expand a study into its samples (no computation). The stage keys hold the parameters the stages of
+    ``stages`` (default: the real pipeline) resolve the inputs to."""
     study = as_study(study)
+    resolve = (stages or default_stages()).resolve
     sets = parameter_sets(study)
     outputs = study.outputs.model_dump(mode="json")
     samples = []
@@ -100,7 +103,8 @@ def plan(study) -> Plan:
             samples.append(Sample(
                 sample_id=ident.sample_id(s.resolved, outputs, r),
                 set_index=s.index, replicate=r, seed=int(study.seed), inputs=inputs,
-                keys=ident.stage_keys(study.seed, inputs, freqs), frequencies=freqs,
+                keys=ident.stage_keys(study.seed, inputs, freqs, resolve), frequencies=freqs,
+                seed_keys=ident.seed_keys(study.seed, inputs),
                 outputs=outputs, label=f"set{s.index:03d}_r{r:03d}",
                 on_unsettled=s.resolved["deposition"].get("on_unsettled", "keep")))
     return Plan(study=study, sets=sets, samples=samples, coord_names=coord_names(varied_paths(sets)))
@@ -110,12 +114,13 @@ def plan(study) -> Plan:
 class _Cached:
     """Cache-through helper bound to one sample (records the compute times)."""
 
-    def __init__(self, cache: StageCache, stage, key: str, seed_base: int):
+    def __init__(self, cache: StageCache, stage, key: str, seed_base: int, seed_key: str | None = None):
         self.cache, self.stage, self.key, self.seed_base = cache, stage, key, seed_base
+        self.seed_key = seed_key or key
         self.time = np.nan
 
     def seed(self) -> np.random.SeedSequence:
-        return ident.seed_sequence(self.seed_base, self.key)
+        return ident.seed_sequence(self.seed_base, self.seed_key)
 
     def get(self, compute, prepare=None):
         """The cached result, or ``compute(prepare())`` (only compute is timed).
@@ -167,11 +172,13 @@ def _run_sample(sample: Sample, stages: StageTable, cache: StageCache, pictures_
     meta = {"sample_id": sample.sample_id, "replicate": sample.replicate, "seed": sample.seed,
             "status": "done", "reason": "", "scalars": {}, "times": {}, "frequency": [], "E_abs": [],
             "phase_angle": [], "FA_mech": np.nan, "window": None, "film": np.nan,
-            "keys": {k: v for k, v in sample.keys.items() if k != "solve"}}
+            "keys": {**{k: v for k, v in sample.keys.items() if k != "solve"},
+                     "solve": sorted(sample.keys["solve"].values())}}
     arrays: dict = {}
     k, inp, out = sample.keys, sample.inputs, sample.outputs
-    c_gen = _Cached(cache, stages.generate, k["generate"], sample.seed)
-    c_dep = _Cached(cache, stages.deposit, k["deposit"], sample.seed)
+    sk = sample.seed_keys or {}
+    c_gen = _Cached(cache, stages.generate, k["generate"], sample.seed, sk.get("generate"))
+    c_dep = _Cached(cache, stages.deposit, k["deposit"], sample.seed, sk.get("deposit"))
     c_meas = _Cached(cache, stages.measure, k["measure"], sample.seed)
     c_mesh = _Cached(cache, stages.mesh, k["mesh"], sample.seed)
     current = ["generate"]  # the stage running now, named in a failure's reason
@@ -357,7 +364,7 @@ def run(study, out_dir=None, jobs: int | None = None, backend: str = "loky", sch
 
     A finished study run again computes nothing and returns the stored Dataset.
     """
-    p = plan(study)
+    p = plan(study, stages)
     st = p.study
     if jobs is None:
         jobs = os.cpu_count() or 1
@@ -371,6 +378,16 @@ def run(study, out_dir=None, jobs: int | None = None, backend: str = "loky", sch
     out.mkdir(parents=True, exist_ok=True)
     with _RunLock(out):
         return _run_locked(p, out, jobs, backend, scheduler, stages, progress, retry_failed, cache)
+
+
+def _stale(rec: dict, sample: Sample) -> bool:
+    """Whether a stored record was computed with other stage keys than the plan's (other code, library
+    versions or resolved parameters): it is recomputed, never silently reused."""
+    keys = rec["meta"].get("keys")
+    if keys is None:
+        return True
+    return keys != {**{k: v for k, v in sample.keys.items() if k != "solve"},
+                    "solve": sorted(sample.keys["solve"].values())}
 
 
 class _RunLock:
@@ -431,6 +448,12 @@ def _run_locked(p: Plan, out: Path, jobs, backend, scheduler, stages, progress, 
     atomic_write_bytes(out / "study.yaml", st.source.encode())
 
     records = read_records(out, p.ids, seed=st.seed)
+    stale = [s for s in p.unique() if s.sample_id in records and _stale(records[s.sample_id], s)]
+    if stale:
+        log.warning("study %s: %d stored samples were computed with other code, libraries or parameters: "
+                    "recomputing them", st.name, len(stale))
+        for s in stale:
+            del records[s.sample_id]
     todo = [s for s in p.unique()
             if s.sample_id not in records or (retry_failed and records[s.sample_id]["meta"]["status"] == "failed")]
     nc = dataset_path(out, st)

@@ -65,6 +65,9 @@ class StageTable:
     picture: Callable[[Any, Any], None] | None = None
     #: packing -> {name: (value, units, long_name)}: how the deposition ended (settled, time, overlaps)
     deposit_scalars: Callable[[Any], dict] | None = None
+    #: (stage name, stage inputs) -> the parameters the stage really runs with, fully resolved (its
+    #: defaults and preset contents included): what its cache key holds; None: the inputs as written
+    resolve: Callable[[str, dict], dict] | None = None
 
     def replaced(self, **changes) -> "StageTable":
         """A new table with some entries replaced (``stages.replaced(deposit=Stage(...))``)."""
@@ -144,10 +147,16 @@ def deposit_real(aggregates, params: dict, seed: np.random.SeedSequence):
     return make_packing(gen, _deposit_params(params["deposition"]), seed, first=aggregates)
 
 
-def measure_real(packing, params: dict):
-    from ..microstructure.metrics import MetricsParams, measure
+def _metrics_params(params: dict):
+    from ..microstructure.metrics import MetricsParams
 
-    return measure(packing, MetricsParams(film=params["film"], contact_tol=params.get("contact_tol", 0.0)))
+    return MetricsParams(film=params["film"], contact_tol=params.get("contact_tol", 0.0))
+
+
+def measure_real(packing, params: dict):
+    from ..microstructure.metrics import measure
+
+    return measure(packing, _metrics_params(params))
 
 
 def _presets(name: str):
@@ -156,14 +165,47 @@ def _presets(name: str):
     return presets.PRESETS[name]
 
 
+def _mesh_params(params: dict):
+    mp, _ = _presets(params["preset"])
+    # coating.closing (mm; absent or None: the mesh stage's default t / 2), coating.contact_gap (mm; absent:
+    # the mesh stage's default)
+    return replace(mp, film=params["film"], closing=params.get("closing"),
+                   contact_gap=params.get("contact_gap", mp.contact_gap))
+
+
 def mesh_real(packing, params: dict):
     from ..meshing.mesher import mesh
 
-    mp, _ = _presets(params["preset"])
-    # coating.closing (mm; absent or None: the mesh stage's default t / 2)
-    # coating.contact_gap (mm; absent: the mesh stage's default)
-    return mesh(packing, replace(mp, film=params["film"], closing=params.get("closing"),
-                                 contact_gap=params.get("contact_gap", mp.contact_gap)))
+    return mesh(packing, _mesh_params(params))
+
+
+def _fem_params(params: dict):
+    _, fp = _presets(params["preset"])
+    return replace(fp, plane=params["plane"], thickness=params["thickness"], top=params.get("top", fp.top))
+
+
+def resolve_real(stage: str, inputs: dict) -> dict:
+    """The parameter objects each real stage runs with, as plain data (every default and the preset's
+    contents included): what the stage's cache key holds, so that a changed default is a new key."""
+    from ..aggregates.generator import GeneratorParams
+    from ..deposition.engine import first_set_area, sized_set
+
+    def generator(gen_inputs):
+        g = sized_set(GeneratorParams(**_generator_params(gen_inputs)), first_set_area(_deposit_params_of(gen_inputs)))
+        return {**asdict(g), "replicate": int(gen_inputs["replicate"])}
+
+    p = inputs[stage]
+    if stage == "generate":
+        return generator(p)
+    if stage == "deposit":
+        return {"deposition": asdict(_deposit_params(p["deposition"])), "generate": generator(p["generate"])}
+    if stage == "measure":
+        return asdict(_metrics_params(p))
+    if stage == "mesh":
+        return asdict(_mesh_params(p))
+    if stage == "solve":
+        return {**asdict(_fem_params(p)), "fields": bool(p.get("fields", False))}
+    raise ValueError(f"unknown stage {stage!r}")
 
 
 def solve_real(mesh, frequencies, params: dict) -> list[dict]:
@@ -171,8 +213,7 @@ def solve_real(mesh, frequencies, params: dict) -> list[dict]:
     each stone (MPa, indexed by particle id, NaN for stones not in the mesh)."""
     from ..fem.modulus import solve
 
-    _, fp = _presets(params["preset"])
-    fp = replace(fp, plane=params["plane"], thickness=params["thickness"], top=params.get("top", fp.top))
+    fp = _fem_params(params)
     fields_ = bool(params.get("fields", False))
     m = solve(mesh, list(frequencies), fp, fields=fields_)
     out = []
@@ -302,4 +343,5 @@ def default_stages() -> StageTable:
         mechanical_floating=mechanical_floating_real,
         picture=picture_real,
         deposit_scalars=deposit_scalars_real,
+        resolve=resolve_real,
     )
