@@ -174,3 +174,18 @@ def read_log(path):
         return open(path).read().split("\n")[:-1]
     except FileNotFoundError:
         return []
+
+
+def _deposit_or_die(aggs, params, seed):
+    """fake_deposit, but the worker process dies (as killed for memory) on piles at friction 0.7."""
+    import os
+
+    if params["deposition"]["friction"] == 0.7:
+        os._exit(137)
+    return fake_deposit(aggs, params, seed)
+
+
+def fake_table_killer() -> real.StageTable:
+    """A stage table whose deposit kills its worker process on friction 0.7 (for the cluster tests)."""
+    return fake_table().replaced(deposit=real.Stage("deposit", _deposit_or_die, real.encode_packing,
+                                                    real.decode_packing))

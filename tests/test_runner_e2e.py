@@ -98,3 +98,57 @@ def test_quick_study_cli_writes_dataset_and_figure(tmp_path):
     # with a traction load gave 50-120 MPa on these windows)
     assert np.all((E > 500.0) & (E < 10_000.0))
     assert main(["run", str(ROOT / "studies" / "quick.yaml"), "--out", str(out)]) == 0  # nothing to do
+
+
+# ---------------------------------------------------------------- a cluster that is a cluster
+def _processes_cluster(n=2):
+    from dask.distributed import LocalCluster
+
+    return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None)
+
+
+def test_a_multi_process_dask_cluster_gives_the_joblib_dataset_with_the_real_stages(tmp_path):
+    """Two worker processes of a dask LocalCluster, the real pipeline (the quick study): the same dataset as
+    joblib's, variable for variable."""
+    from pfcmc.study.runner import run
+
+    a = run(ROOT / "studies" / "quick.yaml", tmp_path / "joblib", jobs=2)
+    with _processes_cluster() as cluster:
+        b = run(ROOT / "studies" / "quick.yaml", tmp_path / "dask", backend="dask", scheduler=cluster)
+    assert (a["status"].values == "done").all()
+    xr.testing.assert_identical(strip(a), strip(b))
+
+
+def test_a_killed_worker_is_that_samples_failure_and_the_study_goes_on(tmp_path):
+    import dask
+
+    from pfcmc.study.runner import run
+    from _study_fakes import fake_table_killer, study_dict
+
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), _processes_cluster() as cluster:
+        ds = run(study_dict(), tmp_path / "o", backend="dask", scheduler=cluster, stages=fake_table_killer())
+    fr = ds["friction"].values
+    st = ds["status"].values
+    assert (st[fr == 0.7] == "failed").all() and (st[fr != 0.7] == "done").all()
+    assert all(r.startswith("worker: KilledWorker") for r in ds["reason"].values[fr == 0.7].ravel())
+
+
+def test_relative_out_dir_lands_where_the_parent_runs_and_workers_must_see_it(tmp_path, monkeypatch):
+    """A relative --out is made absolute before the workers get it: the cache and pictures written by the
+    workers are under the parent's folder; a folder the workers cannot see is refused by name."""
+    from pfcmc.errors import StudyError
+    from pfcmc.study import runner
+    from _study_fakes import fake_table, study_dict
+
+    monkeypatch.chdir(tmp_path)
+    d = study_dict(outputs={"metrics": True, "modulus": True, "fields": False, "pictures": True})
+    with _processes_cluster() as cluster:
+        ds = runner.run(d, "rel/out", backend="dask", scheduler=cluster, stages=fake_table(picture=True))
+        assert (ds["status"].values == "done").all()
+        assert len(list((tmp_path / "rel" / "out" / "pictures").glob("*.png"))) == ds["status"].size
+        assert any((tmp_path / "rel" / "out" / "cache").rglob("*.npz"))
+        from dask.distributed import Client
+
+        with Client(cluster, set_as_default=False) as client:
+            with pytest.raises(StudyError, match="cannot write the study folder"):
+                runner._check_workers_see(client, tmp_path / "nowhere")

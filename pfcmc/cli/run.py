@@ -11,6 +11,11 @@ def register(sub):
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--backend", choices=("loky", "dask"), default="loky", help="joblib backend (default: loky)")
     p.add_argument("--scheduler", default=None, help="dask scheduler address (tcp://host:port); default: local cluster")
+    p.add_argument("--cluster", choices=("local", "slurm", "pbs"), default=None,
+                   help="with --backend dask: start the cluster, a local one (processes) or a batch one through "
+                   "dask-jobqueue (pip install dask-jobqueue), of --jobs workers")
+    p.add_argument("--cluster-config", default=None, metavar="FILE.yaml",
+                   help="keyword arguments of the dask-jobqueue cluster (cores, memory, queue, walltime, account, ...)")
     p.add_argument("--retry-failed", action="store_true", help="recompute samples stored as failed")
     p.add_argument("--no-cache", action="store_true", help="do not reuse or write stage results under <out>/cache/")
     p.add_argument("--no-figure", action="store_true", help="skip the summary figure")
@@ -28,13 +33,20 @@ def _main(args) -> int:
     from ..study.runner import dataset_path, default_out_dir, plan, run
 
     stages = _load_stages(args.stages) if args.stages else None
-    p = plan(args.study)
+    p = plan(args.study, stages)
+    cluster = _cluster(args) if args.cluster else None
+    if cluster is not None:
+        args.scheduler = cluster
     out = Path(args.out) if args.out else default_out_dir(p.study)
     nc = dataset_path(out, p.study)
     before = nc.stat().st_mtime_ns if nc.exists() else None
-    ds = run(p.study, out, jobs=args.jobs, backend=args.backend, scheduler=args.scheduler,
-             progress=not args.no_progress, retry_failed=args.retry_failed, cache=not args.no_cache,
-             stages=stages)
+    try:
+        ds = run(p.study, out, jobs=args.jobs, backend=args.backend, scheduler=args.scheduler,
+                 progress=not args.no_progress, retry_failed=args.retry_failed, cache=not args.no_cache,
+                 stages=stages)
+    finally:
+        if cluster is not None:
+            cluster.close()
     st = ds["status"].values.ravel().tolist()
     n_done, n_failed = st.count("done"), st.count("failed")
     unsettled = 0
@@ -66,6 +78,46 @@ def _main(args) -> int:
 
 #: exit code of a run that finished with failed samples (2 is a usage or input error)
 FAILED_SAMPLES = 3
+
+
+def _cluster(args):
+    """The dask cluster of --cluster: a LocalCluster of processes, or a SLURM / PBS cluster of dask-jobqueue
+    with the keyword arguments of --cluster-config, scaled to --jobs workers."""
+    import os
+
+    from ..errors import ConfigError
+
+    if args.backend != "dask":
+        raise ConfigError("--cluster", args.cluster, "--backend dask with it")
+    jobs = args.jobs or os.cpu_count() or 1
+    if args.cluster == "local":
+        from dask.distributed import LocalCluster
+
+        return LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=None)
+    try:
+        import dask_jobqueue
+    except ImportError:
+        raise ConfigError("--cluster", args.cluster, "dask-jobqueue installed (pip install 'pfcmc[cluster]')") from None
+    kw = {}
+    if args.cluster_config:
+        import yaml
+
+        try:
+            kw = yaml.safe_load(open(args.cluster_config)) or {}
+        except (OSError, yaml.YAMLError) as exc:
+            raise ConfigError("--cluster-config", args.cluster_config, f"a readable YAML mapping ({exc})") from None
+        if not isinstance(kw, dict):
+            raise ConfigError("--cluster-config", args.cluster_config, "a YAML mapping of cluster keyword arguments")
+    kw.setdefault("cores", 1)
+    kw.setdefault("processes", 1)
+    kw.setdefault("memory", "4GB")
+    cls = {"slurm": dask_jobqueue.SLURMCluster, "pbs": dask_jobqueue.PBSCluster}[args.cluster]
+    try:
+        cluster = cls(**kw)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError("--cluster-config", kw, f"keyword arguments of {cls.__name__} ({exc})") from None
+    cluster.scale(jobs=jobs)
+    return cluster
 
 
 def _load_stages(spec: str):

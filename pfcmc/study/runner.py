@@ -319,18 +319,59 @@ def _executor(fn, items, jobs: int, backend: str, scheduler):
     if client is not scheduler:
         own.insert(0, client)
     try:
-        with parallel_config(backend="dask", client=client):
-            yield from Parallel(n_jobs=-1, return_as="generator_unordered")(delayed(fn)(it) for it in items)
+        yield from _dask_map(client, fn, items)
     finally:
         for o in own:
             o.close()
 
 
-class _Task:
-    """Picklable callable: one sample through the stage table."""
+def _dask_map(client, fn, items):
+    """fn(item) on the cluster's workers, in completion order. The workers must see the study folder (a
+    shared filesystem: they write the cache and pictures there); a sample whose worker died (out of
+    memory, node lost) is yielded as a failed record with that reason, and the others go on."""
+    from dask.distributed import as_completed
 
-    def __init__(self, stages, cache_root, pictures_dir):
-        self.stages, self.cache_root, self.pictures_dir = stages, cache_root, pictures_dir
+    _check_workers_see(client, getattr(fn, "out_dir", None))
+    futures = {client.submit(fn, it, pure=False): it for it in items}
+    for fut in as_completed(list(futures), loop=client.loop):
+        try:
+            yield fut.result()
+        except Exception as exc:  # noqa: BLE001 - a lost worker is one sample's failure, not the study's
+            yield _failed_record(futures[fut], f"worker: {type(exc).__name__}: {exc}")
+
+
+def _can_see(path: str) -> bool:
+    return os.path.isdir(path) and os.access(path, os.W_OK)
+
+
+def _check_workers_see(client, out_dir) -> None:
+    """StudyError naming the workers that cannot write ``out_dir`` (no shared filesystem)."""
+    if out_dir is None:
+        return
+    seen = client.run(_can_see, str(out_dir))
+    blind = sorted(w for w, ok in seen.items() if not ok)
+    if blind:
+        raise StudyError(f"{len(blind)} of {len(seen)} dask workers cannot write the study folder {out_dir} "
+                         f"({', '.join(blind[:3])}{' ...' if len(blind) > 3 else ''}): run on a filesystem every "
+                         "worker mounts at that path")
+
+
+def _failed_record(sample: Sample, reason: str) -> dict:
+    """The record of a sample that produced none (its worker died)."""
+    log.warning("sample %s (%s) failed: %s", sample.label, sample.sample_id[:12], reason)
+    return {"meta": {"sample_id": sample.sample_id, "replicate": sample.replicate, "seed": sample.seed,
+                     "status": "failed", "reason": reason, "scalars": {}, "times": {}, "frequency": [],
+                     "E_abs": [], "phase_angle": [], "FA_mech": np.nan, "window": None, "film": np.nan,
+                     "keys": {**{k: v for k, v in sample.keys.items() if k != "solve"},
+                              "solve": sorted(sample.keys["solve"].values())}},
+            "arrays": {}}
+
+
+class _Task:
+    """Picklable callable: one sample through the stage table (absolute paths: workers elsewhere)."""
+
+    def __init__(self, stages, cache_root, pictures_dir, out_dir=None):
+        self.stages, self.cache_root, self.pictures_dir, self.out_dir = stages, cache_root, pictures_dir, out_dir
 
     def __call__(self, sample: Sample) -> dict:
         return run_sample(sample, self.stages, self.cache_root, self.pictures_dir)
@@ -374,7 +415,8 @@ def run(study, out_dir=None, jobs: int | None = None, backend: str = "loky", sch
         raise ConfigError("backend", backend, f"one of {BACKENDS}")
     if scheduler is not None and backend != "dask":
         raise ConfigError("scheduler", str(scheduler), "no scheduler unless backend is 'dask'")
-    out = Path(out_dir) if out_dir is not None else default_out_dir(st)
+    # absolute: the workers of a cluster do not share this process's working directory
+    out = (Path(out_dir) if out_dir is not None else default_out_dir(st)).resolve()
     out.mkdir(parents=True, exist_ok=True)
     with _RunLock(out):
         return _run_locked(p, out, jobs, backend, scheduler, stages, progress, retry_failed, cache)
@@ -471,7 +513,7 @@ def _run_locked(p: Plan, out: Path, jobs, backend, scheduler, stages, progress, 
     log.info("study %s: %d samples, %d stored, %d to run (jobs=%d, backend=%s)",
              st.name, len(p.unique()), len(records), len(todo), jobs, backend)
     task = _Task(stages, str(out / "cache") if cache else None,
-                 str(out / "pictures") if st.outputs.pictures else None)
+                 str(out / "pictures") if st.outputs.pictures else None, str(out))
     bar = None
     if progress:
         from tqdm.auto import tqdm
