@@ -39,3 +39,22 @@ def test_notebook_rebuilds_main_figures(tmp_path, monkeypatch):
     assert _images(nb) == 10
     text = "".join(o.get("text", "") for c in nb.cells for o in c.get("outputs", []))
     assert "done samples: 35 of 36" in text
+
+
+def test_notebook_runs_on_its_default_input_from_a_fresh_clone(monkeypatch, tmp_path):
+    """Without PFCMC_RESULT the notebook reads the calibration dataset the repository ships."""
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    kernelspec = pytest.importorskip("jupyter_client.kernelspec")
+    if "python3" not in kernelspec.find_kernel_specs():
+        pytest.skip("no python3 Jupyter kernel (install ipykernel)")
+    default = NOTEBOOK.parents[2] / "results" / "paper_calibration" / "paper_calibration.nc"
+    assert default.exists()  # tracked in git: a fresh clone has it
+    monkeypatch.delenv("PFCMC_RESULT", raising=False)
+    nb = nbformat.read(NOTEBOOK, as_version=4)
+    nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
+                            resources={"metadata": {"path": str(NOTEBOOK.parent)}}).execute()
+    errors = [o for c in nb.cells for o in c.get("outputs", []) if o.get("output_type") == "error"]
+    assert not errors
+    text = "".join(o.get("text", "") for c in nb.cells for o in c.get("outputs", []))
+    assert "paper_calibration.nc" in text and "done samples: 36 of 36" in text
