@@ -34,13 +34,18 @@ class ConfigError(PfcmcError, ValueError):
         Human description of what is allowed (``"> 0"``, ``"one of {...}"``).
     hint : str, optional
         Extra advice.
+    problems : list of (field, value, allowed), optional
+        Every problem found when one input had several (the first is the one above).
     """
 
-    def __init__(self, field: str, value: Any, allowed: str, hint: str | None = None):
+    def __init__(self, field: str, value: Any, allowed: str, hint: str | None = None,
+                 problems: list | None = None):
         self.field = field
         self.value = value
         self.allowed = allowed
         self.hint = hint
+        #: every (field, value, allowed) found when one input had several problems (the first is above)
+        self.problems = list(problems) if problems else [(field, value, allowed)]
         msg = f"{field} = {value!r} is not allowed: expected {allowed}"
         if hint:
             msg += f" ({hint})"

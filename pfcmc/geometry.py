@@ -26,6 +26,20 @@ def as_vertices(v, name: str = "vertices") -> np.ndarray:
     return a
 
 
+def vertices(v, name: str = "vertices") -> np.ndarray:
+    """:func:`as_vertices` for hot paths (every particle of every transform): the same contract (float
+    (n, 2), n >= 3, finite, a closing duplicate dropped as ``np.allclose`` finds it), checked cheaply, the
+    error raised by :func:`as_vertices` with its message."""
+    a = np.asarray(v, dtype=float)
+    if a.ndim != 2 or a.shape[1] != 2 or a.shape[0] < 3 or not np.isfinite(a).all():
+        return as_vertices(a, name)  # raises with the message
+    if a.shape[0] > 3:
+        d = np.abs(a[0] - a[-1])
+        if d[0] <= 1e-8 + 1e-5 * abs(a[-1, 0]) and d[1] <= 1e-8 + 1e-5 * abs(a[-1, 1]):
+            a = a[:-1]
+    return a
+
+
 def signed_area(v: np.ndarray) -> float:
     """Shoelace signed area (positive for counter-clockwise vertices), mm^2.
 

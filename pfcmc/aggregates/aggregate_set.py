@@ -15,20 +15,6 @@ from .. import geometry as geo
 from ..errors import GeometryError
 
 
-def _vertices(v, i: int) -> np.ndarray:
-    """Same contract as :func:`geometry.as_vertices` (float (n, 2), n >= 3, finite,
-    closing duplicate dropped), with a cheap closing-vertex test: this runs for
-    every particle of every transform."""
-    a = np.asarray(v, dtype=float)
-    if a.ndim != 2 or a.shape[1] != 2 or a.shape[0] < 3 or not np.isfinite(a).all():
-        return geo.as_vertices(a, f"vertices[{i}]")  # raises with the message
-    if a.shape[0] > 3:
-        d = np.abs(a[0] - a[-1])
-        if d[0] <= 1e-8 + 1e-5 * abs(a[-1, 0]) and d[1] <= 1e-8 + 1e-5 * abs(a[-1, 1]):
-            a = a[:-1]
-    return a
-
-
 @dataclass(frozen=True, eq=False)
 class AggregateSet:
     """A set of 2D polygonal aggregates.
@@ -63,7 +49,7 @@ class AggregateSet:
 
     def __post_init__(self):
         n = len(self.vertices)
-        verts = tuple(_vertices(v, i) for i, v in enumerate(self.vertices))
+        verts = tuple(geo.vertices(v, f"vertices[{i}]") for i, v in enumerate(self.vertices))
         object.__setattr__(self, "vertices", verts)
         for name in ("size", "size_class", "AI", "FI"):
             arr = np.asarray(getattr(self, name))

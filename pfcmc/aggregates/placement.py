@@ -30,8 +30,9 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from .. import geometry as geo
 from ..errors import ConfigError, check
-from .shapes import _vertices, polygon_areas
+from .shapes import polygon_areas
 
 log = logging.getLogger(__name__)
 
@@ -82,7 +83,7 @@ def place(
     check(np.isfinite(W) and np.isfinite(H) and W > 0 and H > 0, "box", box, "(width, height) > 0 mm")
     check(np.isfinite(clearance) and clearance >= 0, "clearance", clearance, ">= 0 mm")
     check(int(max_attempts) == max_attempts and max_attempts >= 1, "max_attempts", max_attempts, "an integer >= 1")
-    shapes = [_vertices(s) for s in shapes]
+    shapes = [geo.vertices(s) for s in shapes]
     n = len(shapes)
     areas = polygon_areas(shapes)
     need = float(areas.sum() / (W * H))

@@ -200,7 +200,7 @@ def min_feret(vertices):
 
 def _pad(polys) -> np.ndarray:
     """(m, W, 2) array; shorter polygons repeat their last vertex (no area, no extent)."""
-    polys = [_vertices(p) for p in polys]
+    polys = [geo.vertices(p) for p in polys]
     if not polys:
         return np.zeros((0, 3, 2))
     W = max(len(p) for p in polys)
@@ -209,14 +209,6 @@ def _pad(polys) -> np.ndarray:
         out[i, : len(p)] = p
         out[i, len(p):] = p[-1]
     return out
-
-
-def _vertices(p) -> np.ndarray:
-    """Cheap validation of an (n, 2) vertex array (hot path; see geometry.as_vertices)."""
-    a = np.asarray(p, dtype=float)
-    if a.ndim != 2 or a.shape[1] != 2 or a.shape[0] < 3 or not np.isfinite(a).all():
-        return geo.as_vertices(a)  # raises GeometryError with the message
-    return a
 
 
 def polygon_areas(polys) -> np.ndarray:

@@ -478,9 +478,7 @@ def to_config_error(exc: ValidationError, root: type[BaseModel] = Study, prefix:
     hint = None
     if len(items) > 1:
         hint = f"{len(items) - 1} more problem(s): " + "; ".join(f"{p}: {a}" for p, _, a in items[1:])
-    err = ConfigError(field, value, allowed, hint)
-    err.problems = items
-    return err
+    return ConfigError(field, value, allowed, hint, problems=items)
 
 
 def parse_study(data: Any, source: str | None = None) -> Study:
