@@ -206,6 +206,28 @@ def _samples_section(w: _Sections) -> None:
                                       else np.full(mask.size, ""))})
         st["reason"] = st["reason"].str.slice(0, 120)
         L += ["## Samples not done", "", markdown_table(st[st.status != "done"].value_counts().rename("count").reset_index()), ""]
+    flagged = _flagged_samples(ds, mask)
+    if len(flagged):
+        L += ["## Done samples with a flag", "",
+              "Kept in every analysis, but read them knowing why: a pile that hit the time cap unsettled "
+              "(deposition.on_unsettled: keep), or metrics that are NaN with their reason.", "",
+              markdown_table(flagged), ""]
+
+
+def _flagged_samples(ds: xr.Dataset, mask: np.ndarray) -> pd.DataFrame:
+    """Done samples whose pile did not settle or whose record gives a reason: set, replicate, flag."""
+    rows = []
+    settled = ds["deposit_settled"].values if "deposit_settled" in ds.data_vars else np.ones(mask.shape)
+    reason = ds["reason"].values.astype(str) if "reason" in ds.variables else np.full(mask.shape, "")
+    for i, r in zip(*np.nonzero(mask)):
+        flags = []
+        if settled[i, r] == 0:
+            flags.append("pile hit the time cap unsettled")
+        if reason[i, r]:
+            flags.append(reason[i, r][:120])
+        if flags:
+            rows.append({"set": int(i), "replicate": int(r), "flag": "; ".join(flags)})
+    return pd.DataFrame(rows)
 
 
 def _sets_section(w: _Sections) -> None:

@@ -315,3 +315,21 @@ def test_an_upgraded_library_changes_the_fingerprint_and_stored_samples_are_reco
     monkeypatch.setattr(identity, "stage_fingerprint", lambda stage: "other code")
     run(study_dict(), tmp_path / "o", jobs=1, stages=fake_table(log=log))
     assert read_log(log).count("solve 4 10") == 2 * n0
+
+
+def test_report_names_unsettled_piles_and_degraded_metrics(tmp_path):
+    from pfcmc.report import ReportParams, write_report
+
+    ds = run(study_dict(), tmp_path / "o", jobs=1, stages=fake_table(unsettled_friction=0.7))
+    md = write_report(ds, tmp_path / "rep", ReportParams(figures=False, delta=False, n_boot=10))
+    text = md.read_text()
+    assert "## Done samples with a flag" in text
+    assert text.count("pile hit the time cap unsettled") == int((ds["friction"].values == 0.7).sum()) * 2
+
+
+def test_a_window_of_floating_stones_says_why_its_network_metrics_are_nan():
+    from pfcmc.study.runner import _degraded_metrics
+
+    nan = float("nan")
+    assert "every stone is floating" in _degraded_metrics({"CN": [nan, "1", ""], "FA": [100.0, "%", ""]})
+    assert _degraded_metrics({"CN": [3.2, "1", ""], "FA": [5.0, "%", ""]}) == ""

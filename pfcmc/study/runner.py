@@ -215,6 +215,7 @@ def _run_sample(sample: Sample, stages: StageTable, cache: StageCache, pictures_
             metrics = c_meas.get(lambda: stages.measure.compute(packing, inp["measure"]))
             meta["scalars"].update({n: [None if v is None else float(v), str(u), str(ln)]
                                     for n, (v, u, ln) in stages.scalars(metrics).items()})
+            meta["reason"] = _degraded_metrics(meta["scalars"])
         if out.get("modulus"):
             current[0] = "solve"
             results, t_solve = _solve(sample, stages, cache, c_mesh, packing, current)
@@ -239,6 +240,17 @@ def _run_sample(sample: Sample, stages: StageTable, cache: StageCache, pictures_
                           "mesh": c_mesh.time})
     meta["times"].setdefault("solve", np.nan)
     return {"meta": meta, "arrays": arrays}
+
+
+def _degraded_metrics(scalars: dict) -> str:
+    """Why a done sample's network metrics are NaN, or "": the reason its record gives (status stays done)."""
+    cn = scalars.get("CN", [None])[0]
+    if cn is None or np.isfinite(cn):
+        return ""
+    fa = scalars.get("FA", [None])[0]
+    if fa is not None and np.isfinite(fa) and fa >= 100.0:
+        return "measure: every stone is floating (no stone-stone path links the bottom to the top): CN, ACL and theta_N are NaN"
+    return "measure: no load-carrying backbone: CN, ACL and theta_N are NaN"
 
 
 def _per_polygon(ps: np.ndarray, n: int) -> np.ndarray:
