@@ -161,11 +161,25 @@ def _save(fig, out: Path, name: str, lines: list, caption: str):
     return p
 
 
+def load_result(nc) -> xr.Dataset:
+    """The Dataset of a study netCDF file, or a ConfigError naming the file when it cannot be read
+    (truncated, not netCDF)."""
+    try:
+        ds = xr.load_dataset(nc)
+    except (OSError, ValueError, RuntimeError) as exc:
+        raise ConfigError("result", str(nc), f"a study netCDF file written by `pfcmc run`, readable "
+                          f"({type(exc).__name__}: {exc})") from None
+    missing = [v for v in ("set", "replicate", "status") if v not in ds.variables]
+    if missing:
+        raise ConfigError("result", str(nc), f"a study netCDF file written by `pfcmc run` (no {', '.join(missing)})")
+    return ds
+
+
 def build_report(path, out=None, params: ReportParams | None = None) -> Path:
     """Write the report of the study at ``path``; returns the Markdown path."""
     params = ReportParams() if params is None else params
     nc = find_dataset(path)
-    ds = xr.load_dataset(nc)
+    ds = load_result(nc)
     out = Path(out) if out is not None else nc.parent / "report"
     out.mkdir(parents=True, exist_ok=True)
     return write_report(ds, out, params, source=nc)

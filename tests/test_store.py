@@ -333,3 +333,30 @@ def test_a_window_of_floating_stones_says_why_its_network_metrics_are_nan():
     nan = float("nan")
     assert "every stone is floating" in _degraded_metrics({"CN": [nan, "1", ""], "FA": [100.0, "%", ""]})
     assert _degraded_metrics({"CN": [3.2, "1", ""], "FA": [5.0, "%", ""]}) == ""
+
+
+@pytest.mark.parametrize("argv,says", [
+    (["generate", "--seed", "-1"], None),  # argparse: exit 2 through SystemExit
+    (["deposit", "--set", "{missing}"], "expected an existing file"),
+    (["deposit", "--set", "{junk}"], "an AggregateSet saved by"),
+    (["solve", "--mesh", "{junk}"], "a mesh .npz"),
+    (["report", "{trunc}"], "study netCDF file written by"),
+])
+def test_cli_bad_inputs_are_one_line_errors(tmp_path, capsys, argv, says):
+    from pfcmc.cli import main
+
+    (tmp_path / "junk.npz").write_text("junk")
+    d = tmp_path / "trunc"
+    d.mkdir()
+    (d / "trunc.nc").write_bytes(b"CDF\x01" + b"\x00" * 100)
+    paths = {"missing": str(tmp_path / "missing.npz"), "junk": str(tmp_path / "junk.npz"), "trunc": str(d)}
+    argv = [a.format(**paths) for a in argv]
+    try:
+        rc = main(argv)
+    except SystemExit as exc:  # argparse refuses the value before any work
+        rc = exc.code
+    err = capsys.readouterr().err
+    assert rc == 2 and "Traceback" not in err
+    assert len([line for line in err.splitlines() if "error" in line]) == 1
+    if says:
+        assert says in err

@@ -66,6 +66,45 @@ class _WithCommon:
         return self._sub.add_parser(*args, **kwargs)
 
 
+def seed_arg(text: str) -> int:
+    """argparse type of a random seed: an integer >= 0."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"{v} is negative: a seed is an integer >= 0")
+    return v
+
+
+def frequency_arg(text: str) -> float:
+    """argparse type of a loading frequency: a number > 0 (Hz)."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (v > 0 and v < float("inf")):
+        raise argparse.ArgumentTypeError(f"{v:g} Hz: a frequency is a finite number > 0")
+    return v
+
+
+def load_input(path, what: str, loader):
+    """``loader(path)``, or a ConfigError naming the option and the file when it is missing or not what
+    ``what`` describes (a user's file, never a traceback)."""
+    from pathlib import Path
+
+    from ..errors import ConfigError
+
+    if not Path(path).is_file():
+        raise ConfigError(what.split()[0], str(path), "an existing file")
+    try:
+        return loader(path)
+    except PfcmcError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - any unreadable input is the user's file, named as such
+        raise ConfigError(what.split()[0], str(path), f"{what.split(maxsplit=1)[1]} ({type(exc).__name__}: {exc})") from None
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -79,6 +118,18 @@ def main(argv: list[str] | None = None) -> int:
     except PfcmcError as exc:
         print(f"pfcmc {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"pfcmc {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - a bug: one line, the traceback with -v
+        log.debug("traceback", exc_info=True)
+        print(f"pfcmc {args.command}: internal error: {type(exc).__name__}: {exc} (rerun with -v for the "
+              "traceback; please report it)", file=sys.stderr)
+        if args.verbose:
+            import traceback
+
+            traceback.print_exc()
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -2,12 +2,15 @@
 from __future__ import annotations
 
 
+from . import seed_arg
+
+
 def register(sub):
     p = sub.add_parser("deposit", help="gravimetric deposition of an aggregate set (pymunk); draw/save the packing",
                        description="Exit code 0 when the pile settled, 1 when the time cap was hit (pile flagged), 2 on error.")
     src = p.add_mutually_exclusive_group()
     src.add_argument("--set", metavar="FILE.npz", help="an AggregateSet saved by 'pfcmc generate --out'")
-    src.add_argument("--seed", type=int, default=0,
+    src.add_argument("--seed", type=seed_arg, default=0,
                      help="generate a set sized for the window with this seed (default 0), retrying when short")
     p.add_argument("--kind", choices=("polygon", "disk"), default="polygon", help="particle shape when generating")
     p.add_argument("--friction", type=float, default=0.4, help="friction coefficient Phi (default 0.4)")
@@ -48,7 +51,9 @@ def _main(args) -> int:
     if args.set:
         from ..aggregates.aggregate_set import AggregateSet
 
-        pk = deposit(AggregateSet.load(args.set), dep)
+        from . import load_input
+
+        pk = deposit(load_input(args.set, "--set an AggregateSet saved by `pfcmc generate --out`", AggregateSet.load), dep)
     else:
         from ..aggregates.generator import GeneratorParams
         from ..aggregates.shapes import ShapeParams

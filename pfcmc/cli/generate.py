@@ -1,10 +1,12 @@
 """``pfcmc generate``: generate, place and draw a random aggregate set (embedded defaults)."""
 from __future__ import annotations
 
+from . import seed_arg
+
 
 def register(sub):
     p = sub.add_parser("generate", help="generate and place a random aggregate set; draw it and/or save it")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=seed_arg, default=0, help="random seed, an integer >= 0 (default 0)")
     p.add_argument("--png", metavar="FILE", help="write a picture of the placed set")
     p.add_argument("--out", metavar="FILE.npz", help="save the AggregateSet (.npz)")
     g = p.add_mutually_exclusive_group()

@@ -8,10 +8,13 @@ frequency (Hz, MPa, degree); ``--plot`` writes the von Mises stress map.
 from __future__ import annotations
 
 
+from . import frequency_arg, seed_arg
+
+
 def register(sub):
     p = sub.add_parser("solve", help="FEM dynamic-modulus test of one microstructure (|E*|, phase angle)")
     p.add_argument("--mesh", help="mesh .npz (points, triangles, phase, particle, window); else run the pipeline")
-    p.add_argument("--seed", type=int, default=0, help="replicate seed of the pipeline sample (default 0)")
+    p.add_argument("--seed", type=seed_arg, default=0, help="replicate seed of the pipeline sample (default 0)")
     p.add_argument("--friction", type=float, default=0.4, help="inter-particle friction (default 0.4)")
     p.add_argument("--drop-height", type=float, default=0.0, help="drop height, mm (default 0)")
     p.add_argument("--window", type=float, nargs=2, metavar=("W", "H"),
@@ -21,13 +24,13 @@ def register(sub):
     p.add_argument("--plane", choices=("strain", "stress"), default="stress",
                    help="2D idealisation (default stress, as studies)")
     p.add_argument("--thickness", type=float, default=100.0, help="out-of-plane thickness, mm")
-    p.add_argument("--frequencies", type=float, nargs="+", default=[4.0, 10.0, 16.0], help="Hz")
+    p.add_argument("--frequencies", type=frequency_arg, nargs="+", default=[4.0, 10.0, 16.0], help="Hz, > 0")
     p.add_argument("--plot", help="write the von Mises stress map of the first frequency to this PNG")
     p.add_argument("--csv", help="write the table to this CSV file")
     p.set_defaults(func=_main)
 
 
-def _load_mesh(path):
+def _read_mesh(path):
     import numpy as np
 
     from ..meshing.mesher import Mesh
@@ -35,6 +38,12 @@ def _load_mesh(path):
     with np.load(path) as d:
         return Mesh(points=d["points"], triangles=d["triangles"], phase=d["phase"], particle=d["particle"],
                     window=tuple(np.asarray(d["window"], float).tolist()))
+
+
+def _load_mesh(path):
+    from . import load_input
+
+    return load_input(path, "--mesh a mesh .npz (points, triangles, phase, particle, window)", _read_mesh)
 
 
 def _main(args) -> int:

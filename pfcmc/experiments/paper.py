@@ -372,11 +372,9 @@ def mesh_areas(out_dir) -> pd.DataFrame:
 
 def open_result(path) -> xr.Dataset:
     """The Dataset of a results folder (its single ``*.nc``) or of a ``.nc`` path."""
-    from ..report import find_dataset
+    from ..report import find_dataset, load_result
 
-    p = find_dataset(path)
-    with xr.open_dataset(p) as ds:
-        return ds.load()
+    return load_result(find_dataset(path))
 
 
 def require_modulus(ds: xr.Dataset) -> None:
