@@ -97,17 +97,19 @@ def fake_mesh(packing, params, log=None, fail=False):
 FAKE_SIGMOID = (1.2, 2.6, -0.9, -0.55)
 
 
-def fake_solve(mesh, frequencies, params, log=None, master=False):
+def fake_solve(mesh, frequencies, params, log=None, master=False, group_sensitive=False):
     _log(log, "solve " + " ".join(f"{f:g}" for f in frequencies))
     n = mesh.info["n"]
     out = []
+    # like the sweep, whose value at one frequency depends on the others of its group within its tolerance
+    group = 1.0 + 1e-7 * (len(frequencies) + sum(frequencies)) if group_sensitive else 1.0
     for f in frequencies:
         if master:  # a mixture-like master curve, scaled by the window's stone count
             d, a, b, g = FAKE_SIGMOID
             E = 10 ** (d + a / (1 + np.exp(b + g * np.log10(f)))) * (1 + 0.01 * n)
         else:
             E = 1000.0 * (1 + np.log10(f)) * (1 + 0.01 * n)
-        rec = {"E_abs": E, "phase_angle": 30.0 - f,
+        rec = {"E_abs": E * group, "phase_angle": 30.0 - f,
                "particle_stress": None}
         if params.get("fields"):
             rec["particle_stress"] = np.linspace(0.0, 1.0, n) * f
@@ -120,7 +122,7 @@ def fake_floating(metrics, particle_stress):
 
 
 def fake_table(log=None, sleep=0.0, fail_friction=None, picture=False, fail_mesh=False,
-               gen_sleep=0.0, unsettled_friction=None, master=False) -> real.StageTable:
+               gen_sleep=0.0, unsettled_friction=None, master=False, group_sensitive=False) -> real.StageTable:
     P = functools.partial
     return real.StageTable(
         generate=real.Stage("generate", P(fake_generate, log=log, sleep=gen_sleep), real.encode_aggregates, real.decode_aggregates),
@@ -129,7 +131,8 @@ def fake_table(log=None, sleep=0.0, fail_friction=None, picture=False, fail_mesh
                            real.encode_packing, real.decode_packing),
         measure=real.Stage("measure", P(fake_measure, log=log)),
         mesh=real.Stage("mesh", P(fake_mesh, log=log, fail=fail_mesh), real.encode_mesh, real.decode_mesh),
-        solve=real.Stage("solve", P(fake_solve, log=log, master=master), real.encode_solve, real.decode_solve),
+        solve=real.Stage("solve", P(fake_solve, log=log, master=master, group_sensitive=group_sensitive),
+                         real.encode_solve, real.decode_solve),
         geometry=real.geometry_real,
         scalars=real.scalars_real,
         mechanical_floating=fake_floating,

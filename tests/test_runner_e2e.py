@@ -73,10 +73,12 @@ def test_real_modulus_study_jobs1_equals_jobs2(tmp_path):
     E = a["E_abs"].values[done]
     # bounds: the skeleton is softer than solid stone (10,000 MPa) and stiffer than zero
     assert np.all((E > 0) & (E < 10_000.0))
-    # adding a frequency reuses deposits and meshes: the 10 Hz values are unchanged
+    # adding a frequency reuses deposits and meshes; the frequencies are solved again as one group, and the
+    # 10 Hz values move within the sweep's certified tolerance only
     d2 = dict(d, fem={"preset": "draft", "frequencies": [4.0, 10.0]})
     c = run(d2, tmp_path / "a", jobs=1)
-    np.testing.assert_array_equal(c["E_abs"].sel(frequency=10.0).values, a["E_abs"].sel(frequency=10.0).values)
+    np.testing.assert_allclose(c["E_abs"].sel(frequency=10.0).values, a["E_abs"].sel(frequency=10.0).values,
+                               rtol=2e-6)
     assert np.all(c["time_deposit"].values[done] == a["time_deposit"].values[done])
 
 

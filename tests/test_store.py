@@ -360,3 +360,30 @@ def test_cli_bad_inputs_are_one_line_errors(tmp_path, capsys, argv, says):
     assert len([line for line in err.splitlines() if "error" in line]) == 1
     if says:
         assert says in err
+
+
+def test_fresh_resumed_repaired_and_shared_cache_runs_store_the_same_values(tmp_path):
+    """A sample's frequencies are solved as one group, keyed by the group: a resumed run, a repaired cache
+    entry and a folder holding another study's cache give a dataset identical to a fresh run."""
+    import shutil
+
+    d = study_dict()
+    fresh = run(d, tmp_path / "fresh", jobs=1, stages=fake_table(group_sensitive=True))
+    # resumed: half of the records gone
+    shutil.copytree(tmp_path / "fresh", tmp_path / "resumed")
+    for f in sorted((tmp_path / "resumed" / "samples").glob("*.npz"))[::2]:
+        f.unlink()
+    resumed = run(d, tmp_path / "resumed", jobs=1, stages=fake_table(group_sensitive=True))
+    # repaired: a solve entry gone from the cache and its sample's record too
+    shutil.copytree(tmp_path / "fresh", tmp_path / "repaired")
+    next((tmp_path / "repaired" / "cache" / "solve").rglob("*.npz")).unlink()
+    for f in (tmp_path / "repaired" / "samples").glob("*.npz"):
+        f.unlink()
+    repaired = run(d, tmp_path / "repaired", jobs=1, stages=fake_table(group_sensitive=True))
+    # shared: a folder holding the cache of a study with other frequencies
+    other = study_dict(name="other", fem={"preset": "draft", "frequencies": [4.0, 10.0, 16.0]})
+    run(other, tmp_path / "shared", jobs=1, stages=fake_table(group_sensitive=True))
+    shutil.rmtree(tmp_path / "shared" / "samples")
+    shared = run(d, tmp_path / "shared", jobs=1, stages=fake_table(group_sensitive=True))
+    for ds in (resumed, repaired, shared):
+        xr.testing.assert_identical(strip(fresh), strip(ds))

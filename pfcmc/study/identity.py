@@ -164,6 +164,10 @@ def stage_keys(study_seed: int, inputs: dict, frequencies, resolve=None) -> dict
     k_meas = key("measure", input=k_dep)
     k_mesh = key("mesh", input=k_dep)
     solve = params("solve")
+    # the frequencies are solved together (one sweep), and a sweep's result at one frequency depends on the
+    # others within its certified tolerance: the key holds the whole group, so a cached value is only ever
+    # the one this very group gives (fresh, resumed, repaired or shared-cache runs agree bit for bit)
+    group = sorted(float(f) for f in frequencies)
     k_solve = {float(f): digest({"stage": "solve", "code": stage_fingerprint("solve"), "input": k_mesh,
-                                 "params": solve, "frequency": float(f)}) for f in frequencies}
+                                 "params": solve, "frequency": float(f), "group": group}) for f in frequencies}
     return {"generate": k_gen, "deposit": k_dep, "measure": k_meas, "mesh": k_mesh, "solve": k_solve}

@@ -261,8 +261,9 @@ def _per_polygon(ps: np.ndarray, n: int) -> np.ndarray:
 
 
 def _solve(sample: Sample, stages: StageTable, cache: StageCache, c_mesh: _Cached, packing, stage: list):
-    """Per-frequency results, solving only frequencies missing from the cache. ``stage``: a one-item
-    list that holds the name of the stage running now (for the reason of a failure)."""
+    """Per-frequency results: all from the cache, or all solved together (a sweep's value at one frequency
+    depends on the group it was solved with, within its tolerance; the key holds the group). ``stage``: a
+    one-item list that holds the name of the stage running now (for the reason of a failure)."""
     st = stages.solve
     results, t_total, missing = {}, 0.0, []
     for f in sample.frequencies:
@@ -278,6 +279,7 @@ def _solve(sample: Sample, stages: StageTable, cache: StageCache, c_mesh: _Cache
             results[f] = rec
             t_total += float(hit[1].get("__time__", np.nan))
     if missing:
+        missing, results, t_total = list(sample.frequencies), {}, 0.0  # the whole group, together
         stage[0] = "mesh"  # a failure's reason names the stage that failed
         mesh = c_mesh.get(lambda: stages.mesh.compute(packing, sample.inputs["mesh"]))
         stage[0] = "solve"
