@@ -115,7 +115,8 @@ def test_sample_identity_and_stage_keys():
     y = st2.samples[5]
     assert y.sample_id != x.sample_id
     assert y.keys["deposit"] == x.keys["deposit"] and y.keys["mesh"] == x.keys["mesh"]
-    assert y.keys["solve"][10.0] == x.keys["solve"][10.0]
+    # ... and the 10 Hz solve of the group (4, 10, 16) is another one than that of (4, 10): keyed by its group
+    assert y.keys["solve"][10.0] != x.keys["solve"][10.0]
     # another preset changes the mesh key but not the deposit key
     st3 = plan(study_dict(fem={"preset": "standard", "frequencies": [4.0, 10.0]}))
     assert st3.samples[5].keys["mesh"] != x.keys["mesh"] and st3.samples[5].keys["deposit"] == x.keys["deposit"]
