@@ -234,6 +234,28 @@ def test_bad_study_files_are_one_line_errors_naming_the_field(tmp_path, text, fi
     assert "\n" not in str(e.value) and "seed" not in str(e.value.value)  # the study is not echoed
 
 
+@pytest.mark.parametrize("table,says", [
+    ({"sieves": [12.5, 9.5, 4.75], "passing": [100, 80, 90]}, "80.0 % at 9.5 mm, then 90.0 % at 4.75 mm"),
+    ({"sieves": [12.5, 9.5, 4.75], "passing": [100, 180, 20]}, "got 180.0 % at the 9.5 mm sieve"),
+    ({"sieves": [4.75, 9.5, 12.5], "passing": [20, 80, 100]}, "largest opening down, strictly (got 4.75 then 9.5"),
+    ({"sieves": [12.5, 9.5, 4.75], "passing": [100, 80]}, "3 sieves, 2 passing values"),
+    ({"sieves": [12.5, 0.0], "passing": [100, 80]}, "> 0 mm (got 0.0)"),
+    ({"sieves": [12.5], "passing": [100]}, "at least two sieves"),
+    ("fdt", "a gradation pfcmc ships ('fdot'"),
+    (3, "or a sieve table"),
+])
+def test_bad_gradation_tables_say_what_is_wrong_with_them(table, says):
+    e = err(base(mixture={"gradation": table}))
+    assert e.field == "mixture.gradation" and says in str(e)
+    assert "literal" not in str(e) and "function-after" not in str(e)  # not the union's inner workings
+    assert len(e.problems) == 1  # not one problem per form the gradation could take
+
+
+def test_a_gradation_table_with_an_unknown_key_lists_the_table_keys():
+    e = err(base(mixture={"gradation": {"sieves": [12.5, 9.5], "passing": [100, 80], "extra": 3}}))
+    assert e.field == "mixture.gradation.extra" and "valid keys: name, passing, sieves" in str(e)
+
+
 def test_binary_study_file_is_refused_by_name(tmp_path):
     f = tmp_path / "s.yaml"
     f.write_bytes(b"\xff\xfe\x00binary")

@@ -28,8 +28,8 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 import yaml
-from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, ValidationError, field_validator,
-                      model_serializer, model_validator)
+from pydantic import (BaseModel, BeforeValidator, ConfigDict, Discriminator, Field, PrivateAttr, Tag, ValidationError,
+                      field_validator, model_serializer, model_validator)
 
 from ..microstructure.coating import DEFAULT_CONTACT_GAP_MM
 from ..errors import ConfigError
@@ -61,14 +61,51 @@ class GradationTable(_Model):
     def _table(self):
         s, p = self.sieves, self.passing
         if len(s) < 2:
-            raise ValueError("at least two sieves are needed")
+            raise ValueError(f"at least two sieves (got {len(s)})")
         if len(p) != len(s):
-            raise ValueError(f"one passing value per sieve ({len(s)} sieves, {len(p)} values)")
-        if min(s) <= 0 or any(a <= b for a, b in zip(s, s[1:])):
-            raise ValueError("sieves must be > 0 mm and strictly descending")
-        if min(p) < 0 or max(p) > 100 or any(a < b for a, b in zip(p, p[1:])):
-            raise ValueError("passing must lie in [0, 100] % and not increase as the sieve gets smaller")
+            raise ValueError(f"one passing value per sieve ({len(s)} sieves, {len(p)} passing values)")
+        if min(s) <= 0:
+            raise ValueError(f"sieve openings > 0 mm (got {min(s)})")
+        for a, b in zip(s, s[1:]):
+            if a <= b:
+                raise ValueError(f"sieves listed from the largest opening down, strictly (got {a} then {b} mm)")
+        for si, pi in zip(s, p):
+            if not 0 <= pi <= 100:
+                raise ValueError(f"passing in [0, 100] % (got {pi} % at the {si} mm sieve)")
+        for (s1, a), (s2, b) in zip(zip(s, p), zip(s[1:], p[1:])):
+            if b > a:
+                raise ValueError(
+                    f"cumulative passing that does not increase as the sieve gets smaller "
+                    f"(got {a} % at {s1} mm, then {b} % at {s2} mm)"
+                )
         return self
+
+
+#: the gradation tables pfcmc ships, by name
+GRADATION_NAMES = ("fdot",)
+
+
+def _named_gradation(v):
+    """A gradation named by a string: one of :data:`GRADATION_NAMES`."""
+    if not isinstance(v, str) or v not in GRADATION_NAMES:
+        raise ValueError(
+            f"a gradation pfcmc ships ({', '.join(map(repr, GRADATION_NAMES))}: FDOT 2018) "
+            "or a sieve table {sieves: [mm], passing: [%]}"
+        )
+    return v
+
+
+def _gradation_kind(v) -> str:
+    """Which form a gradation is given in: a table's name (a string) or a sieve table (anything else)."""
+    return "table" if isinstance(v, (dict, GradationTable)) else "named"
+
+
+#: a gradation: the name of a table pfcmc ships, or a sieve table; the form decides which rule applies,
+#: so a bad table is told what is wrong with it (not that it is not the string 'fdot')
+Gradation = Annotated[
+    Union[Annotated[str, BeforeValidator(_named_gradation), Tag("named")], Annotated[GradationTable, Tag("table")]],
+    Discriminator(_gradation_kind),
+]
 
 
 class ShapeSpec(_Model):
@@ -102,7 +139,7 @@ class ShapeTargets(_Model):
 class Mixture(_Model):
     """Coarse-aggregate mixture: what the generator draws."""
 
-    gradation: Literal["fdot"] | GradationTable = Field(
+    gradation: Gradation = Field(
         "fdot", description="'fdot' (FDOT 2018 table of paper.md) or a sieve table {sieves [mm], passing [%]}"
     )
     cutoff: float = Field(1.18, gt=0, description="coarse/fine cut-off sieve, mm (particles retained on it are stones)")
@@ -437,6 +474,8 @@ def _valid_keys(root: type[BaseModel], loc: tuple) -> list[str] | None:
     """Field names of the model found at ``loc`` (None if not a model)."""
     cands = [root]
     for part in loc:
+        if part in ("named", "table"):
+            continue  # the gradation's form tag
         nxt = []
         for m in cands:
             if part in m.model_fields:
@@ -449,6 +488,9 @@ def _valid_keys(root: type[BaseModel], loc: tuple) -> list[str] | None:
     return sorted(cands[0].model_fields) if cands else None
 
 
+#: union tags pydantic puts in an error's location (the sampling methods, the gradation's forms)
+_TAGS = ("grid", "list", "lhs", "sobol", "named", "table")
+
 #: "<field> = <value>: expected <allowed>", how a section's validator names one of its fields
 _FIELD_RULE = re.compile(r"^(?P<name>\w+) = (?P<value>.*?): expected (?P<allowed>.*)$", re.S)
 
@@ -459,7 +501,7 @@ def to_config_error(exc: ValidationError, root: type[BaseModel] = Study, prefix:
     items = []
     for e in errs:
         loc = tuple(e["loc"])
-        path = prefix + ".".join(str(p) for p in loc if not (isinstance(p, str) and p in ("grid", "list", "lhs", "sobol")))
+        path = prefix + ".".join(str(p) for p in loc if not (isinstance(p, str) and p in _TAGS))
         if e["type"] == "extra_forbidden":
             keys = _valid_keys(root, loc[:-1])
             allowed = f"a known key (unknown key {loc[-1]!r}); valid keys: {', '.join(keys) if keys else '?'}"
