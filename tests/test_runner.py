@@ -42,6 +42,20 @@ def test_jobs1_jobs2_and_dask_give_identical_datasets(tmp_path):
     assert not strip(a).drop_attrs().identical(strip(c).drop_attrs())
 
 
+@pytest.mark.parametrize("address,says", [("foo://bar", "unknown address scheme"), ("tcp://127.0.0.1:9", "Timed out")])
+def test_an_unreachable_scheduler_is_a_config_error_naming_it_and_nothing_is_written(tmp_path, address, says):
+    import dask
+    import distributed  # noqa: F401  (its defaults in dask's config before one of them is changed)
+
+    from pfcmc.errors import ConfigError
+
+    with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
+        with pytest.raises(ConfigError) as e:
+            run(study_dict(), tmp_path / "d", backend="dask", scheduler=address, stages=fake_table())
+    assert e.value.field == "scheduler" and e.value.value == address and says in str(e.value)
+    assert not list((tmp_path / "d").glob("samples/*"))  # no sample was recorded as failed
+
+
 def test_failed_sample_is_recorded_and_the_sweep_goes_on(tmp_path):
     ds = _run(tmp_path, "f", fail_friction=0.4)
     st = ds["status"].values

@@ -329,7 +329,7 @@ def _executor(fn, items, jobs: int, backend: str, scheduler):
         client = scheduler
     else:
         address = getattr(scheduler, "scheduler_address", scheduler)
-        client = Client(address, set_as_default=False)
+        client = _connect(Client, address)
     if client is not scheduler:
         own.insert(0, client)
     try:
@@ -337,6 +337,23 @@ def _executor(fn, items, jobs: int, backend: str, scheduler):
     finally:
         for o in own:
             o.close()
+
+
+def _connect(Client, address):
+    """A client of the dask scheduler at ``address``, or a ConfigError naming it (unreachable or not an
+    address); the wait is dask's connect timeout (``distributed.comm.timeouts.connect``)."""
+    from distributed.comm.addressing import parse_address
+    from distributed.comm.registry import get_backend
+
+    try:
+        if isinstance(address, str):
+            get_backend(parse_address(address)[0])  # a scheme dask knows, before a client half exists
+        return Client(address, set_as_default=False)
+    except (OSError, ValueError, TypeError) as exc:
+        raise ConfigError(
+            "scheduler", str(address), "the address of a running dask scheduler reachable from here "
+            "(tcp://host:port)", hint=f"{type(exc).__name__}: {exc}"
+        ) from None
 
 
 def _dask_map(client, fn, items):
