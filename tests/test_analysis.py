@@ -335,6 +335,19 @@ def test_sensitivity_table_finds_the_active_parameter():
     assert s.loc["drop_height", "epsilon2"] < 0.05
 
 
+def test_a_categorical_parameter_gets_the_grouped_index_and_no_delta():
+    # the same study, its friction given as names of the levels (a shape kind, a loading): the grouped
+    # index does not care about the labels; the delta method, which needs numbers, is skipped for it only
+    ds = synthetic_study(n_replicates=10, scales=(0.2, 1e6), slopes={}, noise=10.0, best=(0.0, 0.0), seed=16)
+    ref = sensitivity.sensitivity_table(ds, outputs=("E_abs",), frequency=10.0, delta=False).set_index("parameter")
+    names = np.array([f"level-{v}" for v in ds["friction"].values], dtype=object)
+    cat = ds.assign_coords(friction=("set", names))
+    tab = sensitivity.sensitivity_table(cat, outputs=("E_abs",), frequency=10.0, delta=True).set_index("parameter")
+    assert tab.loc["friction", "S"] == pytest.approx(ref.loc["friction", "S"], rel=1e-12)
+    assert np.isnan(tab.loc["friction", "delta"]) and "categorical" in tab.loc["friction", "note"]
+    assert np.isfinite(tab.loc["drop_height", "delta"])  # the numeric parameter keeps its delta index
+
+
 @pytest.mark.slow
 def test_salib_delta_ranks_the_active_parameter_first():
     ds = synthetic_study(n_replicates=10, scales=(0.2, 1e6), slopes={}, noise=10.0, best=(0.0, 0.0), seed=21)

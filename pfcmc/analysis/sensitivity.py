@@ -112,12 +112,26 @@ def sensitivity_table(ds, outputs=("E_abs", "AV", "CN"), frequency: float | None
         return pd.DataFrame()
     f = data.nearest_frequency(ds, frequency) if (frequency is not None and data.frequencies(ds).size) else None
     tab = data.sample_table(ds, frequency=f if data.has(ds, "E_abs") else None)
+    # the delta method needs numbers; a categorical parameter (a shape kind, a loading) has the grouped index
+    numeric = [p for p in params if pd.api.types.is_numeric_dtype(tab[p]) and not pd.api.types.is_bool_dtype(tab[p])]
+    categorical = [p for p in params if p not in numeric]
     rows = []
     for out in outputs:
         if out not in tab or not np.isfinite(tab[out].to_numpy(float)).any():
             continue
         y = tab[out].to_numpy(float)
-        d = delta_indices(tab[params].to_numpy(float), y, params, seed=seed, num_resamples=num_resamples) if delta else None
+        d = None
+        if delta:
+            parts = []
+            if numeric:
+                parts.append(delta_indices(tab[numeric].to_numpy(float), y, numeric, seed=seed,
+                                           num_resamples=num_resamples))
+            if categorical:
+                parts.append(pd.DataFrame([{"parameter": p, "delta": np.nan, "delta_conf": np.nan, "S1_delta": np.nan,
+                                            "S1_delta_conf": np.nan,
+                                            "note": "categorical: no delta method (it needs numbers); see S"}
+                                           for p in categorical]))
+            d = pd.concat(parts, ignore_index=True)
         for p in params:
             fo = first_order_index(tab[p].to_numpy(), y)
             row = {"output": out, "frequency": f if out == "E_abs" else np.nan, "parameter": p, **fo}
