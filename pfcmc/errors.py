@@ -76,3 +76,11 @@ def check(condition: bool, field: str, value: Any, allowed: str, hint: str | Non
     """Raise :class:`ConfigError` unless ``condition`` holds (validation helper)."""
     if not condition:
         raise ConfigError(field, value, allowed, hint)
+
+
+def check_keys(values, allowed, where: str) -> None:
+    """Raise :class:`ConfigError` naming ``<where>.<key>`` for the first (sorted) key of the mapping
+    ``values`` that is not in ``allowed``, with the allowed keys."""
+    unknown = sorted(set(values) - set(allowed))
+    if unknown:
+        raise ConfigError(f"{where}.{unknown[0]}", values[unknown[0]], f"one of {sorted(allowed)}")

@@ -27,8 +27,9 @@ from scipy import stats
 
 from .analysis import calibration as cal_mod
 from .analysis import data, distributions, regression, reliability, sensitivity
-from .analysis.lab import LabTable, paper_lab
+from .analysis.lab import LabPoints, LabTable, paper_lab
 from .errors import ConfigError, StudyError
+from .study.store import newer_records
 
 log = logging.getLogger(__name__)
 
@@ -58,6 +59,8 @@ class ReportParams:
     design_temperature, design_frequency : degree C, Hz: where a master-curve study's
         P(|E*| < E_req) is given (E_req: the ``e_required`` at the nearest laboratory
         frequency)
+    lab_points : laboratory |E*| at several temperatures (:class:`pfcmc.analysis.lab.LabPoints`), drawn on
+        a master-curve study's curves at their reduced frequencies and compared with them; None: none
     """
 
     lab: LabTable = field(default_factory=paper_lab)
@@ -74,6 +77,7 @@ class ReportParams:
     figures: bool = True
     design_temperature: float = 21.1
     design_frequency: float = 10.0
+    lab_points: LabPoints | None = None
 
     def __post_init__(self):
         if not (0 < self.conf < 1):
@@ -182,7 +186,16 @@ def build_report(path, out=None, params: ReportParams | None = None) -> Path:
     ds = load_result(nc)
     out = Path(out) if out is not None else nc.parent / "report"
     out.mkdir(parents=True, exist_ok=True)
-    return write_report(ds, out, params, source=nc)
+    notes = []
+    n = newer_records(nc.parent, nc)
+    if n:
+        study = nc.parent / "study.yaml"
+        rerun = f"`pfcmc run {study} --out {nc.parent}`" if study.exists() else "`pfcmc run` on the study"
+        notes.append(f"**Out of date:** {n} sample record(s) in `{nc.parent / 'samples'}` are newer than this "
+                     f"dataset (a run stopped before it assembled them); {rerun} brings it up to date.")
+        log.warning("%s: %d sample records are newer than the dataset; %s brings it up to date", nc, n,
+                    rerun.strip("`"))
+    return write_report(ds, out, params, source=nc, notes=notes)
 
 
 class _Sections:
@@ -440,17 +453,6 @@ def _pictures_section(w: _Sections) -> None:
         L += ["_No particle outlines in this study: no gallery._", ""]
 
 
-def reference_temperature(ds: xr.Dataset) -> xr.Dataset:
-    """The slice of a master-curve Dataset at the mortar's reference temperature (where the reduced
-    frequency is the frequency), its ``reference_temperature`` attribute in degree C; the temperature
-    nearest to it when the grid lacks it."""
-    fr, f = ds["reduced_frequency"].values, ds["frequency"].values[None, :]
-    k = int(np.argmin(np.abs(np.log10(fr / f)).max(axis=1)))
-    out = ds.isel(temperature=k).drop_vars("reduced_frequency")
-    out.attrs["reference_temperature"] = float(ds["temperature"].values[k])
-    return out
-
-
 def _master_curve_section(w: _Sections, full: xr.Dataset) -> None:
     """Master curves: the fitted sigmoid per set (parameters over the replicates), the design table at every
     (temperature, frequency) written as CSV, P(|E*| < E_req) at the design temperature and frequency, and
@@ -490,13 +492,47 @@ def _master_curve_section(w: _Sections, full: xr.Dataset) -> None:
 
     req = params.e_required if params.e_required is not None else default_requirement(w.ds, params.lab)
     e_req = float(req) if np.isscalar(req) else float(req[min(req, key=lambda k: abs(k - params.design_frequency))])
-    pf = [{"set": i, "temperature_C": params.design_temperature, "frequency_Hz": params.design_frequency,
-           "E_required_MPa": e_req, **mc.failure_probability(full, params.design_temperature, params.design_frequency,
-                                                            e_req, shift, i, params.conf)}
-          for i in range(full.sizes["set"])]
-    L += [f"P(|E*| < E_req) at {params.design_temperature:g} C and {params.design_frequency:g} Hz over the replicates' "
-          f"curves, Clopper-Pearson {100 * params.conf:g} % interval:", "", markdown_table(pd.DataFrame(pf)), ""]
-    w.fig(lambda: _plots().master_curves(full), "fig_master_curves", "master curves")
+    pf = []
+    for i in range(full.sizes["set"]):
+        at = (full, params.design_temperature, params.design_frequency, e_req, shift, i, params.conf)
+        row = {"set": i, "temperature_C": params.design_temperature, "frequency_Hz": params.design_frequency,
+               "E_required_MPa": e_req, **mc.failure_probability(*at)}
+        try:
+            fitted = mc.fitted_failure_probability(*at, n_boot=params.n_boot, seed=params.seed)
+            row.update({k: v for k, v in fitted.items() if k != "n"})
+        except ConfigError:  # fewer fitted curves than the normal's parameters need
+            row.update(pf_fit=np.nan, pf_fit_lo=np.nan, pf_fit_hi=np.nan)
+        pf.append(row)
+    L += [f"P(|E*| < E_req) at {params.design_temperature:g} C and {params.design_frequency:g} Hz: `pf` counts the "
+          f"replicates' curves below E_req (Clopper-Pearson {100 * params.conf:g} % interval); `pf_fit` draws curves "
+          "from a multivariate normal fitted to their four parameters (bootstrap interval over the replicates; "
+          "NaN with fewer than five fitted curves):", "", markdown_table(pd.DataFrame(pf)), ""]
+    if params.lab_points is not None:
+        L += _lab_points_table(full, params.lab_points, shift)
+    w.fig(lambda: _plots().master_curves(full, params.lab_points, shift), "fig_master_curves", "master curves")
+
+
+def _lab_points_table(full: xr.Dataset, points: LabPoints, shift) -> list[str]:
+    """The laboratory points at their reduced frequencies against each set's median fitted curve there:
+    the curve's |E*|, its difference to the lab mean and, where the lab gives a spread, z = (FE - lab) / std."""
+    from .analysis import mastercurve as mc
+
+    c = mc.curves(full)
+    fr = points.reduced_frequency(shift)
+    tab = points.to_frame()
+    tab["reduced_frequency_Hz"] = fr
+    for i in range(full.sizes["set"]):
+        ok = np.isfinite(c["delta"][i])
+        if not ok.any():
+            continue
+        E = np.median(mc.set_moduli(c, i, fr), axis=0)
+        tab[f"set{i}_E_MPa"] = E
+        tab[f"set{i}_diff_pct"] = 100.0 * (E - tab["mean_MPa"]) / tab["mean_MPa"]
+        std = tab["std_MPa"].to_numpy()
+        tab[f"set{i}_z"] = np.where(std > 0, (E - tab["mean_MPa"]) / np.where(std > 0, std, 1.0), np.nan)
+    return ["Laboratory points at their reduced frequencies (the study's shift law) against the median of each "
+            "set's fitted curves (E in MPa; diff in % of the lab mean; z in lab standard deviations):", "",
+            markdown_table(tab), ""]
 
 
 def yaml_load(text: str):
@@ -505,16 +541,19 @@ def yaml_load(text: str):
     return yaml.safe_load(text)
 
 
-def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source=None) -> Path:
-    """Report of an in-memory study Dataset into folder ``out``: one section after the other."""
+def write_report(ds: xr.Dataset, out, params: ReportParams | None = None, source=None, notes=()) -> Path:
+    """Report of an in-memory study Dataset into folder ``out``: one section after the other (``notes``:
+    Markdown paragraphs put first, such as a warning that the dataset is out of date)."""
     params = ReportParams() if params is None else params
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     name = ds.attrs.get("study_name", Path(str(source)).stem if source else "study")
     L: list[str] = [f"# Report: {name}", ""]
+    for note in notes:
+        L += [note, ""]
     full = ds
     if "temperature" in ds.dims:  # a master-curve study: the other sections read the reference temperature
-        ds = reference_temperature(ds)
+        ds = data.reference_temperature(ds)
     w = _Sections(ds, params, out, L)
     L += [f"Source: `{source}`; pfcmc {ds.attrs.get('pfcmc_version', '?')}, seed {ds.attrs.get('seed', '?')}.",
           f"Samples done: {int(w.mask.sum())} of {w.mask.size} ({ds.sizes.get('set', 0)} sets x "

@@ -5,7 +5,7 @@
 # Before/after, same sets, same seeds, same process:
 #   fixed dt    = one time step for the whole run from the impact speed of a fall from the top of the set
 #                 (the default; Hertel-Mehlhorn pieces, spatial hash)
-#   adaptive dt = deposit.adaptive_dt: the step re-chosen after each speed sample from the measured
+#   adaptive dt = deposit.engine.adaptive_dt: the step re-chosen after each speed sample from the measured
 #                 fastest point speed ((1 + e) v_max + g x sample period), same displacement bound
 #                 (courant x smallest width), never below the fixed step, never above sqrt(slop / g)
 # Frictionless piles (the case that needs the most solver effort, and creeps to the 2 s cap) check that
@@ -21,10 +21,10 @@ deposit:
   friction: 0.4
   restitution: 0.3
   drop_height: 0.0
-  window: [100.0, 20.0]
+  box: {window: [100.0, 20.0]}
 cases:
   - {name: "250 stones, fixed dt", n_particles: 250}
-  - {name: "250 stones, adaptive dt", n_particles: 250, adaptive_dt: true}
+  - {name: "250 stones, adaptive dt", n_particles: 250, deposit: {engine: {adaptive_dt: true}}}
   - {name: "500 stones, fixed dt", n_particles: 500}
-  - {name: "500 stones, adaptive dt", n_particles: 500, adaptive_dt: true}
-  - {name: "500 stones, frictionless, fixed dt", n_particles: 500, friction: 0.0}
+  - {name: "500 stones, adaptive dt", n_particles: 500, deposit: {engine: {adaptive_dt: true}}}
+  - {name: "500 stones, frictionless, fixed dt", n_particles: 500, deposit: {friction: 0.0}}

@@ -13,11 +13,11 @@ deposit:
   friction: 0.4
   restitution: 0.3
   drop_height: 0.0
-  window: [100.0, 20.0]
+  box: {window: [100.0, 20.0]}
 cases:
   - {name: "250 stones, pymunk", n_particles: 250, engine: pymunk}
   - {name: "250 stones, box2d", n_particles: 250, engine: box2d}
   - {name: "500 stones, pymunk", n_particles: 500, engine: pymunk}
   - {name: "500 stones, box2d", n_particles: 500, engine: box2d}
-  - {name: "500 stones, pymunk, 8 iterations", n_particles: 500, engine: pymunk, iterations: 8}
-  - {name: "500 stones, box2d, 8 iterations", n_particles: 500, engine: box2d, iterations: 8}
+  - {name: "500 stones, pymunk, 8 iterations", n_particles: 500, engine: pymunk, deposit: {engine: {iterations: 8}}}
+  - {name: "500 stones, box2d, 8 iterations", n_particles: 500, engine: box2d, deposit: {engine: {iterations: 8}}}

@@ -1,5 +1,5 @@
 # Cost of the FEM solve per sample, three frequencies, one BLAS thread, each
-# solve in a fresh process (peak resident memory). Issue 5 goal for the
+# solve in a fresh process (peak resident memory). Target for the
 # standard preset: <= 5 s per sample and <= 1.5 GB.
 # Solvers: "sweep" (the default: one real SPD factorisation + reduced-basis
 # projection, pfcmc.fem.linalg.sweep), "reuse" (one real SPD factorisation + GMRES per

@@ -2,7 +2,7 @@
 # stage of what pfcmc.meshing.mesher.mesh takes from pfcmc.meshing.graph before gmsh starts
 # (build_geometry; face areas; face_segments + connected_faces + subgraph;
 # split_segments at h_mortar), current code against the frozen previous
-# implementation (tests/test_mesh_geometry_v0.py, commit 4872a7d), with a
+# implementation (tests/reference/mesh_geometry_v0.py, commit 4872a7d), with a
 # bit-identity check of every output and, since the zone-by-zone closing
 # (not bit-identical), the tolerance comparison of
 # pfcmc.bench.meshgeom.tolerance_failures (within_tolerance) and its measures:
@@ -21,7 +21,7 @@ friction: 0.4
 windows: [null, [30.0, 45.0]]
 stones: 400
 cache: results/bench_fidelity/cache
-reference: tests/test_mesh_geometry_v0.py
+reference: tests/reference/mesh_geometry_v0.py
 cases:
   - {label: "standard", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0}
   - {label: "standard + film_margin 0.5", h_bridge: 0.04, h_mortar: 0.25, h_stone: 4.0, grading: 1.0, film_margin: 0.5}

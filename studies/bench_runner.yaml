@@ -1,9 +1,19 @@
-# Samples per hour of the Monte Carlo study on this machine (2 cores), standard preset.
-# Runs `replicates` replicates of each parameter set of the study (not its hundreds),
-# in a fresh folder per case, so nothing comes from the stage cache.
+# Samples per hour of the Monte Carlo study on this machine (2 cores), standard preset: full
+# 100 x 150 mm windows, bare stones coated afterwards (the default), 4/10/16 Hz with stress fields.
+# Runs `replicates` replicates of each parameter set of the study (not its hundreds): 2 sets x 2 = 4
+# samples per case, every case as `pfcmc run` in a fresh process and folder (no stage cache).
+# Side by side in one run, twice in turn: this checkout against an earlier version of pfcmc (`code`:
+# a git revision, built in a temporary worktree):
+#   7077658 = main before the platen's node-block layout (the rigid platen tied every top vertical
+#             DOF to one master in scalar CSR; the block assembly and the mesh ordering were off)
+# Rebuild: pfcmc bench studies/bench_runner.yaml (on a machine doing nothing else)
 kind: benchmark
 benchmark: runner
 study: studies/monte_carlo.yaml
 preset: standard
-replicates: 2          # per parameter set: 2 sets x 2 = 4 samples
+replicates: 2          # per parameter set
 jobs: [2]              # worker processes
+rounds: 2
+cases:
+  - {name: previous main, code: 7077658}
+  - {name: this version}

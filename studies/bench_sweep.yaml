@@ -1,4 +1,4 @@
-# The frequency sweep (pfcmc.fem.linalg.sweep, FemParams.solver "sweep", the default since
+# The frequency sweep (pfcmc.fem.linalg.sweep, FemParams.solver.method "sweep", the default since
 # this table) against one complex factorisation per frequency (analysis reused)
 # and GMRES on a reused real factor: same meshes, MKL PARDISO, one thread,
 # 4/10/16 Hz. Each row in a fresh process: peak_MiB includes the assembled system.

@@ -18,7 +18,7 @@ description: closing radius {0, t/4, t/2, t} x contact radius {0, t/2, t}, quick
 seed: 5
 replicates: 6
 mixture:
-  gradation: fdot          # FDOT 2018 (paper.md Table 1)
+  gradation: fdot          # FDOT 2018 (the paper's Table 1)
   cutoff: 2.36             # mm (as studies/quick.yaml)
 deposition:
   friction: 0.4            # 1

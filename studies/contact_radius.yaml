@@ -7,7 +7,7 @@ description: quick-study samples deposited with contact radius 0, t/2 and t
 seed: 5
 replicates: 2
 mixture:
-  gradation: fdot          # FDOT 2018 (paper.md Table 1)
+  gradation: fdot          # FDOT 2018 (the paper's Table 1)
   cutoff: 2.36             # mm
 deposition:
   drop_height: 0.0         # mm

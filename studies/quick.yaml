@@ -6,7 +6,7 @@ description: 2 aggregate sets x 2 friction values, small window, draft preset
 seed: 5
 replicates: 2
 mixture:
-  gradation: fdot          # FDOT 2018 (paper.md Table 1)
+  gradation: fdot          # FDOT 2018 (the paper's Table 1)
   cutoff: 2.36             # mm: stones retained on #8 (fewer, coarser particles than 1.18)
 deposition:
   drop_height: 0.0         # mm

@@ -1,4 +1,4 @@
-# The paper's section-2 experiment (paper.md, "The motivating experiment"):
+# The paper's section-2 experiment (the paper, "The motivating experiment"):
 # 3D frictionless spheres vs six planar cuts of them vs ten 2D frictionless
 # disk packings. Run:  pfcmc section2 studies/section2.yaml
 kind: section2

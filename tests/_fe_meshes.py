@@ -63,3 +63,23 @@ def checkerboard(seed, nx=18, ny=27, cx=6, cy=9, W=10.0, H=15.0):
         return cells[i, j]
 
     return grid(nx, ny, W, H, phase_fn=fn)
+
+
+def two_phase_block():
+    """A 10 x 12 mm block: stone disc-like polygon in mortar, structured triangles."""
+    from pfcmc.meshing.mesher import Mesh
+
+    nx, ny = 20, 24
+    x, y = np.meshgrid(np.linspace(0, 10, nx + 1), np.linspace(0, 12, ny + 1))
+    p = np.column_stack([x.ravel(), y.ravel()])
+    tri = []
+    for j in range(ny):
+        for i in range(nx):
+            a = j * (nx + 1) + i
+            b, c, d = a + 1, a + nx + 1, a + nx + 2
+            tri += [[a, b, d], [a, d, c]]
+    tri = np.array(tri)
+    cen = p[tri].mean(axis=1)
+    stone = np.hypot(cen[:, 0] - 5, cen[:, 1] - 6) < 3.5
+    phase = np.where(stone, 0, 1).astype(np.int8)
+    return Mesh(points=p, triangles=tri, phase=phase, particle=np.where(stone, 0, -1), window=(0, 0, 10, 12))

@@ -16,7 +16,7 @@ T = 0.06
 DIAG = DepositionDiagnostics(steps=0, simulated_time=0.0, dt=0.0, max_overlap=0.0, residual_speed=0.0, settled=True)
 
 
-FAST = dict(h_bridge=0.06, h_mortar=0.3, h_stone=2.0, grading=1.0)
+FAST = dict(h_bridge=0.06, h_mortar=0.3, h_stone=2.0, grading=1.0)  # MeshParams sizes of the fast test meshes
 
 
 def packing(polys, window):

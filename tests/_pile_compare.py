@@ -17,13 +17,13 @@ def band_fraction(pk, lo, hi):
     return shapely.union_all(geo.to_shapely(pk.polygons)).intersection(band).area / band.area
 
 
-def assert_same_packing(field: str, values: tuple, width: float = 30.0, seeds=range(3)):
+def assert_same_packing(group: str, field: str, values: tuple, width: float = 30.0, seeds=range(3)):
     res = {v: [] for v in values}
     for seed in seeds:
         aggs = random_set(60, 200 + seed, box_width=width, concave=True)
         for v in values:
-            p = DepositParams(box_width=width, window=(width, 4.0), floor_margin=2.0, max_time=0.8,
-                              friction=0.4, **{field: v})
+            p = DepositParams(friction=0.4, box={"width": width, "window": (width, 4.0), "floor_margin": 2.0},
+                              settling={"max_time": 0.8}).replaced(**{group: {field: v}})
             pk = deposit(aggs, p)
             tol = p.tolerance(pk.diagnostics.min_width)
             _, depth = core_overlaps(pk.polygons)

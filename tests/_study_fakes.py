@@ -142,6 +142,11 @@ def fake_table(log=None, sleep=0.0, fail_friction=None, picture=False, fail_mesh
     )
 
 
+def fake_table_master() -> real.StageTable:
+    """Windows that follow a known master curve (for the CLI tests of master-curve studies)."""
+    return fake_table(master=True)
+
+
 def fake_table_troubled() -> real.StageTable:
     """Frictionless piles fail, piles at friction 0.7 hit the time cap unsettled (for the CLI tests)."""
     return fake_table(fail_friction=0.0, unsettled_friction=0.7)
@@ -169,6 +174,16 @@ def strip(ds):
     """The dataset without wall times and the git commit (what may differ between runs)."""
     ds = ds.drop_vars([v for v in ds.data_vars if v.startswith("time_")])
     ds.attrs = {k: v for k, v in ds.attrs.items() if k != "git_commit"}
+    return ds
+
+
+def no_attrs(ds):
+    """A copy of the dataset without any attributes, its own or its variables' (``Dataset.drop_attrs`` of
+    newer xarray)."""
+    ds = ds.copy()
+    ds.attrs = {}
+    for v in ds.variables.values():
+        v.attrs = {}
     return ds
 
 

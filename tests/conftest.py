@@ -1,4 +1,8 @@
-"""Shared fixtures. Keep stage-specific fixtures in the stage's test module."""
+"""Shared test setup. The tests follow the package's layout, one folder per pipeline stage (aggregates/,
+deposition/, microstructure/, meshing/, fem/, study/, analysis/, experiments/); the builders they share are
+the helper modules beside this file (_meshes, _fe_meshes, _study_fakes, _pile_compare, deposit_sets), on the
+import path because this file's folder is; the frozen reference implementation is reference/. Keep
+stage-specific fixtures in the stage's test module."""
 from __future__ import annotations
 
 import os

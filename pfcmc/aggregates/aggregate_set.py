@@ -31,7 +31,7 @@ class AggregateSet:
     box : (width, height)
         Generation box, mm.
     AI, FI : (n,) arrays
-        Angularity and form index of each particle (paper.md definitions, see
+        Angularity and form index of each particle (the paper's definitions, see
         :func:`pfcmc.aggregates.shapes.angularity_index`, :func:`pfcmc.aggregates.shapes.form_index`).
     meta : dict
         JSON-serialisable provenance written by the generator: ``kind``

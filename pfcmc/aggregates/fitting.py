@@ -3,7 +3,7 @@
 The paper tuned MG until generated sets reproduced the AI (normal) and FI
 (log-normal) pdfs measured on X-ray CT slices; those fitted pdfs exist only in
 a figure. Here the targets are inputs (:class:`ShapeTargets`, parametric, or
-:class:`EmpiricalTargets`, samples) and :func:`calibrate` fits the free
+:class:`EmpiricalTargets`, samples) and :func:`fit_shapes` fits the free
 :class:`~pfcmc.aggregates.shapes.ShapeParams` fields.
 
 Method
@@ -38,7 +38,7 @@ from .shapes import AI_POINTS, FI_DTHETA, ShapeParams, angularity_index, draw_un
 
 log = logging.getLogger(__name__)
 
-#: parameters calibrate() can free, with their search transform
+#: parameters fit_shapes() can free, with their search transform
 FREE_PARAMS = ("r_a", "r_b", "f_a", "f_b", "elong", "r_min", "r_max", "angle_jitter")
 
 
@@ -212,7 +212,7 @@ def objective(params: ShapeParams, draws, targets, n_points: int = AI_POINTS, dt
     return float(np.mean(np.abs(np.sort(AI) - qa)) / sa + np.mean(np.abs(np.sort(FI) - qf)) / sf)
 
 
-def calibrate(
+def fit_shapes(
     targets=DEFAULT_TARGETS,
     base: ShapeParams = ShapeParams(),
     free: tuple = ("r_a", "r_b", "f_a", "f_b"),

@@ -48,7 +48,7 @@ class GeneratorParams:
     Attributes
     ----------
     gradation : Gradation
-        Sieve table (default FDOT 2018 of paper.md).
+        Sieve table (default FDOT 2018 of the paper).
     cutoff : float
         Coarse cut-off sieve, mm (particles retained on it are generated).
     target_area : float or None

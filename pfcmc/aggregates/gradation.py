@@ -34,7 +34,7 @@ from ..errors import ConfigError, check
 
 log = logging.getLogger(__name__)
 
-#: FDOT 2018 PFC gradation of paper.md (sieve mm, cumulative % passing)
+#: FDOT 2018 PFC gradation of the paper (sieve mm, cumulative % passing)
 FDOT_SIEVES = (19.0, 12.5, 9.5, 4.75, 2.36, 1.18, 0.60, 0.30, 0.15, 0.075)
 FDOT_PASSING = (100.0, 92.7, 69.4, 22.0, 8.7, 5.7, 4.7, 3.7, 2.1, 2.1)
 #: spec limits (low, high) in %, None where the spec sets none
@@ -109,7 +109,7 @@ class Gradation:
 
     @classmethod
     def fdot(cls) -> "Gradation":
-        """The FDOT 2018 PFC gradation of paper.md (Table 1), with spec limits."""
+        """The FDOT 2018 PFC gradation of the paper (Table 1), with spec limits."""
         return cls(FDOT_SIEVES, FDOT_PASSING, FDOT_SPEC, name="FDOT 2018 PFC")
 
     # ---- classes -------------------------------------------------------

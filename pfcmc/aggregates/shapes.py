@@ -4,7 +4,7 @@ Units: vertices in mm; unit shapes are dimensionless (min Feret width 1) and
 are scaled to the sampled sieve size by the generator; angles in degree in
 parameters, radian inside.
 
-MG recipe (paper.md, after Castillo et al. 2015, 2018), for one particle:
+MG recipe (the paper, after Castillo et al. 2015, 2018), for one particle:
 
 1. vertex count ``n`` uniform integer in [v_min, v_max];
 2. vertex polar angles: ``2 pi (j + phase + jitter (u_j - 1/2)) / n``, j = 0..n-1,
@@ -21,10 +21,10 @@ MG recipe (paper.md, after Castillo et al. 2015, 2018), for one particle:
    so simplicity is preserved; nothing is "repaired".
 
 The beta shape parameters are not given in the paper; the defaults here are
-the result of :func:`pfcmc.aggregates.fitting.calibrate` against the default targets
+the result of :func:`pfcmc.aggregates.fitting.fit_shapes` against the default targets
 (:data:`pfcmc.aggregates.fitting.DEFAULT_TARGETS`), with the paper's ranges
 (vertices 7-15, radii 0.38-0.6, elong 2.6) kept and the four beta shapes
-free (``calibrate(n=2000, n_check=2000, max_evaluations=400, seed=2018)``,
+free (``fit_shapes(n=2000, n_check=2000, max_evaluations=400, seed=2018)``,
 268 evaluations), rounded to three figures. Fit on the independent check
 sample: FI KS D = 0.022 (p = 0.26), AI KS D = 0.45 (p ~ 0): the recipe
 cannot reach the AI target. Its AI mean is 0.059 vs 0.0745 targeted, because
@@ -266,7 +266,7 @@ def _min_ferets(v: np.ndarray) -> np.ndarray:
 # morphology indices
 #: perimeter sample count of the angularity index (see angularity_index)
 AI_POINTS = 128
-#: sector of the form index, degree (paper.md: 4 degree, 90 sectors)
+#: sector of the form index, degree (the paper: 4 degree, 90 sectors)
 FI_DTHETA = 4.0
 
 
@@ -277,7 +277,7 @@ def _is_single(vertices) -> bool:
 def angularity_index(vertices, n_points: int = AI_POINTS):
     """Angularity index AI (dimensionless) of a polygon or of a sequence of polygons.
 
-    Definition (our reading of paper.md's ``AI = 1/(N-1) sum |G_i - G_{i+1}|``):
+    Definition (our reading of the paper's ``AI = 1/(N-1) sum |G_i - G_{i+1}|``):
     the outline is resampled at ``N = n_points`` points equally spaced in arc
     length, starting at the first vertex; ``G_i`` is the orientation of the
     i-th chord between consecutive points; the difference of consecutive
@@ -335,7 +335,7 @@ def _angularity(v: np.ndarray, n_points: int) -> np.ndarray:
 def form_index(vertices, dtheta: float = FI_DTHETA):
     """Form index FI (dimensionless) of a polygon or of a sequence of polygons.
 
-    paper.md (Masad 2001): ``FI = sum_theta |R_{theta+dtheta} - R_theta| / R_theta``
+    the paper (Masad 2001): ``FI = sum_theta |R_{theta+dtheta} - R_theta| / R_theta``
     over theta = 0, dtheta, ..., 360 - dtheta (degree), cyclic (the last term
     compares 360 - dtheta with 0). ``R_theta`` is the distance from the area
     centroid to the outline along the ray at angle theta; where a concave

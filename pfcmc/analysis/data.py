@@ -167,3 +167,14 @@ def sample_window(ds: xr.Dataset, set_index: int, replicate: int):
         return None
     w = tuple(float(ds[n].isel(set=set_index, replicate=replicate).values) for n in names)
     return w if all(np.isfinite(w)) else None
+
+
+def reference_temperature(ds: xr.Dataset) -> xr.Dataset:
+    """The slice of a master-curve Dataset at the mortar's reference temperature (where the reduced
+    frequency is the frequency), its ``reference_temperature`` attribute in degree C; the temperature
+    nearest to it when the grid lacks it."""
+    fr, f = ds["reduced_frequency"].values, ds["frequency"].values[None, :]
+    k = int(np.argmin(np.abs(np.log10(fr / f)).max(axis=1)))
+    out = ds.isel(temperature=k).drop_vars("reduced_frequency")
+    out.attrs["reference_temperature"] = float(ds["temperature"].values[k])
+    return out

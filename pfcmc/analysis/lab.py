@@ -1,6 +1,6 @@
 """Laboratory |E*| table (calibration target).
 
-Default: the paper's table (paper.md, "Laboratory |E*| of the reference PFC"):
+Default: the paper's table ("Laboratory |E*| of the reference PFC"):
 4 gyratory specimens, each tested on both sides, at 4, 10 and 16 Hz, MPa.
 
 Note: the printed means equal the means of the four specimen rows (to the
@@ -97,6 +97,75 @@ class LabTable:
             return cls(tuple(d["frequency"]), tuple(d["mean"]), tuple(d["std"]), int(d.get("n", 0)))
         except (KeyError, TypeError):
             raise ConfigError("lab", d, "a mapping with frequency, mean and std lists") from None
+
+
+@dataclass(frozen=True)
+class LabPoints:
+    """Laboratory |E*| at several test temperatures: one row per (temperature, frequency) test condition,
+    for drawing and comparing with master curves.
+
+    Attributes
+    ----------
+    temperature : tuple of degree C
+    frequency : tuple of Hz (> 0)
+    mean, std : tuples of MPa (mean > 0, std >= 0)
+    """
+
+    temperature: tuple
+    frequency: tuple
+    mean: tuple
+    std: tuple
+
+    def __post_init__(self):
+        cols = {}
+        for name in ("temperature", "frequency", "mean", "std"):
+            v = getattr(self, name)
+            try:
+                cols[name] = tuple(float(x) for x in v)
+            except (TypeError, ValueError):
+                raise ConfigError(f"lab_points.{name}", v, "a list of numbers") from None
+        if len({len(v) for v in cols.values()}) != 1 or not cols["mean"]:
+            raise ConfigError("lab_points", {k: len(v) for k, v in cols.items()},
+                              "equal, non-empty lengths of temperature, frequency, mean and std")
+        checks = {"temperature": (lambda x: np.isfinite(x), "finite temperatures [degree C]"),
+                  "frequency": (lambda x: np.isfinite(x) and x > 0, "frequencies > 0 [Hz]"),
+                  "mean": (lambda x: np.isfinite(x) and x > 0, "finite, > 0 [MPa]"),
+                  "std": (lambda x: np.isfinite(x) and x >= 0, "finite, >= 0 [MPa]")}
+        for name, (ok, allowed) in checks.items():
+            bad = [x for x in cols[name] if not ok(x)]
+            if bad:
+                raise ConfigError(f"lab_points.{name}", bad[0], allowed)
+            object.__setattr__(self, name, cols[name])
+
+    def reduced_frequency(self, shift) -> np.ndarray:
+        """Each point's reduced frequency ``f a_T(T)`` [Hz] at the shift law's reference temperature."""
+        return np.asarray(self.frequency) * 10.0 ** np.asarray(shift.log10_aT(np.asarray(self.temperature)), float)
+
+    def to_frame(self) -> pd.DataFrame:
+        return pd.DataFrame({"temperature_C": self.temperature, "frequency_Hz": self.frequency,
+                             "mean_MPa": self.mean, "std_MPa": self.std})
+
+    @classmethod
+    def from_mapping(cls, d) -> "LabPoints":
+        """From ``{"temperature": [...], "frequency": [...], "mean": [...], "std": [...]}`` (degree C, Hz, MPa)."""
+        if not isinstance(d, dict) or any(k not in d for k in ("temperature", "frequency", "mean", "std")):
+            raise ConfigError("lab_points", d if not isinstance(d, dict) else sorted(d),
+                              "a mapping with temperature, frequency, mean and std lists")
+        return cls(d["temperature"], d["frequency"], d["mean"], d["std"])
+
+
+def lab_points_from_file(path, field: str = "--lab-points") -> LabPoints:
+    """Laboratory points at several temperatures from a YAML file (:meth:`LabPoints.from_mapping`);
+    ConfigError naming ``field`` when the file does not exist or is not YAML."""
+    import yaml
+
+    try:
+        with open(path) as fh:
+            return LabPoints.from_mapping(yaml.safe_load(fh))
+    except FileNotFoundError:
+        raise ConfigError(field, path, "an existing YAML file") from None
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise ConfigError(field, path, f"a YAML file ({type(exc).__name__})") from None
 
 
 def lab_from_file(path, field: str = "--lab") -> LabTable:

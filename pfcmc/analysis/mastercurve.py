@@ -7,10 +7,12 @@ delta is the log10 of the lower asymptote (MPa), delta + alpha of the upper one,
 place and steepen the transition. Fitted by least squares on log10 |E*| (scipy's ``curve_fit``), with
 standard errors from its covariance; the residuals are the check that the FE points fall on one curve.
 
-:func:`modulus_at` evaluates the fitted curves at a design temperature and frequency, :func:`design_table`
+:func:`set_moduli` evaluates a set's fitted curves at reduced frequencies, :func:`design_table`
 tabulates them over replicates (mean and percentiles) in the layout a Level 1 |E*| input takes, and
 :func:`failure_probability` gives P(|E*|(T, f) < E_req) over the replicates with its Clopper-Pearson
-interval.
+interval, and :func:`fitted_failure_probability` the same probability from a multivariate normal fitted to
+the replicates' four parameters, with a bootstrap interval over the replicates (it can resolve
+probabilities far below 1 / n, where the count of replicates says only "none of n").
 """
 from __future__ import annotations
 
@@ -60,12 +62,6 @@ def fit(reduced_frequency, E_abs) -> dict:
     return out
 
 
-def modulus_at(params: dict, reduced_frequency) -> np.ndarray:
-    """|E*| [MPa] of fitted curves (dict of parameter arrays) at reduced frequencies [Hz]."""
-    lf = np.log10(np.asarray(reduced_frequency, float))
-    return 10.0 ** sigmoid(lf, *(np.asarray(params[p], float) for p in PARAMS))
-
-
 def curves(ds) -> dict:
     """The fitted parameters stored in a study Dataset: {name: (set, replicate) array}."""
     missing = [f"master_{p}" for p in PARAMS if f"master_{p}" not in ds.data_vars]
@@ -74,21 +70,28 @@ def curves(ds) -> dict:
     return {p: np.asarray(ds[f"master_{p}"].transpose("set", "replicate").values, float) for p in PARAMS}
 
 
+def set_moduli(c: dict, set_index: int, reduced_frequency) -> np.ndarray:
+    """|E*| [MPa] of one set's fitted replicate curves (``c`` from :func:`curves`; replicates whose fit
+    failed are left out) at reduced frequencies [Hz]: shape (fitted replicates, frequencies)."""
+    ok = np.isfinite(c["delta"][set_index])
+    lf = np.log10(np.atleast_1d(np.asarray(reduced_frequency, float)))[None, :]
+    return 10.0 ** sigmoid(lf, *(c[p][set_index][ok][:, None] for p in PARAMS))
+
+
 def design_table(ds, temperatures, frequencies, shift, set_index: int = 0,
                  percentiles=(10, 50, 90)) -> pd.DataFrame:
     """|E*| [MPa] at every (temperature, frequency) from the fitted curves of one parameter set's done
     replicates: mean, sample std and percentiles over the replicates; temperatures degree C, frequencies Hz."""
     from ..fem.shift import reduced_frequencies
 
-    c = {p: v[set_index] for p, v in curves(ds).items()}
-    ok = np.isfinite(c["delta"])
     fr = reduced_frequencies(shift, temperatures, frequencies)
+    E_all = set_moduli(curves(ds), set_index, fr.ravel()).reshape(-1, *fr.shape)  # (replicate, T, f)
     rows = []
     for i, T in enumerate(np.asarray(temperatures, float)):
         for j, f in enumerate(np.asarray(frequencies, float)):
-            E = modulus_at({p: v[ok] for p, v in c.items()}, fr[i, j])
+            E = E_all[:, i, j]
             row = {"temperature_C": float(T), "frequency_Hz": float(f), "reduced_frequency_Hz": float(fr[i, j]),
-                   "n": int(ok.sum()), "E_mean_MPa": float(np.mean(E)) if len(E) else np.nan,
+                   "n": int(len(E)), "E_mean_MPa": float(np.mean(E)) if len(E) else np.nan,
                    "E_std_MPa": float(np.std(E, ddof=1)) if len(E) > 1 else np.nan}
             for q in percentiles:
                 row[f"E_p{q:g}_MPa"] = float(np.percentile(E, q)) if len(E) else np.nan
@@ -102,12 +105,68 @@ def failure_probability(ds, temperature: float, frequency: float, e_required: fl
     interval at ``conf``: ``{k, n, pf, pf_lo, pf_hi}``."""
     from ..fem.shift import reduced_frequencies
 
-    c = {p: v[set_index] for p, v in curves(ds).items()}
-    ok = np.isfinite(c["delta"])
     fr = reduced_frequencies(shift, [temperature], [frequency])[0, 0]
-    E = modulus_at({p: v[ok] for p, v in c.items()}, fr)
+    E = set_moduli(curves(ds), set_index, fr)[:, 0]
     n, k = int(len(E)), int(np.sum(E < e_required))
     a = 1.0 - conf
     lo = stats.beta.ppf(a / 2, k, n - k + 1) if k > 0 else 0.0
     hi = stats.beta.ppf(1 - a / 2, k + 1, n - k) if k < n else 1.0
     return {"k": k, "n": n, "pf": k / n if n else np.nan, "pf_lo": float(lo), "pf_hi": float(hi)}
+
+
+def _fitted_parameters(ds, set_index: int) -> np.ndarray:
+    """(fitted replicates, 4) parameters of one set in :data:`PARAMS` order, replicates with any NaN left out."""
+    c = curves(ds)
+    X = np.column_stack([c[p][set_index] for p in PARAMS])
+    return X[np.all(np.isfinite(X), axis=1)]
+
+
+def parameter_distribution(ds, set_index: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Mean vector and sample covariance (ddof 1) of the four sigmoid parameters (:data:`PARAMS` order;
+    delta and alpha in log10 MPa) over one set's fitted replicates: the multivariate normal a reliability
+    study samples curves from. Assumption: the parameters of windows of one mixture are jointly normal."""
+    return _normal_of(_fitted_parameters(ds, set_index), set_index)
+
+
+def _normal_of(X: np.ndarray, set_index: int) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and sample covariance (ddof 1) of the rows of X; ConfigError with fewer rows than a covariance
+    of the four parameters needs."""
+    if len(X) < len(PARAMS) + 1:
+        raise ConfigError("replicates", len(X), f"at least {len(PARAMS) + 1} fitted curves in set {set_index} "
+                          "to fit the parameters' distribution")
+    return X.mean(axis=0), np.cov(X, rowvar=False, ddof=1)
+
+
+def _pf_normal(mean, cov, lf: float, log_req: float, z: np.ndarray) -> float:
+    """P(log10 |E*| < log_req) at log10 reduced frequency ``lf`` for parameters ~ N(mean, cov), by the
+    standard normal draws ``z`` (n, 4) mapped through a square root of the covariance (its eigenvectors
+    scaled by the square roots of its eigenvalues, clipped at 0: a singular covariance, e.g. of a bootstrap
+    resample repeating one replicate, is a degenerate normal, not an error)."""
+    w, V = np.linalg.eigh(np.asarray(cov, float))
+    th = mean + z @ (V * np.sqrt(np.clip(w, 0.0, None))).T
+    return float(np.mean(sigmoid(lf, th[:, 0], th[:, 1], th[:, 2], th[:, 3]) < log_req))
+
+
+def fitted_failure_probability(ds, temperature: float, frequency: float, e_required: float, shift,
+                               set_index: int = 0, conf: float = 0.95, n_draws: int = 200_000,
+                               n_boot: int = 200, seed: int = 0) -> dict:
+    """P(|E*|(T, f) < E_req) [1] from the parameters' fitted multivariate normal
+    (:func:`parameter_distribution`), by ``n_draws`` curves drawn from it (common random numbers across
+    the bootstrap), and its percentile bootstrap interval at ``conf`` over the replicates (``n_boot``
+    resamples, each refitted). T in degree C, f in Hz, E_req in MPa. ``{pf_fit, pf_fit_lo, pf_fit_hi, n}``."""
+    from ..fem.shift import reduced_frequencies
+
+    X = _fitted_parameters(ds, set_index)
+    mean, cov = _normal_of(X, set_index)
+    lf = float(np.log10(reduced_frequencies(shift, [temperature], [frequency])[0, 0]))
+    log_req = float(np.log10(e_required))
+    rng = np.random.default_rng(seed)
+    z = rng.standard_normal((int(n_draws), len(PARAMS)))
+    pf = _pf_normal(mean, cov, lf, log_req, z)
+    boot = []
+    for _ in range(int(n_boot)):
+        Xb = X[rng.integers(0, len(X), len(X))]
+        boot.append(_pf_normal(Xb.mean(axis=0), np.cov(Xb, rowvar=False, ddof=1), lf, log_req, z))
+    a = 1.0 - conf
+    lo, hi = (np.quantile(boot, [a / 2, 1 - a / 2]) if boot else (np.nan, np.nan))
+    return {"pf_fit": pf, "pf_fit_lo": float(lo), "pf_fit_hi": float(hi), "n": int(len(X))}

@@ -19,7 +19,7 @@ thread; 4, 10 and 16 Hz. Printed: the checkout, preset, fields, wall s of
 
 ``--repeat N`` solves the mesh N times in the one process (the later solves
 are what a study worker pays per sample after its first); ``--ordering``
-sets ``FemParams.ordering``; ``--breakdown`` also prints each step's wall time
+sets ``SolverParams.ordering``; ``--breakdown`` also prints each step's wall time
 (assembly, node blocks, the mesh ordering, ``Ka + c Km``, PARDISO's analysis,
 factorisation and triangular solves, the sweep's products, Gram-Schmidt and
 true residuals).
@@ -49,15 +49,15 @@ def main(argv=None) -> None:
     ap.add_argument("--tolerances", action="store_true", help="the sweep tolerance table instead of one timing")
     ap.add_argument("--repeat", type=int, default=1,
                     help="solve the mesh this many times in the process (the later ones: a study worker's cost)")
-    ap.add_argument("--ordering", default=None, help="FemParams.ordering (default: the preset's)")
+    ap.add_argument("--ordering", default=None, help="SolverParams.ordering (default: the preset's)")
     ap.add_argument("--breakdown", action="store_true",
                     help="also print the wall time of each step of every solve (assembly, PARDISO phases, sweep)")
     a = ap.parse_args(argv)
     from threadpoolctl import threadpool_limits
 
     import pfcmc
-    from pfcmc.fem.modulus import modulus as fem
-    from pfcmc.fem.modulus.presets import preset
+    from pfcmc.fem import modulus as fem
+    from pfcmc.fem.presets import preset
 
     mp, fp = preset(a.preset)
     fn = Path(a.cache) / f"ab_mesh_{a.preset}.pkl"
@@ -75,9 +75,8 @@ def main(argv=None) -> None:
             _tolerances(m, fp)
         return
     if a.ordering is not None:
-        import dataclasses
 
-        fp = dataclasses.replace(fp, ordering=a.ordering)
+        fp = fp.replaced(solver={"ordering": a.ordering})
     steps = _instrument() if a.breakdown else None
     with threadpool_limits(1):
         for _ in range(max(1, a.repeat)):
@@ -100,8 +99,8 @@ def _instrument() -> dict:
     """
     import functools
 
-    from pfcmc.fem.modulus import modulus as fem
-    from pfcmc.fem.modulus.linalg import solvers as linsolve, block_assembly as nodepairs, sweep
+    from pfcmc.fem import modulus as fem
+    from pfcmc.fem.linalg import solvers as linsolve, block_assembly as nodepairs, sweep
 
     steps: dict = {}
     targets = [(fem, "assemble", "assemble"), (linsolve, "block_upper_sum", "Ka+cKm"),
@@ -130,17 +129,16 @@ def _instrument() -> dict:
 
 
 def _tolerances(m, fp) -> None:
-    import dataclasses
 
     import numpy as np
 
-    from pfcmc.fem.modulus import modulus as fem
+    from pfcmc.fem import modulus as fem
 
     freqs = [4.0, 10.0, 16.0]
 
     def run(fields, **kw):
         t0 = time.perf_counter()
-        r = fem.solve(m, freqs, dataclasses.replace(fp, **kw), fields=fields)
+        r = fem.solve(m, freqs, fp.replaced(solver=kw), fields=fields)
         return r, time.perf_counter() - t0
 
     ref, _ = run(True, sweep_energy_tol=1e-9)

@@ -129,7 +129,7 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
         raise GeometryError("cannot deposit an empty aggregate set")
     if aggregates.meta.get("kind") == "disk":
         raise ConfigError("aggregates.kind", "disk", "polygon stones (the Box2D scene has no disk mode)")
-    W, t = params.box_width, params.film
+    W, t = params.box.width, params.film
     xmin, ymin, xmax, ymax = aggregates.bounds()
     if xmin < t - 1e-9 or xmax > W - t + 1e-9:
         raise GeometryError(f"aggregate set spans x = [{xmin:.3f}, {xmax:.3f}] mm; box_width {W} mm, film {t} mm")
@@ -149,7 +149,7 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
     world = B.b2World(gravity=(0.0, -GRAVITY_MM_S2), doSleep=False)
     world.continuousPhysics = False
     world.subStepping = False
-    wt, hgt = params.wall_thickness, top + 2 * params.wall_thickness + 100.0
+    wt, hgt = params.box.wall_thickness, top + 2 * params.box.wall_thickness + 100.0
     walls = world.CreateStaticBody(position=(0.0, 0.0))
     for hx, hy, cx, cy in ((W / 2 + wt, wt / 2, W / 2, -wt / 2),       # floor, surface y = 0
                            (wt / 2, hgt / 2, -wt / 2, hgt / 2 - wt),   # left wall, surface x = 0
@@ -157,7 +157,7 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
         walls.CreatePolygonFixture(box=(hx, hy, (cx, cy), 0.0), friction=params.friction,
                                    restitution=params.restitution)
     rho = float(params.density) * KG_PER_M3_IN_KG_PER_MM3 * float(params.thickness)  # kg/mm^2
-    split = min_convex_pieces if params.decomposition == "min" else convex_pieces
+    split = min_convex_pieces if params.engine.decomposition == "min" else convex_pieces
     bodies, locals_, n_fix = [], [], 0
     for v in aggs.vertices:
         v = geo.ccw(geo.as_vertices(v))
@@ -165,7 +165,7 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
         local = v - c
         body = world.CreateDynamicBody(position=(float(c[0]), float(c[1])), angle=0.0)
         pieces = [np.asarray(shapely.convex_hull(shapely.MultiPoint(local)).exterior.coords)[:-1]] \
-            if params.shape_model == "hull" else split(local)
+            if params.engine.shape_model == "hull" else split(local)
         for piece in pieces:
             for f in grown_pieces(piece, grow, maxv):
                 body.CreatePolygonFixture(vertices=[tuple(map(float, p)) for p in f], density=0.0,
@@ -180,9 +180,9 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
              iters, position_iterations, grow)
 
     # the settling loop of pfcmc.deposition.engine.deposit, step for step
-    per = max(1, int(round(params.sample_every / dt)))
-    n_window = max(1, int(math.ceil(params.settle_time / (per * dt))))
-    max_steps = int(math.ceil(params.max_time / dt))
+    per = max(1, int(round(params.settling.sample_every / dt)))
+    n_window = max(1, int(math.ceil(params.settling.time / (per * dt))))
+    max_steps = int(math.ceil(params.settling.max_time / dt))
     window = SettleWindow(n_window, v_settle, radius)
     steps, settled = 0, False
     while steps < max_steps:
@@ -218,12 +218,12 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
         max_shell_penetration=float("nan"), max_shell_penetration_run=float("nan"), max_speed_run=window.max_speed_run,
         surface=surface, n_pieces=n_fix, min_width=w_min,
     )
-    ww, wh = params.window
-    need = params.floor_margin + wh + params.surface_margin
+    ww, wh = params.box.window
+    need = params.box.floor_margin + wh + params.box.surface_margin
     if surface < need:
         raise PileTooShort(need - surface, surface, need, float(areas.sum()) / (W * max(surface, 1e-9)),
                            diagnostics=diag)
     x0 = 0.5 * (W - ww)
     return Packing(polygons=polys, particle_ids=np.arange(n),
-                   window=(x0, params.floor_margin, x0 + ww, params.floor_margin + wh),
+                   window=(x0, params.box.floor_margin, x0 + ww, params.box.floor_margin + wh),
                    film=t, box_width=W, diagnostics=diag, size=aggs.size, AI=aggs.AI, FI=aggs.FI)

@@ -1,8 +1,9 @@
 """Benchmark of the deposition stage: time per deposit and the run's overlap/settling figures.
 
 Config (``studies/bench_deposit.yaml``): ``seeds``, ``deposit`` (DepositParams
-fields shared by all cases) and ``cases`` (``name``, ``n_particles``, optional
-``kind`` and any DepositParams field). One row per case and seed. ``cpu_s`` is
+fields shared by all cases, groups as mappings: ``box: {window: [100, 20]}``) and
+``cases`` (``name``, ``n_particles``, optional ``kind``, ``engine`` and
+``deposit``, the DepositParams fields the case changes). One row per case and seed. ``cpu_s`` is
 the process CPU time of the deposit (one thread), the figure to compare with
 the goal on a shared machine; ``wall_s`` is elapsed time.
 
@@ -35,10 +36,11 @@ import shapely
 from .. import geometry as geo
 from ..deposition.decompose import convex_pieces, min_convex_pieces
 from ..deposition.engine import DepositParams, PileTooShort, deposit
+from ..errors import check_keys
 
 log = logging.getLogger(__name__)
 
-_GEN_KEYS = {"n_particles", "kind", "name", "engine"}
+_CASE_KEYS = {"n_particles", "kind", "name", "engine", "deposit"}
 
 
 def _engine(name: str):
@@ -58,22 +60,20 @@ def run(config: dict) -> pd.DataFrame:
     from ..aggregates.generator import GeneratorParams, generate
     from ..aggregates.shapes import ShapeParams
 
-    base = dict(config.get("deposit", {}))
-    if "window" in base:
-        base["window"] = tuple(base["window"])
+    base = DepositParams.from_dict(config.get("deposit", {}))
     rows = []
     for case in config["cases"]:
-        dep_kw = {**base, **{k: v for k, v in case.items() if k not in _GEN_KEYS}}
-        dep = DepositParams(**dep_kw)
+        check_keys(case, _CASE_KEYS, "cases")
+        dep = base.replaced(**case.get("deposit", {}))
         engine = case.get("engine", config.get("engine", "pymunk"))
         run_deposit = _engine(engine)
         gen = GeneratorParams(n_particles=int(case["n_particles"]), shape=ShapeParams(kind=case.get("kind", "polygon")),
-                              box=(dep.box_width, 300.0))
+                              box=(dep.box.width, 300.0))
         for seed in config.get("seeds", [0]):
             aggs = generate(gen, seed)
             c0 = time.process_time()
-            if dep.shape_model == "pieces" and aggs.meta.get("kind") != "disk":
-                split = min_convex_pieces if dep.decomposition == "min" else convex_pieces
+            if dep.engine.shape_model == "pieces" and aggs.meta.get("kind") != "disk":
+                split = min_convex_pieces if dep.engine.decomposition == "min" else convex_pieces
                 for v in aggs.vertices:
                     split(v)
             t_dec = time.process_time() - c0
@@ -86,16 +86,16 @@ def run(config: dict) -> pd.DataFrame:
                 d, short = exc.diagnostics, exc.shortfall
             area = float(aggs.areas().sum())
             phi_band = float("nan")
-            if polys is not None and d.surface - 3.0 > dep.floor_margin:
-                band = shapely.box(0.0, dep.floor_margin, dep.box_width, d.surface - 3.0)
+            if polys is not None and d.surface - 3.0 > dep.box.floor_margin:
+                band = shapely.box(0.0, dep.box.floor_margin, dep.box.width, d.surface - 3.0)
                 phi_band = shapely.union_all(geo.to_shapely(polys)).intersection(band).area / band.area
             rows.append({
                 "case": case.get("name", ""),
                 "engine": engine,
                 "n_particles": len(aggs),
-                "shape_model": dep.shape_model,
-                "decomposition": dep.decomposition,
-                "broadphase": dep.broadphase,
+                "shape_model": dep.engine.shape_model,
+                "decomposition": dep.engine.decomposition,
+                "broadphase": dep.engine.broadphase,
                 "friction": dep.friction,
                 "seed": seed,
                 "n_pieces": d.n_pieces,
@@ -117,7 +117,7 @@ def run(config: dict) -> pd.DataFrame:
                 "film_mm": dep.film,
                 "max_speed_mm_s": round(d.max_speed_run, 1),
                 "surface_mm": round(d.surface, 2),
-                "packing_fraction": round(area / (dep.box_width * d.surface), 4),
+                "packing_fraction": round(area / (dep.box.width * d.surface), 4),
                 "phi_band": round(phi_band, 4),
                 "short_by_mm": short,
             })

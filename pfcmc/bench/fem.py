@@ -166,10 +166,10 @@ def run(config: dict) -> pd.DataFrame:
             solvers = list(case.get("solvers", solvers))
             for name in case.get("presets", presets):
                 mp_, fp = preset(name)
-                mp_ = dataclasses.replace(mp_, **dict(config.get("mesh", {})))
+                mp_ = mp_.replaced_flat(**dict(config.get("mesh", {})))
                 m, mesh_s = mesh_for(pk, mp_, config, name)
                 for solver in solvers:
-                    r = isolated_solve(m, dataclasses.replace(fp, solver=solver), freqs,
+                    r = isolated_solve(m, fp.replaced(solver={"method": solver}), freqs,
                                        repeat=int(config.get("repeat", 1)))
                     rows.append({
                         "seed": seed, "window_mm": "x".join(f"{v:g}" for v in (pk.window[2] - pk.window[0],
@@ -187,7 +187,7 @@ def run(config: dict) -> pd.DataFrame:
                 td = dict(td)
                 name = td.pop("preset", "draft")
                 mp_, fp = preset(name)
-                mp_ = dataclasses.replace(mp_, **dict(config.get("mesh", {})))
+                mp_ = mp_.replaced_flat(**dict(config.get("mesh", {})))
                 m, mesh_s = mesh_for(pk, mp_, config, name)
                 r = isolated_solve(m, fp, [freqs[len(freqs) // 2]], kind="td", td=td)
                 rows.append({

@@ -39,7 +39,6 @@ memory. Meshes are cached under ``cache`` by tag and parameters: clear the
 """
 from __future__ import annotations
 
-import dataclasses
 import logging
 
 import numpy as np
@@ -85,33 +84,33 @@ def run(config: dict) -> pd.DataFrame:
         pk = packing_for(seed, config)
         cases = []
         for lv in levels:
-            mpar = MeshParams(h_bridge=lv["h_bridge"], h_mortar=lv["h_mortar"], h_stone=lv["h_stone"],
-                              **dict(config.get("mesh", {})))
+            mpar = MeshParams().replaced_flat(h_bridge=lv["h_bridge"], h_mortar=lv["h_mortar"], h_stone=lv["h_stone"],
+                                              **dict(config.get("mesh", {})))
             for o in orders:
                 cases.append((lv["name"], None, mpar, FemParams(order=o), lv["name"]))
             if lv["name"] in margin_levels:
                 for fm in margins:
-                    mm = dataclasses.replace(mpar, film_margin=float(fm))
+                    mm = mpar.replaced(film_margin=float(fm))
                     for o in orders:
                         cases.append((lv["name"], fm, mm, FemParams(order=o), f"{lv['name']}_m{fm:g}"))
         for lv in config.get("extra", []):
             kw = {**dict(config.get("mesh", {})), **{k: v for k, v in lv.items() if k not in ("name", "orders")}}
-            mpar = MeshParams(**kw)
+            mpar = MeshParams().replaced_flat(**kw)
             for o in lv.get("orders", [2]):
                 cases.append((lv["name"], mpar.film_margin, mpar, FemParams(order=int(o)), lv["name"]))
         for name in config.get("presets", []):
             mpar, fp = preset(name)
-            mpar = dataclasses.replace(mpar, **dict(config.get("mesh", {})))
+            mpar = mpar.replaced_flat(**dict(config.get("mesh", {})))
             cases.append((f"preset:{name}", mpar.film_margin, mpar, fp, f"preset_{name}"))
         res = []
         for label, fm, mpar, fp, tag in cases:
             m, mesh_s = mesh_for(pk, mpar, config, tag)
             r = isolated_solve(m, fp, freqs)
             res.append(dict(
-                seed=seed, level=label, h_bridge=mpar.h_bridge, h_mortar=mpar.h_mortar, h_stone=mpar.h_stone,
-                grading=mpar.grading, bridge_grading=mpar.bridge_grading_eff, h_free=mpar.h_free_eff,
-                neck=mpar.neck if mpar.neck is not None else np.nan, algorithm=mpar.algorithm,
-                smoothing=mpar.smoothing, film_margin=fm if fm is not None else np.nan, order=fp.order,
+                seed=seed, level=label, h_bridge=mpar.sizes.h_bridge, h_mortar=mpar.sizes.h_mortar, h_stone=mpar.sizes.h_stone,
+                grading=mpar.sizes.grading, bridge_grading=mpar.sizes.bridge_grading_eff, h_free=mpar.sizes.h_free_eff,
+                neck=mpar.sizes.neck if mpar.sizes.neck is not None else np.nan, algorithm=mpar.mesher.algorithm,
+                smoothing=mpar.mesher.smoothing, film_margin=fm if fm is not None else np.nan, order=fp.order,
                 n_elements=m.n_elements, ndof=r["ndof"], mesh_s=round(mesh_s, 2),
                 mesh_cpu_s=round(m.info.get("cpu_mesh_s", np.nan), 2), solve_3f_s=round(r["wall_s"], 2),
                 peak_MiB=round(r["peak_MiB"]), n_dropped=len(m.dropped_particles), E=np.array(r["E_abs"]),

@@ -103,7 +103,7 @@ def _solve_columns(m, case: dict, config: dict, freqs) -> dict:
     from ..fem.modulus import FemParams  # noqa: PLC0415
     from .fem import isolated_solve  # noqa: PLC0415
 
-    fp = FemParams(order=int(case.get("order", 3)), backend=config.get("backend", "auto"))
+    fp = FemParams(order=int(case.get("order", 3)), solver={"backend": config.get("backend", "auto")})
     r = isolated_solve(m, fp, freqs)
     e10 = r["E_abs"][freqs.index(10.0)] if 10.0 in freqs else np.nan
     return {"ndof": r["ndof"], "solve_3f_s": r["wall_s"], "solve_peak_MiB": r["peak_MiB"], "E_10Hz_MPa": e10}
@@ -118,7 +118,7 @@ def run(config: dict) -> pd.DataFrame:
     freqs = [float(f) for f in config.get("frequencies", [4.0, 10.0, 16.0])]
     meta = ("label", "sources", "solve", "order")
     for ci, case in enumerate(cases):
-        params = MeshParams(**{k: v for k, v in case.items() if k not in meta})
+        params = MeshParams().replaced_flat(**{k: v for k, v in case.items() if k not in meta})
         for si, (src, p) in enumerate(packs):
             if src not in case.get("sources", [src]):
                 continue
@@ -131,9 +131,9 @@ def run(config: dict) -> pd.DataFrame:
                 "label": case.get("label", ""),
                 **{k: case.get(k, getattr(params, k)) for k in ("h_bridge", "h_mortar", "h_stone", "grading",
                                                                  "film_margin", "algorithm")},
-                "bridge_grading": params.bridge_grading_eff,
-                "h_free": params.h_free_eff,
-                "smoothing": params.smoothing,
+                "bridge_grading": params.sizes.bridge_grading_eff,
+                "h_free": params.sizes.h_free_eff,
+                "smoothing": params.mesher.smoothing,
                 "source": src,
                 "sample": si,
                 "stones": p.n,

@@ -8,7 +8,7 @@ areas, ``face_segments`` + ``connected_faces`` + ``subgraph``, and
 timed). CPU seconds (``time.process_time``, one thread) per stage and in total.
 
 With ``reference: <path of a module>`` (e.g. the frozen previous
-implementation ``tests/test_mesh_geometry_v0.py``), the same pipeline also runs
+implementation ``tests/reference/mesh_geometry_v0.py``), the same pipeline also runs
 with that module's functions, its CPU goes into the ``ref_*`` columns, and
 the outputs are compared: ``identical`` (every output equal bit for bit:
 points, segments, face loops, phases, particles, gaps, on_stone, info, cleaned
@@ -56,7 +56,7 @@ STAGES = ("build", "areas", "connect", "split")
 def _load_module(path: str):
     p = Path(path)
     if not p.is_file():
-        raise ConfigError("reference", path, "the path of a Python module (e.g. tests/test_mesh_geometry_v0.py)")
+        raise ConfigError("reference", path, "the path of a Python module (e.g. tests/reference/mesh_geometry_v0.py)")
     spec = importlib.util.spec_from_file_location(f"_meshgeom_reference_{p.stem}", p)
     mod = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = mod  # its dataclasses look their module up there
@@ -68,8 +68,8 @@ def pipeline(mod, packing, params) -> tuple[dict, dict]:
     """Outputs and CPU seconds per stage of the geometry part of the mesh stage, with ``mod``'s functions."""
     cpu, out = {}, {}
     c = time.process_time()
-    g = mod.build_geometry(packing, params.film, params.closing_eff, params.film_margin, params.snap,
-                           params.min_face_area, params.edge_snap_eff, params.bridge_gap)
+    g = mod.build_geometry(packing, params.film, params.closing_eff, params.film_margin, params.cleaning.snap,
+                           params.cleaning.min_face_area, params.edge_snap_eff, params.sizes.bridge_gap)
     cpu["build"], c = time.process_time() - c, time.process_time()
     out["graph"], out["areas"] = g, g.face_areas()
     cpu["areas"], c = time.process_time() - c, time.process_time()
@@ -77,7 +77,7 @@ def pipeline(mod, packing, params) -> tuple[dict, dict]:
     out["keep"] = mod.connected_faces(g, out["refs"], tol=1e-9 * max(g.size))
     out["sub"] = sub = mod.subgraph(g, out["keep"])
     cpu["connect"], c = time.process_time() - c, time.process_time()
-    out["split"] = mod.split_segments(sub, params.h_mortar)
+    out["split"] = mod.split_segments(sub, params.sizes.h_mortar)
     cpu["split"] = time.process_time() - c
     return out, cpu
 
@@ -318,7 +318,7 @@ def run(config: dict) -> pd.DataFrame:
     ref = _load_module(config["reference"]) if config.get("reference") else None
     rows = []
     for case in config.get("cases") or [{}]:
-        params = MeshParams(**{k: v for k, v in case.items() if k != "label"})
+        params = MeshParams().replaced_flat(**{k: v for k, v in case.items() if k != "label"})
         for source, seed, window, p in _samples(config):
             load = os.getloadavg()[0]
             out, cpu = pipeline(meshgeom, p, params)
@@ -331,7 +331,7 @@ def run(config: dict) -> pd.DataFrame:
                 d = diff(out0, out)
                 row.update({**{f"ref_cpu_{k}_s": cpu0[k] for k in STAGES}, "ref_cpu_s": sum(cpu0.values()),
                             "speedup": sum(cpu0.values()) / max(sum(cpu.values()), 1e-12),
-                            "identical": identical(out0, out), "within_tolerance": within_tolerance(d, params.snap),
+                            "identical": identical(out0, out), "within_tolerance": within_tolerance(d, params.cleaning.snap),
                             "points_only_ref": d["points_only_ref"], "points_only_new": d["points_only_new"],
                             "max_vertex_disp_mm": d["max_vertex_disp_mm"],
                             "hausdorff_mm": max(d["hausdorff_mm"], d["sub_hausdorff_mm"], d["split_hausdorff_mm"]),

@@ -8,22 +8,30 @@ Config keys (``studies/bench_runner.yaml``):
   take hours; the rate per sample does not depend on how many are queued)
 * ``jobs``: list of worker counts to time (each case in a fresh folder, so no
   stage cache is reused)
-* ``cases``: optional list of ``{name, set: {dotted.path: value}}``: the study
-  run once per case with those base values changed (e.g. the deposition
-  route), side by side in one process; default one case, the study as it is
+* ``cases``: optional list of ``{name, set: {dotted.path: value}, code: rev}``:
+  the study run once per case with those base values changed (e.g. the
+  deposition route) and, with ``code``, by the pfcmc of that git revision (a
+  worktree built in a temporary folder: a version side by side with this
+  one, on the same machine in the same run); default one case, the study as
+  it is. Every case runs as ``pfcmc run`` in a fresh process and folder, so
+  nothing comes from a stage cache; ``code`` in the table is the commit the
+  run's dataset records
 * ``rounds``: how many times the list of cases is run, in order (A B A B:
   the first case of the first round also pays the process's warm-up)
 
 Columns: ``jobs``, ``samples``, ``done``, ``failed``, ``wall_s`` (whole run:
 worker start, all samples, store), ``samples_per_hour`` (samples / wall),
 ``done_per_hour`` (finished samples only: failed ones stop early, so
-``samples_per_hour`` alone would flatter a failing pipeline), and the mean per-sample wall time of each stage (``<stage>_s``, over the
-samples that ran it, failed ones included).
+``samples_per_hour`` alone would flatter a failing pipeline), the mean per-sample wall time of each stage
+(``<stage>_s``, over the samples that ran it, failed ones included) and ``ratio_to_first_case``
+(``samples_per_hour`` over that of the round's first case at the same worker count).
 """
 from __future__ import annotations
 
 import logging
 import os
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -32,13 +40,12 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from ..errors import ConfigError
+from ..errors import ConfigError, check_keys
 
 log = logging.getLogger(__name__)
 
 
 def run(config: dict) -> pd.DataFrame:
-    from ..study.runner import run as run_study
     from ..study.schema import parse_study
 
     path = Path(config.get("study", "studies/monte_carlo.yaml"))
@@ -51,33 +58,82 @@ def run(config: dict) -> pd.DataFrame:
         raise ConfigError("replicates", reps, "an integer >= 1")
     data.setdefault("fem", {})["preset"] = preset
     data["replicates"] = reps
+    cases = config.get("cases", [{"name": "study", "set": {}}])
+    for case in cases:
+        check_keys(case, ("name", "set", "code"), "cases")
     rows = []
-    for rnd in range(int(config.get("rounds", 1))):
-        for case in config.get("cases", [{"name": "study", "set": {}}]):
-            d = yaml.safe_load(yaml.safe_dump(data))
-            for dotted, value in dict(case.get("set", {})).items():
-                section, _, key = dotted.partition(".")
-                d.setdefault(section, {})[key] = value
-            for row in _time(parse_study(d), path, preset, config, str(case.get("name", ""))):
-                rows.append({"round": rnd + 1, **row})
+    with tempfile.TemporaryDirectory(prefix="pfcmc-bench-code-") as code_tmp:
+        checkouts: dict[str, Path] = {}
+        try:
+            for rnd in range(int(config.get("rounds", 1))):
+                for case in cases:
+                    d = yaml.safe_load(yaml.safe_dump(data))
+                    for dotted, value in dict(case.get("set", {})).items():
+                        section, _, key = dotted.partition(".")
+                        d.setdefault(section, {})[key] = value
+                    parse_study(d)  # a bad value is refused here, by name, before any run
+                    code = _checkout(case["code"], Path(code_tmp), checkouts) if case.get("code") else None
+                    for row in _time(d, path, preset, config, str(case.get("name", "")), code):
+                        rows.append({"round": rnd + 1, **row})
+                        first = next(r for r in rows if r["round"] == rnd + 1 and r["jobs"] == row["jobs"])
+                        rows[-1]["ratio_to_first_case"] = round(row["samples_per_hour"] / first["samples_per_hour"], 3)
+        finally:
+            for wt in checkouts.values():
+                subprocess.run(["git", "worktree", "remove", "--force", str(wt)], cwd=_repo_root(), check=False,
+                               capture_output=True)
     return pd.DataFrame(rows)
 
 
-def _time(study, path, preset, config, case: str) -> list[dict]:
-    """One row per worker count of ``config['jobs']``: ``study`` run in a fresh folder."""
-    from ..study.runner import run as run_study
+def _repo_root() -> Path:
+    """The checkout this pfcmc is imported from."""
+    return Path(__file__).resolve().parents[2]
 
+
+def _checkout(rev: str, tmp: Path, cache: dict) -> Path:
+    """A ``git worktree`` of this repository at ``rev`` with its compiled module built in place (one per
+    revision and run), or a ConfigError naming the revision."""
+    if rev in cache:
+        return cache[rev]
+    dest = tmp / f"code-{len(cache)}"
+    r = subprocess.run(["git", "worktree", "add", "--detach", str(dest), str(rev)], cwd=_repo_root(),
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        raise ConfigError("cases.code", rev, "a git revision of this repository", hint=r.stderr.strip()[-200:])
+    cache[rev] = dest
+    b = subprocess.run([sys.executable, "setup.py", "build_ext", "--inplace"], cwd=dest, capture_output=True,
+                       text=True)
+    if b.returncode != 0:
+        raise ConfigError("cases.code", rev, "a revision whose compiled module builds",
+                          hint=b.stderr.strip()[-200:])
+    return dest
+
+
+def _time(data: dict, path, preset, config, case: str, code: Path | None) -> list[dict]:
+    """One row per worker count of ``config['jobs']``: the study ``data`` run by ``pfcmc run`` in a fresh
+    process and a fresh folder, with this checkout's pfcmc or the one at ``code``."""
+    import xarray as xr
+
+    code_dir = _repo_root() if code is None else code
     rows = []
     for jobs in config.get("jobs", [2]):
         with tempfile.TemporaryDirectory(prefix="pfcmc-bench-") as tmp:
+            study_file = Path(tmp) / "study.yaml"
+            study_file.write_text(yaml.safe_dump(data, sort_keys=False))
+            out = Path(tmp) / "out"
+            env = {**os.environ, "PYTHONPATH": str(code_dir)}  # and cwd: ``-m`` puts the cwd first on the path
             t0 = time.perf_counter()
-            ds = run_study(study, Path(tmp) / study.name, jobs=int(jobs))
+            r = subprocess.run([sys.executable, "-m", "pfcmc", "run", str(study_file), "--out", str(out),
+                                "--jobs", str(int(jobs))], cwd=code_dir, env=env, capture_output=True, text=True)
             wall = time.perf_counter() - t0
+            if r.returncode != 0:
+                raise RuntimeError(f"bench runner: case {case!r} failed ({r.returncode}): {r.stderr.strip()[-400:]}")
+            ds = xr.load_dataset(out / f"{data['name']}.nc")
         st = ds["status"].values
         done = st == "done"
         row = {
             "study": path.as_posix(),
             "case": case,
+            "code": str(ds.attrs.get("git_commit", ""))[:12],
             "preset": preset,
             "jobs": int(jobs),
             "samples": int(st.size),

@@ -39,7 +39,6 @@ memory exponent) and ``fit_points`` how many sizes entered; a slope above
 """
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import logging
@@ -120,7 +119,7 @@ def _stage(name: str, inp: str | None, out: str, args: dict, as_limit: int | Non
         elif name == "measure":
             from ..microstructure.metrics import MetricsParams, measure
 
-            res = measure(obj, MetricsParams(film=obj.film))
+            res = measure(obj, MetricsParams.for_packing(obj))
             info["n_in_window"] = int(len(np.unique(res.particle)))
         elif name == "mesh":
             from ..meshing.mesher import mesh
@@ -162,7 +161,7 @@ def _params(cfg: dict, window):
 
     w, h = (float(x) for x in window)
     dep = DepositParams(friction=float(cfg.get("friction", 0.4)), drop_height=float(cfg.get("drop_height", 0.0)),
-                        box_width=w, window=(w, h))
+                        box={"width": w, "window": (w, h)})
     return dep, first_set_area(dep), GeneratorParams(cutoff=float(cfg.get("cutoff", 1.18)), box=(w, 300.0))
 
 
@@ -179,7 +178,7 @@ def run(config: dict) -> pd.DataFrame:
     seeds = [int(s) for s in config.get("seeds", [0])]
     pname = config.get("preset", "draft")
     mesh_p, fem_p = preset(pname)
-    mesh_p = dataclasses.replace(mesh_p, **dict(config.get("mesh", {})))
+    mesh_p = mesh_p.replaced_flat(**dict(config.get("mesh", {})))
     freq = float(config.get("frequency", 10.0))
     limit_mib = float(config.get("memory_limit_GiB", 6.0)) * 1024.0
     as_limit = int(2 * limit_mib * 2 ** 20)
@@ -233,11 +232,11 @@ def _phase1(case, folder: Path, config: dict, ctx: dict, done: dict):
     folder.mkdir(parents=True, exist_ok=True)
     cache, base = ctx["cache"], ctx["base"]
     dep, area, gen = _params(config, window)
-    row = {"case": f"{dep.window[0]:g}x{dep.window[1]:g}", "seed": seed, "window_mm": row_window(dep),
+    row = {"case": f"{dep.box.window[0]:g}x{dep.box.window[1]:g}", "seed": seed, "window_mm": row_window(dep),
            "cached": False, "preset": ctx["pname"], "baseline_MiB": round(base)}
     files = {s: str(folder / f"{s}.pkl") for s in STAGES}
     # generate + deposit, retried with a bigger set when the pile is short (make_packing's rule)
-    for attempt in range(1, dep.max_attempts + 1):
+    for attempt in range(1, dep.sizing.max_attempts + 1):
         gp = sized_set(gen, area)
         key = _key([repr(gp), repr(dep), seed, _code_version()])
         hit = cache / f"pile_{key}.pkl" if cache else None
@@ -312,7 +311,7 @@ def _code_version() -> str:
 
 
 def row_window(dep) -> str:
-    return f"{dep.window[0]:g}x{dep.window[1]:g} (box {dep.box_width:g})"
+    return f"{dep.box.window[0]:g}x{dep.box.window[1]:g} (box {dep.box.width:g})"
 
 
 def _put(row: dict, stage: str, r: dict, base: float) -> None:

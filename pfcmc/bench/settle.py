@@ -1,7 +1,7 @@
 """What settling costs: the pile's metrics against the simulated deposition time.
 
 For each friction and seed, a full-window set is deposited to fixed simulated
-times (the settling rule switched off: ``settle_speed`` 1e-12 mm/s, so every
+times (the settling rule switched off: ``settling.speed`` 1e-12 mm/s, so every
 run goes to its cap) and once with the stage's own rule; each pile's AV, CN,
 ACL and FA are measured (:func:`pfcmc.microstructure.metrics.measure`, the coating film).
 ``dAV``, ``dCN``, ``dACL`` are the differences to the longest fixed time of
@@ -17,7 +17,6 @@ from __future__ import annotations
 import logging
 import time
 
-import numpy as np
 import pandas as pd
 
 log = logging.getLogger(__name__)
@@ -29,7 +28,7 @@ def _set_for(dep, seed: int):
     from ..aggregates.generator import GeneratorParams, generate
     from ..deposition.engine import first_set_area, sized_set
 
-    return generate(sized_set(GeneratorParams(box=(dep.box_width, 300.0)), 1.1 * first_set_area(dep)), seed)
+    return generate(sized_set(GeneratorParams(box=(dep.box.width, 300.0)), 1.1 * first_set_area(dep)), seed)
 
 
 def run(config: dict) -> pd.DataFrame:
@@ -39,15 +38,15 @@ def run(config: dict) -> pd.DataFrame:
     seeds = [int(s) for s in config.get("seeds", [0])]
     frictions = [float(f) for f in config.get("frictions", [0.0, 0.35])]
     times = sorted(float(t) for t in config.get("times", [0.5, 1.0, 2.0, 4.0]))
-    base = dict(config.get("deposit", {}))
+    base = DepositParams.from_dict(config.get("deposit", {}))
     rows = []
     for phi in frictions:
         for seed in seeds:
-            cases = [(f"fixed {T:g} s", dict(max_time=T, settle_speed=1e-12)) for T in times]
-            cases.append(("settling rule", dict(max_time=times[-1])))
+            cases = [(f"fixed {T:g} s", {"settling": {"max_time": T, "speed": 1e-12}}) for T in times]
+            cases.append(("settling rule", {"settling": {"max_time": times[-1]}}))
             res = []
             for name, kw in cases:
-                dep = DepositParams(**{**base, "friction": phi, **kw})
+                dep = base.replaced(friction=phi, **kw)
                 aggs = _set_for(dep, seed)
                 t0 = time.perf_counter()
                 pk = deposit(aggs, dep)

@@ -1,6 +1,6 @@
 """Benchmark of the linear solve against the best PyPI direct solvers and an independent FE code.
 
-Issue 9, "the solver against the physical limit of this machine": the same
+The solver against the physical limit of this machine: the same
 complex symmetric system ``K(w) = Ka + G*(w) Km`` of a deposited sample's
 mesh is solved by every backend of :mod:`pfcmc.fem.linalg.solvers` (SuperLU, MKL
 PARDISO) at 1 and 2 threads, fresh analysis at every frequency or the first
@@ -33,7 +33,6 @@ linear algebra for the frequencies, ``cpu_s`` the process CPU time of it
 """
 from __future__ import annotations
 
-import dataclasses
 import logging
 import multiprocessing as mp
 import os
@@ -236,8 +235,7 @@ def _child(mesh_bytes, order: int, freqs, job: dict) -> dict:
         c0, t0 = _cpu(), time.perf_counter()
         out = {"analyse_s": 0.0, "factor_s": 0.0, "solve_s": 0.0, "iters": "", "backend_MiB": np.nan}
         if job["strategy"] in ("reuse", "sweep"):  # one real SPD factorisation + GMRES / reduced basis (pfcmc.fem.modulus)
-            u, info = solve_system(s, G, FemParams(order=order, solver=job["strategy"], backend=job["backend"],
-                                                   threads=threads))
+            u, info = solve_system(s, G, FemParams(order=order, solver={"method": job["strategy"], "backend": job["backend"], "threads": threads}))
             out["factor_s"] = float(sum(info["factor_s"]))  # sweep: analysis included
             if job["strategy"] == "reuse":
                 out["iters"] = "/".join(map(str, info["gmres_iterations"]))
@@ -338,7 +336,7 @@ def run(config: dict) -> pd.DataFrame:
             win = "x".join(f"{v:g}" for v in (pk.window[2] - pk.window[0], pk.window[3] - pk.window[1]))
             for name in case.get("presets", ["draft"]):
                 mp_, fp = preset(name)
-                mp_ = dataclasses.replace(mp_, **dict(config.get("mesh", {})))
+                mp_ = mp_.replaced_flat(**dict(config.get("mesh", {})))
                 m, _ = mesh_for(pk, mp_, cache_cfg, name)
                 mb = pickle.dumps(m)
                 ref = None

@@ -25,7 +25,7 @@ def register(sub):
 def _main(args) -> int:
     from dataclasses import replace
 
-    from ..aggregates.fitting import DEFAULT_TARGETS, EmpiricalTargets, calibrate
+    from ..aggregates.fitting import DEFAULT_TARGETS, EmpiricalTargets, fit_shapes
 
     if args.targets_csv:
         import pandas as pd
@@ -37,7 +37,7 @@ def _main(args) -> int:
                                     fi_sigma=args.fi_sigma).items() if v is not None}
         targets = replace(DEFAULT_TARGETS, **kw)
     print(f"targets: {targets}")
-    res = calibrate(targets, free=tuple(args.free), n=args.n, n_check=args.n_check, seed=args.seed,
+    res = fit_shapes(targets, free=tuple(args.free), n=args.n, n_check=args.n_check, seed=args.seed,
                     max_evaluations=args.max_evaluations, v_ranges=args.v_range)
     print(f"fitted in {res.n_evaluations} evaluations (converged: {res.converged}), objective {res.objective:.4f}")
     for k in res.free:

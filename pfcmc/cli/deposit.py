@@ -41,12 +41,10 @@ def _main(args) -> int:
         restitution=args.restitution,
         density=args.density,
         drop_height=args.drop_height,
-        box_width=args.box_width,
-        window=tuple(args.window),
-        floor_margin=args.floor_margin,
         film=args.film,
-        max_time=args.max_time,
-        shape_model=args.shape_model,
+        box={"width": args.box_width, "window": tuple(args.window), "floor_margin": args.floor_margin},
+        settling={"max_time": args.max_time},
+        engine={"shape_model": args.shape_model},
     )
     if args.set:
         from ..aggregates.aggregate_set import AggregateSet

@@ -103,8 +103,8 @@ def _main(args) -> int:
             pk = make_packing(GeneratorParams(), DepositParams(), args.seed)
         else:
             pk = _load_packing(args.packing)
-        if args.film is None and pk.film > 0:
-            params = replace(params, film=pk.film)
+        if args.film is None:
+            params = replace(params, film=MetricsParams.for_packing(pk).film)
         source = pk
         m = measure(pk, params)
     sc = m.scalars()

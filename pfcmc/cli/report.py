@@ -17,6 +17,9 @@ def register(sub):
     p.add_argument("--no-delta", action="store_true", help="skip SALib's delta method (slow on large studies)")
     p.add_argument("--lab", default=None, help="YAML file {frequency: [...], mean: [...], std: [...]} in Hz / MPa "
                    "(default: the paper's laboratory table)")
+    p.add_argument("--lab-points", default=None, metavar="FILE",
+                   help="YAML file {temperature: [...], frequency: [...], mean: [...], std: [...]} in degree C / Hz / "
+                   "MPa: laboratory |E*| at several temperatures, drawn on a master-curve study's curves")
     p.add_argument("--seed", type=int, default=0, help="seed of the bootstraps")
     p.set_defaults(func=_main)
 
@@ -25,7 +28,7 @@ def _main(args) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
-    from ..analysis.lab import lab_from_file, paper_lab
+    from ..analysis.lab import lab_from_file, lab_points_from_file, paper_lab
     from ..report import ReportParams, build_report
 
     lab = paper_lab()
@@ -33,7 +36,8 @@ def _main(args) -> int:
         lab = lab_from_file(args.lab)
     params = ReportParams(lab=lab, e_required=args.e_required, frequency=args.frequency, conf=args.conf,
                           target_cov=args.target_cov, n_boot=args.n_boot, n_boot_gof=args.n_boot_gof,
-                          delta=not args.no_delta, seed=args.seed, figures=not args.no_figures)
+                          delta=not args.no_delta, seed=args.seed, figures=not args.no_figures,
+                          lab_points=lab_points_from_file(args.lab_points) if args.lab_points else None)
     md = build_report(args.result, args.out, params)
     print(f"wrote {md}")
     return 0

@@ -98,7 +98,7 @@ def convex_pieces(v) -> list[np.ndarray]:
     Diagonals are looked up in a dict of directed edges, and convexity of a
     candidate is tested in plain Python (:func:`_convex_loop`): measured 4.6x
     faster than the earlier numpy version (1,299 stones: 5.0 s -> 1.1 s CPU)
-    with the same pieces (see tests/test_deposit_speed.py).
+    with the same pieces (see tests/deposition/test_deposit_speed.py).
     """
     v = geo.ccw(geo.as_vertices(v))
     if is_convex(v):

@@ -1,6 +1,6 @@
 """Gravimetric deposition of an aggregate set in a 2D rigid-body engine (pymunk).
 
-The second stage of the paper's pipeline (paper.md, "DEM gravimetric
+The second stage of the paper's pipeline (the paper, "DEM gravimetric
 deposition"): the generated set is dropped under gravity into a box with thick
 static walls and floor, the pile is left to settle, and the microstructure
 window is sawn out of it.
@@ -35,15 +35,15 @@ Core overlap
     shells may overlap by about the collision slop, which is a small fraction
     of t, so cores stay apart in a settled coated pile.
 Settled
-    Over the last ``settle_time``, the stones' mean drift (the displacement of
+    Over the last ``settling.time``, the stones' mean drift (the displacement of
     each stone's farthest point over that time, divided by it) is below
-    ``settle_speed`` and no stone drifted at ten times that
-    (:class:`SettleWindow`). Default ``settle_speed = t / settle_time``, t the
+    ``settling.speed`` and no stone drifted at ten times that
+    (:class:`SettleWindow`). Default ``settling.speed = t / settling.time``, t the
     mortar film (the engine's, or for bare stones the 60 um they are coated
     with afterwards): a stone moves less than one film thickness during the
     settling window, so the contact network (bridges where two stones are
     closer than 2 t) is frozen. A pile that has not met the rule at
-    ``max_time`` is returned with ``settled = False``.
+    ``settling.max_time`` is returned with ``settled = False``.
 
 Assumptions
 -----------
@@ -64,6 +64,7 @@ import math
 import time
 from collections import deque
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 import pymunk
@@ -71,10 +72,10 @@ import shapely
 
 from .. import geometry as geo
 from ..aggregates.aggregate_set import AggregateSet
-from ..microstructure.coating import DEFAULT_CONTACT_GAP_MM, DEFAULT_FILM_MM
 from .decompose import convex_pieces, min_convex_pieces
-from ..errors import ConfigError, DepositionError, GeometryError, check
+from ..errors import ConfigError, DepositionError, GeometryError
 from .packing import DepositionDiagnostics, Packing
+from .params import BoxParams, DepositParams, EngineParams, SettlingParams, SizingParams  # noqa: F401 (re-exported)
 from ..units import GRAVITY_MM_S2, KG_PER_M3_IN_KG_PER_MM3
 
 log = logging.getLogger(__name__)
@@ -101,195 +102,6 @@ class PileTooShort(DepositionError):
         )
 
 
-@dataclass(frozen=True)
-class DepositParams:
-    """Parameters of the deposition stage (units in brackets).
-
-    friction : inter-particle (and wall) friction coefficient Phi [1], >= 0
-    restitution : restitution coefficient e [1], 0 <= e < 1 (paper: 0.3)
-    density : aggregate density [kg/m^3] (paper: 1000)
-    drop_height : DH [mm], gap between floor and the set's lowest shell at t = 0
-    box_width : inner width of the deposition box [mm]
-    window : (width, height) of the sawn microstructure window [mm]
-    floor_margin : height above the floor excluded from the window [mm].
-        Assumption: the ordered layer a flat floor imposes extends about one
-        coarse stone (the 9.5 mm sieve) up; 10 mm excludes it.
-    surface_margin : distance the window top keeps below the free surface [mm]
-    film : contact radius of the stones [mm]: 0 (default) drops bare stones,
-        coated afterwards (the paper's procedure); the mortar film thickness t
-        gives the coated-contact route
-    thickness : out-of-plane thickness for mass and moment [mm]
-    courant : largest displacement per step at the impact speed, as a fraction
-        of the smallest particle width [1]
-    dt : time step [s]; None chooses it from the scene (see :func:`time_step`)
-    iterations : solver iterations per step; None chooses it from the scene
-    adaptive_dt : False (default): one step for the whole run, from the
-        impact speed of a fall from the top of the set. True: after each
-        speed sample the step is re-chosen from the speed bound of the next
-        sample period, never below that step and never above the gravity cap
-        (see :func:`adaptive_step`). Opt-in. Measured (results/bench_deposit.md,
-        3 seeds, Phi 0.4): 250 stones -42 %, 500 stones -34 % CPU, packing
-        fraction and band fraction within seed noise, no core overlap.
-        Frictionless piles creep at the larger steps until stones sink into
-        each other (500 stones: core overlaps 0.06-0.12 mm against the
-        0.03 mm tolerance), so it is refused for friction 0
-    settle_time : duration of the settling window [s]
-    settle_speed : settling threshold on the windowed mean drift speed
-        [mm/s] (:class:`SettleWindow`); None means one film thickness per
-        settle_time (for bare stones the film of the coating that follows,
-        :data:`pfcmc.microstructure.coating.DEFAULT_FILM_MM`)
-    max_time : cap on the simulated time [s]
-    sample_every : period of the speed samples [s]
-    overlap_every : period of the engine-penetration samples [s]
-    overlap_tol : core-overlap tolerance [mm]; None means film / 2 (bare: half
-        the contact layer, :attr:`default_tolerance`)
-    wall_thickness : thickness of the static walls and floor [mm]
-    shape_model : "pieces" (default: concave stones as convex pieces, the true
-        outline) or "hull" (each stone collides as its convex hull: an
-        approximation, several times faster for the generator's mildly concave
-        stones; mass and moment stay those of the true outline)
-    decomposition : how concave stones are split for ``shape_model="pieces"``:
-        "hm" (default: Hertel-Mehlhorn, :func:`pfcmc.deposition.decompose.convex_pieces`)
-        or "min" (the fewest convex pieces by diagonals,
-        :func:`pfcmc.deposition.decompose.min_convex_pieces`). Both tile the outline
-        exactly. Measured (results/bench_deposit.md): "min" has 5 % fewer
-        pieces on Table 1 sets but no lower cost per step and a slower
-        decomposition, so it is not the default
-    broadphase : "hash" (default: Chipmunk's spatial hash, cells of
-        ``hash_cell``) or "tree" (Chipmunk's default bounding-box tree). Both
-        find every pair of overlapping shape bounding boxes: the choice
-        changes the cost and the order of contact resolution, not the
-        contact model (see :func:`use_broadphase`)
-    hash_cell : spatial-hash cell size [mm]; None: the mean bounding-box
-        extent of the stones' shells (stone + 2 film)
-    packing_estimate : area fraction of stones in the pile used by
-        :func:`make_packing` to size the first set [1]
-    height_allowance : extra pile height asked of :func:`make_packing` above
-        the window top, for the rough free surface [mm]
-    max_attempts : attempts of :func:`make_packing` [1]
-    """
-
-    friction: float = 0.4
-    restitution: float = 0.3
-    density: float = 1000.0
-    drop_height: float = 0.0
-    box_width: float = 100.0
-    window: tuple[float, float] = (100.0, 150.0)
-    floor_margin: float = 10.0
-    surface_margin: float = 0.0
-    film: float = 0.0
-    thickness: float = 1.0
-    courant: float = 0.5
-    dt: float | None = None
-    iterations: int | None = None
-    adaptive_dt: bool = False
-    settle_time: float = 0.05
-    settle_speed: float | None = None
-    max_time: float = 2.0
-    sample_every: float = 0.005
-    overlap_every: float = 0.05
-    overlap_tol: float | None = None
-    wall_thickness: float = 40.0
-    shape_model: str = "pieces"
-    decomposition: str = "hm"
-    broadphase: str = "hash"
-    hash_cell: float | None = None
-    packing_estimate: float = 0.75
-    height_allowance: float = 20.0
-    max_attempts: int = 4
-
-    def __post_init__(self):
-        f = float(self.friction)
-        check(math.isfinite(f) and 0 <= f <= 10, "deposit.friction", self.friction, "0 <= Phi <= 10")
-        check(0 <= float(self.restitution) < 1, "deposit.restitution", self.restitution, "0 <= e < 1")
-        check(0 < float(self.density) < 1e5, "deposit.density", self.density, "kg/m^3, 0 < rho < 1e5")
-        check(0 <= float(self.drop_height) < 1e4, "deposit.drop_height", self.drop_height, "mm, 0 <= DH < 1e4")
-        check(0 < float(self.box_width) < 1e4, "deposit.box_width", self.box_width, "mm, > 0")
-        w = tuple(float(x) for x in self.window)
-        check(len(w) == 2 and w[0] > 0 and w[1] > 0, "deposit.window", self.window, "(width, height) in mm, > 0")
-        check(w[0] <= float(self.box_width), "deposit.window", self.window,
-              f"width <= box_width = {self.box_width}")
-        object.__setattr__(self, "window", w)
-        check(float(self.floor_margin) >= 0, "deposit.floor_margin", self.floor_margin, "mm, >= 0")
-        check(float(self.surface_margin) >= 0, "deposit.surface_margin", self.surface_margin, "mm, >= 0")
-        check(0 <= float(self.film) < 5, "deposit.film", self.film, "mm, 0 <= t < 5")
-        check(float(self.thickness) > 0, "deposit.thickness", self.thickness, "mm, > 0")
-        check(0 < float(self.courant) <= 2, "deposit.courant", self.courant, "0 < courant <= 2")
-        if self.dt is not None:
-            check(0 < float(self.dt) < 0.1, "deposit.dt", self.dt, "s, 0 < dt < 0.1, or None")
-        check(isinstance(self.adaptive_dt, (bool, np.bool_)), "deposit.adaptive_dt", self.adaptive_dt, "true or false")
-        if self.adaptive_dt:
-            check(float(self.friction) > 0, "deposit.adaptive_dt", self.adaptive_dt,
-                  "false for frictionless piles (friction 0: measured core overlaps above tolerance)")
-        if self.iterations is not None:
-            check(isinstance(self.iterations, (int, np.integer)) and 1 <= self.iterations <= 1000,
-                  "deposit.iterations", self.iterations, "an integer in [1, 1000] or None")
-        check(float(self.settle_time) > 0, "deposit.settle_time", self.settle_time, "s, > 0")
-        if self.settle_speed is not None:
-            check(float(self.settle_speed) > 0, "deposit.settle_speed", self.settle_speed, "mm/s, > 0, or None")
-        check(float(self.max_time) > 0, "deposit.max_time", self.max_time, "s, > 0")
-        check(0 < float(self.sample_every) <= float(self.settle_time), "deposit.sample_every",
-              self.sample_every, f"s, 0 < sample_every <= settle_time = {self.settle_time}")
-        check(float(self.overlap_every) > 0, "deposit.overlap_every", self.overlap_every, "s, > 0")
-        if self.overlap_tol is not None:
-            check(float(self.overlap_tol) > 0, "deposit.overlap_tol", self.overlap_tol, "mm, > 0, or None")
-        check(float(self.wall_thickness) > 0, "deposit.wall_thickness", self.wall_thickness, "mm, > 0")
-        check(self.shape_model in ("pieces", "hull"), "deposit.shape_model", self.shape_model,
-              "one of {'pieces', 'hull'}")
-        check(self.decomposition in ("min", "hm"), "deposit.decomposition", self.decomposition,
-              "one of {'min', 'hm'}")
-        check(self.broadphase in ("hash", "tree"), "deposit.broadphase", self.broadphase,
-              "one of {'hash', 'tree'}")
-        if self.hash_cell is not None:
-            check(math.isfinite(float(self.hash_cell)) and 0 < float(self.hash_cell) < 1e4, "deposit.hash_cell",
-                  self.hash_cell, "mm, 0 < cell < 1e4, or None")
-        check(0 < float(self.packing_estimate) < 1, "deposit.packing_estimate", self.packing_estimate,
-              "0 < fraction < 1")
-        check(float(self.height_allowance) >= 0, "deposit.height_allowance", self.height_allowance, "mm, >= 0")
-        check(isinstance(self.max_attempts, (int, np.integer)) and self.max_attempts >= 1,
-              "deposit.max_attempts", self.max_attempts, "an integer >= 1")
-
-    # ---- derived values ---------------------------------------------
-    @property
-    def shape_friction(self) -> float:
-        """Per-shape friction sqrt(Phi): Chipmunk multiplies the pair's values."""
-        return math.sqrt(float(self.friction))
-
-    @property
-    def shape_elasticity(self) -> float:
-        """Per-shape elasticity sqrt(e): Chipmunk multiplies the pair's values."""
-        return math.sqrt(float(self.restitution))
-
-    @property
-    def default_tolerance(self) -> float:
-        """The core-overlap tolerance without ``overlap_tol`` [mm]: half the film (coated contact), or
-        for bare stones half the mortar layer the mesh stage puts between stones that touch
-        (:data:`pfcmc.microstructure.coating.DEFAULT_CONTACT_GAP_MM`): an overlap the cleaning gives to one stone then
-        changes its outline by less than the modelled layer does."""
-        return self.film / 2 if self.film > 0 else DEFAULT_CONTACT_GAP_MM / 2
-
-    @property
-    def slop(self) -> float:
-        """Chipmunk's collision slop [mm]: a tenth of the default tolerance, whatever ``overlap_tol`` is."""
-        return 0.1 * self.default_tolerance
-
-    def tolerance(self, w_min: float) -> float:
-        """Core-overlap tolerance [mm]: ``overlap_tol`` or :attr:`default_tolerance` (``w_min``, the
-        scene's smallest width in mm, is not used by the default)."""
-        if self.overlap_tol is not None:
-            return float(self.overlap_tol)
-        return self.default_tolerance
-
-    def settle_threshold(self, w_min: float) -> float:
-        """Settling threshold on the windowed mean drift speed [mm/s] (:class:`SettleWindow`):
-        ``settle_speed``, or one mortar film per ``settle_time`` (the engine's film, or for bare stones
-        the film they are coated with afterwards, :data:`pfcmc.microstructure.coating.DEFAULT_FILM_MM`)."""
-        if self.settle_speed is not None:
-            return float(self.settle_speed)
-        d = self.film if self.film > 0 else DEFAULT_FILM_MM
-        return d / self.settle_time
-
-
 # ---------------------------------------------------------------------------
 # scene helpers
 # ---------------------------------------------------------------------------
@@ -313,10 +125,10 @@ def time_step(w_min: float, fall_height: float, params: DepositParams) -> float:
     stones apart along it. A gravity floor ``sqrt(courant * w_min / g)``
     applies for a drop of zero height.
     """
-    if params.dt is not None:
-        return float(params.dt)
+    if params.engine.dt is not None:
+        return float(params.engine.dt)
     v = math.sqrt(2.0 * GRAVITY_MM_S2 * max(fall_height, 0.0))
-    dx = params.courant * w_min
+    dx = params.engine.courant * w_min
     dt_g = math.sqrt(dx / GRAVITY_MM_S2)
     return min(dx / v, dt_g) if v > 0 else dt_g
 
@@ -339,8 +151,8 @@ def adaptive_step(v_max: float, w_min: float, dt_min: float, dt_cap: float, para
     displacement bound ``courant * w_min`` at that speed, clipped to
     [``dt_min`` (the fixed step), ``dt_cap`` (:func:`adaptive_step_cap`)].
     """
-    v = (1.0 + float(params.restitution)) * float(v_max) + GRAVITY_MM_S2 * float(params.sample_every)
-    h = params.courant * w_min / max(v, 1e-12)
+    v = (1.0 + float(params.restitution)) * float(v_max) + GRAVITY_MM_S2 * float(params.settling.sample_every)
+    h = params.engine.courant * w_min / max(v, 1e-12)
     return float(min(max(h, dt_min), max(dt_cap, dt_min)))
 
 
@@ -358,9 +170,9 @@ def solver_iterations(areas: np.ndarray, sizes: np.ndarray, params: DepositParam
     converge more slowly (40 bare stones, Phi = 0: 10 sweeps left 39 um core
     overlaps and 12 um through the floor, 20 sweeps 5 um and 1.4 um).
     """
-    if params.iterations is not None:
-        return int(params.iterations)
-    height = float(np.sum(areas)) / (params.box_width * params.packing_estimate)
+    if params.engine.iterations is not None:
+        return int(params.engine.iterations)
+    height = float(np.sum(areas)) / (params.box.width * params.sizing.packing_estimate)
     layers = height / max(float(np.median(sizes)), 1e-9)
     return int(np.clip(math.ceil(layers), 20 if params.friction == 0 else 10, 100))
 
@@ -389,7 +201,7 @@ def _space(params: DepositParams, iterations: int, slop: float, dt: float | None
 
 
 def hash_cell_size(vertices, params: DepositParams) -> float:
-    """Spatial-hash cell size [mm]: ``params.hash_cell`` or the mean shell extent.
+    """Spatial-hash cell size [mm]: ``params.engine.hash_cell`` or the mean shell extent.
 
     The mean over the stones of the larger side of the bounding box of the
     stone grown by the film (the shell the engine collides). Assumption:
@@ -398,14 +210,14 @@ def hash_cell_size(vertices, params: DepositParams) -> float:
     that matters. Measured on the generator's Table 1 sets (mean extent
     ~5 mm): cells of 4-8 mm cost about the same per step, 3 and 15 mm more.
     """
-    if params.hash_cell is not None:
-        return float(params.hash_cell)
+    if params.engine.hash_cell is not None:
+        return float(params.engine.hash_cell)
     ext = [float(np.ptp(np.asarray(v, float), axis=0).max()) for v in vertices]
     return float(np.mean(ext)) + 2.0 * float(params.film)
 
 
 def use_broadphase(space: pymunk.Space, params: DepositParams, cell: float, n_shapes: int) -> None:
-    """Switch ``space`` to the spatial hash when ``params.broadphase == "hash"``.
+    """Switch ``space`` to the spatial hash when ``params.engine.broadphase == "hash"``.
 
     Chipmunk's broadphase only proposes candidate pairs (shapes whose
     bounding boxes overlap); the narrow phase and the solver are the same
@@ -413,12 +225,12 @@ def use_broadphase(space: pymunk.Space, params: DepositParams, cell: float, n_sh
     unchanged. What changes is the cost of finding the pairs and the order in
     which contacts are solved, which moves a chaotic pile to another, equally
     valid, final state (the packing statistics are compared in
-    tests/test_deposit_speed.py and results/bench_deposit.md). Table size:
+    tests/deposition/test_deposit_speed.py and results/bench_deposit.md). Table size:
     10 cells per shape, as Chipmunk's documentation advises. Chipmunk keys
     the hash on shape ids and cell coordinates, so the run stays
     deterministic.
     """
-    if params.broadphase == "hash":
+    if params.engine.broadphase == "hash":
         space.use_spatial_hash(float(cell), int(max(1000, 10 * n_shapes)))
 
 
@@ -429,8 +241,8 @@ def _material(shape: pymunk.Shape, params: DepositParams) -> None:
 
 def add_walls(space: pymunk.Space, params: DepositParams, height: float) -> list[pymunk.Segment]:
     """Floor (surface y = 0) and side walls (surfaces x = 0 and x = box_width), static."""
-    r = params.wall_thickness / 2
-    w = params.box_width
+    r = params.box.wall_thickness / 2
+    w = params.box.width
     segs = [
         pymunk.Segment(space.static_body, (-r, -r), (w + r, -r), r),
         pymunk.Segment(space.static_body, (-r, -r), (-r, height), r),
@@ -469,10 +281,10 @@ def add_particle(space: pymunk.Space, vertices: np.ndarray, params: DepositParam
     if disk:
         shapes = [pymunk.Circle(body, r + params.film)]
     else:
-        if params.shape_model == "hull":
+        if params.engine.shape_model == "hull":
             pieces = [local]  # Poly takes the convex hull
         else:
-            pieces = (min_convex_pieces if params.decomposition == "min" else convex_pieces)(local)
+            pieces = (min_convex_pieces if params.engine.decomposition == "min" else convex_pieces)(local)
         shapes = [pymunk.Poly(body, [tuple(p) for p in piece], radius=params.film) for piece in pieces]
     for s in shapes:
         _material(s, params)
@@ -610,18 +422,47 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
     :class:`~pfcmc.errors.DepositionError` when a body leaves the box or the
     run diverges, :class:`~pfcmc.errors.GeometryError` when the set does not
     fit the box or stones overlap at the start.
+
+    The steps: place the set above the floor (:func:`_placed`), build the engine's scene
+    (:func:`_scene`), step it until the settling rule or the time cap ends the run
+    (:func:`_settle`), check the pile (:func:`_checked_pile`) and saw the window
+    (:func:`_sawn`).
     """
     t0 = time.perf_counter()
     c0 = time.process_time()
     if not isinstance(params, DepositParams):
         raise ConfigError("deposit.params", type(params).__name__, "a DepositParams")
-    n = len(aggregates)
-    if n == 0:
+    if len(aggregates) == 0:
         raise GeometryError("cannot deposit an empty aggregate set")
-    disk = aggregates.meta.get("kind") == "disk"
-    W, t = params.box_width, params.film
+    placed = _placed(aggregates, params)
+    scene = _scene(placed, params)
+    run = _settle(scene, params, placed.w_min)
+    pos, ang = _poses(scene.bodies)
+    polys = tuple(_world(scene.locals_[i], pos[i], ang[i]) for i in range(len(aggregates)))
+    wall_pen, max_core = _checked_pile(polys, pos, params, scene.tol)
+    if not run.settled:
+        log.warning("deposit: pile not settled after %.3f s simulated (residual mean drift %.3g mm/s > %.3g)",
+                    run.t_sim, run.window.residual, scene.v_settle)
+    return _sawn(placed, scene, run, polys, wall_pen, max_core, params, t0, c0)
 
-    # place the set: lowest stone point at DH + t, x as generated
+
+@dataclass(frozen=True)
+class _Placed:
+    """The set translated to its drop position, with the sizes the engine's numerics derive from (mm)."""
+
+    aggs: AggregateSet
+    disk: bool
+    sizes: np.ndarray
+    areas: np.ndarray
+    w_min: float
+    top: float  # height of the set's top above the floor
+
+
+def _placed(aggregates: AggregateSet, params: DepositParams) -> _Placed:
+    """Place the set: lowest stone point at DH + film, x as generated; refuse a set wider than the box or
+    stones overlapping at the start."""
+    disk = aggregates.meta.get("kind") == "disk"
+    W, t = params.box.width, params.film
     xmin, ymin, xmax, ymax = aggregates.bounds()
     if xmin < t - 1e-9 or xmax > W - t + 1e-9:
         raise GeometryError(
@@ -630,47 +471,91 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
         )
     aggs = aggregates.translated(0.0, params.drop_height + t - ymin)
     sizes = np.asarray(aggs.size, float)
-    areas = aggs.areas()
     widths = sizes if disk else np.array([min_width(v) for v in aggs.vertices])
-    w_min = float(widths.min())
     _, depth = core_overlaps(aggs.vertices)
     if len(depth):
         raise GeometryError(f"{len(depth)} pairs of stones overlap at the start (deepest {depth.max():.3g} mm)")
+    return _Placed(aggs=aggs, disk=disk, sizes=sizes, areas=aggs.areas(), w_min=float(widths.min()),
+                   top=ymax - ymin + params.drop_height + t)
 
-    top = ymax - ymin + params.drop_height + t
-    dt = time_step(w_min, top, params)
-    iters = solver_iterations(areas, sizes, params)
-    tol = params.tolerance(w_min)
+
+@dataclass
+class _Scene:
+    """The engine's space with its bodies and the numerics chosen for this set."""
+
+    space: Any
+    bodies: list
+    locals_: list
+    pieces: int
+    mass: np.ndarray
+    inertia: np.ndarray
+    radius: np.ndarray
+    dt: float
+    iters: int
+    tol: float
+    slop: float
+    v_settle: float
+
+
+def _scene(placed: _Placed, params: DepositParams) -> _Scene:
+    """Build the space: walls, one body per stone (convex pieces), the broadphase, the time step and
+    iteration count for the set's sizes."""
+    aggs, sizes, w_min = placed.aggs, placed.sizes, placed.w_min
+    dt = time_step(w_min, placed.top, params)
+    iters = solver_iterations(placed.areas, sizes, params)
     slop = params.slop
-    v_settle = params.settle_threshold(w_min)
     space = _space(params, iters, slop, dt)
-    add_walls(space, params, height=top + 2 * params.wall_thickness + 100.0)
+    add_walls(space, params, height=placed.top + 2 * params.box.wall_thickness + 100.0)
     bodies, locals_, pieces = [], [], 0
     for i, v in enumerate(aggs.vertices):
-        b, loc, k = add_particle(space, v, params, disk=disk, diameter=sizes[i] if disk else None)
+        b, loc, k = add_particle(space, v, params, disk=placed.disk, diameter=sizes[i] if placed.disk else None)
         bodies.append(b)
         locals_.append(loc)
         pieces += k
     cell = hash_cell_size(aggs.vertices, params)
     use_broadphase(space, params, cell, pieces + 3)
-    mass = np.array([b.mass for b in bodies])
-    inertia = np.array([b.moment for b in bodies])
-    radius = np.array([np.sqrt((loc ** 2).sum(axis=1)).max() for loc in locals_]) + t
     log.info("deposit: %d stones (%d pieces), dt = %.3g s, %d iterations, slop %.3g mm, w_min %.3g mm, "
-             "broadphase %s (cell %.3g mm)", n, pieces, dt, iters, slop, w_min, params.broadphase, cell)
+             "broadphase %s (cell %.3g mm)", len(aggs), pieces, dt, iters, slop, w_min, params.engine.broadphase,
+             cell)
+    return _Scene(space=space, bodies=bodies, locals_=locals_, pieces=pieces,
+                  mass=np.array([b.mass for b in bodies]), inertia=np.array([b.moment for b in bodies]),
+                  radius=np.array([np.sqrt((loc ** 2).sum(axis=1)).max() for loc in locals_]) + params.film,
+                  dt=dt, iters=iters, tol=params.tolerance(w_min), slop=slop,
+                  v_settle=params.settle_threshold(w_min))
 
-    per = max(1, int(round(params.sample_every / dt)))
-    per_overlap = max(1, int(round(params.overlap_every / (per * dt))))
-    n_window = max(1, int(math.ceil(params.settle_time / (per * dt))))
-    max_steps = int(math.ceil(params.max_time / dt))
-    window = SettleWindow(n_window, v_settle, radius)
+
+@dataclass
+class _Run:
+    """How the stepping ended: steps, simulated time (s), settled, the largest shell penetration seen (mm),
+    the last velocities (mm/s, rad/s) and the settling window."""
+
+    steps: int
+    t_sim: float
+    settled: bool
+    max_pen_run: float
+    vel: np.ndarray
+    om: np.ndarray
+    window: SettleWindow
+
+
+def _settle(scene: _Scene, params: DepositParams, w_min: float) -> _Run:
+    """Step the space, sampling the bodies every ``sample_every`` s, until the settling rule holds or the
+    time cap is reached; with ``adaptive_dt`` the step follows the fastest stone (``w_min``: the set's
+    smallest width, mm)."""
+    dt, bodies, space = scene.dt, scene.bodies, scene.space
+    per = max(1, int(round(params.settling.sample_every / dt)))
+    per_overlap = max(1, int(round(params.settling.overlap_every / (per * dt))))
+    n_window = max(1, int(math.ceil(params.settling.time / (per * dt))))
+    max_steps = int(math.ceil(params.settling.max_time / dt))
+    window = SettleWindow(n_window, scene.v_settle, scene.radius)
     steps, samples, settled = 0, 0, False
     max_pen_run = 0.0
     h, t_sim = dt, 0.0  # current step, simulated time
-    h_cap = adaptive_step_cap(slop) if params.adaptive_dt else dt
-    while (steps < max_steps) if not params.adaptive_dt else (t_sim < params.max_time * (1 - 1e-12)):
-        k = min(per, max_steps - steps) if not params.adaptive_dt else \
-            min(per, max(1, int(math.ceil((params.max_time - t_sim) / h))))
+    adaptive, t_max = params.engine.adaptive_dt, params.settling.max_time
+    h_cap = adaptive_step_cap(scene.slop) if adaptive else dt
+    while (steps < max_steps) if not adaptive else (t_sim < t_max * (1 - 1e-12)):
+        k = min(per, max_steps - steps) if not adaptive else \
+            min(per, max(1, int(math.ceil((t_max - t_sim) / h))))
         for _ in range(k):
             space.step(h)
         steps += k
@@ -679,25 +564,25 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
         vel = np.array([tuple(b.velocity) for b in bodies]).reshape(-1, 2)
         om = np.array([b.angular_velocity for b in bodies])
         now_settled = window.sample(vel, om, t_sim, *_poses(bodies))
-        if params.adaptive_dt:
+        if adaptive:
             h_new = adaptive_step(window.last_max_speed, w_min, dt, h_cap, params)
             if h_new != h:
                 h = h_new
                 space.collision_bias = (1.0 - BIAS_PER_STEP) ** (1.0 / h)
-                per = max(1, int(round(params.sample_every / h)))
+                per = max(1, int(round(params.settling.sample_every / h)))
         if samples % per_overlap == 0:
             max_pen_run = max(max_pen_run, _shell_penetration(bodies))
         if now_settled:
             settled = True
             break
-    ke = float(0.5 * (mass * (vel ** 2).sum(axis=1) + inertia * om ** 2).sum())  # kg mm^2/s^2
-    pen_end = _shell_penetration(bodies)
-    max_pen_run = max(max_pen_run, pen_end)
-    residual = window.residual
-    pos, ang = _poses(bodies)
-    polys = tuple(_world(locals_[i], pos[i], ang[i]) for i in range(n))
+    return _Run(steps=steps, t_sim=t_sim, settled=settled, max_pen_run=max_pen_run, vel=vel, om=om,
+                window=window)
 
-    # sanity: bodies in the box, energies finite
+
+def _checked_pile(polys, pos, params: DepositParams, tol: float) -> tuple[float, float]:
+    """Sanity of the pile at rest: finite positions, every centroid in the box (else DepositionError); the
+    deepest stone core past a wall or the floor and the deepest core overlap of two stones (mm)."""
+    W = params.box.width
     allv = np.concatenate(polys)
     lo = allv.min(axis=0)
     hi = allv.max(axis=0)
@@ -713,49 +598,54 @@ def deposit(aggregates: AggregateSet, params: DepositParams) -> Packing:
     if wall_pen > tol:
         log.warning("deposit: a stone core is %.3g mm past a wall (tolerance %.3g mm)", wall_pen, tol)
     _, core_depth = core_overlaps(polys)
-    max_core = float(core_depth.max()) if len(core_depth) else 0.0
-    if not settled:
-        log.warning("deposit: pile not settled after %.3f s simulated (residual mean drift %.3g mm/s > %.3g)",
-                    t_sim, residual, v_settle)
+    return wall_pen, float(core_depth.max()) if len(core_depth) else 0.0
 
-    # saw the window
-    ww, wh = params.window
+
+def _sawn(placed: _Placed, scene: _Scene, run: _Run, polys, wall_pen: float, max_core: float,
+          params: DepositParams, t0: float, c0: float) -> Packing:
+    """The diagnostics of the run and the window sawn from the pile's middle; :class:`PileTooShort` when
+    the free surface is below the window top plus its margin."""
+    W = params.box.width
+    ww, wh = params.box.window
     x0 = 0.5 * (W - ww)
-    y0 = params.floor_margin
+    y0 = params.box.floor_margin
     surface = free_surface(polys, W)
-    need = y0 + wh + params.surface_margin
-    stone_area = float(areas.sum())
-    phi = stone_area / (W * max(surface, 1e-9))
+    need = y0 + wh + params.box.surface_margin
+    phi = float(placed.areas.sum()) / (W * max(surface, 1e-9))
+    mass, inertia, vel, om = scene.mass, scene.inertia, run.vel, run.om
+    ke = float(0.5 * (mass * (vel ** 2).sum(axis=1) + inertia * om ** 2).sum())  # kg mm^2/s^2
+    pen_end = _shell_penetration(scene.bodies)
     diag = DepositionDiagnostics(
-        steps=steps,
-        simulated_time=steps * dt if not params.adaptive_dt else t_sim,
-        dt=dt,
+        steps=run.steps,
+        simulated_time=run.steps * scene.dt if not params.engine.adaptive_dt else run.t_sim,
+        dt=scene.dt,
         max_overlap=max_core,
         max_wall_penetration=wall_pen,
-        residual_speed=residual,
-        settled=settled,
+        residual_speed=run.window.residual,
+        settled=run.settled,
         wall_time=time.perf_counter() - t0,
         cpu_time=time.process_time() - c0,
         n_attempts=1,
-        iterations=iters,
-        collision_slop=slop,
-        overlap_tol=tol,
-        settle_speed=v_settle,
+        iterations=scene.iters,
+        collision_slop=scene.slop,
+        overlap_tol=scene.tol,
+        settle_speed=scene.v_settle,
         max_shell_penetration=pen_end,
-        max_shell_penetration_run=max_pen_run,
-        max_speed_run=window.max_speed_run,
+        max_shell_penetration_run=max(run.max_pen_run, pen_end),
+        max_speed_run=run.window.max_speed_run,
         kinetic_energy=ke * 1e-6,  # kg mm^2/s^2 -> J
         surface=surface,
-        n_pieces=pieces,
-        min_width=w_min,
+        n_pieces=scene.pieces,
+        min_width=placed.w_min,
     )
     if surface < need:
         raise PileTooShort(need - surface, surface, need, phi, diagnostics=diag)
+    aggs = placed.aggs
     return Packing(
         polygons=polys,
-        particle_ids=np.arange(n),
+        particle_ids=np.arange(len(aggs)),
         window=(x0, y0, x0 + ww, y0 + wh),
-        film=t,
+        film=params.film,
         box_width=W,
         diagnostics=diag,
         size=aggs.size,
@@ -768,8 +658,9 @@ def first_set_area(dep: DepositParams) -> float:
     """Stone area [mm^2] of the first set drawn for a window: ``box_width * (floor_margin + window
     height + surface_margin + height_allowance) * packing_estimate``. It depends on the box and window
     only, never on friction or drop height, so a study's replicate r is the same set in every (Phi, DH)."""
-    return dep.box_width * (dep.floor_margin + dep.window[1] + dep.surface_margin + dep.height_allowance) \
-        * dep.packing_estimate
+    b = dep.box
+    return b.width * (b.floor_margin + b.window[1] + b.surface_margin + dep.sizing.height_allowance) \
+        * dep.sizing.packing_estimate
 
 
 def sized_set(gen, area: float):
@@ -794,20 +685,20 @@ def make_packing(gen, dep: DepositParams, seed, first=None) -> Packing:
 
     The one rule for sizing and retrying (the CLI and the study runner both call it): the first set
     has :func:`first_set_area`, each retry :func:`grown_area`, every set :func:`sized_set`'s box; at
-    most ``dep.max_attempts`` sets. ``first``: the first set, already generated (the study's generate
+    most ``dep.sizing.max_attempts`` sets. ``first``: the first set, already generated (the study's generate
     stage, cached and common to every parameter set); else it is drawn here. Every set drawn here uses
     ``seed`` (same inputs, same result). A generator with a fixed ``n_particles`` is scaled by count
     instead of area. Raises DepositionError when the last pile is still short.
     """
     from ..aggregates.generator import generate
 
-    box = tuple(float(x) for x in getattr(gen, "box", (dep.box_width, 0.0)))
-    if abs(box[0] - dep.box_width) > 1e-9:
-        raise ConfigError("generator.box", box, f"a width equal to deposit.box_width = {dep.box_width} mm")
+    box = tuple(float(x) for x in getattr(gen, "box", (dep.box.width, 0.0)))
+    if abs(box[0] - dep.box.width) > 1e-9:
+        raise ConfigError("generator.box", box, f"a width equal to deposit.box.width = {dep.box.width} mm")
     area = first_set_area(dep)
     count = getattr(gen, "n_particles", None)  # a fixed count takes priority in the generator: scale it instead
     last = None
-    for attempt in range(1, dep.max_attempts + 1):
+    for attempt in range(1, dep.sizing.max_attempts + 1):
         if attempt == 1 and first is not None:
             aggs = first
         elif count is not None:
@@ -826,4 +717,4 @@ def make_packing(gen, dep: DepositParams, seed, first=None) -> Packing:
             area = grown
             continue
         return replace(p, diagnostics=replace(p.diagnostics, n_attempts=attempt))
-    raise DepositionError(f"make_packing: pile still short after {dep.max_attempts} attempts ({last})")
+    raise DepositionError(f"make_packing: pile still short after {dep.sizing.max_attempts} attempts ({last})")

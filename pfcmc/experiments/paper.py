@@ -1,6 +1,6 @@
 """The paper's calibration / validation tables from a study Dataset.
 
-The paper (paper.md, "Calibration in the paper") ran 36 microstructures (3
+The paper ("Calibration in the paper") ran 36 microstructures (3
 aggregate sets x Phi x DH) at 10 Hz, kept the (Phi, DH) whose |E*| fell inside
 the laboratory mean +- std, confirmed them at 4 and 16 Hz, and related |E*|
 to AV, CN, ACL and theta_N by linear fits. From a study Dataset (layout of
@@ -258,7 +258,7 @@ def write_band_tables(ds: xr.Dataset, stem, title: str = "", lab: LabTable | Non
     csv = stem.with_suffix(".csv")
     pairs.to_csv(csv, index=False, float_format="%.6g")
     lines = [f"# {title or stem.name}", "", study_line(ds) + ".", "",
-             "Laboratory (paper.md, 4 specimens): "
+             "Laboratory (the paper, 4 specimens): "
              + ", ".join(f"{f:g} Hz {m:.0f} ± {s:.0f} MPa" for f, m, s in zip(lab.frequency, lab.mean, lab.std))
              + ". A parameter set is *in band* when its replicate mean |E*| lies within lab mean ± std.", ""]
     if notes:

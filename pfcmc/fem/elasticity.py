@@ -17,7 +17,7 @@ The global DOFs follow scikit-fem's numbering for ``ElementVector(ElementTriP1
 / ElementTriP2)`` on ``MeshTri(p, t, sort_t=False)`` (vertex DOFs node-
 interleaved ``2 k + c``, then edge DOFs ``2 (n_vertices + facet) + c``), so the
 matrices are interchangeable with scikit-fem's own assembly, which
-tests/test_elasticity.py checks entry by entry. The element matrix is linear
+tests/fem/test_elasticity.py checks entry by entry. The element matrix is linear
 in the 16 products ``|det J| Jinv[c, a] Jinv[d, b]``, so all element matrices
 of one material are one ``(ne, 16) @ (16, m^2)`` product
 (:func:`element_matrices`). Measured on the full 100 x 150 mm window: the
@@ -237,7 +237,7 @@ def element_matrices(points, triangles, order: int, lam, mu, thickness: float = 
 
     One ``(ne, 16) @ (16, (2 nb)^2)`` product per material parameter
     (:func:`_stiffness_maps`), equal to :func:`element_stiffness` of
-    :func:`element_gradient_integrals` (tests/test_elasticity.py).
+    :func:`element_gradient_integrals` (tests/fem/test_elasticity.py).
     """
     C = _metric_products(points, triangles, thickness)
     ne = len(C)

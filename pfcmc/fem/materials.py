@@ -1,7 +1,7 @@
 """Constitutive laws of the two meshed phases (units: MPa, s, Hz).
 
 * Mortar: linear viscoelastic, isotropic, shear relaxation modulus as a Prony
-  series ``G(t) = G_inf + sum_i G_i exp(-t / rho_i)`` (paper.md, 25 C).
+  series ``G(t) = G_inf + sum_i G_i exp(-t / rho_i)`` (the paper, 25 C).
   Its complex shear modulus at angular frequency ``w = 2 pi f`` is
 
       G*(w) = G_inf + sum_i G_i (i w rho_i) / (1 + i w rho_i).
@@ -30,13 +30,13 @@ import numpy as np
 from ..errors import ConfigError
 from ..units import PA
 
-#: paper.md Prony table: relaxation times rho_i [s]
+#: the paper's Prony table: relaxation times rho_i [s]
 PAPER_RHO_S = (1e-2, 1e-1, 1.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10)
-#: paper.md Prony table: G_i [Pa]
+#: the paper's Prony table: G_i [Pa]
 PAPER_G_PA = (1.37e9, 4.13e8, 3.13e8, 1.00e5, 8.51e4, 9.85e3, 9.98e2, 1.00e2, 1.00e1, 1.00e-1, 1.00e-2, 1.00e-3, 1.00e-4)
-#: paper.md: long-term shear modulus G_inf [Pa]
+#: the paper: long-term shear modulus G_inf [Pa]
 PAPER_G_INF_PA = 800.0
-#: paper.md: instantaneous shear modulus G_0 [Pa] (as printed; the table sums to 2.096e9)
+#: the paper: instantaneous shear modulus G_0 [Pa] (as printed; the table sums to 2.096e9)
 PAPER_G0_PA = 2.10e9
 
 
@@ -171,7 +171,7 @@ class Prony:
 
 
 def paper_mortar() -> Prony:
-    """The paper's mortar at 25 C (paper.md Prony table, Pa -> MPa, nu = 0.40).
+    """The paper's mortar at 25 C (the paper's Prony table, Pa -> MPa, nu = 0.40).
 
     The paper prints G_0 = 2.10e9 Pa; the table's weights plus G_inf sum to
     2.0962e9 Pa, i.e. the printed G_0 is the rounded sum. We use the table.

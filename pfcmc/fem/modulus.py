@@ -1,6 +1,6 @@
 """FEM dynamic-modulus test of a meshed microstructure (frequency domain, scikit-fem).
 
-The test (paper.md, "FEM dynamic-modulus test")
+The test (the paper, "FEM dynamic-modulus test")
 -----------------------------------------------
 * Domain: the :class:`pfcmc.meshing.mesher.Mesh` (stones phase 0, mortar phase 1; air
   voids are holes). Units mm, N, MPa, s.
@@ -36,22 +36,22 @@ elastic constant is ``G*(w)`` times a real number, so the stiffness is
 ``K(w) = K_agg + G*(w) K_mortar`` with ``K_mortar`` assembled once for a unit
 shear modulus; then one of
 
-* ``solver="sweep"`` (default): one *real* SPD factorisation of
+* ``solver.method="sweep"`` (default): one *real* SPD factorisation of
   ``Ka + c Km`` per group of frequencies and a Galerkin projection on the
   Krylov space it generates (:mod:`pfcmc.fem.linalg.sweep`): 8-10 triangular solves for
   three frequencies at 1e-10 agreement with the direct route, every
   frequency accepted on a certified energy-norm error bound
-  (``FemParams.sweep_energy_tol``) or, optionally, its true residual; a
+  (``SolverParams.sweep_energy_tol``) or, optionally, its true residual; a
   group that does not converge falls back to the direct route;
-* ``solver="direct"``: one complex factorisation per frequency;
-* ``solver="reuse"``: one real factorisation reused as the preconditioner of
+* ``solver.method="direct"``: one complex factorisation per frequency;
+* ``solver.method="reuse"``: one real factorisation reused as the preconditioner of
   GMRES at every frequency (14-19 iterations, each two triangular solves:
   results/bench_fem.md).
 
 Measured (results/bench_sweep.md, full 100 x 150 mm window, one core,
 PARDISO): the sweep's linear algebra costs about half of three complex
 factorisations, with less memory (no complex matrix is formed).
-The sparse direct solver is ``FemParams.backend`` (:mod:`pfcmc.fem.linalg.solvers`:
+The sparse direct solver is ``SolverParams.backend`` (:mod:`pfcmc.fem.linalg.solvers`:
 SciPy SuperLU or MKL PARDISO for the complex symmetric matrix; "auto" picks
 PARDISO when the ``mkl`` package is installed); the direct route computes the
 ordering and symbolic analysis at the first frequency only (every ``K(w)``
@@ -70,6 +70,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import ClassVar
 
 import numpy as np
 import scipy.sparse as sp
@@ -77,6 +78,7 @@ import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
 from ..errors import ConfigError, SolverError
+from ..params import Grouped
 from .linalg.solvers import (
     BACKENDS,
     NodeBlocks,
@@ -93,15 +95,107 @@ from ..meshing.mesher import PHASE_AGGREGATE, PHASE_MORTAR, Mesh, element_edges
 
 log = logging.getLogger(__name__)
 
-#: ``FemParams.ordering``: the factorisations' elimination order (:mod:`pfcmc.fem.linalg.ordering`)
+#: ``SolverParams.ordering``: the factorisations' elimination order (:mod:`pfcmc.fem.linalg.ordering`)
 ORDERINGS = ("auto", "mesh", "solver")
 
-#: paper.md: cyclic force 1,190 N on a 100 mm diameter specimen -> 0.1515 MPa
+#: the paper: cyclic force 1,190 N on a 100 mm diameter specimen -> 0.1515 MPa
 PAPER_STRESS_AMPLITUDE = 1190.0 / (np.pi * 50.0**2)
 
 
 @dataclass(frozen=True)
-class FemParams:
+class SolverParams:
+    """How the linear systems of the dynamic-modulus test are solved (numerics only: the result does
+    not depend on them beyond the stated tolerances).
+
+    Attributes
+    ----------
+    method : "sweep" | "direct" | "reuse"
+        "sweep" (default): one real factorisation per group of frequencies
+        and a reduced-basis (Krylov) projection (:mod:`pfcmc.fem.linalg.sweep`);
+        "direct": one complex factorisation per frequency; "reuse": one real
+        factorisation as the GMRES preconditioner at every frequency (see
+        :func:`solve_system`).
+    backend : "auto" | "superlu" | "pardiso"
+        Sparse direct solver (:mod:`pfcmc.fem.linalg.solvers`): "auto" is MKL PARDISO
+        when the ``mkl`` package is installed (10-20x less CPU time, measured in
+        results/bench_solver.md), else SciPy's SuperLU. With "direct" the
+        ordering and symbolic analysis are computed once and reused at every
+        frequency (same sparsity pattern).
+    ordering : "auto" | "mesh" | "solver"
+        Elimination order of PARDISO's factorisations: "mesh" is METIS's
+        nested dissection of the mesh's vertex graph with the edge nodes
+        placed by :mod:`pfcmc.fem.linalg.ordering` (full window at ``standard``:
+        analysis + factorisation 3.0 -> 1.7 s plus 0.5 s for the ordering,
+        README "Frequency sweep"), "solver" PARDISO's own minimum degree;
+        "auto" is "mesh" where pymetis is installed, else "solver". The
+        solution does not depend on it beyond rounding. SuperLU keeps its own.
+    threads : int or None
+        Threads of the PARDISO factorisation; None: ``MKL_NUM_THREADS``, else
+        ``OMP_NUM_THREADS``, else 1 (one study worker per core).
+    rtol : float
+        GMRES relative tolerance for ``method="reuse"``; for ``"sweep"`` the
+        relative change of the top displacement over the last basis vector
+        below which the residual is checked.
+    sweep_basis : int
+        Largest reduced basis of one frequency group (``"sweep"``); a group
+        not converged by then is solved by the direct route.
+    sweep_group_ratio : float
+        Largest ``max |G*| / min |G*|`` of the frequencies sharing one real
+        factorisation (``"sweep"``; far-apart moduli converge slowly).
+    sweep_energy_tol : float or None
+        ``"sweep"`` accepts a group when the certified bound on the relative
+        energy-norm error of every displacement field is at most this
+        (:mod:`pfcmc.fem.linalg.sweep`, "Error bounds"), 1e-4 (the fields'
+        own discretisation error at ``standard`` is about 1e-1; the Euclidean
+        residual is reported but mixes DOFs of very different stiffness).
+        None: accept on ``residual_tol`` instead.
+    sweep_output_tol : float or None
+        When no field is asked for, ``"sweep"`` accepts a group as soon as the
+        certified bound on the relative error of the compliance, hence of
+        |E*|, is at most this: 1e-6, four orders below ``standard``'s
+        discretisation error. None: always ``sweep_energy_tol``.
+    residual_tol : float
+        Largest accepted relative residual ``|K u - f| / |f|`` of the solve.
+    """
+
+    method: str = "sweep"
+    backend: str = "auto"
+    ordering: str = "auto"
+    threads: int | None = None
+    rtol: float = 1e-9
+    sweep_basis: int = 40
+    sweep_group_ratio: float = 4.0
+    sweep_energy_tol: float | None = 1e-4
+    sweep_output_tol: float | None = 1e-6
+    residual_tol: float = 1e-6
+
+    def __post_init__(self):
+        if self.method not in ("sweep", "direct", "reuse"):
+            raise ConfigError("fem.solver.method", self.method, "'sweep', 'direct' or 'reuse'")
+        if isinstance(self.sweep_basis, bool) or not isinstance(self.sweep_basis, int) or self.sweep_basis < 1:
+            raise ConfigError("fem.solver.sweep_basis", self.sweep_basis, "an integer >= 1")
+        if not (isinstance(self.sweep_group_ratio, (int, float)) and np.isfinite(self.sweep_group_ratio)
+                and self.sweep_group_ratio >= 1):
+            raise ConfigError("fem.solver.sweep_group_ratio", self.sweep_group_ratio, "a number >= 1")
+        if self.backend not in BACKENDS:
+            raise ConfigError("fem.solver.backend", self.backend, f"one of {list(BACKENDS)}")
+        if self.ordering not in ORDERINGS:
+            raise ConfigError("fem.solver.ordering", self.ordering, f"one of {list(ORDERINGS)}")
+        if self.threads is not None and (isinstance(self.threads, bool) or not isinstance(self.threads, int)
+                                         or self.threads < 1):
+            raise ConfigError("fem.solver.threads", self.threads, "an integer >= 1 or None")
+        for name in ("sweep_energy_tol", "sweep_output_tol"):
+            v = getattr(self, name)
+            if v is not None and (isinstance(v, bool) or not (isinstance(v, (int, float)) and 0 < v < 1)):
+                raise ConfigError(f"fem.solver.{name}", v, "0 < value < 1, or None")
+        for name in ("rtol", "residual_tol"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and 0 < v < 1):
+                raise ConfigError(f"fem.solver.{name}", v, "0 < value < 1")
+
+
+@dataclass(frozen=True)
+class FemParams(Grouped):
     """Parameters of the FEM dynamic-modulus test.
 
     Attributes
@@ -132,55 +226,10 @@ class FemParams:
         1,852 / 2,545 MPa, platen 2,700 / 2,005 / 2,406 / 2,657 MPa on the
         same four meshes.
     sides : "free" | "rollers"
-    solver : "sweep" | "direct" | "reuse"
-        "sweep" (default): one real factorisation per group of frequencies
-        and a reduced-basis (Krylov) projection (:mod:`pfcmc.fem.linalg.sweep`);
-        "direct": one complex factorisation per frequency; "reuse": one real
-        factorisation as the GMRES preconditioner at every frequency (see
-        :func:`solve_system`).
-    backend : "auto" | "superlu" | "pardiso"
-        Sparse direct solver (:mod:`pfcmc.fem.linalg.solvers`): "auto" is MKL PARDISO
-        when the ``mkl`` package is installed (10-20x less CPU time, measured in
-        results/bench_solver.md), else SciPy's SuperLU. With "direct" the
-        ordering and symbolic analysis are computed once and reused at every
-        frequency (same sparsity pattern).
-    ordering : "auto" | "mesh" | "solver"
-        Elimination order of PARDISO's factorisations: "mesh" is METIS's
-        nested dissection of the mesh's vertex graph with the edge nodes
-        placed by :mod:`pfcmc.fem.linalg.ordering` (full window at ``standard``:
-        analysis + factorisation 3.0 -> 1.7 s plus 0.5 s for the ordering,
-        README "Frequency sweep"), "solver" PARDISO's own minimum degree;
-        "auto" is "mesh" where pymetis is installed, else "solver". The
-        solution does not depend on it beyond rounding. SuperLU keeps its own.
-    threads : int or None
-        Threads of the PARDISO factorisation; None: ``MKL_NUM_THREADS``, else
-        ``OMP_NUM_THREADS``, else 1 (one study worker per core).
-    rtol : float
-        GMRES relative tolerance for ``solver="reuse"``; for ``"sweep"`` the
-        relative change of the top displacement over the last basis vector
-        below which the residual is checked.
-    sweep_basis : int
-        Largest reduced basis of one frequency group (``"sweep"``); a group
-        not converged by then is solved by the direct route.
-    sweep_group_ratio : float
-        Largest ``max |G*| / min |G*|`` of the frequencies sharing one real
-        factorisation (``"sweep"``; far-apart moduli converge slowly).
-    sweep_energy_tol : float or None
-        ``"sweep"`` accepts a group when the certified bound on the relative
-        energy-norm error of every displacement field is at most this
-        (:mod:`pfcmc.fem.linalg.sweep`, "Error bounds"), 1e-4 (the fields'
-        own discretisation error at ``standard`` is about 1e-1; the Euclidean
-        residual is reported but mixes DOFs of very different stiffness).
-        None: accept on ``residual_tol`` instead.
-    sweep_output_tol : float or None
-        When no field is asked for, ``"sweep"`` accepts a group as soon as the
-        certified bound on the relative error of the compliance, hence of
-        |E*|, is at most this: 1e-6, four orders below ``standard``'s
-        discretisation error. None: always ``sweep_energy_tol``.
-    residual_tol : float
-        Largest accepted relative residual ``|K u - f| / |f|`` of the solve.
     edge_tol : float
         Tolerance, relative to the window height, for nodes on an edge.
+    solver : :class:`SolverParams`
+        The linear solver and its tolerances (a mapping of its fields is accepted).
     """
 
     order: int = 1
@@ -190,17 +239,11 @@ class FemParams:
     support: str = "fixed"
     top: str = "platen"
     sides: str = "free"
-    solver: str = "sweep"
-    backend: str = "auto"
-    ordering: str = "auto"
-    threads: int | None = None
-    rtol: float = 1e-9
-    sweep_basis: int = 40
-    sweep_group_ratio: float = 4.0
-    sweep_energy_tol: float | None = 1e-4
-    sweep_output_tol: float | None = 1e-6
-    residual_tol: float = 1e-6
     edge_tol: float = 1e-7
+    solver: SolverParams = field(default_factory=SolverParams)
+
+    PREFIX: ClassVar[str] = "fem"
+    GROUPS: ClassVar[dict] = {"solver": SolverParams}
 
     def __post_init__(self):
         if self.order not in (1, 2, 3):
@@ -217,28 +260,9 @@ class FemParams:
             raise ConfigError("fem.top", self.top, "'traction' or 'platen'")
         if self.sides not in ("free", "rollers"):
             raise ConfigError("fem.sides", self.sides, "'free' or 'rollers'")
-        if self.solver not in ("sweep", "direct", "reuse"):
-            raise ConfigError("fem.solver", self.solver, "'sweep', 'direct' or 'reuse'")
-        if isinstance(self.sweep_basis, bool) or not isinstance(self.sweep_basis, int) or self.sweep_basis < 1:
-            raise ConfigError("fem.sweep_basis", self.sweep_basis, "an integer >= 1")
-        if not (isinstance(self.sweep_group_ratio, (int, float)) and np.isfinite(self.sweep_group_ratio)
-                and self.sweep_group_ratio >= 1):
-            raise ConfigError("fem.sweep_group_ratio", self.sweep_group_ratio, "a number >= 1")
-        if self.backend not in BACKENDS:
-            raise ConfigError("fem.backend", self.backend, f"one of {list(BACKENDS)}")
-        if self.ordering not in ORDERINGS:
-            raise ConfigError("fem.ordering", self.ordering, f"one of {list(ORDERINGS)}")
-        if self.threads is not None and (isinstance(self.threads, bool) or not isinstance(self.threads, int)
-                                         or self.threads < 1):
-            raise ConfigError("fem.threads", self.threads, "an integer >= 1 or None")
-        for name in ("sweep_energy_tol", "sweep_output_tol"):
-            v = getattr(self, name)
-            if v is not None and (isinstance(v, bool) or not (isinstance(v, (int, float)) and 0 < v < 1)):
-                raise ConfigError(f"fem.{name}", v, "0 < value < 1, or None")
-        for name in ("rtol", "residual_tol", "edge_tol"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and 0 < v < 1):
-                raise ConfigError(f"fem.{name}", v, "0 < value < 1")
+        if not (isinstance(self.edge_tol, (int, float)) and 0 < self.edge_tol < 1):
+            raise ConfigError("fem.edge_tol", self.edge_tol, "0 < value < 1")
+        self._coerce_groups()
 
 
 @dataclass(frozen=True, eq=False)
@@ -396,7 +420,6 @@ def _check_support(p, t, edges, eid, bnd, mesh: Mesh, params: FemParams, pin_nod
         held = held_v & held_h
     if not held.all():
         nfree = int((~held).sum())
-        area = mesh.element_areas()
         raise SolverError(
             f"{nfree} of {ncomp} edge-connected mesh components are not supported "
             f"(bottom support '{params.support}', sides '{params.sides}'): floating islands or "
@@ -408,15 +431,20 @@ def _check_support(p, t, edges, eid, bnd, mesh: Mesh, params: FemParams, pin_nod
 # ----------------------------------------------------------------------------
 # assembly
 # ----------------------------------------------------------------------------
-def _node_map(col: np.ndarray) -> np.ndarray | None:
+def _node_map(col: np.ndarray, tie: int | None = None) -> np.ndarray | None:
     """Reduced node of every node (-1: removed) when each node's two DOFs are kept together, else None.
 
     ``col``: reduced column of every interleaved DOF (``2k``, ``2k + 1`` of
     node ``k``); kept together means columns ``2r``, ``2r + 1`` for some
     ``r``, or both removed. A tie (the platen: several DOFs on one column) or
-    a node with one DOF constrained (rollers) gives None.
+    a node with one DOF constrained (rollers) gives None, unless ``tie`` is the
+    master column of the platen's block layout: a node whose second DOF is tied
+    there keeps its block ``r`` (its slot ``2r + 1`` a dummy).
     """
-    c = np.asarray(col).reshape(-1, 2)
+    c = np.array(col).reshape(-1, 2)
+    if tie is not None:
+        on = c[:, 1] == tie
+        c[on, 1] = c[on, 0] + 1
     kept = c[:, 0] >= 0
     if not np.array_equal(kept, c[:, 1] >= 0):
         return None
@@ -431,6 +459,34 @@ def _as_csr(U) -> sp.csr_matrix:
 
 
 @dataclass(frozen=True, eq=False)
+class FeMesh:
+    """The discretisation a :class:`System` is assembled on: the cleaned mesh's vertices ``points``
+    (n, 2) [mm] and ``triangles`` (ne, 3), ``phase`` and stone id ``particle`` per element, the element
+    ``order``, and the edges: ``facets`` (2, n_facets), lower-numbered vertex first, sorted, and ``t2f``
+    (3, ne) each element's edges (local edges (0, 1), (1, 2), (0, 2)), scikit-fem's own numbering."""
+
+    order: int
+    points: np.ndarray
+    triangles: np.ndarray
+    phase: np.ndarray
+    particle: np.ndarray
+    facets: np.ndarray
+    t2f: np.ndarray
+
+
+@dataclass(frozen=True)
+class Lame:
+    """The Lame constants a :class:`System` is assembled with, the ``plane`` condition applied [MPa]:
+    the stones' ``lam_a`` and ``mu_a``, and the mortar's lambda per unit shear modulus ``lam_m_unit``
+    [1] (the mortar's matrix is assembled at G = 1 and scaled by G*(omega))."""
+
+    lam_a: float
+    mu_a: float
+    lam_m_unit: float
+    plane: str
+
+
+@dataclass(frozen=True, eq=False)
 class System:
     """The assembled, reduced linear system of one mesh (no frequency yet).
 
@@ -439,29 +495,33 @@ class System:
     :attr:`P` the sparse matrix, built on first use; :meth:`expand` applies
     it), stored as their upper triangles ``Ka_stored``, ``Km_stored`` (diagonal
     included: what the solvers use): :class:`pfcmc.fem.linalg.solvers.NodeBlocks` when
-    every node's two DOFs are kept or removed together (fixed bottom, no
-    platen tie: a quarter of the index memory, 61 MiB less on the full
-    window at ``standard``), else SciPy CSR. :attr:`Ka_upper`,
+    every node's two DOFs are kept or removed together (fixed bottom: a
+    quarter of the index memory, 61 MiB less on the full window at
+    ``standard``), else SciPy CSR. :attr:`Ka_upper`,
     :attr:`Km_upper` give them as scalar CSR (converted on every access when
     stored as blocks: 0.2 s and 135 MiB on the full window) and :attr:`Ka`,
-    :attr:`Km` the whole matrices (built on first use);
+    :attr:`Km` the whole matrices (built on first use).
+    With the platen on a fixed bottom (``tie``: the master's reduced column) the
+    node blocks are kept: every top vertical DOF maps to the master, and the
+    slots left free (each top node's vertical slot, the master block's second)
+    are dummy unknowns, decoupled, with a positive diagonal and zero load, so
+    they are zero in every solution (:func:`pfcmc.fem.linalg.block_assembly.tie_vertical`);
+    ``info["ndof"]`` counts the unknowns without them.
     ``f`` the reduced load [N]; ``m`` the functional giving the mean top
     vertical displacement [mm] from ``u_red``; ``sigma`` the nominal mean
     top stress [MPa] (negative: compression); ``H`` the window height [mm].
-    ``order``: the element order; ``facets`` (2, n_facets) the mesh edges
-    (lower-numbered vertex first, sorted) and ``t2f`` (3, n_elements) each
-    element's edges (local edges (0, 1), (1, 2), (0, 2)): scikit-fem's own
+    ``mesh`` (:class:`FeMesh`): the vertices, elements and edges in scikit-fem's
     facet numbering, so that for P1/P2 the DOF numbering of ``P`` is
-    scikit-fem's; :attr:`skmesh` and :attr:`basis` (scikit-fem quadrature
-    data, for post-processing ``P @ u`` with scikit-fem in a notebook; pfcmc's
-    own stresses do not need them) are built on first use only. P3 uses
+    scikit-fem's; ``lame`` (:class:`Lame`): the materials' Lame constants;
+    :attr:`skmesh` and :attr:`basis` (scikit-fem quadrature data, for
+    post-processing ``P @ u`` with scikit-fem in a notebook; pfcmc's own
+    stresses do not need them) are built on first use only. P3 uses
     pfcmc's numbering with the bubble condensed (:mod:`pfcmc.fem.elasticity`):
     no scikit-fem basis.
     """
 
-    order: int
-    facets: np.ndarray
-    t2f: np.ndarray
+    mesh: FeMesh
+    lame: Lame
     dof_map: np.ndarray
     Ka_stored: sp.csr_matrix | NodeBlocks
     Km_stored: sp.csr_matrix | NodeBlocks
@@ -469,15 +529,8 @@ class System:
     m: np.ndarray
     sigma: float
     H: float
-    points: np.ndarray
-    triangles: np.ndarray
-    phase: np.ndarray
-    particle: np.ndarray
-    lam_a: float
-    mu_a: float
-    lam_m_unit: float
-    plane: str
     info: dict
+    tie: int | None = None
 
     @cached_property
     def P(self) -> sp.csr_matrix:
@@ -500,10 +553,13 @@ class System:
         together (then PARDISO orders the scalar system itself)."""
         from .linalg.ordering import node_order
 
-        node_map = _node_map(self.dof_map)
+        node_map = _node_map(self.dof_map, self.tie)
         if node_map is None:
             return None
-        return node_order(len(self.points), self.facets, self.order, node_map)
+        perm = node_order(len(self.mesh.points), self.mesh.facets, self.mesh.order, node_map)
+        if self.tie is not None:  # the platen's master block, coupled to every top node, eliminated last
+            perm = np.r_[perm, self.tie // 2].astype(np.int32)
+        return perm
 
     @property
     def Ka_upper(self) -> sp.csr_matrix:
@@ -531,26 +587,27 @@ class System:
 
     @cached_property
     def skmesh(self):
-        """scikit-fem ``MeshTri`` of the mesh (vertex order kept: same facets as :attr:`facets`)."""
+        """scikit-fem ``MeshTri`` of the mesh (vertex order kept: same facets as ``mesh.facets``)."""
         from skfem import MeshTri
 
-        return MeshTri(self.points.T.copy(), self.triangles.T.copy(), sort_t=False)
+        return MeshTri(self.mesh.points.T.copy(), self.mesh.triangles.T.copy(), sort_t=False)
 
     @cached_property
     def basis(self):
         """scikit-fem ``Basis`` (vector P1/P2) on :attr:`skmesh`, same DOF numbering as ``P``."""
         from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector
 
-        if self.order == 3:
+        if self.mesh.order == 3:
             raise SolverError("no scikit-fem basis for order 3: pfcmc numbers P3 itself, bubble condensed")
-        elem = ElementVector(ElementTriP1() if self.order == 1 else ElementTriP2())
-        return Basis(self.skmesh, elem, intorder=max(2 * (self.order - 1), 1))
+        elem = ElementVector(ElementTriP1() if self.mesh.order == 1 else ElementTriP2())
+        return Basis(self.skmesh, elem, intorder=max(2 * (self.mesh.order - 1), 1))
 
     @cached_property
     def _element_dofs(self) -> np.ndarray:
         from .elasticity import vector_dofs
 
-        return vector_dofs(len(self.points), self.triangles, self.t2f, self.order, self.facets)
+        fm = self.mesh
+        return vector_dofs(len(fm.points), fm.triangles, fm.t2f, fm.order, fm.facets)
 
     def element_dofs(self) -> np.ndarray:
         """Global (unreduced) vector DOFs of every element, ``(ne, 2 nb)`` (:func:`pfcmc.fem.elasticity.vector_dofs`;
@@ -558,7 +615,7 @@ class System:
         return self._element_dofs
 
     def element_areas(self) -> np.ndarray:
-        q = self.points[self.triangles]
+        q = self.mesh.points[self.mesh.triangles]
         return 0.5 * np.abs((q[:, 1, 0] - q[:, 0, 0]) * (q[:, 2, 1] - q[:, 0, 1])
                             - (q[:, 2, 0] - q[:, 0, 0]) * (q[:, 1, 1] - q[:, 0, 1]))
 
@@ -589,6 +646,107 @@ def _boundary_edges_on(edges, boundary, p, coord: int, value: float, tol: float)
     return boundary[on]
 
 
+def _top_load(edges, boundary, p, ymax: float, tol: float, order: int, nv: int, ndof: int, params: FemParams):
+    """The top edges, the consistent load vector of a unit uniform traction on them (``int_top v_y ds``
+    times the thickness, exact on straight edges), their length (mm) and the total force ``F`` (N)."""
+    top = _boundary_edges_on(edges, boundary, p, 1, ymax, tol)
+    if len(top) == 0:
+        raise SolverError("no material on the top edge: nothing is loaded")
+    fn = edges[top].T
+    Lf = np.linalg.norm(p[fn[0]] - p[fn[1]], axis=1)
+    L_top = float(Lf.sum())
+    lvec = np.zeros(ndof)
+    w_end, w_in = {1: (1 / 2, None), 2: (1 / 6, 2 / 3), 3: (1 / 8, 3 / 8)}[order]
+    np.add.at(lvec, 2 * fn[0] + 1, w_end * Lf)
+    np.add.at(lvec, 2 * fn[1] + 1, w_end * Lf)
+    for j in range(order - 1):  # edge nodes: one row per edge each
+        lvec[2 * (nv + (order - 1) * top + j) + 1] += w_in * Lf
+    lvec *= params.thickness
+    return top, lvec, L_top, params.amplitude * L_top * params.thickness
+
+
+def _reduction(edges, boundary, p, window, tol: float, order: int, nv: int, ndof: int, top, lvec, L_top: float,
+               F: float, pin, params: FemParams):
+    """The constraints as a reduction map ``col`` (``u = P u_red``, ``P[i, col[i]] = 1``, -1 for a fixed
+    DOF; with the platen every top vertical DOF tied to one master DOF), the number of reduced DOFs, the
+    reduced load ``f`` (N), the output functional ``m`` (``m @ u`` is the mean top displacement, mm) and
+    ``tie``: with the platen on a fixed bottom and free sides, the master column of the node-block
+    layout (every node keeps its block; the tied vertical slots and the master block's second slot are
+    dummy unknowns, zero in every solution), else None."""
+    xmin, ymin, xmax, ymax = window
+    bottom = _boundary_edges_on(edges, boundary, p, 1, ymin, tol)
+    fixed = [_edge_dofs_on(edges, order, nv, bottom, (0, 1) if params.support == "fixed" else (1,))]
+    if params.support != "fixed":
+        fixed.append(np.array([2 * pin]))  # interleaved nodal DOFs: node k -> (2k, 2k+1)
+    if params.sides == "rollers":
+        tolx = params.edge_tol * (xmax - xmin)
+        sides = np.concatenate([_boundary_edges_on(edges, boundary, p, 0, xmin, tolx),
+                                _boundary_edges_on(edges, boundary, p, 0, xmax, tolx)])
+        fixed.append(_edge_dofs_on(edges, order, nv, sides, (0,)))
+    fixed = np.unique(np.concatenate(fixed).astype(np.int64))
+    top_uy = _edge_dofs_on(edges, order, nv, top, (1,))
+    if np.intersect1d(fixed, top_uy).size:
+        raise SolverError("a top-edge DOF is also constrained: the window height is zero somewhere")
+
+    is_free = np.ones(ndof, bool)
+    is_free[fixed] = False
+    col = -np.ones(ndof, np.int64)
+    tie = None
+    if params.top == "platen":
+        untied = -np.ones(ndof, np.int64)
+        untied[is_free] = np.arange(int(is_free.sum()))
+        if _node_map(untied) is not None:  # node pairs hold without the tie: keep them, dummies in the tied slots
+            col = untied
+            master = tie = int(is_free.sum())  # the first DOF of one more node block (its second a dummy)
+            nred = tie + 2
+        else:
+            indep = is_free.copy()
+            indep[top_uy] = False
+            col[indep] = np.arange(int(indep.sum()))
+            master = int(indep.sum())
+            nred = master + 1
+        col[top_uy] = master  # every top vertical DOF tied to one master DOF
+        f = np.zeros(nred)
+        f[master] = -F
+        mfun = np.zeros(nred)
+        mfun[master] = 1.0
+    else:
+        nred = int(is_free.sum())
+        col[is_free] = np.arange(nred)
+        lr = lvec[is_free]
+        f = -params.amplitude * lr
+        mfun = lr / (L_top * params.thickness)
+    return col, nred, f, mfun, tie
+
+
+def _stiffness(p, t, t2f, facets, order: int, agg, col, nred: int, phases, params: FemParams, tie=None):
+    """The stone and unit-shear-modulus mortar stiffness matrices in the reduced coordinates (upper
+    triangles): node blocks when both DOFs of every node are kept or removed (``tie``: the platen's
+    master column of the block layout, :func:`pfcmc.fem.linalg.block_assembly.tie_vertical`), else
+    scalar entries."""
+    from .elasticity import assemble_stiffness, vector_dofs
+    from .linalg.block_assembly import assemble_blocks, tie_vertical
+
+    node_map = _node_map(col, tie)
+    blocks = None
+    if node_map is not None:  # both DOFs of every node kept or removed: node blocks, no sort of entries
+        blocks = assemble_blocks(p, t, t2f, facets, order, node_map, phases, params.thickness)
+    if tie is not None:
+        if blocks is None:
+            raise SolverError("a mesh node lies in no element: the system is singular")
+        tied = np.unique(node_map[np.asarray(col).reshape(-1, 2)[:, 1] == tie])
+        return tuple(NodeBlocks(*tie_vertical(*b, tied), n=nred) for b in blocks)
+    if blocks is not None:
+        return tuple(NodeBlocks(*b, n=nred) for b in blocks)
+    dofs = vector_dofs(len(p), t, t2f, order, facets)
+    (_, lam_a, mu_a), (_, lam_m1, _) = phases
+    Ka = assemble_stiffness(p, t[agg], dofs[agg], order, lam_a, mu_a, params.thickness, dof_map=col, n=nred,
+                            upper=True)
+    Km = assemble_stiffness(p, t[~agg], dofs[~agg], order, lam_m1, 1.0, params.thickness, dof_map=col,
+                            n=nred, upper=True)
+    return Ka, Km
+
+
 def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elastic | None = None,
              aggregate: Elastic | None = None) -> System:
     """Assemble ``K_agg``, the unit-shear-modulus ``K_mortar`` and the load once.
@@ -601,9 +759,7 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     and 2L/3 at the edge midpoint (P2), L/8 per vertex and 3L/8 at each edge
     point (P3: Simpson's 3/8 rule, exact for cubics).
     """
-    from .elasticity import assemble_stiffness, vector_dofs
     from .linalg.memory import release_free_heap
-    from .linalg.block_assembly import assemble_blocks
 
     mortar = paper_mortar() if mortar is None else mortar
     aggregate = paper_aggregate() if aggregate is None else aggregate
@@ -635,75 +791,15 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     mu_a = aggregate.G
     lam_m1 = lame_over_shear(mortar.nu, params.plane)
 
-    top = _boundary_edges_on(edges, boundary, p, 1, ymax, tol)
-    if len(top) == 0:
-        raise SolverError("no material on the top edge: nothing is loaded")
-    fn = edges[top].T
-    Lf = np.linalg.norm(p[fn[0]] - p[fn[1]], axis=1)
-    L_top = float(Lf.sum())
-    lvec = np.zeros(ndof)  # int_top v_y ds * thickness, exact on straight edges
-    w_end, w_in = {1: (1 / 2, None), 2: (1 / 6, 2 / 3), 3: (1 / 8, 3 / 8)}[order]
-    np.add.at(lvec, 2 * fn[0] + 1, w_end * Lf)
-    np.add.at(lvec, 2 * fn[1] + 1, w_end * Lf)
-    for j in range(order - 1):  # edge nodes: one row per edge each
-        lvec[2 * (nv + (order - 1) * top + j) + 1] += w_in * Lf
-    lvec *= params.thickness
-    F = params.amplitude * L_top * params.thickness  # N
-
-    # constraints -> reduction map col (u = P u_red, P[i, col[i]] = 1)
-    bottom = _boundary_edges_on(edges, boundary, p, 1, ymin, tol)
-    fixed = [_edge_dofs_on(edges, order, nv, bottom, (0, 1) if params.support == "fixed" else (1,))]
-    if params.support != "fixed":
-        fixed.append(np.array([2 * pin]))  # interleaved nodal DOFs: node k -> (2k, 2k+1)
-    if params.sides == "rollers":
-        tolx = params.edge_tol * W
-        sides = np.concatenate([_boundary_edges_on(edges, boundary, p, 0, xmin, tolx),
-                                _boundary_edges_on(edges, boundary, p, 0, xmax, tolx)])
-        fixed.append(_edge_dofs_on(edges, order, nv, sides, (0,)))
-    fixed = np.unique(np.concatenate(fixed).astype(np.int64))
-    top_uy = _edge_dofs_on(edges, order, nv, top, (1,))
-    if np.intersect1d(fixed, top_uy).size:
-        raise SolverError("a top-edge DOF is also constrained: the window height is zero somewhere")
-
-    is_free = np.ones(ndof, bool)
-    is_free[fixed] = False
-    col = -np.ones(ndof, np.int64)
-    if params.top == "platen":
-        indep = is_free.copy()
-        indep[top_uy] = False
-        nind = int(indep.sum())
-        col[indep] = np.arange(nind)
-        col[top_uy] = nind  # every top vertical DOF tied to one master DOF
-        nred = nind + 1
-        f = np.zeros(nred)
-        f[nind] = -F
-        mfun = np.zeros(nred)
-        mfun[nind] = 1.0
-    else:
-        nred = int(is_free.sum())
-        col[is_free] = np.arange(nred)
-    if params.top != "platen":
-        lr = lvec[is_free]
-        f = -params.amplitude * lr
-        mfun = lr / (L_top * params.thickness)
-
+    top, lvec, L_top, F = _top_load(edges, boundary, p, ymax, tol, order, nv, ndof, params)
+    col, nred, f, mfun, tie = _reduction(edges, boundary, p, mesh.window, tol, order, nv, ndof, top, lvec, L_top,
+                                         F, pin, params)
     agg = phase == PHASE_AGGREGATE
-    node_map = _node_map(col)
-    blocks = None
-    if node_map is not None:  # both DOFs of every node kept or removed: node blocks, no sort of entries
-        blocks = assemble_blocks(p, t, t2f, facets, order, node_map,
-                                 [(agg, lam_a, mu_a), (~agg, lam_m1, 1.0)], params.thickness)
-    if blocks is not None:
-        Ka, Km = (NodeBlocks(*b, n=nred) for b in blocks)
-    else:
-        dofs = vector_dofs(nv, t, t2f, order, facets)
-        Ka = assemble_stiffness(p, t[agg], dofs[agg], order, lam_a, mu_a, params.thickness, dof_map=col, n=nred,
-                                upper=True)
-        Km = assemble_stiffness(p, t[~agg], dofs[~agg], order, lam_m1, 1.0, params.thickness, dof_map=col,
-                                n=nred, upper=True)
+    Ka, Km = _stiffness(p, t, t2f, facets, order, agg, col, nred, [(agg, lam_a, mu_a), (~agg, lam_m1, 1.0)],
+                        params, tie)
     sigma = -F / (W * params.thickness)
     info = {
-        "ndof": int(nred),
+        "ndof": int(np.count_nonzero(np.bincount(col[col >= 0], minlength=nred))),  # unknowns, dummies not counted
         "n_nodes": int(len(p)),
         "n_elements": int(len(t)),
         "n_components": int(ncomp),
@@ -715,10 +811,11 @@ def assemble(mesh: Mesh, params: FemParams = FemParams(), mortar: Prony | Elasti
     release_free_heap()  # the chunked assembly's freed temporaries (pfcmc.fem.linalg.memory)
     log.debug("assembled %d reduced DOFs in %.3f s", nred, time.perf_counter() - t0)
     return System(
-        order=order, facets=facets, t2f=t2f, dof_map=col.astype(np.int32 if nred < 2**31 else np.int64),
+        mesh=FeMesh(order=order, points=p, triangles=t, phase=phase, particle=particle, facets=facets, t2f=t2f),
+        lame=Lame(lam_a=lam_a, mu_a=mu_a, lam_m_unit=lam_m1, plane=params.plane),
+        dof_map=col.astype(np.int32 if nred < 2**31 else np.int64),
         Ka_stored=Ka, Km_stored=Km, f=np.asarray(f, float), m=np.asarray(mfun, float),
-        sigma=sigma, H=H, points=p, triangles=t, phase=phase, particle=particle,
-        lam_a=lam_a, mu_a=mu_a, lam_m_unit=lam_m1, plane=params.plane, info=info,
+        sigma=sigma, H=H, info=info, tie=tie,
     )
 
 
@@ -743,7 +840,7 @@ def _factor(K, backend: str = "superlu", threads: int | None = None, upper: bool
     K = Ka + G Km with Ka, Km symmetric positive (semi)definite and
     Re G, Im G >= 0 has a positive-definite Hermitian part, so a symmetric
     factorisation without pivoting is stable (real SPD matrices as a special
-    case). Callers pass ``FemParams.backend``; the SuperLU default is for
+    case). Callers pass ``SolverParams.backend``; the SuperLU default is for
     direct calls only. ``perm``: PARDISO's elimination order of the node
     blocks (:attr:`System.node_order`), None for its own.
     """
@@ -751,14 +848,15 @@ def _factor(K, backend: str = "superlu", threads: int | None = None, upper: bool
 
 
 def _ordering(system: System, params: FemParams, backend: str) -> np.ndarray | None:
-    """The elimination order PARDISO is given (``FemParams.ordering``), or None for its own."""
+    """The elimination order PARDISO is given (``SolverParams.ordering``), or None for its own."""
     from .linalg import ordering
 
-    if params.ordering == "solver" or backend != "pardiso":
+    if params.solver.ordering == "solver" or backend != "pardiso":
         return None
     if not ordering.available():
-        if params.ordering == "mesh":
-            raise ConfigError("fem.ordering", params.ordering, '"solver" or "auto" (pymetis is not installed)')
+        if params.solver.ordering == "mesh":
+            raise ConfigError("fem.solver.ordering", params.solver.ordering,
+                              '"solver" or "auto" (pymetis is not installed)')
         return None
     return system.node_order
 
@@ -766,10 +864,10 @@ def _ordering(system: System, params: FemParams, backend: str) -> np.ndarray | N
 def solve_system(system: System, G: Sequence[complex], params: FemParams = FemParams(), fields: bool = True):
     """Solve ``(Ka + G_k Km) u = f`` for each mortar shear modulus ``G_k`` [MPa].
 
-    ``solver="direct"``: one complex factorisation per frequency by
-    ``params.backend`` (:mod:`pfcmc.fem.linalg.solvers`), the ordering and symbolic
+    ``method="direct"``: one complex factorisation per frequency by
+    ``params.solver.backend`` (:mod:`pfcmc.fem.linalg.solvers`), the ordering and symbolic
     analysis of the first reused for the others (same sparsity pattern).
-    ``solver="reuse"``: one real
+    ``method="reuse"``: one real
     factorisation of the SPD matrix ``P = Ka + c Km``, ``c`` the geometric
     mean of ``|G_k|``, used as the preconditioner of GMRES at every
     frequency. The preconditioned operator is ``I + (G - c) P^-1 Km``, whose
@@ -778,12 +876,12 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     GMRES converges in a few tens of iterations whatever the mesh. A failed
     GMRES falls back to the direct solve.
 
-    ``solver="sweep"``: :func:`pfcmc.fem.linalg.sweep.sweep` (one real factorisation per
+    ``method="sweep"``: :func:`pfcmc.fem.linalg.sweep.sweep` (one real factorisation per
     group of frequencies, reduced-basis projection, accepted on the certified
-    energy-norm bound ``params.sweep_energy_tol`` or, when None, on the true
-    residual ``params.residual_tol``; the true residual is reported either
+    energy-norm bound ``params.solver.sweep_energy_tol`` or, when None, on the true
+    residual ``params.solver.residual_tol``; the true residual is reported either
     way); with ``fields=False`` (only |E*| is wanted) also on the certified
-    compliance bound ``params.sweep_output_tol``; the frequencies of a group
+    compliance bound ``params.solver.sweep_output_tol``; the frequencies of a group
     that does not converge go the direct route.
 
     Returns ``(u_red (nf, ndof) complex, info dict)``; ``info["outputs"]``
@@ -792,97 +890,129 @@ def solve_system(system: System, G: Sequence[complex], params: FemParams = FemPa
     not form the solutions (its outputs come from the reduced basis).
     """
     G = np.asarray(G, dtype=complex)
-    n = system.ndof
-    out = np.zeros((len(G), n), complex) if fields else None
-    q_all = np.full(len(G), np.nan, complex)
-    f = system.f  # real; the direct and GMRES routes take it complex (made below, only for them)
-    lu = None
-    backend = resolve(params.backend)
-    direct = Solver(backend, params.threads, reuse=True)  # one analysis for every frequency
+    backend = resolve(params.solver.backend)
     perm = _ordering(system, params, backend)
-    t_fac, t_sol = [], []
+    acc = _Solutions.empty(len(G), system.ndof, fields)
     todo = np.arange(len(G))
-    extra = {}
-    res_all = np.full(len(G), np.nan)
-    how_all = ["sweep"] * len(G)
-    iters_all = [0] * len(G)
-    if params.solver == "sweep":
-        from .linalg.sweep import sweep
+    if params.solver.method == "sweep":
+        todo = _sweep_route(system, G, params, backend, perm, fields, acc)
+    lu = _reuse_factor(system, G, params, backend, perm, acc) if params.solver.method == "reuse" else None
+    direct = Solver(backend, params.solver.threads, reuse=True)  # one analysis for every frequency
+    if len(todo):
+        f = system.f.astype(complex)  # 20 MiB on the full window: not held through the sweep's factorisation
+        Ka_u, Km_u = system.Ka_upper, system.Km_upper  # scalar CSR, converted once for every frequency
+        for k in todo.tolist():
+            _solve_one(k, G[k], (Ka_u + G[k] * Km_u).tocsr(), f, system, params, direct, lu, fields, acc)
+    direct.release()
+    if lu is not None:
+        lu.release()
+    return acc.out, {"outputs": acc.q, "gmres_iterations": acc.iterations, "relative_residual": acc.residual.tolist(),
+                     "method": acc.method, "backend": backend, "factor_s": acc.t_fac,
+                     "triangular_solve_s": acc.t_sol, **acc.extra}
 
-        t0 = time.perf_counter()
-        r = sweep(system.Ka_stored, system.Km_stored, system.f, G,
-                  lambda K: _factor(K, backend, params.threads, upper=True, perm=perm), outputs=system.m,
-                  upper=True,
-                  combine=block_upper_sum if backend == "pardiso" else None,
-                  rtol=params.rtol, residual_tol=params.residual_tol, energy_tol=params.sweep_energy_tol,
-                  output_tol=None if fields else params.sweep_output_tol,
-                  max_basis=params.sweep_basis,
-                  group_ratio=params.sweep_group_ratio, solutions=fields)
-        q_all[r.converged] = r.outputs[r.converged]
-        if fields and r.converged.all():
-            out = r.u  # no copy (62 MiB on the full window)
-        elif fields:
-            out[r.converged] = r.u[r.converged]
-        res_all[r.converged] = r.residual[r.converged]
-        t_fac = [g["factor_s"] for g in r.groups]
-        t_sol = [time.perf_counter() - t0 - sum(t_fac)]
-        extra = {"sweep_groups": [{k: g[k] for k in ("shift", "basis", "converged", "triangular_solves",
+
+@dataclass
+class _Solutions:
+    """What :func:`solve_system` gathers frequency by frequency: the solutions (None without fields), the
+    outputs ``m @ u``, the relative residuals, the route and GMRES iterations of each frequency, the
+    factorisation and solve times (s) and the sweep's groups."""
+
+    out: np.ndarray | None
+    q: np.ndarray
+    residual: np.ndarray
+    method: list
+    iterations: list
+    t_fac: list
+    t_sol: list
+    extra: dict
+
+    @classmethod
+    def empty(cls, nf: int, ndof: int, fields: bool) -> "_Solutions":
+        return cls(out=np.zeros((nf, ndof), complex) if fields else None, q=np.full(nf, np.nan, complex),
+                   residual=np.full(nf, np.nan), method=["sweep"] * nf, iterations=[0] * nf, t_fac=[], t_sol=[],
+                   extra={})
+
+
+def _sweep_route(system: System, G, params: FemParams, backend: str, perm, fields: bool,
+                 acc: _Solutions) -> np.ndarray:
+    """The reduced-basis sweep (:func:`pfcmc.fem.linalg.sweep.sweep`) over every frequency; fills ``acc``
+    for the converged ones and returns the indices of those left to the direct route."""
+    from .linalg.sweep import sweep
+
+    sp_ = params.solver
+    t0 = time.perf_counter()
+    r = sweep(system.Ka_stored, system.Km_stored, system.f, G,
+              lambda K: _factor(K, backend, sp_.threads, upper=True, perm=perm), outputs=system.m,
+              upper=True,
+              combine=block_upper_sum if backend == "pardiso" else None,
+              rtol=sp_.rtol, residual_tol=sp_.residual_tol, energy_tol=sp_.sweep_energy_tol,
+              output_tol=None if fields else sp_.sweep_output_tol, max_basis=sp_.sweep_basis,
+              group_ratio=sp_.sweep_group_ratio, solutions=fields)
+    acc.q[r.converged] = r.outputs[r.converged]
+    if fields and r.converged.all():
+        acc.out = r.u  # no copy (62 MiB on the full window)
+    elif fields:
+        acc.out[r.converged] = r.u[r.converged]
+    acc.residual[r.converged] = r.residual[r.converged]
+    acc.t_fac = [g["factor_s"] for g in r.groups]
+    acc.t_sol = [time.perf_counter() - t0 - sum(acc.t_fac)]
+    acc.extra = {"sweep_groups": [{k: g[k] for k in ("shift", "basis", "converged", "triangular_solves",
                                                      "energy_bound", "compliance_bound") if k in g}
                                   for g in r.groups]}
-        todo = np.flatnonzero(~r.converged)
-        if len(todo):
-            log.info("sweep not converged at %d of %d frequencies: direct solves", len(todo), len(G))
-    if params.solver == "reuse":
-        c = float(np.exp(np.mean(np.log(np.maximum(np.abs(G), 1e-300)))))
+    todo = np.flatnonzero(~r.converged)
+    if len(todo):
+        log.info("sweep not converged at %d of %d frequencies: direct solves", len(todo), len(G))
+    return todo
+
+
+def _reuse_factor(system: System, G, params: FemParams, backend: str, perm, acc: _Solutions):
+    """The real factorisation of ``P = Ka + c Km``, ``c`` the geometric mean of ``|G_k|``: the
+    preconditioner of GMRES at every frequency (``solver.method="reuse"``)."""
+    c = float(np.exp(np.mean(np.log(np.maximum(np.abs(G), 1e-300)))))
+    t0 = time.perf_counter()
+    lu = _factor(upper_sum(system.Ka_stored, system.Km_stored, c), backend, params.solver.threads, upper=True,
+                 perm=perm)
+    acc.t_fac.append(time.perf_counter() - t0)
+    return lu
+
+
+def _solve_one(k: int, g: complex, K, f, system: System, params: FemParams, direct, lu, fields: bool,
+               acc: _Solutions) -> None:
+    """Frequency ``k`` (mortar modulus ``g``, upper triangle ``K``) by a direct factorisation, or by GMRES
+    preconditioned with the reused factor ``lu`` (a direct solve when GMRES fails); its residual checked."""
+    if lu is None:
         t0 = time.perf_counter()
-        lu = _factor(upper_sum(system.Ka_stored, system.Km_stored, c), backend, params.threads, upper=True,
-                     perm=perm)
-        t_fac.append(time.perf_counter() - t0)
+        F = direct.factorize(K, upper=True)
+        t1 = time.perf_counter()
+        u = F.solve(f)
+        acc.t_fac.append(t1 - t0)
+        acc.t_sol.append(time.perf_counter() - t1)
+        n_it, method = 0, "direct"
+    else:
+        count = [0]
+
+        def cb(_):
+            count[0] += 1
 
         def prec(v):  # real factor, complex vector: real and imaginary parts in one call
             return lu.solve(np.asarray(v, complex))
 
+        n = system.ndof
         M = spla.LinearOperator((n, n), matvec=prec, dtype=complex)
-    if len(todo):
-        f = f.astype(complex)  # 20 MiB on the full window: not held through the sweep's factorisation
-        Ka_u, Km_u = system.Ka_upper, system.Km_upper  # scalar CSR, converted once for every frequency
-    for k in todo.tolist():
-        g = G[k]
-        K = (Ka_u + g * Km_u).tocsr()  # upper triangle
-        if lu is None:
-            t0 = time.perf_counter()
-            F = direct.factorize(K, upper=True)
-            t1 = time.perf_counter()
-            u = F.solve(f)
-            t_fac.append(t1 - t0)
-            t_sol.append(time.perf_counter() - t1)
-            n_it, method = 0, "direct"
-        else:
-            count = [0]
-
-            def cb(_):
-                count[0] += 1
-
-            A = spla.LinearOperator(K.shape, matvec=lambda x, K=K: symmetric_matvec(K, x), dtype=complex)
-            u, status = spla.gmres(A, f, x0=prec(f), M=M, rtol=params.rtol, atol=0.0, restart=100,
-                                   maxiter=3, callback=cb, callback_type="pr_norm")
-            n_it, method = count[0], "gmres"
-            if status != 0 or not np.all(np.isfinite(u)):
-                log.info("GMRES with the reused factorisation did not converge; direct solve")
-                u = direct.factorize(K, upper=True).solve(f)
-                method = "direct (gmres failed)"
-        res_all[k] = _check_solution(K, u, f, params.residual_tol, f"G* = {g:.4g} MPa", upper=True)
-        how_all[k] = method + (" (sweep not converged)" if params.solver == "sweep" else "")
-        iters_all[k] = n_it
-        q_all[k] = system.m @ u
-        if fields:
-            out[k] = u
-    direct.release()
-    if lu is not None:
-        lu.release()
-    return out, {"outputs": q_all, "gmres_iterations": iters_all, "relative_residual": res_all.tolist(),
-                 "method": how_all,
-                 "backend": backend, "factor_s": t_fac, "triangular_solve_s": t_sol, **extra}
+        A = spla.LinearOperator(K.shape, matvec=lambda x: symmetric_matvec(K, x), dtype=complex)
+        u, status = spla.gmres(A, f, x0=prec(f), M=M, rtol=params.solver.rtol, atol=0.0, restart=100,
+                               maxiter=3, callback=cb, callback_type="pr_norm")
+        n_it, method = count[0], "gmres"
+        if status != 0 or not np.all(np.isfinite(u)):
+            log.info("GMRES with the reused factorisation did not converge; direct solve")
+            u = direct.factorize(K, upper=True).solve(f)
+            method = "direct (gmres failed)"
+    acc.residual[k] = _check_solution(K, u, f, params.solver.residual_tol, f"G* = {g:.4g} MPa", upper=True)
+    acc.method[k] = method + (" (sweep not converged)" if params.solver.method == "sweep" else "")
+    acc.iterations[k] = n_it
+    acc.q[k] = system.m @ u
+    if fields:
+        acc.out[k] = u
 
 
 def _element_stress(system: System, u_full: np.ndarray, G: complex):
@@ -890,16 +1020,17 @@ def _element_stress(system: System, u_full: np.ndarray, G: complex):
     from .elasticity import element_mean_gradients
 
     dofs = system.element_dofs()
-    g = element_mean_gradients(system.points, system.triangles, dofs, system.order, u_full).transpose(1, 2, 0)
+    fm = system.mesh
+    g = element_mean_gradients(fm.points, fm.triangles, dofs, fm.order, u_full).transpose(1, 2, 0)
     exx, eyy, exy = g[0, 0], g[1, 1], 0.5 * (g[0, 1] + g[1, 0])
-    agg = system.phase == PHASE_AGGREGATE
-    mu = np.where(agg, system.mu_a, G)
-    lam = np.where(agg, system.lam_a, G * system.lam_m_unit)
+    agg = fm.phase == PHASE_AGGREGATE
+    mu = np.where(agg, system.lame.mu_a, G)
+    lam = np.where(agg, system.lame.lam_a, G * system.lame.lam_m_unit)
     tr = exx + eyy
     sxx = lam * tr + 2 * mu * exx
     syy = lam * tr + 2 * mu * eyy
     sxy = 2 * mu * exy
-    szz = lam * tr if system.plane == "strain" else np.zeros_like(tr)
+    szz = lam * tr if system.lame.plane == "strain" else np.zeros_like(tr)
     return np.stack([sxx, syy, sxy, szz], axis=-1)
 
 
@@ -958,10 +1089,11 @@ def solve(mesh: Mesh, frequencies: Sequence[float], params: FemParams = FemParam
     if fields:
         t2 = time.perf_counter()
         stresses, vms, pstress, pvm = [], [], [], []
-        pids = np.unique(system.particle[(system.phase == PHASE_AGGREGATE) & (system.particle >= 0)])
+        fm = system.mesh
+        sel = (fm.phase == PHASE_AGGREGATE) & (fm.particle >= 0)
+        pids = np.unique(fm.particle[sel])
         area = system.element_areas()
-        sel = (system.phase == PHASE_AGGREGATE) & (system.particle >= 0)
-        idx = np.searchsorted(pids, system.particle[sel])
+        idx = np.searchsorted(pids, fm.particle[sel])
         wsum = np.bincount(idx, weights=area[sel], minlength=len(pids))
         for k, g in enumerate(G):
             s = _element_stress(system, system.expand(u[k]), g)
@@ -985,5 +1117,5 @@ def solve(mesh: Mesh, frequencies: Sequence[float], params: FemParams = FemParam
     timings["total_s"] = time.perf_counter() - t0
     info = dict(system.info)
     info.update(sinfo)
-    info["solver"] = params.solver
+    info["solver"] = params.solver.method
     return Modulus(timings=timings, info=info, **out)

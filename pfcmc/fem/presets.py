@@ -25,7 +25,7 @@ from ..meshing.mesher import MeshParams
 #: passes: 0.73-0.86x the 2D CPU of Frontal-Delaunay (6) with one pass, 5 %
 #: more elements, the same smallest angle and |E*| within 0.1 %
 #: (results/bench_mesh.md, results/bench_fidelity.md)
-_GMSH = dict(algorithm=5, smoothing=0)
+_GMSH = dict(algorithm=5, smoothing=0)  # MeshParams.mesher
 
 PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
     # P3 on level L0 sizes, size growth 2 away from every boundary, 1 mm free stone faces.
@@ -33,20 +33,21 @@ PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
     # h_bridge (the contact layer between touching stones) is spanned by one P3 element instead of being
     # refined to its thickness (results/bench_fidelity_bare.md: the refinement buys nothing there)
     "draft": (
-        MeshParams(h_bridge=0.08, h_mortar=0.5, h_stone=8.0, grading=2.0, h_free=1.0, h_min=0.08, **_GMSH),
+        MeshParams(sizes=dict(h_bridge=0.08, h_mortar=0.5, h_stone=8.0, grading=2.0, h_free=1.0, h_min=0.08),
+                   mesher=_GMSH),
         FemParams(order=3),
     ),
     # P3, level L0 sizes but 0.35 mm boundary pieces near stones (free stone
     # faces 0.5 mm), growth 2 inside the stones and 1 near bridges: the worst
     # of nine piles within 2 % of the reference (results/bench_fidelity_spread.md)
     "standard": (
-        MeshParams(h_bridge=0.08, h_mortar=0.35, h_free=0.5, h_stone=8.0, grading=2.0, bridge_grading=1.0,
-                   h_min=0.08, **_GMSH),
+        MeshParams(sizes=dict(h_bridge=0.08, h_mortar=0.35, h_free=0.5, h_stone=8.0, grading=2.0, bridge_grading=1.0,
+                              h_min=0.08), mesher=_GMSH),
         FemParams(order=3),
     ),
     # P3 on level L2 sizes: within 0.04 % of the Richardson limit of the P3 levels
     "reference": (
-        MeshParams(h_bridge=0.02, h_mortar=0.125, h_stone=2.0, **_GMSH),
+        MeshParams(sizes=dict(h_bridge=0.02, h_mortar=0.125, h_stone=2.0), mesher=_GMSH),
         FemParams(order=3),
     ),
 }

@@ -273,7 +273,7 @@ def _closing_added(stones, ids, t: float, closing: float, snap: float):
 
     In floating point GEOS orders the overlays differently, so the graph is the
     same only up to snap rounding. Measured against the global code (frozen
-    copy tests/test_mesh_geometry_v0.py; tests/test_mesh_geometry_identity.py,
+    copy tests/reference/mesh_geometry_v0.py; tests/meshing/test_mesh_geometry_identity.py,
     results/bench_meshgeom.md): the added region equals the global closing of
     the whole coated region to ~1e-13 mm^2 inside the old bridge region and
     reaches less than 1 um beyond it (the old ``union_all`` of the zones is
@@ -730,7 +730,7 @@ def _owner_off_outline(owner, on_stone, mid, btree, stone_ids, snap: float) -> N
     stone-boundary segments, 321 mm, on the fidelity window with film_margin 1;
     none without margin on the fidelity windows of piles 0-2 and the full
     windows of piles 0, 1, whose film outlines never meet a stone; some on the
-    small synthetic packings of tests/test_mesh_geometry_identity.py: a grid
+    small synthetic packings of tests/meshing/test_mesh_geometry_identity.py: a grid
     off the snap grid, Voronoi cells at the window edge). :func:`planar_graph`
     marks a segment ``on_stone`` within ``snap`` of an outline; the same
     tolerance finds the owner here. Without it such a piece kept its parent segment's gap, the

@@ -18,7 +18,7 @@ The geometry is a function of the packing and the physical parameters
 after it, by cutting its segments into equal collinear pieces no longer than
 ``h_mortar`` (:func:`pfcmc.meshing.graph.split_segments`, faces unchanged) and by
 the size field, so refining the sizes only refines one fixed geometry
-(tests/test_mesh_geometry.py).
+(tests/meshing/test_mesh_geometry.py).
 
 Size field (all mm): ``h_bridge`` on every stone-boundary segment that comes
 closer than ``2 t`` to another stone anywhere along it (a mortar bridge;
@@ -74,8 +74,8 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from ..microstructure.coating import DEFAULT_CONTACT_GAP_MM, check_contact_gap
 from ..errors import ConfigError, MeshError
+from .params import CleaningParams, MeshParams, MesherParams, SizeParams  # noqa: F401 (re-exported)
 from .graph import (
     PHASE_AGGREGATE,
     PHASE_MORTAR,
@@ -159,220 +159,6 @@ class Mesh:
                     particle=self.particle, window=(w[0] + dx, w[1] + dy, w[2] + dx, w[3] + dy),
                     dropped_particles=self.dropped_particles, dropped_area=self.dropped_area,
                     info=dict(self.info))
-
-
-def _pos(name, v, allow_none=False):
-    if v is None and allow_none:
-        return None
-    try:
-        f = float(v)
-    except (TypeError, ValueError):
-        raise ConfigError(name, v, "a number > 0 (mm)") from None
-    if not (np.isfinite(f) and f > 0):
-        raise ConfigError(name, v, "a finite number > 0 (mm)" + (" or None" if allow_none else ""))
-    return f
-
-
-@dataclass(frozen=True)
-class MeshParams:
-    """Fidelity knobs of the mesh stage (lengths in mm).
-
-    Attributes
-    ----------
-    film : float
-        Mortar film thickness t, mm (paper: 0.060).
-    h_bridge : float
-        Element size in mortar bridges (within 2 t of stones closer than 2 t), mm.
-    h_mortar : float
-        Element size on the other stone boundaries and in free films, mm.
-    h_stone : float
-        Largest element size inside stones, mm (paper's aggregate seed: 15 mm).
-    h_free : float or None
-        Element size on the stone boundaries and film outlines away from any
-        bridge (they carry no traction: a free film, or a bare stone face
-        with film_margin), mm; None -> h_mortar. The loaded and fixed window
-        edges keep h_mortar. Must lie in [h_mortar, h_stone].
-    film_margin : float or None
-        Keep mortar only within this distance of the bridge zones (points
-        within 2 t + snap of both stones of a pair closer than that) and of
-        the loaded edges (None keeps the whole coating), mm. Every bridge zone
-        is kept whole, so no load path is cut. A modelling approximation, not
-        in a preset: at 1 mm it moves |E*| by at most 0.13 % for 8-10 % fewer
-        elements (results/bench_film_margin.md).
-    closing : float or None
-        Radius of the morphological closing of the film union inside the
-        bridge zones (the meniscus where two films meet), mm; None -> t / 2.
-        A physical parameter: |E*| depends strongly on it (presets docstring).
-    bridge_layers : int
-        Elements wanted across a bridge thinner than ``bridge_layers * h_bridge``.
-    h_min : float or None
-        Smallest element size, mm; None -> h_bridge / 4.
-    grading : float
-        Growth rate of the element size away from boundaries (dh/dx, 1).
-    bridge_grading : float or None
-        Growth rate of the element size away from the bridge segments (into
-        the stones and along the stone boundaries), dh/dx; None -> grading.
-        A bridge loads its stones over a contact about a bridge wide, so the
-        stone's stress concentrates there and decays over a few bridge
-        widths; slow growth near the bridges and fast ``grading`` elsewhere
-        puts the elements where the field varies (results/bench_fidelity.md).
-    snap : float
-        Coordinate grid of the geometry cleaning, mm (vertices closer merge).
-    edge_snap : float or None
-        Stone and mortar vertices closer than this to a window edge are moved
-        onto it (:func:`pfcmc.meshing.graph.snap_to_window`), mm; None -> t / 2
-        (the default meniscus radius: the scale below which the cleaning
-        already fills mortar features), 0 disables. A face grazing the
-        window edge (a stone resting on the box wall, a film of a stone
-        resting t from it) otherwise leaves a wedge as sharp as its tilt
-        (0.04 degree in a contact_radius sample, below the min_angle gate).
-    min_face_area : float
-        Geometry faces smaller than this are dropped as debris, mm^2.
-    graded_split : bool
-        Boundary pieces graded along a geometry segment: after the cut into
-        pieces no longer than h_mortar, consecutive non-bridge pieces of one
-        segment are merged while no longer than the size they want
-        (:func:`merge_pieces`). Off by default: it lies on the same error-DOF
-        curve as the other sizings (results/bench_fidelity.md).
-    algorithm : int
-        gmsh 2D algorithm (5 Delaunay, 6 Frontal-Delaunay, 1 MeshAdapt).
-    smoothing : int
-        gmsh ``Mesh.Smoothing``: Laplacian smoothing passes after the 2D
-        mesh (gmsh's default 1), 0..10. The presets use 0 with the Delaunay
-        algorithm 5: 0.73-0.86x the 2D CPU, the same smallest angle, |E*|
-        within 0.1 % (results/bench_mesh.md, results/bench_fidelity.md).
-    bridge_gap : str
-        How a stone-boundary segment's bridge gap is measured: "segment" (the
-        smallest distance of the whole segment to the other stone: a segment
-        reaching into a bridge at one end is refined) or "midpoint" (the
-        earlier rule: bridge ends up to half a segment long were left coarse;
-        results/bench_fidelity.md measures both).
-    neck : float or None
-        Refinement at the bridge necks (the free-surface vertices within 2 t
-        of a bridge: re-entrant corners where the stress is singular):
-        element size ``neck * h_bridge`` there, growing with slope
-        ``grading``; None: off. In (0, 1].
-    contact_gap : float
-        Thickness g of the mortar layer left between two stones that touch or
-        come closer than g, mm (:func:`pfcmc.meshing.graph.contact_layers`; default
-        :data:`pfcmc.microstructure.coating.DEFAULT_CONTACT_GAP_MM`, with its argument); 0
-        leaves touching stones touching (a zero-thickness mortar wedge no mesh
-        can fill). In [4 snap, 2 film) when set. Stones deposited with the
-        film as contact radius rest about 2 t apart and are not touched.
-    min_angle : float
-        Quality bound: smallest element angle accepted, degree. A mesh below
-        it raises MeshError (0 disables the check). Assumption: the
-        microstructure itself has acute corners (sharp stone tips, films meeting
-        a stone or the window at a grazing angle) that force small angles in a
-        handful of elements whatever the sizes, so the default only catches
-        degenerate meshes; ``info["frac_angle_below_20deg"]`` reports quality.
-    """
-
-    film: float = 0.060
-    h_bridge: float = 0.06
-    h_mortar: float = 0.5
-    h_stone: float = 5.0
-    h_free: float | None = None
-    film_margin: float | None = None
-    closing: float | None = None
-    bridge_layers: int = 1
-    h_min: float | None = None
-    grading: float = 0.5
-    bridge_grading: float | None = None
-    snap: float = 4e-3
-    edge_snap: float | None = None
-    min_face_area: float = 1e-6
-    graded_split: bool = False
-    algorithm: int = 6
-    smoothing: int = 1
-    bridge_gap: str = "segment"
-    neck: float | None = None
-    min_angle: float = 0.1
-    contact_gap: float = DEFAULT_CONTACT_GAP_MM
-
-    def __post_init__(self):
-        for name in ("film", "h_bridge", "h_mortar", "h_stone", "snap"):
-            object.__setattr__(self, name, _pos(f"mesh.{name}", getattr(self, name)))
-        object.__setattr__(self, "film_margin", _pos("mesh.film_margin", self.film_margin, allow_none=True))
-        object.__setattr__(self, "h_min", _pos("mesh.h_min", self.h_min, allow_none=True))
-        object.__setattr__(self, "h_free", _pos("mesh.h_free", self.h_free, allow_none=True))
-        if self.h_free is not None and not (self.h_mortar <= self.h_free <= self.h_stone):
-            raise ConfigError("mesh.h_free", self.h_free, f"None or h_mortar <= h_free <= h_stone "
-                              f"({self.h_mortar}..{self.h_stone} mm)")
-        if self.edge_snap is not None:
-            e = float(self.edge_snap)
-            if not (np.isfinite(e) and 0 <= e <= self.film):
-                raise ConfigError("mesh.edge_snap", self.edge_snap, f"0 <= edge_snap <= film = {self.film} mm or None")
-            object.__setattr__(self, "edge_snap", e)
-        if self.closing is not None:
-            c = float(self.closing)
-            if not (np.isfinite(c) and c >= 0):
-                raise ConfigError("mesh.closing", self.closing, "a radius >= 0 mm or None")
-            object.__setattr__(self, "closing", c)
-        if not (self.h_bridge <= self.h_mortar <= self.h_stone):
-            raise ConfigError("mesh.h_bridge/h_mortar/h_stone", (self.h_bridge, self.h_mortar, self.h_stone),
-                              "h_bridge <= h_mortar <= h_stone")
-        if not (isinstance(self.bridge_layers, (int, np.integer)) and 1 <= self.bridge_layers <= 20):
-            raise ConfigError("mesh.bridge_layers", self.bridge_layers, "an integer 1..20")
-        g = float(self.grading)
-        if not (0 < g <= 2):
-            raise ConfigError("mesh.grading", self.grading, "0 < grading <= 2")
-        object.__setattr__(self, "grading", g)
-        if self.bridge_grading is not None:
-            try:
-                bg = float(self.bridge_grading)
-            except (TypeError, ValueError):
-                bg = float("nan")
-            if not (0 < bg <= 2):
-                raise ConfigError("mesh.bridge_grading", self.bridge_grading, "None or 0 < bridge_grading <= 2")
-            object.__setattr__(self, "bridge_grading", bg)
-        if not (float(self.min_face_area) >= 0):
-            raise ConfigError("mesh.min_face_area", self.min_face_area, ">= 0 mm^2")
-        if self.algorithm not in (1, 5, 6):
-            raise ConfigError("mesh.algorithm", self.algorithm, "one of {1, 5, 6}")
-        if not isinstance(self.graded_split, (bool, np.bool_)):
-            raise ConfigError("mesh.graded_split", self.graded_split, "true or false")
-        if not (isinstance(self.smoothing, (int, np.integer)) and not isinstance(self.smoothing, bool)
-                and 0 <= self.smoothing <= 10):
-            raise ConfigError("mesh.smoothing", self.smoothing, "an integer 0..10")
-        if self.bridge_gap not in ("segment", "midpoint"):
-            raise ConfigError("mesh.bridge_gap", self.bridge_gap, "'segment' or 'midpoint'")
-        if self.neck is not None:
-            nk = float(self.neck)
-            if not (0 < nk <= 1):
-                raise ConfigError("mesh.neck", self.neck, "None or 0 < neck <= 1")
-            object.__setattr__(self, "neck", nk)
-        if not (0 <= float(self.min_angle) < 60):
-            raise ConfigError("mesh.min_angle", self.min_angle, "0 <= min_angle < 60 degree")
-        if self.snap > self.film / 5:
-            raise ConfigError("mesh.snap", self.snap, f"<= film / 5 = {self.film / 5} mm")
-        cg = check_contact_gap(self.contact_gap, "mesh.contact_gap")
-        if cg > 0 and not (4 * self.snap <= cg < 2 * self.film):
-            raise ConfigError("mesh.contact_gap", self.contact_gap,
-                              f"0 (off) or 4 snap = {4 * self.snap:g} <= gap < 2 film = {2 * self.film:g} mm")
-        object.__setattr__(self, "contact_gap", cg)
-        if self.h_min_eff > self.h_bridge:
-            raise ConfigError("mesh.h_min", self.h_min, f"<= h_bridge = {self.h_bridge}")
-
-    @property
-    def closing_eff(self) -> float:
-        return 0.5 * self.film if self.closing is None else self.closing
-
-    @property
-    def h_free_eff(self) -> float:
-        return self.h_mortar if self.h_free is None else self.h_free
-
-    @property
-    def edge_snap_eff(self) -> float:
-        return 0.5 * self.film if self.edge_snap is None else self.edge_snap
-
-    @property
-    def bridge_grading_eff(self) -> float:
-        return self.grading if self.bridge_grading is None else self.bridge_grading
-
-    @property
-    def h_min_eff(self) -> float:
-        return 0.25 * self.h_bridge if self.h_min is None else self.h_min
 
 
 # ---------------------------------------------------------------- gmsh session
@@ -459,13 +245,13 @@ def bridge_classes(on_stone: np.ndarray, gap: np.ndarray, params: MeshParams):
     rounded down to a level of the geometric ladder h_bridge, h_bridge/2, ...
     """
     t = params.film
-    levels = [params.h_bridge]
-    while levels[-1] / 2 >= params.h_min_eff * 0.999:
+    levels = [params.sizes.h_bridge]
+    while levels[-1] / 2 >= params.sizes.h_min_eff * 0.999:
         levels.append(levels[-1] / 2)
     levels = np.array(levels)
     cls = np.full(len(gap), -1, np.int64)
     bridge = on_stone & (gap < 2.0 * t)
-    size = np.clip(gap[bridge] / params.bridge_layers, params.h_min_eff, params.h_bridge)
+    size = np.clip(gap[bridge] / params.sizes.bridge_layers, params.sizes.h_min_eff, params.sizes.h_bridge)
     cls[bridge] = np.clip(np.searchsorted(-levels, -size * (1 + 1e-12), side="left"), 0, len(levels) - 1)
     return cls, levels
 
@@ -478,8 +264,8 @@ def loaded_edge(points, segments, height: float, tol: float = 1e-9) -> np.ndarra
 
 def base_sizes(points, segments, height: float, params: MeshParams) -> np.ndarray:
     """Size of each segment before bridge grading: h_free, h_mortar on the loaded/fixed edges (mm)."""
-    size = np.full(len(segments), params.h_free_eff)
-    size[loaded_edge(points, segments, height, 1e-9 * max(height, 1.0))] = params.h_mortar
+    size = np.full(len(segments), params.sizes.h_free_eff)
+    size[loaded_edge(points, segments, height, 1e-9 * max(height, 1.0))] = params.sizes.h_mortar
     return size
 
 
@@ -492,11 +278,11 @@ def segment_sizes(points, segments, cls, levels, params: MeshParams, base=None) 
     """
     from scipy.spatial import cKDTree
 
-    base = np.full(len(segments), params.h_mortar) if base is None else np.asarray(base, float)
+    base = np.full(len(segments), params.sizes.h_mortar) if base is None else np.asarray(base, float)
     mid = 0.5 * (points[segments[:, 0]] + points[segments[:, 1]])
     size = base.copy()
-    hmax = float(base.max()) if len(base) else params.h_mortar
-    slope = params.bridge_grading_eff
+    hmax = float(base.max()) if len(base) else params.sizes.h_mortar
+    slope = params.sizes.bridge_grading_eff
     for k in np.unique(cls[cls >= 0]):
         tree = cKDTree(mid[cls == k])
         for q in (mid, points[segments[:, 0]], points[segments[:, 1]]):
@@ -517,18 +303,18 @@ def split_for_sizes(graph, params: MeshParams):
     every merged piece wants (:func:`merge_pieces`): the boundary then grows
     along a segment that reaches into a bridge at one end.
     """
-    g = split_segments(graph, params.h_mortar)
-    if params.h_free_eff <= params.h_mortar and not params.graded_split:
+    g = split_segments(graph, params.sizes.h_mortar)
+    if params.sizes.h_free_eff <= params.sizes.h_mortar and not params.sizes.graded_split:
         return g
     cls, levels = bridge_classes(g.on_stone, g.gap, params)
     base = base_sizes(g.points, g.segments, g.size[1], params)
     size = segment_sizes(g.points, g.segments, cls, levels, params, base)
-    if params.graded_split:
+    if params.sizes.graded_split:
         return merge_pieces(g, size, cls)
     parent = g.info["split_parent"]
     want = np.full(len(graph.segments), np.inf)
     np.minimum.at(want, parent, size)
-    return split_segments(graph, np.maximum(want, params.h_mortar))
+    return split_segments(graph, np.maximum(want, params.sizes.h_mortar))
 
 
 def merge_pieces(g, size, cls):
@@ -596,7 +382,7 @@ def merge_pieces(g, size, cls):
 # curve evaluations, ~25 us per curve on this host, 1.9 s of generate(1)'s 2.1 s on the full
 # window's 75k curves (gmsh's own "Meshing 1D" timer; no option shortens it: the minimum depth
 # is fixed, and the precision only matters beyond it). The functions below do the same floating
-# point operations on all curves at once (tests/test_mesh_gmsh_input.py checks bit equality
+# point operations on all curves at once (tests/meshing/test_mesh_gmsh_input.py checks bit equality
 # with gmsh's own 1D mesh, with gmsh 4.15.2 and 4.13.1), and the nodes are handed to gmsh in
 # one MSH file.
 
@@ -634,7 +420,7 @@ def _speed_by_reciprocal(version: str) -> bool:
 
 
 #: gmsh versions whose transfinite arithmetic :func:`_transfinite_nodes` reproduces (read in their
-#: sources and checked bit for bit by tests/test_mesh_gmsh_input.py with 4.13 and 4.15); "auto"
+#: sources and checked bit for bit by tests/meshing/test_mesh_gmsh_input.py with 4.13 and 4.15); "auto"
 #: lets any other version mesh the curves itself (the same mesh, slower) rather than trust an
 #: emulation nobody has checked against it
 IMPORT_VERIFIED = ((4, 11), (4, 15))
@@ -846,12 +632,12 @@ def _size_fields(gmsh, on_stone, cls, levels, line_tags, length, params: MeshPar
     fld = gmsh.model.mesh.field
     fields = []
     edge = np.zeros(len(line_tags), bool) if edge is None else edge
-    slope = params.grading
+    slope = params.sizes.grading
     # stone boundaries: h_free (h_mortar on the loaded/fixed edges), growing
     # to h_stone inside stones
     sel = on_stone if np.any(on_stone) else np.ones(len(line_tags), bool)
-    groups = [(sel & ~edge, params.h_free_eff), (sel & edge, params.h_mortar)] \
-        if params.h_free_eff > params.h_mortar else [(sel, params.h_mortar)]
+    groups = [(sel & ~edge, params.sizes.h_free_eff), (sel & edge, params.sizes.h_mortar)] \
+        if params.sizes.h_free_eff > params.sizes.h_mortar else [(sel, params.sizes.h_mortar)]
     def graded(sel_k, h0, slope=slope):
         """Size h0 on the selected curves, growing at ``slope`` to h_stone."""
         d = fld.add("Distance")
@@ -860,16 +646,16 @@ def _size_fields(gmsh, on_stone, cls, levels, line_tags, length, params: MeshPar
         th = fld.add("Threshold")
         fld.setNumber(th, "InField", d)
         fld.setNumber(th, "SizeMin", h0)
-        fld.setNumber(th, "SizeMax", params.h_stone)
+        fld.setNumber(th, "SizeMax", params.sizes.h_stone)
         fld.setNumber(th, "DistMin", 0.0)
-        fld.setNumber(th, "DistMax", (params.h_stone - h0) / slope)
+        fld.setNumber(th, "DistMax", (params.sizes.h_stone - h0) / slope)
         fields.append(th)
 
     for sel_k, h0 in groups:
         if np.any(sel_k):
             graded(sel_k, h0)
     for k in np.unique(cls[cls >= 0]):
-        graded(cls == k, float(levels[k]), params.bridge_grading_eff)
+        graded(cls == k, float(levels[k]), params.sizes.bridge_grading_eff)
     m = fld.add("Min")
     fld.setNumbers(m, "FieldsList", fields)
     fld.setAsBackgroundMesh(m)
@@ -944,7 +730,7 @@ def _curve_mesh_import(gmsh, graph, used_pts, seg, curve_tags, n_el):
     updated (they are not updated again while their options do not change). The file has no
     node sizes (gmsh's MEdgeVertex lc): the 2D mesher reads them only to size the midpoint of a
     boundary edge it could not recover (remeshUnrecoveredEdges, src/mesh/meshGFace.cpp), and
-    takes the field's size there instead; the meshes of tests/test_mesh_gmsh_input.py are
+    takes the field's size there instead; the meshes of tests/meshing/test_mesh_gmsh_input.py are
     identical to gmsh's own.
     """
     pts = graph.points
@@ -973,9 +759,9 @@ def _neck_field(gmsh, necks, h_neck, bg, params: MeshParams):
     th = fld.add("Threshold")
     fld.setNumber(th, "InField", d)
     fld.setNumber(th, "SizeMin", h_neck)
-    fld.setNumber(th, "SizeMax", params.h_stone)
+    fld.setNumber(th, "SizeMax", params.sizes.h_stone)
     fld.setNumber(th, "DistMin", 0.0)
-    fld.setNumber(th, "DistMax", (params.h_stone - h_neck) / params.grading)
+    fld.setNumber(th, "DistMax", (params.sizes.h_stone - h_neck) / params.sizes.grading)
     m0 = fld.add("Min")
     fld.setNumbers(m0, "FieldsList", [th, bg])
     fld.setAsBackgroundMesh(m0)
@@ -1007,7 +793,7 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
     doc) reaches gmsh: "import" computes gmsh's transfinite nodes here and gmsh reads them from
     one file (:func:`_curve_mesh_import`: the same mesh, 1D 1.0 instead of 2.1 s CPU on the
     full window at the standard preset, the transfinite settings' 0.2 s gone);
-    "gmsh" lets gmsh mesh the transfinite curves itself; "auto" imports unless ``params.neck``
+    "gmsh" lets gmsh mesh the transfinite curves itself; "auto" imports unless ``params.sizes.neck``
     is set (the curves near a neck are then graded by gmsh from the field) or the installed
     gmsh is not one of :data:`IMPORT_VERIFIED`.
 
@@ -1015,9 +801,9 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
     """
     if curve_mesh not in ("auto", "import", "gmsh"):
         raise ConfigError("mesh_graph.curve_mesh", curve_mesh, "'auto', 'import' or 'gmsh'")
-    h_neck = params.neck * params.h_bridge if params.neck is not None else None
+    h_neck = params.sizes.neck * params.sizes.h_bridge if params.sizes.neck is not None else None
     if curve_mesh == "import" and h_neck is not None:
-        raise ConfigError("mesh_graph.curve_mesh", curve_mesh, "'auto' or 'gmsh' with mesh.neck set")
+        raise ConfigError("mesh_graph.curve_mesh", curve_mesh, "'auto' or 'gmsh' with mesh.sizes.neck set")
     if curve_mesh == "auto":
         import gmsh as _gmsh
 
@@ -1036,10 +822,10 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
         opt.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
         opt.setNumber("Mesh.MeshSizeFromPoints", 0)
         opt.setNumber("Mesh.MeshSizeFromCurvature", 0)
-        opt.setNumber("Mesh.MeshSizeMin", min(params.h_min_eff, h_neck or np.inf))
-        opt.setNumber("Mesh.MeshSizeMax", params.h_stone)
-        opt.setNumber("Mesh.Algorithm", params.algorithm)
-        opt.setNumber("Mesh.Smoothing", params.smoothing)
+        opt.setNumber("Mesh.MeshSizeMin", min(params.sizes.h_min_eff, h_neck or np.inf))
+        opt.setNumber("Mesh.MeshSizeMax", params.sizes.h_stone)
+        opt.setNumber("Mesh.Algorithm", params.mesher.algorithm)
+        opt.setNumber("Mesh.Smoothing", params.mesher.smoothing)
         opt.setNumber("Mesh.ElementOrder", 1)
         opt.setNumber("Mesh.RecombineAll", 0)
         # 1D: our own uniform division of each segment (gmsh integrating the field
@@ -1060,7 +846,7 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
             # transfinite split at the neck size would refine whole pieces)
             from scipy.spatial import cKDTree
 
-            reach = (params.h_bridge - h_neck) / params.grading + 1e-12
+            reach = (params.sizes.h_bridge - h_neck) / params.sizes.grading + 1e-12
             tree = cKDTree(graph.points[necks])
             for q in (graph.points[seg[:, 0]], graph.points[seg[:, 1]]):
                 d, _ = tree.query(q, k=1, distance_upper_bound=reach)
@@ -1119,8 +905,8 @@ def mesh(packing, params: MeshParams | None = None) -> Mesh:
     t0, c0 = time.perf_counter(), time.process_time()
     # the geometry depends on the physical parameters only; element sizes
     # enter after it (segment split, size field)
-    graph = build_geometry(packing, params.film, params.closing_eff, params.film_margin, params.snap,
-                           params.min_face_area, params.edge_snap_eff, params.bridge_gap, params.contact_gap)
+    graph = build_geometry(packing, params.film, params.closing_eff, params.film_margin, params.cleaning.snap,
+                           params.cleaning.min_face_area, params.edge_snap_eff, params.sizes.bridge_gap, params.contact_gap)
     total_area = float(np.sum(graph.face_areas()))
     present = np.unique(graph.particle[graph.particle >= 0])
     refs = face_segments(graph)
@@ -1171,17 +957,17 @@ def mesh(packing, params: MeshParams | None = None) -> Mesh:
         "geometry_area_mm2": total_area,
         "n_faces_dropped_geometry": int(np.sum(~keep)),
         "film_mm": params.film,
-        "h_bridge_mm": params.h_bridge,
-        "h_mortar_mm": params.h_mortar,
-        "h_stone_mm": params.h_stone,
+        "h_bridge_mm": params.sizes.h_bridge,
+        "h_mortar_mm": params.sizes.h_mortar,
+        "h_stone_mm": params.sizes.h_stone,
         "film_margin_mm": params.film_margin,
     }
     m = Mesh(points=m.points, triangles=m.triangles, phase=m.phase, particle=m.particle, window=m.window,
              dropped_particles=dropped.astype(np.int64), dropped_area=max(total_area - kept_area, 0.0),
              info=info)
-    if params.min_angle > 0 and info["min_angle_deg"] < params.min_angle:
+    if params.mesher.min_angle > 0 and info["min_angle_deg"] < params.mesher.min_angle:
         raise MeshError(f"mesh quality bound failed: smallest angle {info['min_angle_deg']:.2f} deg "
-                        f"< mesh.min_angle = {params.min_angle} deg")
+                        f"< mesh.mesher.min_angle = {params.mesher.min_angle} deg")
     log.info("meshed %d elements (%d nodes) in %.2f s; dropped %d stones, %.3g mm^2",
              m.n_elements, m.n_nodes, info["time_mesh_s"], len(dropped), m.dropped_area)
     return m

@@ -18,7 +18,7 @@ import shapely
 
 from ..errors import ConfigError, GeometryError
 
-#: paper.md: 60 um film computed from gradation and OBC
+#: the paper: 60 um film computed from gradation and OBC
 DEFAULT_FILM_MM = 0.060
 #: segments per quarter circle of the film's round corners
 QUAD_SEGS = 4
@@ -97,7 +97,7 @@ CONTACT_QUAD_SEGS = 4
 
 #: Thickness of the mortar layer between two stones that touch, mm: one effective binder film of the
 #: reference mixture, 34 um (:func:`film_thickness_from_binder`, FDOT gradation at OBC 6.5 %, binder
-#: basis; tests/test_contact_layer.py checks the two agree). Assumption: compaction presses coated stones
+#: basis; tests/microstructure/test_contact_layer.py checks the two agree). Assumption: compaction presses coated stones
 #: together until the fines of the mortar are squeezed out of the contact, but the binder that wets both
 #: surfaces stays; the two films squeezed to half each leave one film between the stones. The paper's
 #: deposition leaves the stones touching (zero gap), which no mesh can fill. Measured on six full windows,
@@ -318,7 +318,7 @@ def film_thickness_from_binder(gradation=None, params: BinderFilmParams = Binder
     passing ``cutoff``) around the coarse stones only:
     ``T = (V_be + W_s P_c/100 / (G_agg 1000)) / (SA_coarse W_s)``.
 
-    Worked example (paper.md: FDOT gradation, OBC 6.5 %, G_b 1.03, P_ba 0):
+    Worked example (the paper: FDOT gradation, OBC 6.5 %, G_b 1.03, P_ba 0):
     SA = 1.973 m^2/kg, W_s = 0.935 kg, V_be = 6.311e-5 m^3, so
     T = 6.311e-5 / (1.973 x 0.935) = 3.42e-5 m = **34 um** (basis "binder");
     the mortar basis gives SA_coarse = 0.478 m^2/kg and **186 um**. The paper

@@ -128,6 +128,95 @@ def _ring_moments(geoms: np.ndarray, ref: np.ndarray):
     return A, cx + ref[:, 0], cy + ref[:, 1], sxx, syy, sxy
 
 
+def _pairs_within(stones, bnd, reach: float):
+    """Stone pairs ``a < b`` whose gap is at most ``reach`` (mm): bounding boxes grown by it (STRtree), then
+    exact distances; sorted by (a, b). Returns ``(a, b, gap)``."""
+    tree = shapely.STRtree(stones)
+    grown = shapely.box(bnd[:, 0] - reach, bnd[:, 1] - reach, bnd[:, 2] + reach, bnd[:, 3] + reach)
+    a, b = tree.query(grown)
+    keep = a < b
+    a, b = a[keep].astype(np.int64), b[keep].astype(np.int64)
+    gap = shapely.distance(stones[a], stones[b])
+    keep = gap <= reach
+    a, b, gap = a[keep], b[keep], gap[keep]
+    order = np.lexsort((b, a))
+    return a[order], b[order], gap[order]
+
+
+def _normals(stones, a, b, gap, bridge):
+    """Unit contact normals and contact points (mm) of the pairs: along the shortest line between stones
+    apart; for stones that touch, normal to the bridge's major axis through its centroid (centroid to
+    centroid when the bridge has no area)."""
+    m = len(a)
+    normal_vec = np.zeros((m, 2))
+    point = np.zeros((m, 2))
+    if not m:
+        return normal_vec, point
+    line = shapely.shortest_line(stones[a], stones[b])
+    lc = shapely.get_coordinates(line).reshape(m, 2, 2)
+    v = lc[:, 1] - lc[:, 0]
+    d = np.hypot(v[:, 0], v[:, 1])
+    sep = gap > TOUCH_EPS_MM
+    normal_vec[sep] = v[sep] / d[sep, None]
+    point[:] = 0.5 * (lc[:, 0] + lc[:, 1])
+    touch = np.flatnonzero(~sep)
+    if len(touch):
+        ref = point[touch]
+        A, cx, cy, sxx, syy, sxy = _ring_moments(bridge[touch], ref)
+        major = 0.5 * np.arctan2(2.0 * sxy, sxx - syy)
+        nrm = major + 0.5 * np.pi
+        normal_vec[touch] = np.column_stack([np.cos(nrm), np.sin(nrm)])
+        ok = A > 0
+        point[touch[ok]] = np.column_stack([cx, cy])[ok]
+        if not ok.all():
+            # degenerate bridge (no area): centroid-to-centroid direction
+            bad = touch[~ok]
+            ca = shapely.get_coordinates(shapely.centroid(stones[a[bad]]))
+            cb = shapely.get_coordinates(shapely.centroid(stones[b[bad]]))
+            v = cb - ca
+            normal_vec[bad] = v / np.maximum(np.hypot(v[:, 0], v[:, 1]), 1e-300)[:, None]
+    return normal_vec, point
+
+
+def _bridge_lengths(bridge, normal_vec) -> np.ndarray:
+    """Each bridge's extent along the tangent of its contact (mm); 0 for an empty bridge."""
+    m = len(normal_vec)
+    length = np.zeros(m)
+    if m:
+        xy, idx = shapely.get_coordinates(bridge, return_index=True)
+        if len(idx):
+            tang = np.column_stack([-normal_vec[:, 1], normal_vec[:, 0]])
+            s = np.einsum("ij,ij->i", xy, tang[idx])
+            hi = np.full(m, -np.inf)
+            lo = np.full(m, np.inf)
+            np.maximum.at(hi, idx, s)
+            np.minimum.at(lo, idx, s)
+            has = np.isfinite(hi)
+            length[has] = hi[has] - lo[has]
+    return length
+
+
+def _platen_contacts(films, bnd, window, h: float):
+    """Stones within ``h`` (mm) of the bottom or top edge: lists per edge of the stone indices, the edge,
+    the gap (mm, >= 0) and the length of the film on the edge (mm)."""
+    xmin, ymin, xmax, ymax = window
+    es, side, egap, elen = [], [], [], []
+    for sd, g in ((EDGE_BOTTOM, bnd[:, 1] - ymin), (EDGE_TOP, ymax - bnd[:, 3])):
+        hit = np.flatnonzero(g <= h)
+        if len(hit) == 0:
+            continue
+        y = ymin if sd == EDGE_BOTTOM else ymax
+        edge = shapely.linestrings([[xmin, y], [xmax, y]])
+        seg = shapely.intersection(films[hit], edge)
+        eb = shapely.bounds(seg)
+        ln = np.where(np.isfinite(eb[:, 0]), eb[:, 2] - eb[:, 0], 0.0)
+        es.append(hit)
+        side.append(np.full(len(hit), sd, np.int8))
+        egap.append(np.maximum(g[hit], 0.0))
+        elen.append(ln)
+    return es, side, egap, elen
+
+
 def find_contacts(
     stones: np.ndarray,
     window: tuple[float, float, float, float],
@@ -146,81 +235,17 @@ def find_contacts(
     quad_segs : segments per quarter circle of the films' round joins
     """
     stones = np.asarray(stones, dtype=object)
-    n = len(stones)
     h = film + 0.5 * tol
     reach = 2.0 * film + tol
-    # candidates: bounding boxes within reach (cheap), then exact distances
-    tree = shapely.STRtree(stones)
     bnd = shapely.bounds(stones)
-    grown = shapely.box(bnd[:, 0] - reach, bnd[:, 1] - reach, bnd[:, 2] + reach, bnd[:, 3] + reach)
-    a, b = tree.query(grown)
-    keep = a < b
-    a, b = a[keep].astype(np.int64), b[keep].astype(np.int64)
-    gap = shapely.distance(stones[a], stones[b])
-    keep = gap <= reach
-    a, b, gap = a[keep], b[keep], gap[keep]
-    order = np.lexsort((b, a))
-    a, b, gap = a[order], b[order], gap[order]
-    m = len(a)
+    a, b, gap = _pairs_within(stones, bnd, reach)
     films = offset(stones, h, quad_segs=quad_segs)
-    bridge = shapely.intersection(films[a], films[b]) if m else np.empty(0, object)
-    normal_vec = np.zeros((m, 2))
-    point = np.zeros((m, 2))
-    if m:
-        line = shapely.shortest_line(stones[a], stones[b])
-        lc = shapely.get_coordinates(line).reshape(m, 2, 2)
-        v = lc[:, 1] - lc[:, 0]
-        d = np.hypot(v[:, 0], v[:, 1])
-        sep = gap > TOUCH_EPS_MM
-        normal_vec[sep] = v[sep] / d[sep, None]
-        point[:] = 0.5 * (lc[:, 0] + lc[:, 1])
-        touch = np.flatnonzero(~sep)
-        if len(touch):
-            ref = point[touch]
-            A, cx, cy, sxx, syy, sxy = _ring_moments(bridge[touch], ref)
-            major = 0.5 * np.arctan2(2.0 * sxy, sxx - syy)
-            nrm = major + 0.5 * np.pi
-            normal_vec[touch] = np.column_stack([np.cos(nrm), np.sin(nrm)])
-            ok = A > 0
-            point[touch[ok]] = np.column_stack([cx, cy])[ok]
-            if not ok.all():
-                # degenerate bridge (no area): centroid-to-centroid direction
-                bad = touch[~ok]
-                ca = shapely.get_coordinates(shapely.centroid(stones[a[bad]]))
-                cb = shapely.get_coordinates(shapely.centroid(stones[b[bad]]))
-                v = cb - ca
-                normal_vec[bad] = v / np.maximum(np.hypot(v[:, 0], v[:, 1]), 1e-300)[:, None]
+    bridge = shapely.intersection(films[a], films[b]) if len(a) else np.empty(0, object)
+    normal_vec, point = _normals(stones, a, b, gap, bridge)
     ang = np.degrees(np.arctan2(normal_vec[:, 1], normal_vec[:, 0])) % 180.0
     ang[ang >= 180.0] -= 180.0
-    # bridge extent along the tangent
-    length = np.zeros(m)
-    if m:
-        xy, idx = shapely.get_coordinates(bridge, return_index=True)
-        if len(idx):
-            tang = np.column_stack([-normal_vec[:, 1], normal_vec[:, 0]])
-            s = np.einsum("ij,ij->i", xy, tang[idx])
-            hi = np.full(m, -np.inf)
-            lo = np.full(m, np.inf)
-            np.maximum.at(hi, idx, s)
-            np.minimum.at(lo, idx, s)
-            has = np.isfinite(hi)
-            length[has] = hi[has] - lo[has]
-    # platen contacts
-    xmin, ymin, xmax, ymax = window
-    es, side, egap, elen = [], [], [], []
-    for sd, g in ((EDGE_BOTTOM, bnd[:, 1] - ymin), (EDGE_TOP, ymax - bnd[:, 3])):
-        hit = np.flatnonzero(g <= h)
-        if len(hit) == 0:
-            continue
-        y = ymin if sd == EDGE_BOTTOM else ymax
-        edge = shapely.linestrings([[xmin, y], [xmax, y]])
-        seg = shapely.intersection(films[hit], edge)
-        eb = shapely.bounds(seg)
-        ln = np.where(np.isfinite(eb[:, 0]), eb[:, 2] - eb[:, 0], 0.0)
-        es.append(hit)
-        side.append(np.full(len(hit), sd, np.int8))
-        egap.append(np.maximum(g[hit], 0.0))
-        elen.append(ln)
+    length = _bridge_lengths(bridge, normal_vec)
+    es, side, egap, elen = _platen_contacts(films, bnd, window, h)
     cat = lambda xs, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(0, dt)  # noqa: E731
     return Contacts(
         i=a,

@@ -1,6 +1,6 @@
 """Microstructure metrics of a coated 2D window: AV, CN, FA, ACL, theta_N, fabric.
 
-Units: mm, mm^2, %, degree. Definitions (paper.md "Microstructure metrics",
+Units: mm, mm^2, %, degree. Definitions (the paper's "Microstructure metrics",
 docs/method.md):
 
 * **AV** [%]: area of the window that is neither stone nor mortar, where the
@@ -99,6 +99,14 @@ class MetricsParams:
     count_boundary: bool = True
     min_area: float = 0.0
     quad_segs: int = QUAD_SEGS
+
+    @classmethod
+    def for_packing(cls, packing, **kw) -> "MetricsParams":
+        """The parameters that measure ``packing`` with the film it was deposited with: its contact radius
+        for the coated-contact route (film > 0), the default film (:data:`DEFAULT_FILM_MM`) for bare
+        stones coated afterwards; ``kw`` sets the other fields."""
+        film = float(packing.film)
+        return cls(film=film if film > 0 else DEFAULT_FILM_MM, **kw)
 
     def __post_init__(self):
         check_film(self.film, "metrics.film")

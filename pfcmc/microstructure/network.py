@@ -6,7 +6,7 @@ platen (the window's bottom and top edges, or the faces of a 3D box). Reused
 by the 2D metrics (:mod:`pfcmc.microstructure.metrics`) and by the 3D sphere packings of the
 section-2 experiment.
 
-Definitions (paper.md, "Microstructure metrics"):
+Definitions (the paper, "Microstructure metrics"):
 
 * **topological floating aggregates** (FA): aggregates with fewer than two
   contacts, removed repeatedly (a 2-core pruning: removing one may leave a

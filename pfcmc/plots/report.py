@@ -267,9 +267,11 @@ __all__ = ["modulus_vs_metrics", "cn_vs_av", "modulus_by_set", "fitted_pdfs", "m
            "calibration", "gallery", "stress_map", "close"]
 
 
-def master_curves(ds):
+def master_curves(ds, lab_points=None, shift=None):
     """|E*| against the reduced frequency, one panel per parameter set: every sample's FE points (coloured by
-    temperature), the median of the replicates' fitted sigmoids and their 10-90 % band."""
+    temperature), the median of the replicates' fitted sigmoids and their 10-90 % band; with ``lab_points``
+    (:class:`pfcmc.analysis.lab.LabPoints`) and the study's ``shift`` law, the laboratory means +- std at
+    their reduced frequencies."""
     from ..analysis import mastercurve as mc
 
     S = ds.sizes["set"]
@@ -285,11 +287,14 @@ def master_curves(ds):
                       color=plt.cm.coolwarm(t / max(len(temps) - 1, 1)), label=f"{T:g} C")
         ok = np.isfinite(c["delta"][i])
         if ok.any():
-            curves = np.array([mc.modulus_at({p: c[p][i][r] for p in mc.PARAMS}, x) for r in np.flatnonzero(ok)])
+            curves = mc.set_moduli(c, i, x)
             ax.loglog(x, np.median(curves, axis=0), "k-", lw=1.2, label="median fit")
             if curves.shape[0] > 1:
                 ax.fill_between(x, np.percentile(curves, 10, axis=0), np.percentile(curves, 90, axis=0),
                                 color="0.7", alpha=0.5, label="10-90 %")
+        if lab_points is not None and shift is not None:
+            ax.errorbar(lab_points.reduced_frequency(shift), lab_points.mean, yerr=lab_points.std, fmt="s",
+                        ms=4, color="k", mfc="none", capsize=2, label="laboratory")
         ax.set_xlabel("reduced frequency [Hz]")
         ax.set_ylabel(data.label(ds, "E_abs"))
         ax.set_title(f"set {i}", fontsize=9)

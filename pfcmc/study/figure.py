@@ -21,15 +21,16 @@ def _set_labels(ds) -> list[str]:
     return out
 
 
-
-
 def summary_figure(ds, path) -> Path:
-    """Write a PNG: CN vs AV (left) and |E*| vs AV per frequency (right); done samples only."""
+    """Write a PNG: CN vs AV (left) and |E*| vs AV per frequency (right); done samples only. A master-curve
+    study is drawn at the mortar's reference temperature (:func:`pfcmc.analysis.data.reference_temperature`)."""
     import matplotlib.pyplot as plt
 
-    from ..analysis.data import label
+    from ..analysis.data import label, reference_temperature
 
     path = Path(path)
+    if "temperature" in ds.dims:
+        ds = reference_temperature(ds)
     done = ds["status"].values == "done"
     has_e = bool(np.isfinite(ds["E_abs"].values[done]).any()) if done.any() else False
     ncols = 2 if has_e else 1
@@ -57,7 +58,8 @@ def summary_figure(ds, path) -> Path:
     if len(labels) <= 12:
         axes[0, 0].legend(fontsize=7)
     n = int(done.sum())
-    fig.suptitle(f"{ds.attrs.get('study_name', '')}: {n} done of {done.size} samples", fontsize=10)
+    at = f", |E*| at {ds.attrs['reference_temperature']:g} C" if "reference_temperature" in ds.attrs else ""
+    fig.suptitle(f"{ds.attrs.get('study_name', '')}: {n} done of {done.size} samples{at}", fontsize=10)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)

@@ -31,7 +31,7 @@ from .cache import StageCache, atomic_write_bytes
 from .sampling import coord_names, parameter_sets, varied_paths
 from .schema import Fem, Study, load_study, parse_study
 from .stages import StageTable, default_stages
-from .store import assemble, open_dataset, read_records, write_dataset, write_record
+from .store import assemble, digest_ids, newer_records, open_dataset, read_records, write_dataset, write_record
 
 log = logging.getLogger(__name__)
 
@@ -88,14 +88,25 @@ def as_study(study) -> Study:
     raise ConfigError("study", type(study).__name__, "a Study, a YAML file path or a mapping")
 
 
-def plan(study, stages: StageTable | None = None) -> Plan:
+#: studies of at least this many samples show a progress bar while they are planned (about 1-2 ms each)
+PLAN_PROGRESS_MIN = 2000
+
+
+def plan(study, stages: StageTable | None = None, progress: bool = False) -> Plan:
     """Expand a study into its samples (no computation). The stage keys hold the parameters the stages of
-    ``stages`` (default: the real pipeline) resolve the inputs to."""
+    ``stages`` (default: the real pipeline) resolve the inputs to. ``progress``: a progress bar (stderr)
+    for studies of at least :data:`PLAN_PROGRESS_MIN` samples."""
     study = as_study(study)
     resolve = (stages or default_stages()).resolve
     sets = parameter_sets(study)
     outputs = study.outputs.model_dump(mode="json")
     samples = []
+    n = len(sets) * study.replicates
+    bar = None
+    if progress and n >= PLAN_PROGRESS_MIN:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=n, unit="sample", desc=f"planning {study.name}", leave=False)
     for s in sets:
         freqs = Fem.model_validate(s.resolved["fem"]).solve_frequencies()  # reduced ones with temperatures
         for r in range(study.replicates):
@@ -107,6 +118,10 @@ def plan(study, stages: StageTable | None = None) -> Plan:
                 seed_keys=ident.seed_keys(study.seed, inputs),
                 outputs=outputs, label=f"set{s.index:03d}_r{r:03d}",
                 on_unsettled=s.resolved["deposition"].get("on_unsettled", "keep")))
+        if bar is not None:
+            bar.update(study.replicates)
+    if bar is not None:
+        bar.close()
     return Plan(study=study, sets=sets, samples=samples, coord_names=coord_names(varied_paths(sets)))
 
 
@@ -436,7 +451,7 @@ def run(study, out_dir=None, jobs: int | None = None, backend: str = "loky", sch
 
     A finished study run again computes nothing and returns the stored Dataset.
     """
-    p = plan(study, stages)
+    p = plan(study, stages, progress=progress)
     st = p.study
     if jobs is None:
         jobs = os.cpu_count() or 1
@@ -530,11 +545,9 @@ def _run_locked(p: Plan, out: Path, jobs, backend, scheduler, stages, progress, 
     todo = [s for s in p.unique()
             if s.sample_id not in records or (retry_failed and records[s.sample_id]["meta"]["status"] == "failed")]
     nc = dataset_path(out, st)
-    if not todo and nc.exists():
+    if not todo and nc.exists() and not newer_records(out, nc, p.ids):
         try:
             ds = open_dataset(nc)
-            from .store import digest_ids
-
             grid = [[s.sample_id for s in p.samples if s.set_index == i] for i in range(len(p.sets))]
             if ds.attrs.get("samples_digest") == digest_ids(grid) and ds.attrs.get("study") == st.source:
                 log.info("study %s: all %d samples done; nothing to do", st.name, len(p.samples))

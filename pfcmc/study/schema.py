@@ -109,7 +109,7 @@ Gradation = Annotated[
 
 
 class ShapeSpec(_Model):
-    """Shape controls of the microstructure generator (paper.md, MG)."""
+    """Shape controls of the microstructure generator (the paper, MG)."""
 
     kind: Literal["polygon", "disk"] = Field("polygon", description="'polygon' (MG aggregates) or 'disk' (circles)")
     v_min: int = Field(7, ge=3, description="fewest vertices per polygon (count)")
@@ -128,19 +128,29 @@ class ShapeSpec(_Model):
 
 
 class ShapeTargets(_Model):
-    """Target morphology pdfs (paper.md: AI normal, FI log-normal); used by ``pfcmc calibrate``, not by ``run``."""
+    """Target morphology pdfs, the study-file form of :class:`pfcmc.aggregates.fitting.ShapeTargets` (same
+    fields): AI normal, FI log-normal; a field left out takes the default targets' value. Used by shape
+    fitting (:meth:`to_targets`), not by ``run``."""
 
-    AI_mean: float | None = Field(None, gt=0, description="mean angularity index AI (rad)")
-    AI_std: float | None = Field(None, gt=0, description="standard deviation of AI (rad)")
-    FI_logmean: float | None = Field(None, description="mean of ln(FI) (ln of 1)")
-    FI_logstd: float | None = Field(None, gt=0, description="standard deviation of ln(FI) (1)")
+    ai_mean: float | None = Field(None, gt=0, description="mean angularity index AI (rad)")
+    ai_std: float | None = Field(None, gt=0, description="standard deviation of AI (rad)")
+    fi_median: float | None = Field(None, gt=0, description="median form index FI (1)")
+    fi_sigma: float | None = Field(None, gt=0, description="standard deviation of ln(FI) (1)")
+
+    def to_targets(self):
+        """The :class:`pfcmc.aggregates.fitting.ShapeTargets` these fields give over the default targets."""
+        from dataclasses import replace
+
+        from ..aggregates.fitting import DEFAULT_TARGETS
+
+        return replace(DEFAULT_TARGETS, **{k: v for k, v in self.model_dump().items() if v is not None})
 
 
 class Mixture(_Model):
     """Coarse-aggregate mixture: what the generator draws."""
 
     gradation: Gradation = Field(
-        "fdot", description="'fdot' (FDOT 2018 table of paper.md) or a sieve table {sieves [mm], passing [%]}"
+        "fdot", description="'fdot' (FDOT 2018 table of the paper) or a sieve table {sieves [mm], passing [%]}"
     )
     cutoff: float = Field(1.18, gt=0, description="coarse/fine cut-off sieve, mm (particles retained on it are stones)")
     shape: ShapeSpec = Field(default_factory=ShapeSpec, description="shape controls of the generator")
@@ -152,7 +162,7 @@ class Mixture(_Model):
 
 # --------------------------------------------------------------------------- deposition
 class Deposition(_Model):
-    """Gravity deposition (DEM) inputs (paper.md)."""
+    """Gravity deposition (DEM) inputs (the paper)."""
 
     friction: float = Field(0.4, ge=0, le=5, description="inter-particle friction coefficient Phi (1)")
     drop_height: float = Field(0.0, ge=0, description="drop height DH, mm")
@@ -191,13 +201,13 @@ class Deposition(_Model):
     def _fits(self):
         if self.window[0] > self.box[0]:
             raise ValueError(f"window width {self.window[0]} mm exceeds the box width {self.box[0]} mm")
-        from ..deposition.engine import DepositParams
+        from .stages import deposit_params
 
         try:  # the deposition stage owns the limits: every value the schema takes, the stage takes
-            DepositParams(friction=self.friction, restitution=self.restitution, density=self.density,
-                          drop_height=self.drop_height, box_width=self.box[0], window=self.window, film=self.film)
+            deposit_params(self.model_dump())
         except ConfigError as exc:
-            raise ValueError(f"{exc.field.removeprefix('deposit.')} = {exc.value!r}: expected {exc.allowed}") from None
+            name = {"deposit.box.width": "box", "deposit.box.window": "window"}.get(exc.field, exc.field)
+            raise ValueError(f"{name.removeprefix('deposit.')} = {exc.value!r}: expected {exc.allowed}") from None
         return self
 
 

@@ -25,6 +25,9 @@ Extractors turn results into plain store data: ``geometry(packing)``,
 """
 from __future__ import annotations
 
+import copy
+import functools
+import json
 import logging
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, fields, replace
@@ -91,8 +94,6 @@ def _shape(spec: dict):
 
 
 def _generator_params(params: dict):
-    from ..aggregates.generator import GeneratorParams
-
     mix = params["mixture"]
     kw = dict(gradation=_gradation(mix["gradation"]), cutoff=mix["cutoff"], shape=_shape(mix["shape"]),
               box=tuple(params["box"]))
@@ -101,28 +102,22 @@ def _generator_params(params: dict):
     return kw
 
 
-def _deposit_params(params: dict):
-    """DepositParams from the deposition section (other fields: the stage's defaults)."""
+def deposit_params(params):
+    """DepositParams of a study's deposition section (a mapping of its fields; the others at the stage's
+    defaults). The schema checks every deposition section with it, so the stage takes every value a
+    study file may hold."""
     from ..deposition.engine import DepositParams
 
-    names = {f.name for f in fields(DepositParams)}
-    kw = {
-        "friction": params["friction"],
-        "restitution": params["restitution"],
-        "density": params["density"],
-        "drop_height": params["drop_height"],
-        "box_width": params["box"][0],
-        "window": tuple(params["window"]),
-        "film": params["film"],
-    }
-    return DepositParams(**{k: v for k, v in kw.items() if k in names})
+    return DepositParams(friction=params["friction"], restitution=params["restitution"], density=params["density"],
+                         drop_height=params["drop_height"], film=params["film"],
+                         box={"width": params["box"][0], "window": tuple(params["window"])})
 
 
 def _deposit_params_of(params: dict):
     """The DepositParams that size the sets of a window (box and window; the rest at its defaults)."""
     from ..deposition.engine import DepositParams
 
-    return DepositParams(box_width=params["box"][0], window=tuple(params["window"]))
+    return DepositParams(box={"width": params["box"][0], "window": tuple(params["window"])})
 
 
 def generate_real(params: dict, seed: np.random.SeedSequence):
@@ -144,7 +139,7 @@ def deposit_real(aggregates, params: dict, seed: np.random.SeedSequence):
     from ..deposition.engine import make_packing
 
     gen = GeneratorParams(**_generator_params(params["generate"]))
-    return make_packing(gen, _deposit_params(params["deposition"]), seed, first=aggregates)
+    return make_packing(gen, deposit_params(params["deposition"]), seed, first=aggregates)
 
 
 def _metrics_params(params: dict):
@@ -184,21 +179,29 @@ def _fem_params(params: dict):
     return replace(fp, plane=params["plane"], thickness=params["thickness"], top=params.get("top", fp.top))
 
 
-def resolve_real(stage: str, inputs: dict) -> dict:
-    """The parameter objects each real stage runs with, as plain data (every default and the preset's
-    contents included): what the stage's cache key holds, so that a changed default is a new key."""
+@functools.lru_cache(maxsize=1024)
+def _sized_generator(gen_inputs_json: str) -> dict:
+    """The generator parameters a set's inputs resolve to (sized for its window), as plain data; the same
+    for every replicate of a parameter set, so computed once per set when a study is planned."""
     from ..aggregates.generator import GeneratorParams
     from ..deposition.engine import first_set_area, sized_set
 
+    gen_inputs = json.loads(gen_inputs_json)
+    return asdict(sized_set(GeneratorParams(**_generator_params(gen_inputs)), first_set_area(_deposit_params_of(gen_inputs))))
+
+
+def resolve_real(stage: str, inputs: dict) -> dict:
+    """The parameter objects each real stage runs with, as plain data (every default and the preset's
+    contents included): what the stage's cache key holds, so that a changed default is a new key."""
     def generator(gen_inputs):
-        g = sized_set(GeneratorParams(**_generator_params(gen_inputs)), first_set_area(_deposit_params_of(gen_inputs)))
-        return {**asdict(g), "replicate": int(gen_inputs["replicate"])}
+        rest = json.dumps({k: v for k, v in gen_inputs.items() if k != "replicate"}, sort_keys=True)
+        return {**copy.deepcopy(_sized_generator(rest)), "replicate": int(gen_inputs["replicate"])}
 
     p = inputs[stage]
     if stage == "generate":
         return generator(p)
     if stage == "deposit":
-        return {"deposition": asdict(_deposit_params(p["deposition"])), "generate": generator(p["generate"])}
+        return {"deposition": asdict(deposit_params(p["deposition"])), "generate": generator(p["generate"])}
     if stage == "measure":
         return asdict(_metrics_params(p))
     if stage == "mesh":

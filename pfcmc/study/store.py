@@ -91,6 +91,22 @@ def read_records(out_dir, ids, seed: int | None = None) -> dict:
     return out
 
 
+def newer_records(out_dir, nc, ids=None) -> int:
+    """How many sample files in ``out_dir/samples`` (of the samples ``ids``, default all) were written after
+    the dataset ``nc`` (all of them when it does not exist): a dataset older than its records (a run
+    stopped between a sample and the assembly) is out of date. By modification time (the file system's
+    resolution: nanoseconds on ext4, xfs, tmpfs)."""
+    folder = Path(out_dir) / "samples"
+    if not folder.is_dir():
+        return 0
+    files = list(folder.glob("*.npz")) if ids is None else [f for f in map(lambda i: sample_path(out_dir, i),
+                                                                           dict.fromkeys(ids)) if f.exists()]
+    if not Path(nc).exists():
+        return len(files)
+    t = Path(nc).stat().st_mtime_ns
+    return sum(f.stat().st_mtime_ns > t for f in files)
+
+
 # --------------------------------------------------------------------------- provenance
 def versions() -> dict:
     out = {"pfcmc": __version__}
@@ -137,33 +153,55 @@ def assemble(study, sets, records: dict, coord_names: dict) -> xr.Dataset:
     sets : list of ParameterSet
     records : dict sample_id -> record (missing ids are 'pending')
     coord_names : dotted path -> coordinate name of the varied parameters
+
+    The per-sample variables (:func:`_sample_vars`), the particles and their outlines
+    (:func:`_particle_vars`), the coordinates (:func:`_coords`) and the provenance attributes.
     """
     from .identity import sample_id
 
-    S, R = len(sets), study.replicates
-    freqs = np.asarray(study.fem.frequencies, float)
-    F = len(freqs)
-    grid = study.fem.reduced_grid()  # (n_T, n_f) reduced frequencies with temperatures, else None
-    temps = np.asarray(study.fem.temperature_list, float) if grid is not None else None
-    mdim = ("temperature", "frequency") if grid is not None else ("frequency",)
-    mshape = grid.shape if grid is not None else (F,)
     outputs = study.outputs.model_dump(mode="json")
-    ids = [[sample_id(s.resolved, outputs, r) for r in range(R)] for s in sets]
+    ids = [[sample_id(s.resolved, outputs, r) for r in range(study.replicates)] for s in sets]
+    dv, parts = _sample_vars(study, ids, records)
+    dv.update(_particle_vars(parts, study))
+    attrs = {
+        "title": f"pfcmc study {study.name}",
+        "study_name": study.name,
+        "study": study.source,
+        "seed": int(study.seed),
+        "replicates": int(study.replicates),
+        "pfcmc_version": __version__,
+        "versions": json.dumps(versions(), sort_keys=True),
+        "git_commit": git_commit(),
+        "samples_digest": digest_ids(ids),
+        "Conventions": "CF-1.8",
+    }
+    return xr.Dataset(dv, coords=_coords(study, sets, coord_names, dv), attrs=attrs)
 
-    nan = lambda *shape: np.full(shape, np.nan)  # noqa: E731
+
+def _nan(*shape) -> np.ndarray:
+    return np.full(shape, np.nan)
+
+
+def _sample_vars(study, ids, records: dict) -> tuple[dict, dict]:
+    """The (set, replicate[, temperature], frequency) variables of the samples' records, and the particles'
+    arrays gathered sample by sample (for :func:`_particle_vars`)."""
+    S, R = len(ids), study.replicates
+    freqs = np.asarray(study.fem.frequencies, float)
+    grid = study.fem.reduced_grid()  # (n_T, n_f) reduced frequencies with temperatures, else None
+    mdim = ("temperature", "frequency") if grid is not None else ("frequency",)
+    mshape = grid.shape if grid is not None else (len(freqs),)
+    solved_at = grid if grid is not None else freqs  # the (reduced) frequency of every cell
     status = np.full((S, R), "pending", dtype=object)
     reason = np.full((S, R), "", dtype=object)
-    sid_arr = np.array(ids, dtype=object).reshape(S, R)
-    times = {s: nan(S, R) for s in STAGES}
-    E = nan(S, R, *mshape)
-    ph = nan(S, R, *mshape)
-    fam = nan(S, R)
-    win = nan(S, R, 4)
-    film = nan(S, R)
+    times = {s: _nan(S, R) for s in STAGES}
+    E = _nan(S, R, *mshape)
+    ph = _nan(S, R, *mshape)
+    fam = _nan(S, R)
+    win = _nan(S, R, 4)
+    film = _nan(S, R)
     sc_units = {k: v for k, v in SCALARS.items()}
-    sc_vals: dict[str, np.ndarray] = {k: nan(S, R) for k in SCALARS}
-    parts = {k: [] for k in ("set", "replicate", "id", "aggregate", "AI", "FI", "size", "nv", "stress")}
-    vx, vy = [], []
+    sc_vals: dict[str, np.ndarray] = {k: _nan(S, R) for k in SCALARS}
+    parts = {k: [] for k in ("set", "replicate", "id", "aggregate", "AI", "FI", "size", "nv", "stress", "vx", "vy")}
     for i in range(S):
         for r in range(R):
             rec = records.get(ids[i][r])
@@ -176,11 +214,10 @@ def assemble(study, sets, records: dict, coord_names: dict) -> xr.Dataset:
                 times[s][i, r] = m.get("times", {}).get(s, np.nan)
             for name, (val, units, long_name) in sorted(m.get("scalars", {}).items()):
                 if name not in sc_vals:
-                    sc_vals[name] = nan(S, R)
+                    sc_vals[name] = _nan(S, R)
                     sc_units[name] = (units, long_name)
                 sc_vals[name][i, r] = np.nan if val is None else float(val)
             mf = dict(zip(m.get("frequency", []), zip(m.get("E_abs", []), m.get("phase_angle", []))))
-            solved_at = grid if grid is not None else freqs  # the (reduced) frequency of every cell
             for idx in np.ndindex(*mshape):
                 f = float(solved_at[idx])
                 if f in mf:
@@ -190,26 +227,7 @@ def assemble(study, sets, records: dict, coord_names: dict) -> xr.Dataset:
                 win[i, r] = m["window"]
                 film[i, r] = m["film"]
             if "offsets" in a:
-                n = len(a["offsets"]) - 1
-                parts["set"].append(np.full(n, i))
-                parts["replicate"].append(np.full(n, r))
-                parts["id"].append(np.arange(n))
-                parts["aggregate"].append(np.asarray(a["particle_ids"], np.int64))
-                for k in ("AI", "FI", "size"):
-                    parts[k].append(np.asarray(a[k], float))
-                parts["nv"].append(np.diff(a["offsets"]).astype(np.int64))
-                parts["stress"].append(np.asarray(a["particle_stress"], float) if "particle_stress" in a
-                                       else np.full(n, np.nan))
-                vx.append(a["coords"][:, 0])
-                vy.append(a["coords"][:, 1])
-
-    def cat(k, dtype):
-        return np.concatenate(parts[k]).astype(dtype) if parts[k] else np.zeros(0, dtype)
-
-    nv = cat("nv", np.int64)
-    start = np.zeros(len(nv), np.int64)
-    if len(nv):
-        start[1:] = np.cumsum(nv)[:-1]
+                _gather_particles(parts, a, i, r)
 
     sr = ("set", "replicate")
     dv = {}
@@ -219,7 +237,8 @@ def assemble(study, sets, records: dict, coord_names: dict) -> xr.Dataset:
     dv["FA_mech"] = (sr, fam, {"units": "%", "long_name": "floating aggregates (mechanical, FEM stress)"})
     dv["status"] = (sr, status, {"units": "1", "long_name": "sample status (done/failed/pending)"})
     dv["reason"] = (sr, reason, {"units": "1", "long_name": "failure reason (stage: exception: message)"})
-    dv["sample_id"] = (sr, sid_arr, {"units": "1", "long_name": "sample identity (sha256 of parameters + replicate)"})
+    dv["sample_id"] = (sr, np.array(ids, dtype=object).reshape(S, R),
+                       {"units": "1", "long_name": "sample identity (sha256 of parameters + replicate)"})
     for s in STAGES:
         dv[f"time_{s}"] = (sr, times[s], {"units": "s", "long_name": f"wall time of the {s} stage (original computation)"})
     for k, nm in enumerate(("xmin", "ymin", "xmax", "ymax")):
@@ -231,7 +250,36 @@ def assemble(study, sets, records: dict, coord_names: dict) -> xr.Dataset:
         dv["reduced_frequency"] = (mdim, grid, {"units": "Hz", "long_name": "reduced frequency f a_T(T) at the "
                                                 "mortar's reference temperature"})
         dv.update(_master_curves(grid, E))
+    return dv, parts
+
+
+def _gather_particles(parts: dict, a: dict, i: int, r: int) -> None:
+    """Append the particles of sample (set i, replicate r) from its record's arrays ``a``."""
+    n = len(a["offsets"]) - 1
+    parts["set"].append(np.full(n, i))
+    parts["replicate"].append(np.full(n, r))
+    parts["id"].append(np.arange(n))
+    parts["aggregate"].append(np.asarray(a["particle_ids"], np.int64))
+    for k in ("AI", "FI", "size"):
+        parts[k].append(np.asarray(a[k], float))
+    parts["nv"].append(np.diff(a["offsets"]).astype(np.int64))
+    parts["stress"].append(np.asarray(a["particle_stress"], float) if "particle_stress" in a else np.full(n, np.nan))
+    parts["vx"].append(a["coords"][:, 0])
+    parts["vy"].append(a["coords"][:, 1])
+
+
+def _particle_vars(parts: dict, study) -> dict:
+    """The (particle,) and (vertex,) variables: every stone of every stored sample, its outline as a run
+    of counter-clockwise vertices."""
+    def cat(k, dtype):
+        return np.concatenate(parts[k]).astype(dtype) if parts[k] else np.zeros(0, dtype)
+
+    nv = cat("nv", np.int64)
+    start = np.zeros(len(nv), np.int64)
+    if len(nv):
+        start[1:] = np.cumsum(nv)[:-1]
     P = ("particle",)
+    dv = {}
     dv["particle_set"] = (P, cat("set", np.int64), {"units": "1", "long_name": "parameter set of the particle's sample"})
     dv["particle_replicate"] = (P, cat("replicate", np.int64), {"units": "1", "long_name": "replicate of the particle's sample"})
     dv["particle_index"] = (P, cat("id", np.int64), {"units": "1", "long_name": "index of the polygon in its packing"})
@@ -242,40 +290,35 @@ def assemble(study, sets, records: dict, coord_names: dict) -> xr.Dataset:
     dv["particle_vertex_start"] = (P, start, {"units": "1", "long_name": "first vertex of the particle outline"})
     dv["particle_n_vertices"] = (P, nv, {"units": "1", "long_name": "vertices of the particle outline"})
     if study.outputs.fields:
+        f0 = float(study.fem.frequencies[0])
         dv["particle_stress"] = (P, cat("stress", float), {"units": "MPa",
-                                 "long_name": f"mean stress in the particle at {freqs[0]:g} Hz"})
-    dv["vertex_x"] = (("vertex",), np.concatenate(vx) if vx else np.zeros(0),
+                                 "long_name": f"mean stress in the particle at {f0:g} Hz"})
+    dv["vertex_x"] = (("vertex",), np.concatenate(parts["vx"]) if parts["vx"] else np.zeros(0),
                       {"units": "mm", "long_name": "outline vertex x (counter-clockwise)"})
-    dv["vertex_y"] = (("vertex",), np.concatenate(vy) if vy else np.zeros(0),
+    dv["vertex_y"] = (("vertex",), np.concatenate(parts["vy"]) if parts["vy"] else np.zeros(0),
                       {"units": "mm", "long_name": "outline vertex y (counter-clockwise)"})
+    return dv
 
+
+def _coords(study, sets, coord_names: dict, dv: dict) -> dict:
+    """The set, replicate, frequency (and temperature) coordinates and one coordinate along ``set`` for
+    every varied parameter (renamed to its dotted path where it would clash with a variable)."""
     coords = {
-        "set": ("set", np.arange(S, dtype=np.int64), {"units": "1", "long_name": "parameter set"}),
-        "replicate": ("replicate", np.arange(R, dtype=np.int64),
+        "set": ("set", np.arange(len(sets), dtype=np.int64), {"units": "1", "long_name": "parameter set"}),
+        "replicate": ("replicate", np.arange(study.replicates, dtype=np.int64),
                       {"units": "1", "long_name": "replicate (same aggregate set across parameter sets)"}),
-        "frequency": ("frequency", freqs, {"units": "Hz", "long_name": "loading frequency"}),
+        "frequency": ("frequency", np.asarray(study.fem.frequencies, float),
+                      {"units": "Hz", "long_name": "loading frequency"}),
     }
-    if grid is not None:
-        coords["temperature"] = ("temperature", temps, {"units": "degree_Celsius", "long_name": "test temperature"})
+    if "reduced_frequency" in dv:  # a (temperature, frequency) grid (_sample_vars)
+        coords["temperature"] = ("temperature", np.asarray(study.fem.temperature_list, float),
+                                 {"units": "degree_Celsius", "long_name": "test temperature"})
     for path, cname in coord_names.items():
         if cname in dv or cname in coords:  # e.g. varied deposition.film vs the per-sample 'film' variable
             cname = path.replace(".", "_")
         vals = [s.overrides.get(path, _get(s.resolved, path)) for s in sets]
-        arr = _coord_array(vals)
-        coords[cname] = ("set", arr, {"units": _param_units(path), "long_name": path})
-    attrs = {
-        "title": f"pfcmc study {study.name}",
-        "study_name": study.name,
-        "study": study.source,
-        "seed": int(study.seed),
-        "replicates": int(R),
-        "pfcmc_version": __version__,
-        "versions": json.dumps(versions(), sort_keys=True),
-        "git_commit": git_commit(),
-        "samples_digest": digest_ids(ids),
-        "Conventions": "CF-1.8",
-    }
-    return xr.Dataset(dv, coords=coords, attrs=attrs)
+        coords[cname] = ("set", _coord_array(vals), {"units": _param_units(path), "long_name": path})
+    return coords
 
 
 def _get(d, path):

@@ -1,6 +1,6 @@
 """The paper's section-2 experiment, end to end (``kind: section2`` study files).
 
-Three contact networks of the same gradation, side by side (paper.md, "The
+Three contact networks of the same gradation, side by side (the paper, "The
 motivating experiment"):
 
 1. **3D**: frictionless spheres deposited under gravity in a box
@@ -205,9 +205,10 @@ def disk_packing(params: Section2Params, seed):
 
     dk, sp = params.disks, params.spheres
     gen = GeneratorParams(cutoff=sp.cutoff, shape=ShapeParams(kind="disk"), box=dk.box)
-    dep = DepositParams(friction=dk.friction, restitution=dk.restitution, density=sp.density,
-                        box_width=dk.box[0], window=(dk.box[0], dk.window_height),
-                        floor_margin=dk.floor_margin, film=sp.film, max_time=dk.max_time)
+    dep = DepositParams(friction=dk.friction, restitution=dk.restitution, density=sp.density, film=sp.film,
+                        box={"width": dk.box[0], "window": (dk.box[0], dk.window_height),
+                             "floor_margin": dk.floor_margin},
+                        settling={"max_time": dk.max_time})
     return make_packing(gen, dep, seed)
 
 

@@ -22,7 +22,7 @@ binary search in its row (:func:`pfcmc.fem.linalg.node_blocks.accumulate`). The 
 upper triangle of ``P^T K P`` in 2 x 2 blocks (what
 :class:`pfcmc.fem.linalg.solvers.NodeBlocks` holds), equal bit for bit to summing the
 same element blocks in the same order, and to the scalar assembly up to the
-order of summation (tests/test_linsolve.py). Any triangulation qualifies:
+order of summation (tests/fem/test_linsolve.py). Any triangulation qualifies:
 a repeated triangle or a non-manifold vertex only adds blocks to rows.
 
 Blocks: the block of nodes ``(a, b)`` is stored once, in the row of the
@@ -99,3 +99,78 @@ def assemble_blocks(points, triangles, t2f, facets, order: int, node_map: np.nda
 
         out.append(phase_blocks(red[el], nb, element_blocks, chunk))
     return out
+
+
+def tie_vertical(indptr, indices, data, top: np.ndarray):
+    """The node-block upper triangle of ``P^T K P`` for a rigid platen: the vertical DOF of every block
+    in ``top`` tied to one master DOF, kept in 2 x 2 blocks.
+
+    ``(indptr, indices, data)``: node blocks of a symmetric ``K`` (upper triangle, rows sorted, each led
+    by its diagonal block, diagonal blocks whole; ``data`` (nblk, 2, 2) is overwritten); ``top``: the
+    block numbers of the tied nodes. The result has one more block, ``nb`` (the master), whose first DOF
+    ``2 nb`` is the common vertical displacement and whose second is a dummy. The vertical slot of each
+    tied block becomes a dummy too: its row and column are zero but for a positive diagonal (the block's
+    own vertical stiffness, or the master's for the master's dummy; 1 where that is zero), so the system
+    stays positive definite and its solution is exactly that of the scalar reduction with zero dummies.
+    Every entry that involved a tied vertical DOF goes to the master's column:
+    ``(K_red)_{x,U} = sum_i K_{x, y_i}`` and ``(K_red)_{U,U} = sum_{i,j} K_{y_i, y_j}``.
+    """
+    indptr = np.asarray(indptr, np.int64)
+    indices = np.asarray(indices)
+    data = np.asarray(data, float).reshape(-1, 2, 2)
+    nb = len(indptr) - 1
+    counts = np.diff(indptr)
+    is_top = np.zeros(nb, bool)
+    is_top[np.asarray(top, np.int64)] = True
+    tr = np.flatnonzero(is_top & (counts > 0))  # tied rows held in this phase
+    k = np.flatnonzero(np.repeat(is_top, counts) | is_top[indices])  # blocks in a tied row or column
+    a = np.searchsorted(indptr, k, side="right") - 1
+    b = indices[k].astype(np.int64)
+    # scalar upper-triangle entries of those blocks (a diagonal block's lower entry is the mirror)
+    ii, jj = np.array([0, 0, 1, 1]), np.array([0, 1, 0, 1])
+    r = (2 * a[:, None] + ii).ravel()
+    c = (2 * b[:, None] + jj).ravel()
+    v = data[k].reshape(-1)
+    keep = ~np.repeat(a == b, 4) | np.tile(ii <= jj, len(k))
+    r, c, v = r[keep], c[keep], v[keep]
+    tied = np.zeros(2 * nb + 1, bool)
+    tied[2 * np.flatnonzero(is_top) + 1] = True
+    moved = tied[r] | tied[c]
+    U = 2 * nb
+    R, C = np.where(tied[r], U, r)[moved], np.where(tied[c], U, c)[moved]
+    w = v[moved] * np.where((r[moved] != c[moved]) & (R == C), 2.0, 1.0)  # K_{y_i y_j} and its mirror
+    x = np.minimum(R, C)  # the other end of every moved entry is the master (the largest number)
+    colM = np.bincount(x, weights=w, minlength=U + 1)
+    rw = np.unique(x[x < U] // 2)  # block rows that couple to the master
+    # the tied slots become dummies: zero rows and columns, the old diagonal kept as the pivot
+    dk = indptr[:-1][tr]  # the tied rows' diagonal blocks (each leads its row)
+    pivot = data[dk, 1, 1].copy()
+    data[k[is_top[a]], 1, :] = 0.0
+    data[k[is_top[b]], :, 1] = 0.0
+    data[dk, 1, 1] = np.where(pivot > 0, pivot, 1.0)
+    # one master-column block at the end of each row in rw, then the master's own row
+    at = indptr[rw + 1]
+    mblocks = np.zeros((len(rw), 2, 2))
+    mblocks[:, 0, 0] = colM[2 * rw]
+    mblocks[:, 1, 0] = colM[2 * rw + 1]
+    kuu = colM[U]
+    n_new = len(indices) + len(rw) + 1
+    if n_new >= 2**31:
+        raise ValueError(f"{n_new} node blocks in one phase: at most 2**31 - 1 (int32 indices)")
+    new_data = np.empty((n_new, 2, 2))
+    new_indices = np.empty(n_new, np.int32)
+    src = 0
+    for j, e in enumerate(at):  # the old blocks in segments, each followed by its row's master block
+        new_data[src + j:e + j] = data[src:e]
+        new_indices[src + j:e + j] = indices[src:e]
+        new_data[e + j] = mblocks[j]
+        new_indices[e + j] = nb
+        src = e
+    new_data[src + len(at):n_new - 1] = data[src:]
+    new_indices[src + len(at):n_new - 1] = indices[src:]
+    new_data[-1] = [[kuu, 0.0], [0.0, kuu if kuu > 0 else 1.0]]
+    new_indices[-1] = nb
+    add = np.zeros(nb, np.int64)
+    add[rw] = 1
+    new_indptr = np.r_[0, np.cumsum(np.r_[counts + add, 1])]
+    return new_indptr.astype(np.int32), new_indices, new_data

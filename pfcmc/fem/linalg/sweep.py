@@ -5,7 +5,7 @@ Why
 With the constant-Poisson mortar (:mod:`pfcmc.fem.materials`) the FEM stiffness at
 angular frequency ``w`` is ``K(w) = Ka + G*(w) Km``: one real matrix pencil and
 one complex scalar per frequency. The direct route factorises the complex
-``K(w)`` at every frequency (``fem.FemParams.solver="direct"``). Here one
+``K(w)`` at every frequency (``SolverParams.method="direct"``). Here one
 *real* SPD matrix ``K0 = Ka + c Km`` (``c > 0`` real) is factorised once
 (Cholesky: about a quarter of the flops and half the memory of one complex
 symmetric factorisation) and every frequency is solved in the Krylov space
