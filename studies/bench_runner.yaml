@@ -4,7 +4,7 @@
 # samples per case, every case as `pfcmc run` in a fresh process and folder (no stage cache).
 # Side by side in one run, twice in turn: this checkout against an earlier version of pfcmc (`code`:
 # a git revision, built in a temporary worktree):
-#   7077658 = main before the platen's node-block layout (the rigid platen tied every top vertical
+#   b2f582d = main before the platen's node-block layout (the rigid platen tied every top vertical
 #             DOF to one master in scalar CSR; the block assembly and the mesh ordering were off)
 # Rebuild: pfcmc bench studies/bench_runner.yaml (on a machine doing nothing else)
 kind: benchmark
@@ -15,5 +15,5 @@ replicates: 2          # per parameter set
 jobs: [2]              # worker processes
 rounds: 2
 cases:
-  - {name: previous main, code: 7077658}
+  - {name: previous main, code: b2f582d}
   - {name: this version}
