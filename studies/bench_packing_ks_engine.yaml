@@ -3,6 +3,8 @@
 # case against the default by two-sample KS tests, and the deposit's CPU time in its worker:
 #   iterations 25  = half the solver sweeps the scene rule gives a full pile (about 50)
 #   hull           = each stone collides as its convex hull (mass and moment of the true outline)
+#   sleeping       = Chipmunk's sleeping: a group of touching stones idle for 0.05 s (the settling
+#                    window) is no longer integrated until a moving stone touches it
 # Rebuild: pfcmc bench studies/bench_packing_ks_engine.yaml (on a machine doing nothing else)
 kind: benchmark
 benchmark: packing_ks
@@ -13,3 +15,4 @@ cases:
   - {name: default}
   - {name: iterations 25, deposit: {engine: {iterations: 25}}}
   - {name: hull, deposit: {engine: {shape_model: hull}}}
+  - {name: sleeping 0.05 s, deposit: {engine: {sleep_time: 0.05}}}

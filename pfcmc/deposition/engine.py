@@ -185,7 +185,8 @@ BIAS_PER_STEP = 0.1
 
 
 def _space(params: DepositParams, iterations: int, slop: float, dt: float | None = None) -> pymunk.Space:
-    """A fresh single-threaded Space with gravity (mm-kg-s), no damping, no sleeping.
+    """A fresh single-threaded Space with gravity (mm-kg-s), no damping, sleeping only with
+    ``engine.sleep_time``.
 
     With ``dt``, ``collision_bias`` is set so that :data:`BIAS_PER_STEP` of a
     penetration beyond ``slop`` is corrected per step of ``dt``.
@@ -195,6 +196,8 @@ def _space(params: DepositParams, iterations: int, slop: float, dt: float | None
     space.iterations = int(iterations)
     space.collision_slop = float(slop)
     space.damping = 1.0
+    if params.engine.sleep_time is not None:
+        space.sleep_time_threshold = float(params.engine.sleep_time)
     if dt is not None:
         space.collision_bias = (1.0 - BIAS_PER_STEP) ** (1.0 / float(dt))
     return space

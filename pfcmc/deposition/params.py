@@ -74,6 +74,10 @@ class EngineParams:
         choice changes the cost and the order of contact resolution, not the contact model
     hash_cell : spatial-hash cell size [mm]; None: the mean bounding-box extent of the stones'
         shells (stone + 2 film)
+    sleep_time : Chipmunk's sleeping [s]: a group of touching stones every one of which has stayed
+        idle this long (speed below Chipmunk's idle threshold, the speed gravity adds in one step) is
+        no longer integrated until a moving stone touches it. None (default): no stone sleeps. Opt-in:
+        whether it changes the piles is measured in results/bench_packing_ks_engine.md
     """
 
     courant: float = 0.5
@@ -84,6 +88,7 @@ class EngineParams:
     decomposition: str = "hm"
     broadphase: str = "hash"
     hash_cell: float | None = None
+    sleep_time: float | None = None
 
     def __post_init__(self):
         check(0 < float(self.courant) <= 2, "deposit.engine.courant", self.courant, "0 < courant <= 2")
@@ -103,6 +108,9 @@ class EngineParams:
         if self.hash_cell is not None:
             check(math.isfinite(float(self.hash_cell)) and 0 < float(self.hash_cell) < 1e4,
                   "deposit.engine.hash_cell", self.hash_cell, "mm, 0 < cell < 1e4, or None")
+        if self.sleep_time is not None:
+            check(math.isfinite(float(self.sleep_time)) and 0 < float(self.sleep_time) <= 10,
+                  "deposit.engine.sleep_time", self.sleep_time, "s, 0 < sleep_time <= 10, or None")
 
 
 @dataclass(frozen=True)
