@@ -290,6 +290,7 @@ def run(params: Section2Params) -> dict:
 def write_results(res: dict, out_dir, stem: str = "section2", study_path: str | None = None) -> list[Path]:
     """Write ``<stem>.csv`` (every sample) and ``<stem>.md`` (tables, run times)."""
     from ...bench import machine
+    from ...study.store import git_commit
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -303,7 +304,8 @@ def write_results(res: dict, out_dir, stem: str = "section2", study_path: str | 
         "",
         f"Built with `{cmd}` on {machine()}; total run time {info['time_total_s']:.0f} s "
         f"(3D deposition {info['time_3d_deposit_s']:.0f} s, cuts {info['time_cuts_s']:.0f} s"
-        + (f", 2D packings {info['time_2d_s']:.0f} s" if "time_2d_s" in info else ", 2D packings skipped") + ").",
+        + (f", 2D packings {info['time_2d_s']:.0f} s" if "time_2d_s" in info else ", 2D packings skipped") + "); "
+        f"code: commit {git_commit() or 'unknown (not a git checkout)'}.",
         "",
         f"3D packings: {len(info['packings_3d'])} x {info['packings_3d'][0]['n_spheres']} frictionless spheres "
         f"({info['engine']}); window from the floor to the pile top less surface_margin (default: the largest diameter); solid fraction "
@@ -338,8 +340,9 @@ def _disk_note(table: pd.DataFrame) -> list[str]:
         return []
     per = d.drop_duplicates("sample")
     k = int(per.settled.astype(bool).sum())
+    rest = "" if k == len(per) else f"; the other {len(per) - k} stopped at the cap unsettled"
     return [f"2D packings: {len(per)} frictionless disk packings; {k} met the deposition stage's settling "
-            "criterion before its time cap (frictionless piles creep; the others stopped at the cap).", ""]
+            f"criterion before its time cap{rest}.", ""]
 
 
 def run_file(path, out_dir="results", disks: bool = True) -> dict:
