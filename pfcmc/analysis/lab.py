@@ -154,32 +154,30 @@ class LabPoints:
         return cls(d["temperature"], d["frequency"], d["mean"], d["std"])
 
 
-def lab_points_from_file(path, field: str = "--lab-points") -> LabPoints:
-    """Laboratory points at several temperatures from a YAML file (:meth:`LabPoints.from_mapping`);
-    ConfigError naming ``field`` when the file does not exist or is not YAML."""
+def _yaml_mapping(path, field: str):
+    """The content of the YAML file ``path``; ConfigError naming ``field`` when the file does not exist or
+    is not YAML."""
     import yaml
 
     try:
         with open(path) as fh:
-            return LabPoints.from_mapping(yaml.safe_load(fh))
+            return yaml.safe_load(fh)
     except FileNotFoundError:
         raise ConfigError(field, path, "an existing YAML file") from None
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
         raise ConfigError(field, path, f"a YAML file ({type(exc).__name__})") from None
 
 
+def lab_points_from_file(path, field: str = "--lab-points") -> LabPoints:
+    """Laboratory points at several temperatures from a YAML file (:meth:`LabPoints.from_mapping`);
+    ConfigError naming ``field`` when the file does not exist or is not YAML."""
+    return LabPoints.from_mapping(_yaml_mapping(path, field))
+
+
 def lab_from_file(path, field: str = "--lab") -> LabTable:
     """A laboratory table from a YAML file (:meth:`LabTable.from_mapping`);
-    ConfigError naming ``field`` when the file does not exist."""
-    import yaml
-
-    from ..errors import ConfigError
-
-    try:
-        with open(path) as fh:
-            return LabTable.from_mapping(yaml.safe_load(fh))
-    except FileNotFoundError:
-        raise ConfigError(field, path, "an existing YAML file") from None
+    ConfigError naming ``field`` when the file does not exist or is not YAML."""
+    return LabTable.from_mapping(_yaml_mapping(path, field))
 
 
 def paper_lab() -> LabTable:

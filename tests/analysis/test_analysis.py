@@ -490,3 +490,19 @@ def test_calibration_invariant_to_set_order():
     b = calibration.calibrate(shuffled, n_boot=0)
     assert a.best["friction"] == pytest.approx(b.best["friction"], abs=1e-6)
     assert a.best["drop_height"] == pytest.approx(b.best["drop_height"], abs=1e-4)
+
+
+@pytest.mark.parametrize("loader, field", [("lab_from_file", "--lab"), ("lab_points_from_file", "--lab-points")])
+def test_lab_files_missing_or_not_yaml_are_refused_by_field(tmp_path, loader, field):
+    from pfcmc.analysis import lab
+
+    load = getattr(lab, loader)
+    with pytest.raises(ConfigError, match=field):
+        load(tmp_path / "nope.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("frequency: [4, 10\nmean: {")
+    with pytest.raises(ConfigError, match="a YAML file"):
+        load(bad)
+    good = tmp_path / "lab.yaml"
+    good.write_text("frequency: [4, 10, 16]\nmean: [1294, 1579, 1596]\nstd: [118, 148, 176]\n")
+    assert list(lab.lab_from_file(good).mean) == [1294, 1579, 1596]
