@@ -84,7 +84,7 @@ def run_file(path, out_dir="results"):
         "",
         f"Measured with `pfcmc bench {Path(path).as_posix()}` on {machine()}; total {elapsed:.1f} s.",
         "",
-        f"Versions: {_versions_line()}. Code: commit {_commit()}.",
+        f"Versions: {_versions_line()}. Code: commit {commit_label()}.",
         "",
         df.to_markdown(index=False) if _has_tabulate() else df.to_string(index=False),
         "",
@@ -93,7 +93,8 @@ def run_file(path, out_dir="results"):
     return df
 
 
-def _commit() -> str:
+def commit_label() -> str:
+    """The commit a table is computed at, as its header prints it."""
     from ..study.store import git_commit
 
     return git_commit() or "unknown (not a git checkout)"

@@ -289,8 +289,7 @@ def run(params: Section2Params) -> dict:
 
 def write_results(res: dict, out_dir, stem: str = "section2", study_path: str | None = None) -> list[Path]:
     """Write ``<stem>.csv`` (every sample) and ``<stem>.md`` (tables, run times)."""
-    from ...bench import machine
-    from ...study.store import git_commit
+    from ...bench import commit_label, machine
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -305,7 +304,7 @@ def write_results(res: dict, out_dir, stem: str = "section2", study_path: str | 
         f"Built with `{cmd}` on {machine()}; total run time {info['time_total_s']:.0f} s "
         f"(3D deposition {info['time_3d_deposit_s']:.0f} s, cuts {info['time_cuts_s']:.0f} s"
         + (f", 2D packings {info['time_2d_s']:.0f} s" if "time_2d_s" in info else ", 2D packings skipped") + "); "
-        f"code: commit {git_commit() or 'unknown (not a git checkout)'}.",
+        f"code: commit {commit_label()}.",
         "",
         f"3D packings: {len(info['packings_3d'])} x {info['packings_3d'][0]['n_spheres']} frictionless spheres "
         f"({info['engine']}); window from the floor to the pile top less surface_margin (default: the largest diameter); solid fraction "
