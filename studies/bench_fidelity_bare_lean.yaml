@@ -33,6 +33,16 @@ extra:
      h_min: 0.08, algorithm: 5, smoothing: 0, orders: [3, 2]}
   - {name: "hb0.12 hm0.7 hf1.5", h_bridge: 0.12, h_mortar: 0.7, h_free: 1.5, h_stone: 8.0, grading: 2.0,
      h_min: 0.12, algorithm: 5, smoothing: 0, orders: [3]}
+  - {name: "hb0.12 hm0.5 hf1", h_bridge: 0.12, h_mortar: 0.5, h_free: 1.0, h_stone: 8.0, grading: 2.0,
+     h_min: 0.12, algorithm: 5, smoothing: 0, orders: [3]}
+  - {name: "hb0.16 hm0.7 hf1.5", h_bridge: 0.16, h_mortar: 0.7, h_free: 1.5, h_stone: 8.0, grading: 2.0,
+     h_min: 0.16, algorithm: 5, smoothing: 0, orders: [3]}
+  - {name: "hb0.24 hm0.7 hf1.5", h_bridge: 0.24, h_mortar: 0.7, h_free: 1.5, h_stone: 8.0, grading: 2.0,
+     h_min: 0.24, algorithm: 5, smoothing: 0, orders: [3]}
+  - {name: "hb0.16 hm1 hf2", h_bridge: 0.16, h_mortar: 1.0, h_free: 2.0, h_stone: 8.0, grading: 2.0,
+     h_min: 0.16, algorithm: 5, smoothing: 0, orders: [3]}
+  - {name: "hb0.32 hm1 hf2", h_bridge: 0.32, h_mortar: 1.0, h_free: 2.0, h_stone: 8.0, grading: 2.0,
+     h_min: 0.32, algorithm: 5, smoothing: 0, orders: [3]}
   - {name: "hm1.5 hf3", h_bridge: 0.08, h_mortar: 1.5, h_free: 3.0, h_stone: 8.0, grading: 2.0,
      h_min: 0.08, algorithm: 5, smoothing: 0, orders: [3]}
 cache: results/bench_fidelity_bare_lean/cache
