@@ -6,7 +6,7 @@
 # around its default t/2; for comparison, the coated-contact route (the engine's contact radius is
 # the film: stones rest about 2 t apart) with its meniscus at t/2 and 0; and the default microstructure
 # loaded by a uniform traction instead of the rigid platen.
-# Six full 100 x 150 mm windows at the realistic friction Phi 0.35, DH 0, standard preset, 4/10/16 Hz;
+# Six full 100 x 150 mm windows at the realistic friction Phi 0.35, DH 0, fine preset, 4/10/16 Hz;
 # replicate r is the same aggregate set in every row (common random numbers): the ratios to the default
 # row are paired.
 # Run:   pfcmc run studies/contact_gap.yaml
@@ -31,7 +31,7 @@ coating:
   contact_gap: 0.034       # mm, base (varied below)
   closing: 0.03            # mm, base t / 2 (varied below)
 fem:
-  preset: standard
+  preset: fine             # within 0.2 % of the converged |E*| (docs/performance.md); standard: 1 %
   plane: stress
   top: platen
   frequencies: [4.0, 10.0, 16.0]   # Hz

@@ -1,7 +1,7 @@
 # How big must a 2D window be? The between-window scatter of |E*| against the window width, at the
 # realistic friction Phi 0.35, DH 0, with the default procedure (bare stones dropped, coated afterwards).
 # Each width w drops its own sets into a box w wide and 300 mm tall and saws a w x 150 mm window, as the
-# paper did for w = 100 mm (box as wide as the window). 12 windows per width, standard preset, 4/10/16 Hz,
+# paper did for w = 100 mm (box as wide as the window). 12 windows per width, fine preset, 4/10/16 Hz,
 # the top loaded by a rigid platen; the 100 and 200 mm windows also with a uniform traction on the top
 # (the same meshes: only their solves are new).
 # Run:   pfcmc run studies/window_size.yaml
@@ -21,7 +21,7 @@ deposition:
 coating:
   thickness: 0.06          # mm
 fem:
-  preset: standard
+  preset: fine             # within 0.2 % of the converged |E*| (docs/performance.md); standard: 1 %
   plane: stress
   top: platen
   frequencies: [4.0, 10.0, 16.0]   # Hz

@@ -19,7 +19,7 @@ def register(sub):
     p.add_argument("--drop-height", type=float, default=0.0, help="drop height, mm (default 0)")
     p.add_argument("--window", type=float, nargs=2, metavar=("W", "H"),
                    help="solve only a W x H mm sub-window at the bottom-left of the sawn window")
-    p.add_argument("--preset", default="standard", help="fidelity preset: draft, standard, reference")
+    p.add_argument("--preset", default="standard", help="fidelity preset: draft, standard, fine, reference")
     p.add_argument("--order", type=int, choices=(1, 2), help="override the preset's element order")
     p.add_argument("--plane", choices=("strain", "stress"), default="stress",
                    help="2D idealisation (default stress, as studies)")

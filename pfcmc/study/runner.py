@@ -451,8 +451,13 @@ def run(study, out_dir=None, jobs: int | None = None, backend: str = "loky", sch
 
     A finished study run again computes nothing and returns the stored Dataset.
     """
+    from ..fem.presets import route_warning
+
     p = plan(study, stages, progress=progress)
     st = p.study
+    for msg in sorted({route_warning(s.resolved["fem"]["preset"], s.resolved["deposition"].get("film", 0.0))
+                       for s in p.sets} - {None}):
+        log.warning(msg)
     if jobs is None:
         jobs = os.cpu_count() or 1
     if not (isinstance(jobs, int) and jobs >= 1):

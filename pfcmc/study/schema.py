@@ -265,7 +265,7 @@ TEMPERATURE_GRIDS = {"aashto": (-10.0, 4.4, 21.1, 37.8, 54.4), "routine": (4.4, 
 class Fem(_Model):
     """FEM dynamic-modulus test."""
 
-    preset: Literal["draft", "standard", "reference"] = Field(
+    preset: Literal["draft", "standard", "fine", "reference"] = Field(
         "standard", description="mesh/solver fidelity preset (pfcmc.fem.presets.PRESETS)"
     )
     plane: Literal["strain", "stress"] = Field("stress", description="2D condition: plane 'stress' or 'strain'")

@@ -11,12 +11,12 @@ from _fe_meshes import checkerboard
 
 
 def test_presets_are_ordered_by_fidelity():
-    assert set(PRESETS) == {"draft", "standard", "reference"}
+    assert set(PRESETS) == {"draft", "standard", "fine", "reference"}
     for name, (mp, fp) in PRESETS.items():
         assert isinstance(mp, MeshParams) and isinstance(fp, FemParams)
-    d, s, r = (PRESETS[k] for k in ("draft", "standard", "reference"))
+    chain = [PRESETS[k] for k in ("draft", "standard", "fine", "reference")]
     # never coarser, never lower order, as fidelity rises
-    for a, b in ((d, s), (s, r)):
+    for a, b in zip(chain, chain[1:]):
         sa, sb = a[0].sizes, b[0].sizes
         assert sb.h_bridge <= sa.h_bridge and sb.h_mortar <= sa.h_mortar and sb.h_stone <= sa.h_stone
         assert b[1].order >= a[1].order
@@ -77,3 +77,11 @@ def test_bench_tables_name_the_library_versions():
     line = _versions_line()
     for lib in ("pymunk", "numpy", "gmsh", "scipy"):
         assert f"{lib} {version(lib)}" in line
+
+
+def test_route_warning_names_the_presets_chosen_on_bare_stones():
+    from pfcmc.fem.presets import route_warning
+
+    assert route_warning("standard", 0.0) is None and route_warning("fine", 0.06) is None
+    msg = route_warning("standard", 0.06)
+    assert "fem.preset" in msg and "deposition.film" in msg and "'fine'" in msg

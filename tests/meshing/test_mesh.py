@@ -228,7 +228,7 @@ def test_mesh_params_flat_and_nested_agree_on_a_preset():
     from pfcmc.fem.presets import preset
 
     mp = preset("standard")[0]
-    q = mp.replaced_flat(h_bridge=0.1, min_angle=0.0, snap=2e-3, film_margin=1.0)
-    assert (q.sizes.h_bridge, q.mesher.min_angle, q.cleaning.snap, q.film_margin) == (0.1, 0.0, 2e-3, 1.0)
+    q = mp.replaced_flat(h_bridge=0.3, min_angle=0.0, snap=2e-3, film_margin=1.0)
+    assert (q.sizes.h_bridge, q.mesher.min_angle, q.cleaning.snap, q.film_margin) == (0.3, 0.0, 2e-3, 1.0)
     assert q.sizes.h_stone == mp.sizes.h_stone and q.mesher.algorithm == mp.mesher.algorithm
     assert MeshParams.from_dict(dataclasses.asdict(q)) == q

@@ -193,7 +193,7 @@ def test_shipped_studies_are_valid(name):
     sets = parameter_sets(st)
     if name == "paper_calibration":
         assert len(sets) == 12 and st.replicates == 3 and st.fem.frequencies == [4.0, 10.0, 16.0]
-        assert st.deposition.film == 0.0 and st.fem.preset == "standard"  # the paper's procedure
+        assert st.deposition.film == 0.0 and st.fem.preset == "fine"  # the paper's procedure, at the sizes of its tables
         assert sorted({s.overrides["deposition.friction"] for s in sets}) == [0.0, 0.35, 0.4, 0.7]
         assert sorted({s.overrides["deposition.drop_height"] for s in sets}) == [0.0, 10.0, 15.0]
     if name == "paper_validation":
