@@ -4,8 +4,10 @@
 # DH 0), each against its own reference (P3 on level L2). On these piles the standard preset is
 # within 0.11 % and draft within 0.29 % of the reference (results/bench_fidelity_bare.md): the
 # bare route's short bridges are one contact layer thick and carry a smooth field, so the budget is
-# mostly unspent. Cases: P2 on the preset sizes, and P3/P2 with coarser boundary pieces (h_mortar,
-# h_free) and growth 2 everywhere. Every case meshes with gmsh Delaunay without smoothing (as the
+# mostly unspent. Cases: P2 on the earlier preset sizes, and P3/P2 with coarser bridges (h_bridge),
+# boundary pieces (h_mortar, h_free) and growth 2 everywhere; the presets standard (h_bridge 0.24,
+# h_mortar 0.7, h_free 1.5) and draft (0.32, 1, 2) are two of these sizings, fine is the earlier
+# standard. Every case meshes with gmsh Delaunay without smoothing (as the
 # presets), no element below h_bridge (h_min = h_bridge, as the presets).
 # Rebuild: pfcmc bench studies/bench_fidelity_bare_lean.yaml
 kind: benchmark
@@ -20,7 +22,7 @@ levels:
   - {name: L2, h_bridge: 0.02, h_mortar: 0.125, h_stone: 2.0}
 orders: [3]
 reference_order: 3
-presets: [draft, standard]
+presets: [draft, standard, fine]
 margins: []
 extra:
   - {name: "draft sizes P2", h_bridge: 0.08, h_mortar: 0.5, h_free: 1.0, h_stone: 8.0, grading: 2.0,
@@ -37,12 +39,8 @@ extra:
      h_min: 0.12, algorithm: 5, smoothing: 0, orders: [3]}
   - {name: "hb0.16 hm0.7 hf1.5", h_bridge: 0.16, h_mortar: 0.7, h_free: 1.5, h_stone: 8.0, grading: 2.0,
      h_min: 0.16, algorithm: 5, smoothing: 0, orders: [3]}
-  - {name: "hb0.24 hm0.7 hf1.5", h_bridge: 0.24, h_mortar: 0.7, h_free: 1.5, h_stone: 8.0, grading: 2.0,
-     h_min: 0.24, algorithm: 5, smoothing: 0, orders: [3]}
   - {name: "hb0.16 hm1 hf2", h_bridge: 0.16, h_mortar: 1.0, h_free: 2.0, h_stone: 8.0, grading: 2.0,
      h_min: 0.16, algorithm: 5, smoothing: 0, orders: [3]}
-  - {name: "hb0.32 hm1 hf2", h_bridge: 0.32, h_mortar: 1.0, h_free: 2.0, h_stone: 8.0, grading: 2.0,
-     h_min: 0.32, algorithm: 5, smoothing: 0, orders: [3]}
   - {name: "hm1.5 hf3", h_bridge: 0.08, h_mortar: 1.5, h_free: 3.0, h_stone: 8.0, grading: 2.0,
      h_min: 0.08, algorithm: 5, smoothing: 0, orders: [3]}
 cache: results/bench_fidelity_bare_lean/cache

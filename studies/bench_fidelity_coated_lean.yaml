@@ -1,5 +1,5 @@
 # The coated-contact route (stones dropped with their 0.06 mm film, deposition.film: 0.06) at the
-# sizings of studies/bench_fidelity_bare_lean.yaml: the same nine seeds and window, each pile against its
+# presets chosen on studies/bench_fidelity_bare_lean.yaml: the same nine seeds and window, each pile against its
 # own reference (P3 on level L2). On this route the bridges are a film thick and carry the load
 # through necks, so the discretisation error of a sizing is larger than on the bare route: which
 # preset keeps a coated-contact study within the 2 % budget.
@@ -16,10 +16,8 @@ levels:
   - {name: L2, h_bridge: 0.02, h_mortar: 0.125, h_stone: 2.0}
 orders: [3]
 reference_order: 3
-presets: [draft, standard]
+presets: [draft, standard, fine]
 margins: []
-extra:
-  - {name: "hb0.24 hm0.7 hf1.5", h_bridge: 0.24, h_mortar: 0.7, h_free: 1.5, h_stone: 8.0, grading: 2.0,
-     h_min: 0.24, algorithm: 5, smoothing: 0, orders: [3]}
+extra: []
 cache: results/bench_fidelity_coated_lean/cache
 mesh: {min_angle: 0.0}

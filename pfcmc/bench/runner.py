@@ -22,7 +22,8 @@ Config keys (``studies/bench_runner.yaml``):
 Columns: ``jobs``, ``samples``, ``done``, ``failed``, ``wall_s`` (whole run:
 worker start, all samples, store), ``samples_per_hour`` (samples / wall),
 ``done_per_hour`` (finished samples only: failed ones stop early, so
-``samples_per_hour`` alone would flatter a failing pipeline), the mean per-sample wall time of each stage
+``samples_per_hour`` alone would flatter a failing pipeline), ``peak_MiB`` (the largest peak resident set
+of one process of the run, the main process or a worker, MiB), the mean per-sample wall time of each stage
 (``<stage>_s``, over the samples that ran it, failed ones included) and ``ratio_to_first_case``
 (``samples_per_hour`` over that of the round's first case at the same worker count).
 """
@@ -108,6 +109,19 @@ def _checkout(rev: str, tmp: Path, cache: dict) -> Path:
     return dest
 
 
+def _run_measured(cmd: list[str], cwd: Path, env: dict, tmp: Path) -> tuple[int, str, float]:
+    """Run ``cmd`` and return (exit code, its stderr, peak resident set in MiB of the largest process of its
+    tree). The peak comes from ``wait4``: on Linux a child's ``ru_maxrss`` is the largest of its own and of
+    every descendant it reaped, so a run's worker processes (which the runner shuts down and joins before it
+    exits) are counted; it is the resident set of one process, not the sum over workers."""
+    err_file = tmp / "stderr.txt"
+    with open(err_file, "w") as err:
+        p = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=err)
+        _, status, usage = os.wait4(p.pid, 0)
+    p.returncode = os.waitstatus_to_exitcode(status)  # reaped here: Popen must not wait for it again
+    return p.returncode, err_file.read_text(errors="replace"), usage.ru_maxrss / 1024.0
+
+
 def _time(data: dict, path, preset, config, case: str, code: Path | None) -> list[dict]:
     """One row per worker count of ``config['jobs']``: the study ``data`` run by ``pfcmc run`` in a fresh
     process and a fresh folder, with this checkout's pfcmc or the one at ``code``."""
@@ -122,11 +136,11 @@ def _time(data: dict, path, preset, config, case: str, code: Path | None) -> lis
             out = Path(tmp) / "out"
             env = {**os.environ, "PYTHONPATH": str(code_dir)}  # and cwd: ``-m`` puts the cwd first on the path
             t0 = time.perf_counter()
-            r = subprocess.run([sys.executable, "-m", "pfcmc", "run", str(study_file), "--out", str(out),
-                                "--jobs", str(int(jobs))], cwd=code_dir, env=env, capture_output=True, text=True)
+            rc, stderr, peak_mib = _run_measured([sys.executable, "-m", "pfcmc", "run", str(study_file), "--out",
+                                                  str(out), "--jobs", str(int(jobs))], code_dir, env, Path(tmp))
             wall = time.perf_counter() - t0
-            if r.returncode != 0:
-                raise RuntimeError(f"bench runner: case {case!r} failed ({r.returncode}): {r.stderr.strip()[-400:]}")
+            if rc != 0:
+                raise RuntimeError(f"bench runner: case {case!r} failed ({rc}): {stderr.strip()[-400:]}")
             ds = xr.load_dataset(out / f"{data['name']}.nc")
         st = ds["status"].values
         done = st == "done"
@@ -148,6 +162,7 @@ def _time(data: dict, path, preset, config, case: str, code: Path | None) -> lis
             row[f"{s}_s"] = round(float(np.nanmean(v)), 2) if np.isfinite(v).any() else float("nan")
         reasons = sorted(set(ds["reason"].values[st == "failed"].tolist()))
         row["failure_reasons"] = "; ".join(reasons)[:200]
+        row["peak_MiB"] = round(peak_mib)
         row["load_avg_1min"] = round(os.getloadavg()[0], 1)  # shared machine: other work slows the run
         for m in ("AV", "CN", "ACL"):
             if m in ds.data_vars:
