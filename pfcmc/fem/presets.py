@@ -84,7 +84,7 @@ def preset(name: str) -> tuple[MeshParams, FemParams]:
 #: worst |E*| error (%, against each pile's own reference) of the presets whose sizes are chosen on
 #: bare-stone piles, measured on nine coated-contact piles (results/bench_fidelity_coated_lean.md);
 #: None: not measured
-COATED_ROUTE_ERROR_PCT = {"draft": None, "standard": 3.06}
+COATED_ROUTE_ERROR_PCT = {"draft": 3.94, "standard": 3.06}
 
 
 def route_warning(name: str, film: float) -> str | None:
