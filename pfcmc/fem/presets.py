@@ -7,8 +7,9 @@ draft      P3, the standard's layout at coarser sizes (0.32 mm bridges,
            1 mm pieces, 2 mm free faces): trends and smoke tests
 standard   the default of studies: P3 with one element across every
            bridge (0.24 mm, no element below it), 0.7 mm pieces near
-           stones, 1.5 mm free faces, growth 2; within 1 % of
-           ``reference`` on bare-stone piles
+           stones, 1.5 mm free faces, growth 2, refined at pieces too
+           short for that size; within 1 % of ``reference`` on
+           bare-stone piles
 fine       the earlier standard: P3, level L0 sizes with 0.35 mm pieces
            near stones, growth 2 in the stones and 1 near bridges;
            within 0.2 % of ``reference`` on bare-stone piles, within
@@ -41,7 +42,8 @@ PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
     # the nine bare-stone piles the worst is +1.06 % at 0.85x the dofs of standard
     # (results/bench_fidelity_bare_lean.md)
     "draft": (
-        MeshParams(sizes=dict(h_bridge=0.32, h_mortar=1.0, h_free=2.0, h_stone=8.0, grading=2.0, h_min=0.32),
+        MeshParams(sizes=dict(h_bridge=0.32, h_mortar=1.0, h_free=2.0, h_stone=8.0, grading=2.0, h_min=0.32,
+                                short_angle=0.5),
                    mesher=_GMSH),
         FemParams(order=3),
     ),
@@ -50,9 +52,15 @@ PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
     # element (aspect up to 7, a cubic field across the layer); 0.7 mm pieces near stones, 1.5 mm
     # free faces, growth 2. On the nine bare-stone piles the worst is +0.62 % against the reference at
     # 0.34x the dofs of `fine` (results/bench_fidelity_bare_lean.md); the finer bridges of `fine` buy
-    # 0.5 % of |E*|, a tenth of the between-window scatter of 100 mm windows
+    # 0.5 % of |E*|, a tenth of the between-window scatter of 100 mm windows.
+    # short_angle 0.5: at these sizes a piece a few microns long (where the window cut, the cleaning
+    # snap or the contact layer's rounded corners leave one) carries a needle or flat element; without
+    # the rule full windows meshed with smallest angles down to 0.10 deg and a fidelity pile at 0.07 deg,
+    # under the 0.1 deg gate; with it 0.26-0.49 deg on the full windows measured, for 7 % more elements
+    # (docs/performance.md)
     "standard": (
-        MeshParams(sizes=dict(h_bridge=0.24, h_mortar=0.7, h_free=1.5, h_stone=8.0, grading=2.0, h_min=0.24),
+        MeshParams(sizes=dict(h_bridge=0.24, h_mortar=0.7, h_free=1.5, h_stone=8.0, grading=2.0, h_min=0.24,
+                                short_angle=0.5),
                    mesher=_GMSH),
         FemParams(order=3),
     ),

@@ -256,6 +256,24 @@ def bridge_classes(on_stone: np.ndarray, gap: np.ndarray, params: MeshParams):
     return cls, levels
 
 
+def size_classes(points, segments, on_stone, gap, height: float, params: MeshParams):
+    """Size class of each segment, as :func:`bridge_classes`, with the short-segment rule
+    (``params.sizes.short_angle``): a segment whose length s is so short that
+    ``cap = max(h_min, s / tan(short_angle))`` lies below its base size (:func:`base_sizes`) joins the
+    ladder class at or below ``cap``, unless its bridge class is already that fine. Returns
+    ``(cls, levels)``."""
+    cls, levels = bridge_classes(on_stone, gap, params)
+    if params.sizes.short_angle is None or not len(segments):
+        return cls, levels
+    length = np.linalg.norm(points[segments[:, 1]] - points[segments[:, 0]], axis=1)
+    cap = np.maximum(params.sizes.h_min_eff, length / np.tan(np.radians(params.sizes.short_angle)))
+    k = np.clip(np.searchsorted(-levels, -cap * (1 + 1e-12), side="left"), 0, len(levels) - 1)
+    short = (cap < base_sizes(points, segments, height, params)) & ((cls < 0) | (cls < k))
+    cls = cls.copy()
+    cls[short] = k[short]
+    return cls, levels
+
+
 def loaded_edge(points, segments, height: float, tol: float = 1e-9) -> np.ndarray:
     """Mask of segments on the fixed (y = 0) or loaded (y = height) window edge (window-local)."""
     y = points[segments, 1]
@@ -306,7 +324,7 @@ def split_for_sizes(graph, params: MeshParams):
     g = split_segments(graph, params.sizes.h_mortar)
     if params.sizes.h_free_eff <= params.sizes.h_mortar and not params.sizes.graded_split:
         return g
-    cls, levels = bridge_classes(g.on_stone, g.gap, params)
+    cls, levels = size_classes(g.points, g.segments, g.on_stone, g.gap, g.size[1], params)
     base = base_sizes(g.points, g.segments, g.size[1], params)
     size = segment_sizes(g.points, g.segments, cls, levels, params, base)
     if params.sizes.graded_split:
@@ -832,7 +850,7 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
         # along tens of thousands of short lines is slow); 2D: background field
         seg = graph.segments[used_seg]
         on_stone = graph.on_stone[used_seg]
-        cls, levels = bridge_classes(on_stone, graph.gap[used_seg], params)
+        cls, levels = size_classes(graph.points, seg, on_stone, graph.gap[used_seg], graph.size[1], params)
         edge = loaded_edge(graph.points, seg, graph.size[1], 1e-9 * max(graph.size))
         size = segment_sizes(graph.points, seg, cls, levels, params,
                              base_sizes(graph.points, seg, graph.size[1], params))

@@ -73,6 +73,15 @@ class SizeParams:
         reaching into a bridge at one end is refined) or "midpoint" (the
         earlier rule: bridge ends up to half a segment long were left coarse;
         results/bench_fidelity.md measures both).
+    short_angle : float or None
+        Refinement at short boundary segments, degrees: a segment of length s
+        much shorter than the size around it (a few-micron piece where the
+        window cut or the cleaning snap leaves one) carries a needle element of
+        smallest angle about s / h, h the local size. With ``short_angle`` the
+        size near such a segment is at most ``max(h_min, s / tan(short_angle))``
+        (rounded down the bridge ladder, growing with slope
+        ``bridge_grading``), which keeps that angle near ``short_angle`` where
+        h_min allows it. None: off (the sizes alone decide).
     graded_split : bool
         Boundary pieces graded along a geometry segment: after the cut into
         pieces no longer than h_mortar, consecutive non-bridge pieces of one
@@ -90,6 +99,7 @@ class SizeParams:
     grading: float = 0.5
     bridge_grading: float | None = None
     neck: float | None = None
+    short_angle: float | None = None
     bridge_gap: str = "segment"
     graded_split: bool = False
 
@@ -122,6 +132,14 @@ class SizeParams:
             raise ConfigError("mesh.sizes.graded_split", self.graded_split, "true or false")
         if self.bridge_gap not in ("segment", "midpoint"):
             raise ConfigError("mesh.sizes.bridge_gap", self.bridge_gap, "'segment' or 'midpoint'")
+        if self.short_angle is not None:
+            try:
+                sa = float(self.short_angle)
+            except (TypeError, ValueError):
+                sa = float("nan")
+            if not (0 < sa <= 30):
+                raise ConfigError("mesh.sizes.short_angle", self.short_angle, "None or 0 < short_angle <= 30 (degrees)")
+            object.__setattr__(self, "short_angle", sa)
         if self.neck is not None:
             nk = float(self.neck)
             if not (0 < nk <= 1):

@@ -20,7 +20,9 @@ from pfcmc.meshing.graph import build_geometry, connected_faces, face_segments, 
 from pfcmc.fem.presets import preset
 from _meshes import deposit_pile
 
-STANDARD = preset("standard")[0].replaced(mesher={"min_angle": 0.0})
+# without the short-segment rule: the margin's cut ends are short pieces, and that rule refines the
+# stones next to them, so the stones' element count would depend on the film through it
+STANDARD = preset("standard")[0].replaced(mesher={"min_angle": 0.0}, sizes={"short_angle": None})
 
 
 @pytest.fixture(scope="module")
