@@ -34,7 +34,9 @@ over the frequencies with its sign; err_rich_pct the same against the
 Richardson value; solve_3f_s the solve of all frequencies (wall); mesh_s
 the mesh stage's wall and mesh_cpu_s its CPU seconds (the machine is shared:
 CPU is the comparable figure); peak_MiB the solving process's peak resident
-memory. Meshes are cached under ``cache`` by tag and parameters: clear the
+memory; min_angle_deg the mesh's smallest angle (degrees; the benchmark meshes with the quality
+gate off, so a case under it is measured rather than refused). Meshes are cached under ``cache`` by
+tag and parameters: clear the
 ``mesh_*.pkl`` files there after a change of the mesh code.
 """
 from __future__ import annotations
@@ -111,7 +113,8 @@ def run(config: dict) -> pd.DataFrame:
                 grading=mpar.sizes.grading, bridge_grading=mpar.sizes.bridge_grading_eff, h_free=mpar.sizes.h_free_eff,
                 neck=mpar.sizes.neck if mpar.sizes.neck is not None else np.nan, algorithm=mpar.mesher.algorithm,
                 smoothing=mpar.mesher.smoothing, film_margin=fm if fm is not None else np.nan, order=fp.order,
-                n_elements=m.n_elements, ndof=r["ndof"], mesh_s=round(mesh_s, 2),
+                n_elements=m.n_elements, min_angle_deg=round(float(m.info.get("min_angle_deg", np.nan)), 3),
+                ndof=r["ndof"], mesh_s=round(mesh_s, 2),
                 mesh_cpu_s=round(m.info.get("cpu_mesh_s", np.nan), 2), solve_3f_s=round(r["wall_s"], 2),
                 peak_MiB=round(r["peak_MiB"]), n_dropped=len(m.dropped_particles), E=np.array(r["E_abs"]),
             ))
