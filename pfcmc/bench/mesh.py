@@ -129,8 +129,10 @@ def run(config: dict) -> pd.DataFrame:
             rows.append({
                 "case": ci,
                 "label": case.get("label", ""),
-                **{k: case.get(k, getattr(params, k)) for k in ("h_bridge", "h_mortar", "h_stone", "grading",
-                                                                 "film_margin", "algorithm")},
+                "h_bridge": params.sizes.h_bridge, "h_mortar": params.sizes.h_mortar,
+                "h_stone": params.sizes.h_stone, "grading": params.sizes.grading,
+                "short_angle": params.sizes.short_angle if params.sizes.short_angle is not None else np.nan,
+                "film_margin": params.film_margin, "algorithm": params.mesher.algorithm,
                 "bridge_grading": params.sizes.bridge_grading_eff,
                 "h_free": params.sizes.h_free_eff,
                 "smoothing": params.mesher.smoothing,

@@ -106,3 +106,19 @@ def test_tolerance_sees_a_changed_gap():
     gap[np.flatnonzero(np.isfinite(gap))[0]] *= 1.5
     d = bench.graph_diff(g, dataclasses.replace(g, gap=gap))
     assert d["gap_mismatch"] == 1 and bench.tolerance_failures(d, 0.004)
+
+
+def test_mesh_benchmark_rows_carry_the_sizes_the_case_meshed_with():
+    """The mesh benchmark's size columns are read from the resolved parameter groups (a case's sizes, the
+    defaults for the rest), and its element count is the mesh's."""
+    from pfcmc.bench import mesh as bench_mesh
+    from pfcmc.meshing.mesher import MeshParams
+
+    case = {"label": "c", "h_bridge": 0.24, "h_mortar": 0.7, "h_min": 0.24, "short_angle": 0.5, "min_angle": 0.0}
+    df = bench_mesh.run({"sources": ["voronoi"], "stones": 12, "samples": 1, "cases": [case]})
+    row = df.iloc[0]
+    d = MeshParams()
+    assert (row.h_bridge, row.h_mortar, row.short_angle) == (0.24, 0.7, 0.5)
+    assert (row.h_stone, row.algorithm, row.film_margin is None or np.isnan(row.film_margin)) == (
+        d.sizes.h_stone, d.mesher.algorithm, True)
+    assert row.elements > 0 and row.min_angle_deg > 0
