@@ -31,7 +31,7 @@ coating:
   contact_gap: 0.034       # mm, base (varied below)
   closing: 0.03            # mm, base t / 2 (varied below)
 fem:
-  preset: fine             # within 0.2 % of the converged |E*| (docs/performance.md); standard: 1 %
+  preset: fine             # within 0.2 % of the converged |E*| (docs/performance.md); standard: 0.5 %
   plane: stress
   top: platen
   frequencies: [4.0, 10.0, 16.0]   # Hz

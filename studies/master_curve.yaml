@@ -26,7 +26,7 @@ deposition:
 coating:
   thickness: 0.06          # mm
 fem:
-  preset: fine             # within 0.2 % of the converged |E*| (docs/performance.md); standard: 1 %
+  preset: fine             # within 0.2 % of the converged |E*| (docs/performance.md); standard: 0.5 %
   plane: stress
   thickness: 100.0         # mm
   frequencies: [0.1, 0.5, 1.0, 5.0, 10.0, 25.0]   # Hz

@@ -22,7 +22,7 @@ deposition:
 coating:
   thickness: 0.06          # mm, mortar film
 fem:
-  preset: fine             # within 0.2 % of the converged |E*| (docs/performance.md); standard: 1 %
+  preset: fine             # within 0.2 % of the converged |E*| (docs/performance.md); standard: 0.5 %
   plane: stress
   thickness: 100.0         # mm
   frequencies: [4.0, 10.0, 16.0]   # Hz

@@ -21,7 +21,7 @@ deposition:
 coating:
   thickness: 0.06          # mm
 fem:
-  preset: fine             # within 0.2 % of the converged |E*| (docs/performance.md); standard: 1 %
+  preset: fine             # within 0.2 % of the converged |E*| (docs/performance.md); standard: 0.5 %
   plane: stress
   top: platen
   frequencies: [4.0, 10.0, 16.0]   # Hz

@@ -8,12 +8,12 @@ draft      P3, the standard's layout at coarser sizes (0.32 mm bridges,
 standard   the default of studies: P3 with one element across every
            bridge (0.24 mm, no element below it), 0.7 mm pieces near
            stones, 1.5 mm free faces, growth 2, refined at pieces too
-           short for that size; within 1 % of ``reference`` on
-           bare-stone piles
+           short for that size; within 0.5 % of ``reference`` on
+           bare-stone piles, 1.4 % on the coated-contact route
 fine       the earlier standard: P3, level L0 sizes with 0.35 mm pieces
            near stones, growth 2 in the stones and 1 near bridges;
-           within 0.2 % of ``reference`` on bare-stone piles, within
-           2 % on the coated-contact route
+           within 0.2 % of ``reference`` on bare-stone piles, 0.7 %
+           on the coated-contact route
 reference  finest affordable: P3 on level L2 sizes (growth 0.5)
 =========  ==========================================================
 
@@ -39,7 +39,7 @@ PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
     # by one P3 element instead of being refined to its thickness (results/bench_fidelity_bare.md: the
     # refinement buys nothing there).
     # draft: the standard's layout at 0.32 mm bridges, 1 mm pieces near stones and 2 mm free faces: on
-    # the nine bare-stone piles the worst is +1.06 % at 0.85x the dofs of standard
+    # the nine bare-stone piles the worst is +0.81 % at 0.86x the dofs of standard
     # (results/bench_fidelity_bare_lean.md)
     "draft": (
         MeshParams(sizes=dict(h_bridge=0.32, h_mortar=1.0, h_free=2.0, h_stone=8.0, grading=2.0, h_min=0.32,
@@ -50,14 +50,14 @@ PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
     # P3 with bridges one element across: every bridge of a bare-stone pile is at most 2 t = 0.12 mm
     # thick and the contact layer 0.034 mm, so at h_bridge = h_min = 0.24 mm each is spanned by one P3
     # element (aspect up to 7, a cubic field across the layer); 0.7 mm pieces near stones, 1.5 mm
-    # free faces, growth 2. On the nine bare-stone piles the worst is +0.62 % against the reference at
-    # 0.34x the dofs of `fine` (results/bench_fidelity_bare_lean.md); the finer bridges of `fine` buy
-    # 0.5 % of |E*|, a tenth of the between-window scatter of 100 mm windows.
+    # free faces, growth 2. On the nine bare-stone piles the worst is +0.43 % against the reference at
+    # 0.37x the dofs of `fine` (results/bench_fidelity_bare_lean.md); the finer bridges of `fine` buy
+    # 0.3 % of |E*|, a twentieth or less of the between-window scatter of 100-150 mm windows.
     # short_angle 0.5: at these sizes a piece a few microns long (where the window cut, the cleaning
     # snap or the contact layer's rounded corners leave one) carries a needle or flat element; without
-    # the rule full windows meshed with smallest angles down to 0.10 deg and a fidelity pile at 0.07 deg,
-    # under the 0.1 deg gate; with it 0.26-0.49 deg on the full windows measured, for 7 % more elements
-    # (docs/performance.md)
+    # the rule the smallest angle fell to 0.09-0.14 deg on the fidelity piles and 0.08 deg on a full
+    # window, under the 0.1 deg gate; with it 0.32 and 0.37-0.39 deg, for 8 % more elements
+    # (results/bench_fidelity_bare_lean.md, results/bench_mesh_presets.md)
     "standard": (
         MeshParams(sizes=dict(h_bridge=0.24, h_mortar=0.7, h_free=1.5, h_stone=8.0, grading=2.0, h_min=0.24,
                                 short_angle=0.5),
@@ -92,16 +92,17 @@ def preset(name: str) -> tuple[MeshParams, FemParams]:
 #: worst |E*| error (%, against each pile's own reference) of the presets whose sizes are chosen on
 #: bare-stone piles, measured on nine coated-contact piles (results/bench_fidelity_coated_lean.md);
 #: None: not measured
-COATED_ROUTE_ERROR_PCT = {"draft": 3.94, "standard": 3.06}
+COATED_ROUTE_ERROR_PCT = {"draft": 1.68, "standard": 1.32}
 
 
 def route_warning(name: str, film: float) -> str | None:
     """The caveat of preset ``name`` on a pile dropped with a film of ``film`` mm, or None.
 
-    ``draft`` and ``standard`` span every bridge with one element, which is measured to be accurate on
-    bare stones (``film`` 0, the model of record); stones dropped with their film (the coated-contact
-    route) load the mortar through film-thick necks that these sizes do not resolve, and ``fine`` is the
-    preset measured within the budget there."""
+    ``draft`` and ``standard`` span every bridge with one element, chosen on bare stones (``film`` 0,
+    the model of record: worst 0.81 and 0.43 %); stones dropped with their film (the coated-contact
+    route) load the mortar through film-thick necks that these sizes resolve less well (worst 1.68 and
+    1.32 %: inside the 2 % budget, but past the half of it that the presets keep for the spread of other
+    piles), and ``fine`` is the preset measured within 1 % there."""
     if not film or name not in COATED_ROUTE_ERROR_PCT:
         return None
     err = COATED_ROUTE_ERROR_PCT[name]
