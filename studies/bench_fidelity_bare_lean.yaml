@@ -6,8 +6,8 @@
 # bare route's short bridges are one contact layer thick and carry a smooth field, so the budget is
 # mostly unspent. Cases: P2 on the earlier preset sizes, and P3/P2 with coarser bridges (h_bridge),
 # boundary pieces (h_mortar, h_free) and growth 2 everywhere; the presets standard (h_bridge 0.24,
-# h_mortar 0.7, h_free 1.5) and draft (0.32, 1, 2) are two of these sizings, fine is the earlier
-# standard. Every case meshes with gmsh Delaunay without smoothing (as the
+# h_mortar 0.7, h_free 1.5) and draft (0.32, 1, 2) are two of these sizings with the short-segment
+# rule (mesh.sizes.short_angle 0.5), which the extra cases run without; fine is the earlier standard. Every case meshes with gmsh Delaunay without smoothing (as the
 # presets), no element below h_bridge (h_min = h_bridge, as the presets).
 # Rebuild: pfcmc bench studies/bench_fidelity_bare_lean.yaml
 kind: benchmark
