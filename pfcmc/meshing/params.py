@@ -32,6 +32,19 @@ def _pos(name, v, allow_none=False):
     return f
 
 
+def _optional_in(name, v, hi, allowed):
+    """``v`` as a float in (0, hi], or None; a ConfigError naming ``name`` otherwise."""
+    if v is None:
+        return None
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        f = float("nan")
+    if not (0 < f <= hi):
+        raise ConfigError(name, v, allowed)
+    return f
+
+
 @dataclass(frozen=True)
 class SizeParams:
     """Element sizes and how they grade (mm; slopes dh/dx in 1).
@@ -120,31 +133,15 @@ class SizeParams:
         if not (0 < g <= 2):
             raise ConfigError("mesh.sizes.grading", self.grading, "0 < grading <= 2")
         object.__setattr__(self, "grading", g)
-        if self.bridge_grading is not None:
-            try:
-                bg = float(self.bridge_grading)
-            except (TypeError, ValueError):
-                bg = float("nan")
-            if not (0 < bg <= 2):
-                raise ConfigError("mesh.sizes.bridge_grading", self.bridge_grading, "None or 0 < bridge_grading <= 2")
-            object.__setattr__(self, "bridge_grading", bg)
+        object.__setattr__(self, "bridge_grading", _optional_in("mesh.sizes.bridge_grading", self.bridge_grading, 2,
+                                                                "None or 0 < bridge_grading <= 2"))
         if not isinstance(self.graded_split, (bool, np.bool_)):
             raise ConfigError("mesh.sizes.graded_split", self.graded_split, "true or false")
         if self.bridge_gap not in ("segment", "midpoint"):
             raise ConfigError("mesh.sizes.bridge_gap", self.bridge_gap, "'segment' or 'midpoint'")
-        if self.short_angle is not None:
-            try:
-                sa = float(self.short_angle)
-            except (TypeError, ValueError):
-                sa = float("nan")
-            if not (0 < sa <= 30):
-                raise ConfigError("mesh.sizes.short_angle", self.short_angle, "None or 0 < short_angle <= 30 (degrees)")
-            object.__setattr__(self, "short_angle", sa)
-        if self.neck is not None:
-            nk = float(self.neck)
-            if not (0 < nk <= 1):
-                raise ConfigError("mesh.sizes.neck", self.neck, "None or 0 < neck <= 1")
-            object.__setattr__(self, "neck", nk)
+        object.__setattr__(self, "short_angle", _optional_in("mesh.sizes.short_angle", self.short_angle, 30,
+                                                             "None or 0 < short_angle <= 30 (degrees)"))
+        object.__setattr__(self, "neck", _optional_in("mesh.sizes.neck", self.neck, 1, "None or 0 < neck <= 1"))
         if self.h_min_eff > self.h_bridge:
             raise ConfigError("mesh.sizes.h_min", self.h_min, f"<= h_bridge = {self.h_bridge}")
 

@@ -58,3 +58,9 @@ def test_without_the_rule_the_classes_are_the_bridge_classes(params):
 def test_short_angle_is_checked_by_name(bad):
     with pytest.raises(ConfigError, match="mesh.sizes.short_angle"):
         SizeParams(short_angle=bad)
+
+
+@pytest.mark.parametrize("field,bad", [("neck", "x"), ("neck", 1.5), ("bridge_grading", 0.0), ("bridge_grading", "y")])
+def test_the_other_optional_sizes_are_checked_by_name(field, bad):
+    with pytest.raises(ConfigError, match=f"mesh.sizes.{field}"):
+        SizeParams(**{field: bad})
