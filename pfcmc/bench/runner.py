@@ -5,7 +5,9 @@ Config keys (``studies/bench_runner.yaml``):
 * ``study``: study file to time (its parameter sets, mixture, window, outputs)
 * ``preset``: fidelity preset to run it at (overrides ``fem.preset``)
 * ``replicates``: replicates per set actually run (the study's hundreds would
-  take hours; the rate per sample does not depend on how many are queued)
+  take hours; each run also pays a fixed few seconds for the process, the workers' start and the
+  store, which a short run spreads over fewer samples: samples_per_hour slightly understates the rate
+  of a study of hundreds)
 * ``jobs``: list of worker counts to time (each case in a fresh folder, so no
   stage cache is reused)
 * ``cases``: optional list of ``{name, set: {dotted.path: value}, code: rev}``:
