@@ -1,9 +1,9 @@
 # Discretisation error of the presets on the model of record (bare stones dropped, coated afterwards,
 # the 34 um contact layer between stones that touch): the 30 x 45 mm window of nine deposited piles
 # (seeds 0-8; Phi 0.4, DH 0), each against its own reference (P3 on level L2) and the Richardson
-# estimate of its P3 levels. "thin layers refined": the standard sizes with the earlier rule that
+# estimate of its P3 levels. "thin layers refined": the sizes of fine (the earlier standard) with the earlier rule that
 # refined every bridge thinner than h_bridge down to its thickness (h_min = h_bridge / 4), which
-# draft and standard no longer do.
+# the presets no longer do.
 # Rebuild: pfcmc bench studies/bench_fidelity_bare.yaml
 kind: benchmark
 benchmark: fidelity
@@ -19,7 +19,7 @@ levels:
   - {name: L2, h_bridge: 0.02, h_mortar: 0.125, h_stone: 2.0}
 orders: [3]
 reference_order: 3
-presets: [draft, standard]
+presets: [draft, standard, fine]
 margins: []
 extra:
   - {name: "standard, thin layers refined", h_bridge: 0.08, h_mortar: 0.35, h_free: 0.5, h_stone: 8.0,
