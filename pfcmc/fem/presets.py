@@ -90,8 +90,7 @@ def preset(name: str) -> tuple[MeshParams, FemParams]:
 
 
 #: worst |E*| error (%, against each pile's own reference) of the presets whose sizes are chosen on
-#: bare-stone piles, measured on nine coated-contact piles (results/bench_fidelity_coated_lean.md);
-#: None: not measured
+#: bare-stone piles, measured on nine coated-contact piles (results/bench_fidelity_coated_lean.md)
 COATED_ROUTE_ERROR_PCT = {"draft": 1.68, "standard": 1.32}
 
 
@@ -105,9 +104,6 @@ def route_warning(name: str, film: float) -> str | None:
     piles), and ``fine`` is the preset measured within 1 % there."""
     if not film or name not in COATED_ROUTE_ERROR_PCT:
         return None
-    err = COATED_ROUTE_ERROR_PCT[name]
-    how = f"reaches {err:g} %" if err is not None else "is not measured"
     return (f"fem.preset = {name!r} with deposition.film = {film:g} mm: its sizes are chosen on bare-stone "
-            f"piles; on the coated-contact route its |E*| error {how} (results/bench_fidelity_coated_lean.md); "
-            "preset 'fine' stays within 1 % there")
-
+            f"piles; on the coated-contact route its |E*| error reaches {COATED_ROUTE_ERROR_PCT[name]:g} % "
+            "(results/bench_fidelity_coated_lean.md); preset 'fine' stays within 1 % there")

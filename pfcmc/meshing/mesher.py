@@ -252,23 +252,28 @@ def bridge_classes(on_stone: np.ndarray, gap: np.ndarray, params: MeshParams):
     cls = np.full(len(gap), -1, np.int64)
     bridge = on_stone & (gap < 2.0 * t)
     size = np.clip(gap[bridge] / params.sizes.bridge_layers, params.sizes.h_min_eff, params.sizes.h_bridge)
-    cls[bridge] = np.clip(np.searchsorted(-levels, -size * (1 + 1e-12), side="left"), 0, len(levels) - 1)
+    cls[bridge] = _ladder_class(levels, size)
     return cls, levels
 
 
-def size_classes(points, segments, on_stone, gap, height: float, params: MeshParams):
+def _ladder_class(levels: np.ndarray, size: np.ndarray) -> np.ndarray:
+    """Index of the largest ladder level not above each ``size`` (the finest level for smaller ones)."""
+    return np.clip(np.searchsorted(-levels, -size * (1 + 1e-12), side="left"), 0, len(levels) - 1)
+
+
+def size_classes(points, segments, on_stone, gap, base, params: MeshParams):
     """Size class of each segment, as :func:`bridge_classes`, with the short-segment rule
     (``params.sizes.short_angle``): a segment whose length s is so short that
-    ``cap = max(h_min, s / tan(short_angle))`` lies below its base size (:func:`base_sizes`) joins the
-    ladder class at or below ``cap``, unless its bridge class is already that fine. Returns
+    ``cap = max(h_min, s / tan(short_angle))`` lies below its base size ``base`` (:func:`base_sizes`)
+    joins the ladder class at or below ``cap``, unless its bridge class is already that fine. Returns
     ``(cls, levels)``."""
     cls, levels = bridge_classes(on_stone, gap, params)
     if params.sizes.short_angle is None or not len(segments):
         return cls, levels
     length = np.linalg.norm(points[segments[:, 1]] - points[segments[:, 0]], axis=1)
     cap = np.maximum(params.sizes.h_min_eff, length / np.tan(np.radians(params.sizes.short_angle)))
-    k = np.clip(np.searchsorted(-levels, -cap * (1 + 1e-12), side="left"), 0, len(levels) - 1)
-    short = (cap < base_sizes(points, segments, height, params)) & ((cls < 0) | (cls < k))
+    k = _ladder_class(levels, cap)
+    short = (cap < base) & (cls < k)  # cls = -1 (no bridge) is below every class
     cls = cls.copy()
     cls[short] = k[short]
     return cls, levels
@@ -324,8 +329,8 @@ def split_for_sizes(graph, params: MeshParams):
     g = split_segments(graph, params.sizes.h_mortar)
     if params.sizes.h_free_eff <= params.sizes.h_mortar and not params.sizes.graded_split:
         return g
-    cls, levels = size_classes(g.points, g.segments, g.on_stone, g.gap, g.size[1], params)
     base = base_sizes(g.points, g.segments, g.size[1], params)
+    cls, levels = size_classes(g.points, g.segments, g.on_stone, g.gap, base, params)
     size = segment_sizes(g.points, g.segments, cls, levels, params, base)
     if params.sizes.graded_split:
         return merge_pieces(g, size, cls)
@@ -850,10 +855,10 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
         # along tens of thousands of short lines is slow); 2D: background field
         seg = graph.segments[used_seg]
         on_stone = graph.on_stone[used_seg]
-        cls, levels = size_classes(graph.points, seg, on_stone, graph.gap[used_seg], graph.size[1], params)
+        base = base_sizes(graph.points, seg, graph.size[1], params)
+        cls, levels = size_classes(graph.points, seg, on_stone, graph.gap[used_seg], base, params)
         edge = loaded_edge(graph.points, seg, graph.size[1], 1e-9 * max(graph.size))
-        size = segment_sizes(graph.points, seg, cls, levels, params,
-                             base_sizes(graph.points, seg, graph.size[1], params))
+        size = segment_sizes(graph.points, seg, cls, levels, params, base)
         length = np.linalg.norm(graph.points[seg[:, 1]] - graph.points[seg[:, 0]], axis=1)
         n_el = np.maximum(1, np.ceil(length / size - 0.2)).astype(int)
         ls = used_seg + 1

@@ -5,7 +5,7 @@ import pytest
 
 from pfcmc.errors import ConfigError
 from pfcmc.fem.presets import preset
-from pfcmc.meshing.mesher import bridge_classes, segment_sizes, size_classes
+from pfcmc.meshing.mesher import base_sizes, bridge_classes, segment_sizes, size_classes
 from pfcmc.meshing.params import SizeParams
 
 
@@ -25,7 +25,7 @@ def params():
 def test_a_short_piece_between_long_ones_joins_the_finest_class_and_its_neighbours_grade(params):
     pts, seg = _line([1.0, 0.004, 1.0])
     on_stone, gap = np.ones(3, bool), np.full(3, np.inf)
-    cls, levels = size_classes(pts, seg, on_stone, gap, 10.0, params)
+    cls, levels = size_classes(pts, seg, on_stone, gap, base_sizes(pts, seg, 10.0, params), params)
     assert cls.tolist() == [-1, len(levels) - 1, -1]
     size = segment_sizes(pts, seg, cls, levels, params, np.full(3, params.sizes.h_free_eff))
     # the neighbours touch it: their size is the class size plus the slope times 2 um
@@ -39,18 +39,18 @@ def test_a_piece_long_enough_for_its_size_is_left_alone(params):
     # s / tan(0.5 deg) = 1.6 mm > h_free 1.5: not short
     pts, seg = _line([1.0, 0.014, 1.0])
     on_stone, gap = np.ones(3, bool), np.full(3, np.inf)
-    assert (size_classes(pts, seg, on_stone, gap, 10.0, params)[0] == -1).all()
+    assert (size_classes(pts, seg, on_stone, gap, base_sizes(pts, seg, 10.0, params), params)[0] == -1).all()
 
 
 def test_without_the_rule_the_classes_are_the_bridge_classes(params):
     p = params.replaced(sizes={"short_angle": None})
     pts, seg = _line([1.0, 0.004, 0.3, 1.0])
     on_stone, gap = np.ones(4, bool), np.array([np.inf, np.inf, 0.05, np.inf])
-    cls, levels = size_classes(pts, seg, on_stone, gap, 10.0, p)
+    cls, levels = size_classes(pts, seg, on_stone, gap, base_sizes(pts, seg, 10.0, p), p)
     ref, ref_levels = bridge_classes(on_stone, gap, p)
     assert cls.tolist() == ref.tolist() and np.array_equal(levels, ref_levels)
     # with it, a bridge piece keeps its class (it is already at the finest level)
-    cls2, _ = size_classes(pts, seg, on_stone, gap, 10.0, params)
+    cls2, _ = size_classes(pts, seg, on_stone, gap, base_sizes(pts, seg, 10.0, params), params)
     assert cls2[2] == ref[2] and cls2[1] == len(levels) - 1
 
 
