@@ -108,6 +108,15 @@ def grown_pieces(piece: np.ndarray, grow: float, max_vertices: int) -> list[np.n
     return fans(v, max_vertices)
 
 
+def wall_boxes(params: DepositParams, top: float) -> tuple[tuple[float, float, float, float], ...]:
+    """Floor (surface y = 0) and side walls (surfaces x = 0 and x = box_width) as boxes
+    ``(half width, half height, centre x, centre y)`` [mm], the walls ``top`` + 100 mm high."""
+    W, wt = params.box.width, params.box.wall_thickness
+    hgt = top + 2 * wt + 100.0
+    return ((W / 2 + wt, wt / 2, W / 2, -wt / 2), (wt / 2, hgt / 2, -wt / 2, hgt / 2 - wt),
+            (wt / 2, hgt / 2, W + wt / 2, hgt / 2 - wt))
+
+
 def effective_growth(film: float, slop: float, B) -> float:
     """Growth of the fixtures [mm] that makes two Box2D stones rest 2 film - slop apart (see module doc)."""
     return max(0.0, film - B.b2_polygonRadius + 0.5 * B.b2_linearSlop - 0.5 * slop)
@@ -149,11 +158,8 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
     world = B.b2World(gravity=(0.0, -GRAVITY_MM_S2), doSleep=False)
     world.continuousPhysics = False
     world.subStepping = False
-    wt, hgt = params.box.wall_thickness, top + 2 * params.box.wall_thickness + 100.0
     walls = world.CreateStaticBody(position=(0.0, 0.0))
-    for hx, hy, cx, cy in ((W / 2 + wt, wt / 2, W / 2, -wt / 2),       # floor, surface y = 0
-                           (wt / 2, hgt / 2, -wt / 2, hgt / 2 - wt),   # left wall, surface x = 0
-                           (wt / 2, hgt / 2, W + wt / 2, hgt / 2 - wt)):  # right wall, surface x = W
+    for hx, hy, cx, cy in wall_boxes(params, top):
         walls.CreatePolygonFixture(box=(hx, hy, (cx, cy), 0.0), friction=params.friction,
                                    restitution=params.restitution)
     rho = float(params.density) * KG_PER_M3_IN_KG_PER_MM3 * float(params.thickness)  # kg/mm^2
@@ -179,51 +185,76 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
     log.info("box2d: %d stones (%d fixtures), dt %.3g s, %d/%d iterations, growth %.4g mm", n, n_fix, dt,
              iters, position_iterations, grow)
 
-    # the settling loop of pfcmc.deposition.engine.deposit, step for step
+    def state():
+        vel = np.array([tuple(b.linearVelocity) for b in bodies]).reshape(-1, 2)
+        om = np.array([b.angularVelocity for b in bodies])
+        pos = np.array([tuple(b.position) for b in bodies]).reshape(-1, 2)
+        return vel, om, pos, np.array([b.angle for b in bodies])
+
+    steps, settled, window = settle_loop(lambda: world.Step(dt, iters, position_iterations), state, params, dt,
+                                         radius, v_settle, "Box2D")
+    return sawn_packing(aggs, locals_, state()[2:], params, dict(
+        steps=steps, simulated_time=steps * dt, dt=dt, residual_speed=window.residual, settled=settled,
+        iterations=iters, collision_slop=float(B.b2_linearSlop), overlap_tol=tol, settle_speed=v_settle,
+        max_shell_penetration=float("nan"), max_shell_penetration_run=float("nan"),
+        max_speed_run=window.max_speed_run, n_pieces=n_fix, min_width=w_min), areas, "Box2D", (t0, c0))
+
+
+def settle_loop(step, state, params: DepositParams, dt: float, radius: np.ndarray, v_settle: float, engine: str):
+    """The settling loop of :func:`pfcmc.deposition.engine.deposit`, step for step, for a second engine.
+
+    ``step()`` advances the engine by ``dt`` s; ``state()`` returns the bodies' velocities (mm/s),
+    angular velocities (rad/s), positions (mm) and angles (rad). Returns ``(steps, settled, window)``.
+    """
     per = max(1, int(round(params.settling.sample_every / dt)))
     n_window = max(1, int(math.ceil(params.settling.time / (per * dt))))
     max_steps = int(math.ceil(params.settling.max_time / dt))
     window = SettleWindow(n_window, v_settle, radius)
-    steps, settled = 0, False
+    steps = 0
     while steps < max_steps:
         k = min(per, max_steps - steps)
         for _ in range(k):
-            world.Step(dt, iters, position_iterations)
+            step()
         steps += k
-        vel = np.array([tuple(b.linearVelocity) for b in bodies]).reshape(-1, 2)
-        om = np.array([b.angularVelocity for b in bodies])
-        pos = np.array([tuple(b.position) for b in bodies]).reshape(-1, 2)
-        ang = np.array([b.angle for b in bodies])
-        if window.sample(vel, om, steps * dt, pos, ang, engine="Box2D"):
-            settled = True
-            break
+        vel, om, pos, ang = state()
+        if window.sample(vel, om, steps * dt, pos, ang, engine=engine):
+            return steps, True, window
+    return steps, False, window
+
+
+def sawn_packing(aggs: AggregateSet, locals_, poses, params: DepositParams, diag: dict, areas: np.ndarray,
+                 engine: str, clocks: tuple[float, float]) -> Packing:
+    """The pile of a second engine as the stage's :class:`~pfcmc.deposition.packing.Packing`.
+
+    ``poses``: the bodies' positions (mm) and angles (rad); ``diag``: the run's
+    :class:`~pfcmc.deposition.packing.DepositionDiagnostics` fields other than the pile's
+    (overlaps, wall penetration, free surface) and the clocks; ``clocks``: ``perf_counter`` and
+    ``process_time`` at the start of the deposit (the times include the pile's checks, as the stage's do).
+    Raises PileTooShort like the stage.
+    """
+    W, t = params.box.width, params.film
+    pos, ang = poses
     polys = []
-    for b, loc in zip(bodies, locals_):
-        ca, sa = math.cos(b.angle), math.sin(b.angle)
-        polys.append(loc @ np.array([[ca, -sa], [sa, ca]]).T + np.array(tuple(b.position)))
+    for p, a, loc in zip(pos, ang, locals_):
+        ca, sa = math.cos(a), math.sin(a)
+        polys.append(loc @ np.array([[ca, -sa], [sa, ca]]).T + np.asarray(p, float))
     polys = tuple(polys)
     allv = np.concatenate(polys)
     if not np.all(np.isfinite(allv)):
-        raise DepositionError("non-finite stone positions after the Box2D run")
+        raise DepositionError(f"non-finite stone positions after the {engine} run")
     lo, hi = allv.min(axis=0), allv.max(axis=0)
     _, depth = core_overlaps(polys)
     surface = free_surface(polys, W)
-    diag = DepositionDiagnostics(
-        steps=steps, simulated_time=steps * dt, dt=dt,
-        max_overlap=float(depth.max()) if len(depth) else 0.0,
-        max_wall_penetration=float(max(-lo[0], hi[0] - W, -lo[1], 0.0)),
-        residual_speed=window.residual, settled=settled,
-        wall_time=time.perf_counter() - t0, cpu_time=time.process_time() - c0,
-        iterations=iters, collision_slop=float(B.b2_linearSlop), overlap_tol=tol, settle_speed=v_settle,
-        max_shell_penetration=float("nan"), max_shell_penetration_run=float("nan"), max_speed_run=window.max_speed_run,
-        surface=surface, n_pieces=n_fix, min_width=w_min,
-    )
+    diag = DepositionDiagnostics(max_overlap=float(depth.max()) if len(depth) else 0.0,
+                                 max_wall_penetration=float(max(-lo[0], hi[0] - W, -lo[1], 0.0)),
+                                 surface=surface, wall_time=time.perf_counter() - clocks[0],
+                                 cpu_time=time.process_time() - clocks[1], **diag)
     ww, wh = params.box.window
     need = params.box.floor_margin + wh + params.box.surface_margin
     if surface < need:
         raise PileTooShort(need - surface, surface, need, float(areas.sum()) / (W * max(surface, 1e-9)),
                            diagnostics=diag)
     x0 = 0.5 * (W - ww)
-    return Packing(polygons=polys, particle_ids=np.arange(n),
+    return Packing(polygons=polys, particle_ids=np.arange(len(polys)),
                    window=(x0, params.box.floor_margin, x0 + ww, params.box.floor_margin + wh),
                    film=t, box_width=W, diagnostics=diag, size=aggs.size, AI=aggs.AI, FI=aggs.FI)

@@ -19,9 +19,11 @@ the CPU time of the convex decomposition of the set alone (included in
 ``cpu_s``). Rows with seed ``mean`` average each case over its seeds.
 
 ``engine`` (per case or for the whole file): ``pymunk`` (the stage,
-:func:`pfcmc.deposition.engine.deposit`) or ``box2d`` (the same scene in Box2D,
-:func:`pfcmc.bench.box2d_scene.deposit_box2d`; ``n_pieces`` then counts its
-fixtures and the shell penetrations are not measured).
+:func:`pfcmc.deposition.engine.deposit`), ``box2d`` (the same scene in Box2D 2.3,
+:func:`pfcmc.bench.box2d_scene.deposit_box2d`) or ``box2d3`` (in Box2D 3,
+:func:`pfcmc.bench.box2d3_scene.deposit_box2d3`); for the last two ``n_pieces`` counts
+the engine's shapes and the shell penetrations are not measured. ``engine_options``
+(per case): keyword arguments of the second engines' functions, e.g. ``{substeps: 8}``.
 """
 from __future__ import annotations
 
@@ -40,20 +42,26 @@ from ..errors import check_keys
 
 log = logging.getLogger(__name__)
 
-_CASE_KEYS = {"n_particles", "kind", "name", "engine", "deposit"}
+_CASE_KEYS = {"n_particles", "kind", "name", "engine", "engine_options", "deposit"}
+#: the keyword options of each engine's deposit function (the stage's own are in ``deposit.engine``)
+_ENGINE_OPTIONS = {"pymunk": set(), "box2d": {"position_iterations"}, "box2d3": {"substeps", "damping_ratio"}}
 
 
 def _engine(name: str):
-    """The deposition function of an engine: "pymunk" (the stage) or "box2d" (bench-only second engine)."""
+    """The deposition function of an engine: "pymunk" (the stage), "box2d" or "box2d3" (bench-only engines)."""
     if name == "pymunk":
         return deposit
     if name == "box2d":
         from .box2d_scene import deposit_box2d
 
         return deposit_box2d
+    if name == "box2d3":
+        from .box2d3_scene import deposit_box2d3
+
+        return deposit_box2d3
     from ..errors import ConfigError
 
-    raise ConfigError("engine", name, "one of {'pymunk', 'box2d'}")
+    raise ConfigError("engine", name, "one of {'pymunk', 'box2d', 'box2d3'}")
 
 
 def run(config: dict) -> pd.DataFrame:
@@ -67,6 +75,8 @@ def run(config: dict) -> pd.DataFrame:
         dep = base.replaced(**case.get("deposit", {}))
         engine = case.get("engine", config.get("engine", "pymunk"))
         run_deposit = _engine(engine)
+        options = dict(case.get("engine_options", {}))
+        check_keys(options, _ENGINE_OPTIONS[engine], f"cases.engine_options (engine {engine})")
         gen = GeneratorParams(n_particles=int(case["n_particles"]), shape=ShapeParams(kind=case.get("kind", "polygon")),
                               box=(dep.box.width, 300.0))
         for seed in config.get("seeds", [0]):
@@ -80,7 +90,7 @@ def run(config: dict) -> pd.DataFrame:
             short = float("nan")
             polys = None
             try:
-                pk = run_deposit(aggs, dep)
+                pk = run_deposit(aggs, dep, **options)
                 d, polys = pk.diagnostics, pk.polygons
             except PileTooShort as exc:
                 d, short = exc.diagnostics, exc.shortfall
@@ -92,6 +102,7 @@ def run(config: dict) -> pd.DataFrame:
             rows.append({
                 "case": case.get("name", ""),
                 "engine": engine,
+                "engine_options": ", ".join(f"{k} {v}" for k, v in options.items()),
                 "n_particles": len(aggs),
                 "shape_model": dep.engine.shape_model,
                 "decomposition": dep.engine.decomposition,
@@ -127,7 +138,7 @@ def run(config: dict) -> pd.DataFrame:
            "core_overlap_max_mm", "shell_pen_run_mm", "packing_fraction", "phi_band"]
     means = []
     for name, g in df.groupby("case", sort=False):
-        row = {k: g[k].iloc[0] for k in ("case", "engine", "n_particles", "shape_model", "decomposition", "broadphase", "friction")}
+        row = {k: g[k].iloc[0] for k in ("case", "engine", "engine_options", "n_particles", "shape_model", "decomposition", "broadphase", "friction")}
         row.update({k: round(float(np.nanmean(g[k].astype(float))), 4) for k in num})
         row.update(seed="mean", settled=f"{int(g['settled'].sum())}/{len(g)}")
         means.append(row)
