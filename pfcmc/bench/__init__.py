@@ -104,8 +104,21 @@ def _has_tabulate() -> bool:
     return importlib.util.find_spec("tabulate") is not None
 
 
+#: the benchmarks' comparison codes (bench extras), named in a table's versions when installed
+COMPARISON_CODES = ("box2d", "pyb2d3", "ngsolve")
+
+
 def _versions_line() -> str:
-    """The libraries whose versions change results or timings (the study store records the same set)."""
+    """The libraries whose versions change results or timings (the study store records the same set), and
+    the comparison codes of :data:`COMPARISON_CODES` that are installed."""
+    from importlib.metadata import PackageNotFoundError, version
+
     from ..study.store import versions
 
-    return ", ".join(f"{k} {v}" for k, v in sorted(versions().items()))
+    found = versions()
+    for name in COMPARISON_CODES:
+        try:
+            found[name] = version(name)
+        except PackageNotFoundError:
+            pass
+    return ", ".join(f"{k} {v}" for k, v in sorted(found.items()))

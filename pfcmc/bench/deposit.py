@@ -47,10 +47,14 @@ _CASE_KEYS = {"n_particles", "kind", "name", "engine", "engine_options", "deposi
 _ENGINE_OPTIONS = {"pymunk": set(), "box2d": {"position_iterations"}, "box2d3": {"substeps", "damping_ratio"}}
 
 
-def _engine(name: str):
-    """The deposition function of an engine: "pymunk" (the stage), "box2d" or "box2d3" (bench-only engines)."""
-    if name == "pymunk":
-        return deposit
+def engine_function(name: str, options: dict):
+    """The deposition function of an engine, after checking its keyword ``options``: "pymunk" (the stage,
+    no options: its settings are in ``deposit.engine``), "box2d" or "box2d3" (bench-only engines)."""
+    from ..errors import ConfigError
+
+    if name not in _ENGINE_OPTIONS:
+        raise ConfigError("cases.engine", name, f"one of {sorted(_ENGINE_OPTIONS)}")
+    check_keys(options, _ENGINE_OPTIONS[name], f"cases.engine_options (engine {name})")
     if name == "box2d":
         from .box2d_scene import deposit_box2d
 
@@ -59,9 +63,7 @@ def _engine(name: str):
         from .box2d3_scene import deposit_box2d3
 
         return deposit_box2d3
-    from ..errors import ConfigError
-
-    raise ConfigError("engine", name, "one of {'pymunk', 'box2d', 'box2d3'}")
+    return deposit
 
 
 def run(config: dict) -> pd.DataFrame:
@@ -74,9 +76,8 @@ def run(config: dict) -> pd.DataFrame:
         check_keys(case, _CASE_KEYS, "cases")
         dep = base.replaced(**case.get("deposit", {}))
         engine = case.get("engine", config.get("engine", "pymunk"))
-        run_deposit = _engine(engine)
         options = dict(case.get("engine_options", {}))
-        check_keys(options, _ENGINE_OPTIONS[engine], f"cases.engine_options (engine {engine})")
+        run_deposit = engine_function(engine, options)
         gen = GeneratorParams(n_particles=int(case["n_particles"]), shape=ShapeParams(kind=case.get("kind", "polygon")),
                               box=(dep.box.width, 300.0))
         for seed in config.get("seeds", [0]):

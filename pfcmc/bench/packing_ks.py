@@ -14,7 +14,8 @@ apart from the reference's with that many seeds; it does not prove them equal.
 
 Config (``studies/bench_packing_ks.yaml``): ``seeds`` (how many: seeds 0 .. n-1), ``jobs`` (worker
 processes), ``deposit`` (DepositParams fields shared by every case, groups as mappings) and ``cases``
-(``name`` and ``deposit``, the fields a case changes).
+(``name``, ``deposit``, the fields a case changes, and optionally ``engine`` and ``engine_options`` as in
+:mod:`pfcmc.bench.deposit`: ``pymunk``, the stage, by default, or a second engine's scene).
 """
 from __future__ import annotations
 
@@ -31,15 +32,20 @@ log = logging.getLogger(__name__)
 METRICS = ("AV", "CN", "ACL")
 
 
-def _pile(dep_dict: dict, seed: int) -> dict:
-    """One pile of ``dep_dict`` (DepositParams as plain data) and seed: its metrics and cost."""
+def _pile(dep_dict: dict, seed: int, engine: str = "pymunk", options: dict | None = None) -> dict:
+    """One pile of ``dep_dict`` (DepositParams as plain data) and seed in ``engine`` (with its keyword
+    ``options``): its metrics and cost."""
+    from functools import partial
+
     from ..aggregates.generator import GeneratorParams
     from ..deposition.engine import DepositParams, make_packing
     from ..microstructure.metrics import MetricsParams, measure
+    from .deposit import engine_function
 
     dep = DepositParams.from_dict(dep_dict)
+    fn = partial(engine_function(engine, options or {}), **(options or {}))
     c0 = time.process_time()
-    pk = make_packing(GeneratorParams(box=(dep.box.width, 300.0)), dep, seed)
+    pk = make_packing(GeneratorParams(box=(dep.box.width, 300.0)), dep, seed, deposit_fn=fn)
     cpu = time.process_time() - c0
     sc = {k: float(v[0]) for k, v in measure(pk, MetricsParams.for_packing(pk)).scalars().items()}
     d = pk.diagnostics
@@ -61,16 +67,21 @@ def run(config: dict) -> pd.DataFrame:
     if len(cases) < 2:
         raise ConfigError("cases", cases, "at least two cases (the first is the reference)")
     base = DepositParams.from_dict(config.get("deposit", {}))
+    from .deposit import engine_function
+
     specs = []
     for case in cases:
-        check_keys(case, ("name", "deposit"), "cases")
-        specs.append((str(case.get("name", "")), base.replaced(**case.get("deposit", {}))))
-    jobs = [(i, asdict(dep), seed) for i, (_, dep) in enumerate(specs) for seed in range(n)]
-    out = Parallel(n_jobs=int(config.get("jobs", 2)))(delayed(_pile)(d, s) for _, d, s in jobs)
-    piles = [pd.DataFrame([r for (i, _, _), r in zip(jobs, out) if i == c]) for c in range(len(specs))]
+        check_keys(case, ("name", "deposit", "engine", "engine_options"), "cases")
+        engine, options = str(case.get("engine", "pymunk")), dict(case.get("engine_options", {}))
+        engine_function(engine, options)  # refuses an unknown engine or option before any pile is made
+        specs.append((str(case.get("name", "")), base.replaced(**case.get("deposit", {})), engine, options))
+    jobs = [(i, asdict(dep), seed, engine, options) for i, (_, dep, engine, options) in enumerate(specs)
+            for seed in range(n)]
+    out = Parallel(n_jobs=int(config.get("jobs", 2)))(delayed(_pile)(d, s, e, o) for _, d, s, e, o in jobs)
+    piles = [pd.DataFrame([r for (i, *_), r in zip(jobs, out) if i == c]) for c in range(len(specs))]
     ref = piles[0]
     summary = []
-    for (name, _), g in zip(specs, piles):
+    for (name, *_), g in zip(specs, piles):
         row = {"case": name, "seed": f"{n} piles"}
         for m in (*METRICS, "deposit_cpu_s", "simulated_s"):
             row[m] = f"{g[m].mean():.4g} +- {g[m].std(ddof=1):.2g}"
@@ -83,6 +94,6 @@ def run(config: dict) -> pd.DataFrame:
             row[f"p_{m}"] = round(float(r.pvalue), 3)
         summary.append(row)
         log.info("packing_ks: %s", row)
-    df = pd.concat([g.assign(case=name) for (name, _), g in zip(specs, piles)], ignore_index=True)
+    df = pd.concat([g.assign(case=name) for (name, *_), g in zip(specs, piles)], ignore_index=True)
     df = df[["case", *(c for c in df.columns if c != "case")]]
     return pd.concat([df.astype({"seed": object}), pd.DataFrame(summary)], ignore_index=True)

@@ -683,7 +683,7 @@ def grown_area(area: float, short) -> float:
     return area * short.needed / max(short.surface, 1e-9) * 1.05
 
 
-def make_packing(gen, dep: DepositParams, seed, first=None) -> Packing:
+def make_packing(gen, dep: DepositParams, seed, first=None, deposit_fn=None) -> Packing:
     """Generate a set sized for the window, deposit it, retry with more stone when the pile is short.
 
     The one rule for sizing and retrying (the CLI and the study runner both call it): the first set
@@ -691,8 +691,11 @@ def make_packing(gen, dep: DepositParams, seed, first=None) -> Packing:
     most ``dep.sizing.max_attempts`` sets. ``first``: the first set, already generated (the study's generate
     stage, cached and common to every parameter set); else it is drawn here. Every set drawn here uses
     ``seed`` (same inputs, same result). A generator with a fixed ``n_particles`` is scaled by count
-    instead of area. Raises DepositionError when the last pile is still short.
+    instead of area. Raises DepositionError when the last pile is still short. ``deposit_fn``: the
+    deposition function, ``deposit(aggregates, dep)`` (default :func:`deposit`, the stage; the benchmarks
+    pass a second engine's, which raises PileTooShort the same way).
     """
+    deposit_fn = deposit if deposit_fn is None else deposit_fn
     from ..aggregates.generator import generate
 
     box = tuple(float(x) for x in getattr(gen, "box", (dep.box.width, 0.0)))
@@ -709,7 +712,7 @@ def make_packing(gen, dep: DepositParams, seed, first=None) -> Packing:
         else:
             aggs = generate(sized_set(gen, area), seed)
         try:
-            p = deposit(aggs, dep)
+            p = deposit_fn(aggs, dep)
         except PileTooShort as exc:
             last = exc
             grown = grown_area(area, exc)

@@ -40,6 +40,23 @@ def test_make_packing_retries_with_more_stones_when_short():
     assert p.diagnostics.surface >= p.window[3]
 
 
+def test_a_second_engine_follows_the_same_retry_rule():
+    """The benchmarks hand make_packing another engine's deposit function: every attempt goes to it, and
+    with the stage's own function passed in the packing is the default's bit for bit."""
+    dep = _small(sizing={"packing_estimate": 0.98, "height_allowance": 0.0})
+    calls = []
+
+    def counted(aggs, d):
+        calls.append(len(aggs))
+        return deposit(aggs, d)
+
+    p = make_packing(_gen(), dep, 5, deposit_fn=counted)
+    q = make_packing(_gen(), dep, 5)
+    assert len(calls) == p.diagnostics.n_attempts >= 2
+    assert calls == sorted(calls) and calls[0] < calls[-1]  # each retry has more stones
+    assert all(np.array_equal(a, b) for a, b in zip(p.polygons, q.polygons)) and len(p.polygons) == len(q.polygons)
+
+
 def test_a_given_first_set_follows_the_same_retry_rule():
     """The study passes its generate stage's set as the first one; with the set make_packing would have
     drawn, both retry alike (a pile that comes out short), to the same packing bit for bit."""

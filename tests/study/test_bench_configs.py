@@ -23,8 +23,13 @@ def test_packing_ks_refuses_bad_cases_and_finds_no_difference_between_equal_sett
     small = {"friction": 0.35, "box": {"width": 30.0, "window": [30.0, 10.0]}}
     with pytest.raises(ConfigError, match="cases"):
         packing_ks.run({"seeds": 3, "deposit": small, "cases": [{"name": "only one"}]})
-    with pytest.raises(ConfigError, match="cases.engine"):
-        packing_ks.run({"seeds": 3, "deposit": small, "cases": [{"name": "a"}, {"name": "b", "engine": {}}]})
+    with pytest.raises(ConfigError, match="cases.engines"):
+        packing_ks.run({"seeds": 3, "deposit": small, "cases": [{"name": "a"}, {"name": "b", "engines": {}}]})
+    with pytest.raises(ConfigError, match="cases.engine.*one of"):
+        packing_ks.run({"seeds": 3, "deposit": small, "cases": [{"name": "a"}, {"name": "b", "engine": "box9"}]})
+    with pytest.raises(ConfigError, match="engine_options.*iterations.*substeps"):
+        packing_ks.run({"seeds": 3, "deposit": small,
+                        "cases": [{"name": "a"}, {"name": "b", "engine": "box2d3", "engine_options": {"iterations": 4}}]})
     with pytest.raises(ConfigError, match="deposit.engine.shape_model"):
         packing_ks.run({"seeds": 3, "deposit": small,
                         "cases": [{"name": "a"}, {"name": "b", "deposit": {"engine": {"shape_model": "disk"}}}]})
