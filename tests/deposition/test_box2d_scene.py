@@ -9,7 +9,7 @@
   (2 t - slop, the target of the fixture growth) and the lower one t from the
   floor; a stone on the floor keeps its true mass (not the grown fixtures').
 - Small random piles deposit in both engines with core overlaps inside the
-  tolerance and 3-seed mean packing fractions within 0.06 of each other.
+  tolerance and 3-seed mean band packing fractions within 0.05 of each other.
 """
 from __future__ import annotations
 
@@ -95,17 +95,23 @@ def test_growth_formula_uses_the_engine_constants():
 
 @pytest.mark.slow
 def test_small_pile_both_engines():
-    """Seed-to-seed spread of one 60-stone pile's packing fraction is ~0.07 (measured, both engines):
-    compare the 3-seed means."""
+    """Both engines make piles of the same density: the stone area fraction of the band from the floor to
+    3 mm under the free surface (the deposit benchmark's ``phi_band``; the stone area over the box up to the
+    free surface is no density: a few stones stand above a 40 mm box's surface, and it reached 1.05-1.17
+    for one seed). Seed-to-seed spread of one 60-stone pile's band fraction is 0.019-0.023 (measured over
+    five seeds, both engines), so the 3-seed means differ by 0.017 (one standard deviation) by chance:
+    compare them to 0.05."""
     dep = DepositParams(box={"width": 40.0, "window": (40.0, 2.0), "floor_margin": 0.0}, settling={"max_time": 1.0})
     out = {"box2d": [], "pymunk": []}
     for seed in (1, 2, 3):
         aggs = random_set(60, seed, box_width=40.0, concave=True)
         for name, f in (("box2d", deposit_box2d), ("pymunk", deposit)):
-            d = f(aggs, dep).diagnostics
+            pk = f(aggs, dep)
+            d = pk.diagnostics
             assert d.max_overlap <= dep.tolerance(d.min_width)
             assert d.max_wall_penetration <= dep.tolerance(d.min_width)
-            out[name].append(float(aggs.areas().sum()) / (dep.box.width * d.surface))
+            band = shapely.box(0.0, 0.0, dep.box.width, d.surface - 3.0)
+            out[name].append(shapely.union_all(geo.to_shapely(pk.polygons)).intersection(band).area / band.area)
     phi = {k: float(np.mean(v)) for k, v in out.items()}
-    assert 0.6 < phi["box2d"] < 0.95
-    assert phi["box2d"] == pytest.approx(phi["pymunk"], abs=0.06)
+    assert 0.4 < phi["box2d"] < 0.9 and 0.4 < phi["pymunk"] < 0.9
+    assert phi["box2d"] == pytest.approx(phi["pymunk"], abs=0.05)
