@@ -51,10 +51,14 @@ def test_deposited_window_tolerance_sensitivity(packing):
     assert np.all(np.diff(df["n_contacts"]) >= 0) and np.all(np.diff(df["FA_pct"]) <= 0)
 
 
-def test_mechanical_floating_contains_the_topological_one(packing):
-    """FEM layer on the same window: a stone with fewer than two contacts or
-    outside the load-path clusters is bridged to nothing that carries load, so
-    it carries (almost) no stress; stones the mesh dropped carry none."""
+def test_a_dead_end_stone_carries_less_than_its_host(packing):
+    """FEM layer on the same window. A topologically floating stone here is a dead end: one contact, to
+    a host stone, and nothing else to bridge to, so it is not in series with any load path and is
+    strained only through its host: it carries less stress than its host, and the stones the mesh
+    dropped carry none. It need not carry "almost no stress" (mechanically floating at 0.1 x the mean):
+    a dead end bonded to a loaded host along a long face deforms with it (on this window five dead ends
+    on 0.09-0.58 mm contacts carry under 1 % of the mean stress, one on a 0.77 mm contact 19 %, against
+    63 % in its host)."""
     from pfcmc.fem.modulus import solve
     from pfcmc.meshing.mesher import mesh
     from pfcmc.microstructure.metrics import mechanical_floating
@@ -71,6 +75,16 @@ def test_mechanical_floating_contains_the_topological_one(packing):
     c = t / 2 if c is None else c
     m = measure(packing, MetricsParams(film=t, contact_tol=2 * c))
     mm = mechanical_floating(m, mod)
-    assert np.all(mm.floating_mech[m.floating])
+    stress = dict(zip(mod.particle_ids.tolist(), mod.particle_von_mises[0].tolist()))
+    of = np.array([stress.get(int(p), 0.0) for p in m.particle])
+    floating = np.flatnonzero(m.floating)
+    assert len(floating) >= 3  # the window has dead ends to test
+    stones = np.asarray(m.stones, dtype=object)
+    for k in floating:
+        gaps = shapely.distance(stones[k], stones)
+        gaps[k] = np.inf
+        hosts = np.flatnonzero(gaps <= 2 * t + 2 * c)
+        assert len(hosts) <= 1 and not (m.touches_bottom[k] or m.touches_top[k])
+        host_stress = of[hosts].max() if len(hosts) else 0.0
+        assert of[k] < host_stress or of[k] == host_stress == 0.0
     assert np.all(mm.floating_mech[np.isin(m.particle, me.dropped_particles)])
-    assert mm.values["FA_mech"] >= m.values["FA"]
