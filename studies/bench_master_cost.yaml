@@ -1,5 +1,5 @@
 # What a master curve costs against the three frequencies at 25 C: the master-curve study's three full
-# windows (Phi 0.35, DH 0, standard preset) solved once at 4/10/16 Hz and once over the AASHTO grid
+# windows (Phi 0.35, DH 0, fine preset, the master-curve study's own) solved once at 4/10/16 Hz and once over the AASHTO grid
 # (5 temperatures x 6 frequencies, each at its reduced frequency), two workers on two cores, each case in
 # a fresh folder (no stage cache: generation, deposition and meshing are paid in both), side by side in
 # one run.
@@ -7,7 +7,7 @@
 kind: benchmark
 benchmark: runner
 study: studies/master_curve.yaml
-preset: standard
+preset: fine
 replicates: 3
 jobs: [2]
 rounds: 1
