@@ -72,7 +72,7 @@ import shapely
 
 from .. import geometry as geo
 from ..aggregates.aggregate_set import AggregateSet
-from .decompose import convex_pieces, min_convex_pieces
+from .decompose import convex_pieces, is_convex, min_convex_pieces
 from ..errors import ConfigError, DepositionError, GeometryError
 from .packing import DepositionDiagnostics, Packing
 from .params import BoxParams, DepositParams, EngineParams, SettlingParams, SizingParams  # noqa: F401 (re-exported)
@@ -298,11 +298,16 @@ def add_particle(space: pymunk.Space, vertices: np.ndarray, params: DepositParam
 def core_overlaps(polys) -> tuple[np.ndarray, np.ndarray]:
     """Pairs of stones whose cores overlap and their penetration depth [mm].
 
-    Depth of a pair: the minimum Feret width of their intersection (of its
-    largest part for concave stones). Two stones pushed a distance d into each
-    other overlap in a lens whose thickness along the contact normal is d, so
-    this is the penetration depth for any contact geometry (vertex into edge,
-    edge on edge).
+    Depth of a pair: the largest minimum Feret width of the convex pieces
+    (:func:`pfcmc.deposition.decompose.convex_pieces`) of the parts of their
+    intersection. Two stones pushed a distance d into each other overlap in a
+    lens whose thickness along the contact normal is d, so for a convex lens
+    its Feret width is the penetration depth for any contact geometry (vertex
+    into edge, edge on edge). Concave stones can touch along two faces at an
+    angle at once (a stone resting in a notch): the overlap is then a bent
+    sliver, whose Feret width (that of its convex hull) is the width of the
+    bend, not the sliver's thickness; each of its convex pieces has the
+    thickness of its arm.
     """
     sp = geo.to_shapely(polys) if not isinstance(polys, np.ndarray) else polys
     tree = shapely.STRtree(sp)
@@ -314,9 +319,22 @@ def core_overlaps(polys) -> tuple[np.ndarray, np.ndarray]:
         inter = shapely.intersection(sp[i], sp[j])
         for k in np.flatnonzero(shapely.area(inter) > 0):
             parts = [g for g in shapely.get_parts(inter[k]) if isinstance(g, shapely.Polygon) and g.area > 0]
-            depth[k] = max(min_width(np.asarray(g.exterior.coords)[:-1]) for g in parts)
+            depth[k] = max(_lens_depth(g) for g in parts)
     pen = depth > 0
     return np.c_[i[pen], j[pen]], depth[pen]
+
+
+def _lens_depth(g: shapely.Polygon) -> float:
+    """Thickness [mm] of one part of an overlap: the largest minimum Feret width of its convex pieces
+    (its own width when it is convex; its outline only, holes of a part are ignored)."""
+    v = np.asarray(g.exterior.coords)[:-1]
+    if is_convex(v):
+        return min_width(v)
+    try:
+        pieces = convex_pieces(v)
+    except GeometryError:  # pragma: no cover - an intersection of simple polygons is simple
+        return min_width(v)
+    return max(min_width(q) for q in pieces)
 
 
 def free_surface(polys, box_width: float, bin_width: float | None = None) -> float:

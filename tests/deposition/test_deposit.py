@@ -195,6 +195,17 @@ def test_core_overlaps_depth_of_two_squares():
     assert depth[0] == pytest.approx(0.3, abs=1e-12)
 
 
+@pytest.mark.parametrize("d", [0.001, 0.01, 0.1])
+def test_core_overlaps_depth_of_a_stone_in_a_notch(d):
+    """A square pushed d into both faces of an L-shaped stone's notch overlaps it in a bent sliver d thick
+    (the hull of the sliver is 2 mm wide); a square pushed d into one face, a straight one."""
+    ell = np.array([[0, 0], [3, 0], [3, 1], [1, 1], [1, 3], [0, 3]], float)
+    sq = np.array([[0, 0], [2, 0], [2, 2], [0, 2]], float)
+    _, both = core_overlaps([ell, sq + (1 - d)])
+    _, one = core_overlaps([ell, sq + [1 - d, 1.5]])
+    assert both[0] == pytest.approx(d, rel=1e-9) and one[0] == pytest.approx(d, rel=1e-9)
+
+
 def test_free_surface_is_lowest_column_top():
     polys = [np.array([[0, 0], [50, 0], [50, 30], [0, 30]], float),
              np.array([[50, 0], [100, 0], [100, 20], [50, 20]], float)]
