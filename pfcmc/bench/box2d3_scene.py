@@ -42,11 +42,11 @@ import shapely
 from .. import geometry as geo
 from ..aggregates.aggregate_set import AggregateSet
 from ..deposition.decompose import convex_pieces, min_convex_pieces
-from ..deposition.engine import DepositParams, min_width, time_step
-from ..errors import ConfigError, GeometryError
+from ..deposition.engine import DepositParams, time_step
+from ..errors import ConfigError
 from ..deposition.packing import Packing
 from ..units import GRAVITY_MM_S2, KG_PER_M3_IN_KG_PER_MM3
-from .box2d_scene import fans, sawn_packing, settle_loop, wall_boxes
+from .box2d_scene import fans, placed_polygons, sawn_packing, settle_loop, wall_boxes
 
 log = logging.getLogger(__name__)
 
@@ -86,19 +86,8 @@ def deposit_box2d3(aggregates: AggregateSet, params: DepositParams, substeps: in
         raise ConfigError("box2d3.substeps", substeps, "an integer >= 1")
     if not float(damping_ratio) > 0:
         raise ConfigError("box2d3.damping_ratio", damping_ratio, "a number > 0")
-    n = len(aggregates)
-    if n == 0:
-        raise GeometryError("cannot deposit an empty aggregate set")
-    if aggregates.meta.get("kind") == "disk":
-        raise ConfigError("aggregates.kind", "disk", "polygon stones (the Box2D 3 scene has no disk mode)")
-    W, t = params.box.width, params.film
-    xmin, ymin, xmax, ymax = aggregates.bounds()
-    if xmin < t - 1e-9 or xmax > W - t + 1e-9:
-        raise GeometryError(f"aggregate set spans x = [{xmin:.3f}, {xmax:.3f}] mm; box_width {W} mm, film {t} mm")
-    aggs = aggregates.translated(0.0, params.drop_height + t - ymin)
-    areas = aggs.areas()
-    w_min = float(min(min_width(v) for v in aggs.vertices))
-    top = ymax - ymin + params.drop_height + t
+    aggs, _, areas, w_min, top = placed_polygons(aggregates, params, "Box2D 3")
+    n, t = len(aggs), params.film
     dt = time_step(w_min, top, params)
     hertz = contact_hertz(dt, int(substeps))
     push = params.engine.courant * w_min / dt

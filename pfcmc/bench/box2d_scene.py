@@ -58,9 +58,9 @@ from ..deposition.engine import (
     DepositParams,
     PileTooShort,
     SettleWindow,
+    _placed,
     core_overlaps,
     free_surface,
-    min_width,
     solver_iterations,
     time_step,
 )
@@ -133,20 +133,8 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
     """
     B = _box2d()
     t0, c0 = time.perf_counter(), time.process_time()
-    n = len(aggregates)
-    if n == 0:
-        raise GeometryError("cannot deposit an empty aggregate set")
-    if aggregates.meta.get("kind") == "disk":
-        raise ConfigError("aggregates.kind", "disk", "polygon stones (the Box2D scene has no disk mode)")
-    W, t = params.box.width, params.film
-    xmin, ymin, xmax, ymax = aggregates.bounds()
-    if xmin < t - 1e-9 or xmax > W - t + 1e-9:
-        raise GeometryError(f"aggregate set spans x = [{xmin:.3f}, {xmax:.3f}] mm; box_width {W} mm, film {t} mm")
-    aggs = aggregates.translated(0.0, params.drop_height + t - ymin)
-    sizes = np.asarray(aggs.size, float)
-    areas = aggs.areas()
-    w_min = float(min(min_width(v) for v in aggs.vertices))
-    top = ymax - ymin + params.drop_height + t
+    aggs, sizes, areas, w_min, top = placed_polygons(aggregates, params, "Box2D")
+    n, t = len(aggs), params.film
     dt = time_step(w_min, top, params)
     iters = solver_iterations(areas, sizes, params)
     tol = params.tolerance(w_min)
@@ -198,6 +186,17 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
         iterations=iters, collision_slop=float(B.b2_linearSlop), overlap_tol=tol, settle_speed=v_settle,
         max_shell_penetration=float("nan"), max_shell_penetration_run=float("nan"),
         max_speed_run=window.max_speed_run, n_pieces=n_fix, min_width=w_min), areas, "Box2D", (t0, c0))
+
+
+def placed_polygons(aggregates: AggregateSet, params: DepositParams, engine: str):
+    """The stage's placement (:func:`pfcmc.deposition.engine._placed`: lowest stone at DH + film, the set's
+    checks) for a second engine, which has no disk mode: ``(set, sizes, areas, w_min, top)`` in mm."""
+    if len(aggregates) and aggregates.meta.get("kind") == "disk":
+        raise ConfigError("aggregates.kind", "disk", f"polygon stones (the {engine} scene has no disk mode)")
+    if len(aggregates) == 0:
+        raise GeometryError("cannot deposit an empty aggregate set")
+    p = _placed(aggregates, params)
+    return p.aggs, p.sizes, p.areas, p.w_min, p.top
 
 
 def settle_loop(step, state, params: DepositParams, dt: float, radius: np.ndarray, v_settle: float, engine: str):
