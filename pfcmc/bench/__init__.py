@@ -111,14 +111,6 @@ COMPARISON_CODES = ("box2d", "pyb2d3", "ngsolve")
 def _versions_line() -> str:
     """The libraries whose versions change results or timings (the study store records the same set), and
     the comparison codes of :data:`COMPARISON_CODES` that are installed."""
-    from importlib.metadata import PackageNotFoundError, version
-
     from ..study.store import versions
 
-    found = versions()
-    for name in COMPARISON_CODES:
-        try:
-            found[name] = version(name)
-        except PackageNotFoundError:
-            pass
-    return ", ".join(f"{k} {v}" for k, v in sorted(found.items()))
+    return ", ".join(f"{k} {v}" for k, v in sorted(versions(COMPARISON_CODES).items()))

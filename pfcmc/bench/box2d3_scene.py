@@ -46,7 +46,7 @@ from ..deposition.engine import DepositParams, time_step
 from ..errors import ConfigError
 from ..deposition.packing import Packing
 from ..units import GRAVITY_MM_S2, KG_PER_M3_IN_KG_PER_MM3
-from .box2d_scene import fans, placed_polygons, sawn_packing, settle_loop, wall_boxes
+from .box2d_scene import fans, optional_engine, placed_polygons, sawn_packing, settle_loop, wall_boxes
 
 log = logging.getLogger(__name__)
 
@@ -57,14 +57,6 @@ SUBSTEPS = 4
 DAMPING_RATIO = 10.0
 #: Box2D 3's linear slop in length units (B2_LINEAR_SLOP, 0.005 m per metre; mm here)
 LINEAR_SLOP = 0.005
-
-
-def _b2():
-    try:
-        import pyb2d3
-    except ImportError as exc:  # pragma: no cover - optional package
-        raise ConfigError("engine", "box2d3", "installed PyPI package 'pyb2d3' (pip install pyb2d3)") from exc
-    return pyb2d3
 
 
 def contact_hertz(dt: float, substeps: int) -> float:
@@ -80,7 +72,7 @@ def deposit_box2d3(aggregates: AggregateSet, params: DepositParams, substeps: in
     engine's shell penetrations are not measured: NaN; ``iterations`` reports the sub-steps,
     ``collision_slop`` Box2D's linear slop and ``n_pieces`` its polygons.
     """
-    b2 = _b2()
+    b2 = optional_engine("pyb2d3", "box2d3", "pyb2d3")
     t0, c0 = time.perf_counter(), time.process_time()
     if int(substeps) < 1:
         raise ConfigError("box2d3.substeps", substeps, "an integer >= 1")

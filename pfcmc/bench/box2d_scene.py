@@ -59,6 +59,7 @@ from ..deposition.engine import (
     PileTooShort,
     SettleWindow,
     _placed,
+    _world,
     core_overlaps,
     free_surface,
     solver_iterations,
@@ -74,12 +75,15 @@ log = logging.getLogger(__name__)
 POSITION_ITERATIONS = 3
 
 
-def _box2d():
+def optional_engine(module: str, engine: str, package: str):
+    """Import the optional engine ``module`` (a bench extra), or a ConfigError naming ``engine`` and the
+    PyPI ``package`` to install."""
+    import importlib
+
     try:
-        import Box2D
+        return importlib.import_module(module)
     except ImportError as exc:  # pragma: no cover - optional package
-        raise ConfigError("engine", "box2d", "installed PyPI package 'box2d' (pip install box2d)") from exc
-    return Box2D
+        raise ConfigError("engine", engine, f"installed PyPI package '{package}' (pip install {package})") from exc
 
 
 def fans(poly: np.ndarray, max_vertices: int) -> list[np.ndarray]:
@@ -131,7 +135,7 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
     (pybox2d does not expose contact separations): NaN; ``collision_slop``
     is ``b2_linearSlop``; ``n_pieces`` counts Box2D fixtures.
     """
-    B = _box2d()
+    B = optional_engine("Box2D", "box2d", "box2d")
     t0, c0 = time.perf_counter(), time.process_time()
     aggs, sizes, areas, w_min, top = placed_polygons(aggregates, params, "Box2D")
     n, t = len(aggs), params.film
@@ -191,10 +195,10 @@ def deposit_box2d(aggregates: AggregateSet, params: DepositParams,
 def placed_polygons(aggregates: AggregateSet, params: DepositParams, engine: str):
     """The stage's placement (:func:`pfcmc.deposition.engine._placed`: lowest stone at DH + film, the set's
     checks) for a second engine, which has no disk mode: ``(set, sizes, areas, w_min, top)`` in mm."""
-    if len(aggregates) and aggregates.meta.get("kind") == "disk":
-        raise ConfigError("aggregates.kind", "disk", f"polygon stones (the {engine} scene has no disk mode)")
     if len(aggregates) == 0:
         raise GeometryError("cannot deposit an empty aggregate set")
+    if aggregates.meta.get("kind") == "disk":
+        raise ConfigError("aggregates.kind", "disk", f"polygon stones (the {engine} scene has no disk mode)")
     p = _placed(aggregates, params)
     return p.aggs, p.sizes, p.areas, p.w_min, p.top
 
@@ -233,11 +237,7 @@ def sawn_packing(aggs: AggregateSet, locals_, poses, params: DepositParams, diag
     """
     W, t = params.box.width, params.film
     pos, ang = poses
-    polys = []
-    for p, a, loc in zip(pos, ang, locals_):
-        ca, sa = math.cos(a), math.sin(a)
-        polys.append(loc @ np.array([[ca, -sa], [sa, ca]]).T + np.asarray(p, float))
-    polys = tuple(polys)
+    polys = tuple(_world(loc, p, a) for p, a, loc in zip(pos, ang, locals_))
     allv = np.concatenate(polys)
     if not np.all(np.isfinite(allv)):
         raise DepositionError(f"non-finite stone positions after the {engine} run")

@@ -59,6 +59,7 @@ def run(config: dict) -> pd.DataFrame:
     from scipy.stats import ks_2samp
 
     from ..deposition.engine import DepositParams
+    from .deposit import engine_function
 
     n = int(config.get("seeds", 20))
     if n < 2:
@@ -67,8 +68,6 @@ def run(config: dict) -> pd.DataFrame:
     if len(cases) < 2:
         raise ConfigError("cases", cases, "at least two cases (the first is the reference)")
     base = DepositParams.from_dict(config.get("deposit", {}))
-    from .deposit import engine_function
-
     specs = []
     for case in cases:
         check_keys(case, ("name", "deposit", "engine", "engine_options"), "cases")

@@ -72,7 +72,7 @@ import shapely
 
 from .. import geometry as geo
 from ..aggregates.aggregate_set import AggregateSet
-from .decompose import convex_pieces, is_convex, min_convex_pieces
+from .decompose import convex_pieces, min_convex_pieces
 from ..errors import ConfigError, DepositionError, GeometryError
 from .packing import DepositionDiagnostics, Packing
 from .params import BoxParams, DepositParams, EngineParams, SettlingParams, SizingParams  # noqa: F401 (re-exported)
@@ -326,10 +326,8 @@ def core_overlaps(polys) -> tuple[np.ndarray, np.ndarray]:
 
 def _lens_depth(g: shapely.Polygon) -> float:
     """Thickness [mm] of one part of an overlap: the largest minimum Feret width of its convex pieces
-    (its own width when it is convex; its outline only, holes of a part are ignored)."""
+    (a convex part is its own one piece; its outline only, holes of a part are ignored)."""
     v = np.asarray(g.exterior.coords)[:-1]
-    if is_convex(v):
-        return min_width(v)
     try:
         pieces = convex_pieces(v)
     except GeometryError:  # pragma: no cover - an intersection of simple polygons is simple
@@ -701,7 +699,7 @@ def grown_area(area: float, short) -> float:
     return area * short.needed / max(short.surface, 1e-9) * 1.05
 
 
-def make_packing(gen, dep: DepositParams, seed, first=None, deposit_fn=None) -> Packing:
+def make_packing(gen, dep: DepositParams, seed, first=None, deposit_fn=deposit) -> Packing:
     """Generate a set sized for the window, deposit it, retry with more stone when the pile is short.
 
     The one rule for sizing and retrying (the CLI and the study runner both call it): the first set
@@ -713,7 +711,6 @@ def make_packing(gen, dep: DepositParams, seed, first=None, deposit_fn=None) -> 
     deposition function, ``deposit(aggregates, dep)`` (default :func:`deposit`, the stage; the benchmarks
     pass a second engine's, which raises PileTooShort the same way).
     """
-    deposit_fn = deposit if deposit_fn is None else deposit_fn
     from ..aggregates.generator import generate
 
     box = tuple(float(x) for x in getattr(gen, "box", (dep.box.width, 0.0)))

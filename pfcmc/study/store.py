@@ -108,9 +108,11 @@ def newer_records(out_dir, nc, ids=None) -> int:
 
 
 # --------------------------------------------------------------------------- provenance
-def versions() -> dict:
+def versions(extra=()) -> dict:
+    """pfcmc's version and those of :data:`DEPENDENCIES` and of the ``extra`` distributions that are
+    installed (absent ones are left out)."""
     out = {"pfcmc": __version__}
-    for d in DEPENDENCIES:
+    for d in (*DEPENDENCIES, *extra):
         try:
             out[d] = version(d)
         except PackageNotFoundError:
