@@ -105,7 +105,7 @@ def _has_tabulate() -> bool:
 
 
 #: the benchmarks' comparison codes (bench extras), named in a table's versions when installed
-COMPARISON_CODES = ("box2d", "pyb2d3", "ngsolve")
+COMPARISON_CODES = ("box2d", "pyb2d3", "ngsolve", "meshpy", "cgal")
 
 
 def _versions_line() -> str:

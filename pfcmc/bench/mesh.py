@@ -10,8 +10,10 @@ config's sources it runs on), ``solve: true`` (then, on deposited
 samples only, also the solve
 of ``frequencies`` in a fresh process, backend ``config["backend"]``,
 default "auto": ndof, solve_3f_s wall, solve_peak_MiB, E_10Hz_MPa) and
-``order`` (element order of that solve, default 3 as the presets); none of
-them is a MeshParams field.
+``order`` (element order of that solve, default 3 as the presets), ``mesher`` and
+``mesher_options`` (the 2D mesher given the stage's geometry and 1D mesh: "gmsh", the stage's, by
+default; "triangle" or "cgal", :mod:`pfcmc.bench.meshers`; its 2D seconds are then the
+``cpu_gmsh_2d_s`` column); none of them is a MeshParams field.
 
 Samples come from the deposition stage (``deposit`` in ``sources``:
 ``pfcmc.deposition.engine.make_packing`` with the default generator, friction
@@ -111,24 +113,27 @@ def _solve_columns(m, case: dict, config: dict, freqs) -> dict:
 
 def run(config: dict) -> pd.DataFrame:
     from ..meshing.mesher import MeshParams, mesh  # noqa: PLC0415
+    from .meshers import graph_mesher  # noqa: PLC0415
 
     cases = config.get("cases") or [{}]
     rows = []
     packs = _samples(config)
     freqs = [float(f) for f in config.get("frequencies", [4.0, 10.0, 16.0])]
-    meta = ("label", "sources", "solve", "order")
+    meta = ("label", "sources", "solve", "order", "mesher", "mesher_options")
+    meshers = [graph_mesher(c.get("mesher", "gmsh"), c.get("mesher_options")) for c in cases]  # checked first
     for ci, case in enumerate(cases):
         params = MeshParams().replaced_flat(**{k: v for k, v in case.items() if k not in meta})
         for si, (src, p) in enumerate(packs):
             if src not in case.get("sources", [src]):
                 continue
             t0, c0 = time.perf_counter(), time.process_time()
-            m = mesh(p, params)
+            m = mesh(p, params, graph_mesher=meshers[ci])
             wall, cpu = time.perf_counter() - t0, time.process_time() - c0
             a = m.phase_areas()
             rows.append({
                 "case": ci,
                 "label": case.get("label", ""),
+                "mesher": case.get("mesher", "gmsh"),
                 "h_bridge": params.sizes.h_bridge, "h_mortar": params.sizes.h_mortar,
                 "h_stone": params.sizes.h_stone, "grading": params.sizes.grading,
                 "short_angle": params.sizes.short_angle if params.sizes.short_angle is not None else np.nan,

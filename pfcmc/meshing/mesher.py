@@ -809,6 +809,48 @@ def _read_triangles(gmsh, surf):
     return coords, lookup[np.concatenate(tri_list)], np.concatenate(face_list)
 
 
+
+def used_segments(refs) -> np.ndarray:
+    """Sorted ids of the segments that bound at least one face (``refs``: :func:`face_segments`)."""
+    return np.unique(np.concatenate([np.abs(np.asarray(r)) - 1 for rr in refs for r in rr]))
+
+
+@dataclass(frozen=True, eq=False)
+class CurveSizes:
+    """The 1D sizing of a graph's used segments (the one rule every 2D mesher is given).
+
+    ``seg``: (n, 2) point ids of the used segments (sorted by id); ``on_stone``, ``edge`` (on the
+    fixed or loaded window edge): masks; ``cls``/``levels``: bridge size class per segment and the
+    size of each class (mm, :func:`size_classes`); ``length`` (mm); ``n_el``: uniform 1D elements
+    per segment, so that each is about its target size (:func:`segment_sizes`).
+    """
+
+    used_seg: np.ndarray
+    seg: np.ndarray
+    on_stone: np.ndarray
+    cls: np.ndarray
+    levels: np.ndarray
+    edge: np.ndarray
+    length: np.ndarray
+    n_el: np.ndarray
+
+
+def curve_sizes(graph, params: MeshParams, refs=None) -> CurveSizes:
+    """:class:`CurveSizes` of ``graph``'s used segments under ``params`` (sizes in mm)."""
+    refs = face_segments(graph) if refs is None else refs
+    used_seg = used_segments(refs)
+    seg = graph.segments[used_seg]
+    on_stone = graph.on_stone[used_seg]
+    base = base_sizes(graph.points, seg, graph.size[1], params)
+    cls, levels = size_classes(graph.points, seg, on_stone, graph.gap[used_seg], base, params)
+    edge = loaded_edge(graph.points, seg, graph.size[1], 1e-9 * max(graph.size))
+    size = segment_sizes(graph.points, seg, cls, levels, params, base)
+    length = np.linalg.norm(graph.points[seg[:, 1]] - graph.points[seg[:, 0]], axis=1)
+    n_el = np.maximum(1, np.ceil(length / size - 0.2)).astype(int)
+    return CurveSizes(used_seg=used_seg, seg=seg, on_stone=on_stone, cls=cls, levels=levels, edge=edge,
+                      length=length, n_el=n_el)
+
+
 def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
     """Mesh a :class:`~pfcmc.meshing.graph.PlanarGraph` with gmsh.
 
@@ -835,7 +877,7 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
             log.info("gmsh %s: curve-mesh import not verified for it, gmsh meshes the curves", _gmsh.__version__)
         curve_mesh = "import" if verified and h_neck is None else "gmsh"
     refs = face_segments(graph)
-    used_seg = np.unique(np.concatenate([np.abs(np.asarray(r)) - 1 for rr in refs for r in rr]))
+    used_seg = used_segments(refs)
     used_pts = np.unique(graph.segments[used_seg])
     t0, c0 = time.perf_counter(), time.process_time()
     with gmsh_session() as gmsh:
@@ -853,14 +895,9 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
         opt.setNumber("Mesh.RecombineAll", 0)
         # 1D: our own uniform division of each segment (gmsh integrating the field
         # along tens of thousands of short lines is slow); 2D: background field
-        seg = graph.segments[used_seg]
-        on_stone = graph.on_stone[used_seg]
-        base = base_sizes(graph.points, seg, graph.size[1], params)
-        cls, levels = size_classes(graph.points, seg, on_stone, graph.gap[used_seg], base, params)
-        edge = loaded_edge(graph.points, seg, graph.size[1], 1e-9 * max(graph.size))
-        size = segment_sizes(graph.points, seg, cls, levels, params, base)
-        length = np.linalg.norm(graph.points[seg[:, 1]] - graph.points[seg[:, 0]], axis=1)
-        n_el = np.maximum(1, np.ceil(length / size - 0.2)).astype(int)
+        cs = curve_sizes(graph, params, refs)
+        seg, on_stone, cls, levels, edge, length, n_el = (cs.seg, cs.on_stone, cs.cls, cs.levels, cs.edge,
+                                                          cs.length, cs.n_el)
         ls = used_seg + 1
         necks = neck_points(graph, refs, used_seg, cls, params) if h_neck is not None else np.zeros(0, np.int64)
         graded = np.zeros(len(seg), bool)
@@ -901,13 +938,18 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
     return coords, tri, face, timings
 
 
-def mesh(packing, params: MeshParams | None = None) -> Mesh:
+def mesh(packing, params: MeshParams | None = None, graph_mesher=None) -> Mesh:
     """Mesh the load-carrying stones and mortar of ``packing``'s window.
 
     Parameters
     ----------
     packing : pfcmc.deposition.packing.Packing
     params : MeshParams
+    graph_mesher : callable, optional
+        ``graph_mesher(graph, params) -> (points, triangles, face index per triangle, timings)``
+        that triangulates the cut planar graph (default :func:`mesh_graph`, gmsh: the stage; the
+        benchmarks pass another mesher's, which is then given the same geometry, and every rule
+        after it, connectivity filter and quality gate, is the stage's).
 
     Returns
     -------
@@ -936,7 +978,7 @@ def mesh(packing, params: MeshParams | None = None) -> Mesh:
     keep = connected_faces(graph, refs, tol=1e-9 * max(graph.size))
     g = split_for_sizes(subgraph(graph, keep), params)
     t1, c1 = time.perf_counter(), time.process_time()
-    pts, tri, face, timings = mesh_graph(g, params)
+    pts, tri, face, timings = (graph_mesher or mesh_graph)(g, params)
     t2, c2 = time.perf_counter(), time.process_time()
     # orientation
     p = pts[tri]
