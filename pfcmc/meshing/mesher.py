@@ -739,7 +739,74 @@ def _curve_mesh_gmsh(gmsh, curve_tags, n_el, graded):
     gmsh.model.mesh.generate(1)
 
 
-def _curve_mesh_import(gmsh, graph, used_pts, seg, curve_tags, n_el):
+def _curve_nodes(gmsh, graph, used_pts, seg, n_el):
+    """gmsh's transfinite interior nodes of every curve with n_el >= 2 (:func:`_transfinite_nodes`)."""
+    pts = graph.points
+    multi = n_el > 1
+    box = pts[used_pts]
+    lc_model = float(np.linalg.norm(box.max(0) - box.min(0)))  # gmsh's CTX lc: the model's bounding-box diagonal
+    prec = gmsh.option.getNumber("Mesh.LcIntegrationPrecision")
+    return _transfinite_nodes(pts[seg[multi, 0]], pts[seg[multi, 1]], n_el[multi], lc_model, prec,
+                              _speed_by_reciprocal(gmsh.__version__))
+
+
+def _node_tags(used_pts, seg, n_el):
+    """Node tags of the imported 1D mesh: ``(tag of each segment's begin and end, first interior tag per
+    segment)``, as :func:`_write_curve_mesh` numbers them (points 1..n0, then interior nodes by curve)."""
+    n0, cnt = len(used_pts), n_el - 1
+    return np.searchsorted(used_pts, seg) + 1, n0 + 1 + np.cumsum(cnt) - cnt
+
+
+def mortar_cdt(graph, refs, faces, used_seg, used_pts, seg, n_el, nodes):
+    """Constrained Delaunay triangulation (GEOS) of each face in ``faces`` on its 1D nodes, none added.
+
+    ``nodes``: :func:`_curve_nodes`. Returns ``{face: (k, 3) node tags}`` for the faces whose
+    triangulation passes its checks (every triangle corner one of the face's nodes, every node used,
+    no zero-area triangle, the triangles' area equal to the face's to 1e-9); the others are left to
+    gmsh. Exact: GEOS keeps the input coordinates, so each corner is found by equality.
+    """
+    import shapely
+
+    ends, first = _node_tags(used_pts, seg, n_el)
+    cnt = n_el - 1
+    xy_all = np.vstack([graph.points[used_pts], nodes[2]]) if len(nodes[2]) else graph.points[used_pts]
+    out = {}
+    for f in faces:
+        rings = []
+        for r in refs[f]:
+            r = np.asarray(r)
+            i = np.searchsorted(used_seg, np.abs(r) - 1)
+            fwd = r > 0
+            k = 1 + cnt[i]
+            q = np.arange(k.sum()) - np.repeat(np.cumsum(k) - k, k)  # position within its segment
+            si, sf = np.repeat(i, k), np.repeat(fwd, k)
+            tags = np.where(q == 0, np.where(sf, ends[si, 0], ends[si, 1]),
+                            np.where(sf, first[si] + q - 1, first[si] + cnt[si] - q))
+            rings.append(tags)
+        poly = shapely.Polygon(xy_all[rings[0] - 1], [xy_all[t - 1] for t in rings[1:]])
+        tri = shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
+        if len(tri) == 0:
+            continue
+        corners = shapely.get_coordinates(tri).reshape(len(tri), 4, 2)[:, :3]
+        tags = np.concatenate(rings)
+        key = np.ascontiguousarray(xy_all[tags - 1]).view(np.complex128).ravel()
+        order = np.argsort(key)
+        ck = np.ascontiguousarray(corners.reshape(-1, 2)).view(np.complex128).ravel()
+        j = np.clip(np.searchsorted(key[order], ck), 0, len(key) - 1)
+        found = key[order][j] == ck
+        ct = tags[order][j].reshape(-1, 3)
+        c = corners
+        area2 = (c[:, 1, 0] - c[:, 0, 0]) * (c[:, 2, 1] - c[:, 0, 1]) - (c[:, 2, 0] - c[:, 0, 0]) * (c[:, 1, 1] - c[:, 0, 1])
+        ok = (np.all(found) and np.all(area2 != 0) and len(np.setdiff1d(tags, ct)) == 0
+              and abs(0.5 * np.abs(area2).sum() - poly.area) <= 1e-9 * max(poly.area, 1e-300))
+        if ok:
+            out[f] = ct
+        else:
+            log.debug("face %d: constrained Delaunay triangulation failed its checks, gmsh meshes it", f)
+    return out
+
+
+def _curve_mesh_import(gmsh, graph, used_pts, seg, curve_tags, n_el, nodes=None):
     """1D mesh of n_el uniform transfinite elements per curve, computed here and read by gmsh from one file.
 
     Gives gmsh's own 1D mesh node for node (:func:`_transfinite_nodes`, same numbering), without
@@ -757,12 +824,7 @@ def _curve_mesh_import(gmsh, graph, used_pts, seg, curve_tags, n_el):
     identical to gmsh's own.
     """
     pts = graph.points
-    multi = n_el > 1
-    box = pts[used_pts]
-    lc_model = float(np.linalg.norm(box.max(0) - box.min(0)))  # gmsh's CTX lc: the model's bounding-box diagonal
-    prec = gmsh.option.getNumber("Mesh.LcIntegrationPrecision")
-    c, u, xy = _transfinite_nodes(pts[seg[multi, 0]], pts[seg[multi, 1]], n_el[multi], lc_model, prec,
-                                  _speed_by_reciprocal(gmsh.__version__))
+    c, u, xy = _curve_nodes(gmsh, graph, used_pts, seg, n_el) if nodes is None else nodes
     ends = np.searchsorted(used_pts, seg)
     gmsh.model.setVisibility([(1, t) for t in curve_tags.tolist()], 0)
     gmsh.option.setNumber("Mesh.MeshOnlyVisible", 1)
@@ -790,23 +852,30 @@ def _neck_field(gmsh, necks, h_neck, bg, params: MeshParams):
     fld.setAsBackgroundMesh(m0)
 
 
-def _read_triangles(gmsh, surf):
-    """Node coordinates, triangles (node indices) and face index per triangle of the 2D mesh."""
+def _read_triangles(gmsh, surf, faces=None, extra=None):
+    """Node coordinates, triangles (node indices) and face index per triangle of the 2D mesh.
+
+    ``faces``: the face index of each surface in ``surf`` (default its position); ``extra``:
+    ``{face: (k, 3) node tags}`` of faces triangulated outside gmsh (:func:`mortar_cdt`)."""
     ntags, ncoord, _ = gmsh.model.mesh.getNodes(returnParametricCoord=False)
     coords = ncoord.reshape(-1, 3)[:, :2]
     tri_list, face_list = [], []
-    for f, s in enumerate(surf):
+    faces = range(len(surf)) if faces is None else faces
+    for f, s in zip(faces, surf):
         et, _, enodes = gmsh.model.mesh.getElements(2, s)
         for typ, nodes in zip(et, enodes):
             if typ != 2:
                 raise MeshError(f"gmsh returned element type {typ}, expected 3-node triangles")
             tri_list.append(nodes.reshape(-1, 3))
             face_list.append(np.full(len(nodes) // 3, f))
+    for f, t in (extra or {}).items():
+        tri_list.append(np.asarray(t, np.uint64))
+        face_list.append(np.full(len(t), f))
     if not tri_list:
         raise MeshError("gmsh produced no triangle")
     lookup = np.zeros(int(ntags.max()) + 1, np.int64)
     lookup[ntags] = np.arange(len(ntags))
-    return coords, lookup[np.concatenate(tri_list)], np.concatenate(face_list)
+    return coords, lookup[np.concatenate(tri_list).astype(np.int64)], np.concatenate(face_list)
 
 
 
@@ -880,9 +949,21 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
     used_seg = used_segments(refs)
     used_pts = np.unique(graph.segments[used_seg])
     t0, c0 = time.perf_counter(), time.process_time()
+    # 1D: our own uniform division of each segment (gmsh integrating the field
+    # along tens of thousands of short lines is slow); 2D: background field
+    cs = curve_sizes(graph, params, refs)
+    seg, on_stone, cls, levels, edge, length, n_el = (cs.seg, cs.on_stone, cs.cls, cs.levels, cs.edge,
+                                                      cs.length, cs.n_el)
     with gmsh_session() as gmsh:
         opt = gmsh.option
-        surf = _add_geometry(gmsh, graph, refs, used_seg, used_pts)
+        nodes, extra = None, {}
+        if params.mesher.mortar == "cdt" and curve_mesh == "import":
+            nodes = _curve_nodes(gmsh, graph, used_pts, seg, n_el)
+            mortar = np.flatnonzero(np.asarray(graph.phase) == PHASE_MORTAR)
+            extra = mortar_cdt(graph, refs, mortar.tolist(), used_seg, used_pts, seg, n_el, nodes)
+        c_cdt = time.process_time()
+        gmsh_faces = [f for f in range(len(refs)) if f not in extra]
+        surf = _add_geometry(gmsh, graph, [refs[f] for f in gmsh_faces], used_seg, used_pts)
         c_ent = time.process_time()
         opt.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
         opt.setNumber("Mesh.MeshSizeFromPoints", 0)
@@ -893,11 +974,6 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
         opt.setNumber("Mesh.Smoothing", params.mesher.smoothing)
         opt.setNumber("Mesh.ElementOrder", 1)
         opt.setNumber("Mesh.RecombineAll", 0)
-        # 1D: our own uniform division of each segment (gmsh integrating the field
-        # along tens of thousands of short lines is slow); 2D: background field
-        cs = curve_sizes(graph, params, refs)
-        seg, on_stone, cls, levels, edge, length, n_el = (cs.seg, cs.on_stone, cs.cls, cs.levels, cs.edge,
-                                                          cs.length, cs.n_el)
         ls = used_seg + 1
         necks = neck_points(graph, refs, used_seg, cls, params) if h_neck is not None else np.zeros(0, np.int64)
         graded = np.zeros(len(seg), bool)
@@ -918,7 +994,7 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
         t1, c1 = time.perf_counter(), time.process_time()
         try:
             if curve_mesh == "import":
-                _curve_mesh_import(gmsh, graph, used_pts, seg, ls, n_el)
+                _curve_mesh_import(gmsh, graph, used_pts, seg, ls, n_el, nodes)
             else:
                 _curve_mesh_gmsh(gmsh, ls, n_el, graded)
             t1b, c1b = time.perf_counter(), time.process_time()
@@ -926,7 +1002,7 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
         except Exception as exc:  # gmsh raises a bare Exception on failure
             raise MeshError(f"gmsh failed to mesh the microstructure: {exc}") from exc
         t2, c2 = time.perf_counter(), time.process_time()
-        coords, tri, face = _read_triangles(gmsh, surf)
+        coords, tri, face = _read_triangles(gmsh, surf, gmsh_faces, extra)
     t3, c3 = time.perf_counter(), time.process_time()
     # wall (time_*_s) and CPU (cpu_*_s: process time, all threads) seconds
     timings = {"time_gmsh_setup_s": t1 - t0, "time_gmsh_mesh_s": t2 - t1, "time_gmsh_1d_s": t1b - t1,
@@ -934,7 +1010,10 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
                "cpu_gmsh_2d_s": c2 - c1b, "cpu_gmsh_read_s": c3 - c2,
                # parts of the setup: geometry entities, sizes, size fields (1d: computing, writing and
                # reading the curve mesh, or gmsh's transfinite settings and generate(1))
-               "cpu_gmsh_entities_s": c_ent - c0, "cpu_gmsh_sizes_s": c_tf - c_ent, "cpu_gmsh_fields_s": c1 - c_tf}
+               "cpu_gmsh_entities_s": c_ent - c_cdt, "cpu_gmsh_sizes_s": c_tf - c_ent, "cpu_gmsh_fields_s": c1 - c_tf,
+               # the mortar faces' constrained Delaunay triangulation (mesh.mesher.mortar = "cdt"), and
+               # with it the sizes and 1D nodes
+               "cpu_mortar_cdt_s": c_cdt - c0, "faces_cdt": len(extra)}
     return coords, tri, face, timings
 
 

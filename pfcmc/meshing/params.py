@@ -206,6 +206,15 @@ class MesherParams:
         mesh (gmsh's default 1), 0..10. The presets use 0 with the Delaunay
         algorithm 5: 0.73-0.86x the 2D CPU, the same smallest angle, |E*|
         within 0.1 % (results/bench_mesh.md, results/bench_fidelity.md).
+    mortar : str
+        Who triangulates the mortar faces: ``"gmsh"`` (with the stones, under the size field) or
+        ``"cdt"``: the constrained Delaunay triangulation of each mortar face's 1D nodes, no node
+        added inside (GEOS, :func:`pfcmc.meshing.mesher.mortar_cdt`), the stones still by gmsh. The
+        mortar of a pile is films and bridges one element thick, where gmsh adds few nodes
+        (1,200 among 57,700 triangles of a full window's mortar face) and spends most of its 2D time:
+        the face is bounded by every stone's outline. A face whose triangulation fails its checks
+        (every node used, the face's area) is meshed by gmsh. Needs the imported 1D mesh (not with
+        ``mesh.sizes.neck``).
     min_angle : float
         Quality bound: smallest element angle accepted, degree. A mesh below
         it raises MeshError (0 disables the check). Assumption: the
@@ -217,6 +226,7 @@ class MesherParams:
 
     algorithm: int = 6
     smoothing: int = 1
+    mortar: str = "gmsh"
     min_angle: float = 0.1
 
     def __post_init__(self):
@@ -225,6 +235,8 @@ class MesherParams:
         if not (isinstance(self.smoothing, (int, np.integer)) and not isinstance(self.smoothing, bool)
                 and 0 <= self.smoothing <= 10):
             raise ConfigError("mesh.mesher.smoothing", self.smoothing, "an integer 0..10")
+        if self.mortar not in ("gmsh", "cdt"):
+            raise ConfigError("mesh.mesher.mortar", self.mortar, "'gmsh' or 'cdt'")
         if not (0 <= float(self.min_angle) < 60):
             raise ConfigError("mesh.mesher.min_angle", self.min_angle, "0 <= min_angle < 60 degree")
 
