@@ -13,6 +13,13 @@ arithmetic and read by gmsh from one file (:func:`mesh_graph`): the same mesh
 as gmsh meshing each transfinite curve, bit for bit, with the 1D step at 1.0
 instead of 2.1 s CPU on a full window at the standard preset.
 
+With ``mesh.mesher.mortar = "cdt"`` the mortar faces are not given to gmsh: each is the
+constrained Delaunay triangulation of its own 1D nodes (GEOS through shapely,
+:func:`mortar_cdt`), with no node inside, and gmsh meshes the stones under the size field
+as before (their elements are the same). The mortar of a pile is films and bridges about one
+element thick, where gmsh adds few nodes but spends most of its 2D time: the one mortar face of a
+full window is bounded by every stone's outline (results/bench_mesh_mortar.md).
+
 The geometry is a function of the packing and the physical parameters
 (film, closing, film_margin, snap, min_face_area) only: element sizes enter
 after it, by cutting its segments into equal collinear pieces no longer than
