@@ -8,8 +8,9 @@ draft      P3, the standard's layout at coarser sizes (0.32 mm bridges,
 standard   the default of studies: P3 with one element across every
            bridge (0.24 mm, no element below it), 0.7 mm pieces near
            stones, 1.5 mm free faces, growth 2, refined at pieces too
-           short for that size; within 0.5 % of ``reference`` on
-           bare-stone piles, 1.4 % on the coated-contact route
+           short for that size, the mortar triangulated on its 1D nodes
+           (draft too); within 0.5 % of ``reference`` on bare-stone
+           piles, 1.5 % on the coated-contact route
 fine       the earlier standard: P3, level L0 sizes with 0.35 mm pieces
            near stones, growth 2 in the stones and 1 near bridges;
            within 0.2 % of ``reference`` on bare-stone piles, 0.7 %
@@ -32,6 +33,12 @@ from ..meshing.mesher import MeshParams
 #: more elements, the same smallest angle and |E*| within 0.1 %
 #: (results/bench_mesh.md, results/bench_fidelity.md)
 _GMSH = dict(algorithm=5, smoothing=0)  # MeshParams.mesher
+#: draft and standard: the mortar faces as the constrained Delaunay triangulation of their 1D nodes
+#: (mesh.mesher.mortar "cdt"), the stones by gmsh: on a full window the mesh's CPU falls from 7.1 to
+#: 4.7 s, and on the nine bare-stone fidelity piles the standard's worst error from the reference moves
+#: from 0.43 to 0.47 % (coated-contact piles 1.32 to 1.43 %) (results/bench_mesh_mortar.md,
+#: results/bench_fidelity_mortar_bare.md, results/bench_fidelity_mortar_coated.md)
+_GMSH_CDT = dict(_GMSH, mortar="cdt")
 
 PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
     # draft and standard: no element below h_bridge (h_min = h_bridge): a mortar layer thinner than
@@ -44,7 +51,7 @@ PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
     "draft": (
         MeshParams(sizes=dict(h_bridge=0.32, h_mortar=1.0, h_free=2.0, h_stone=8.0, grading=2.0, h_min=0.32,
                                 short_angle=0.5),
-                   mesher=_GMSH),
+                   mesher=_GMSH_CDT),
         FemParams(order=3),
     ),
     # P3 with bridges one element across: every bridge of a bare-stone pile is at most 2 t = 0.12 mm
@@ -61,7 +68,7 @@ PRESETS: dict[str, tuple[MeshParams, FemParams]] = {
     "standard": (
         MeshParams(sizes=dict(h_bridge=0.24, h_mortar=0.7, h_free=1.5, h_stone=8.0, grading=2.0, h_min=0.24,
                                 short_angle=0.5),
-                   mesher=_GMSH),
+                   mesher=_GMSH_CDT),
         FemParams(order=3),
     ),
     # P3, level L0 sizes but 0.35 mm boundary pieces near stones (free stone
@@ -90,8 +97,8 @@ def preset(name: str) -> tuple[MeshParams, FemParams]:
 
 
 #: worst |E*| error (%, against each pile's own reference) of the presets whose sizes are chosen on
-#: bare-stone piles, measured on nine coated-contact piles (results/bench_fidelity_coated_lean.md)
-COATED_ROUTE_ERROR_PCT = {"draft": 1.68, "standard": 1.32}
+#: bare-stone piles, measured on nine coated-contact piles (results/bench_fidelity_mortar_coated.md)
+COATED_ROUTE_ERROR_PCT = {"draft": 1.74, "standard": 1.43}
 
 
 def route_warning(name: str, film: float) -> str | None:
