@@ -129,6 +129,16 @@ def _faces_and_air(graph, refs):
     return inside, shapely.get_coordinates(shapely.point_on_surface(air)), polys
 
 
+def _inputs(graph, params):
+    """What every comparison mesher starts from: the stage's sizing, 1D mesh, a point in each face and
+    in each air part, and the face polygons: ``(cs, points, edges, inside, air, polys)``."""
+    refs = face_segments(graph)
+    cs = curve_sizes(graph, params, refs)
+    pts, _, edges = boundary_mesh(graph, cs)
+    inside, air, polys = _faces_and_air(graph, refs)
+    return cs, pts, edges, inside, air, polys
+
+
 def triangle_graph_mesher(min_angle: float | None = None, passes: int = 6):
     """Triangle (MeshPy) on the stage's graph and 1D mesh, sized by the stage's field law (see module doc).
 
@@ -139,10 +149,7 @@ def triangle_graph_mesher(min_angle: float | None = None, passes: int = 6):
         from meshpy import _internals as internals
 
         t0, c0 = time.perf_counter(), time.process_time()
-        refs = face_segments(graph)
-        cs = curve_sizes(graph, params, refs)
-        pts, _, edges = boundary_mesh(graph, cs)
-        inside, air, _ = _faces_and_air(graph, refs)
+        cs, pts, edges, inside, air, _ = _inputs(graph, params)
         groups = _size_groups(cs, edges, len(pts), params)
         nodes = pts
         info = triangle.MeshInfo()
@@ -200,10 +207,7 @@ def cgal_graph_mesher(aspect: float = 0.125):
         from CGAL.CGAL_Kernel import Point_2
 
         t0, c0 = time.perf_counter(), time.process_time()
-        refs = face_segments(graph)
-        cs = curve_sizes(graph, params, refs)
-        pts, _, edges = boundary_mesh(graph, cs)
-        _, air, polys = _faces_and_air(graph, refs)
+        _, pts, edges, _, air, polys = _inputs(graph, params)
         cdt = M2.Mesh_2_Constrained_Delaunay_triangulation_2()
         vh = [cdt.insert(Point_2(x, y)) for x, y in pts.tolist()]
         for a, b in edges.tolist():
