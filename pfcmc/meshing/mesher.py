@@ -790,8 +790,12 @@ def mortar_cdt(graph, refs, faces, used_seg, used_pts, seg, n_el, nodes):
             tags = np.where(q == 0, np.where(sf, ends[si, 0], ends[si, 1]),
                             np.where(sf, first[si] + q - 1, first[si] + cnt[si] - q))
             rings.append(tags)
-        poly = shapely.Polygon(xy_all[rings[0] - 1], [xy_all[t - 1] for t in rings[1:]])
-        tri = shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
+        try:
+            poly = shapely.Polygon(xy_all[rings[0] - 1], [xy_all[t - 1] for t in rings[1:]])
+            tri = shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
+        except (shapely.errors.GEOSException, ValueError) as exc:  # GEOS refused the face: gmsh meshes it
+            log.debug("face %d: no constrained Delaunay triangulation (%s), gmsh meshes it", f, exc)
+            continue
         if len(tri) == 0:
             continue
         corners = shapely.get_coordinates(tri).reshape(len(tri), 4, 2)[:, :3]

@@ -85,6 +85,20 @@ def test_a_face_whose_triangulation_fails_its_checks_goes_to_gmsh(monkeypatch):
     assert c.n_elements == g.n_elements and np.array_equal(c.triangles, g.triangles)
 
 
+def test_a_face_geos_refuses_goes_to_gmsh(monkeypatch):
+    import shapely
+
+    p = voronoi_packing(60, window=(0.0, 0.0, 30.0, 40.0), seed=3)
+    g = M.mesh(p, _params("gmsh"))
+
+    def refuse(poly):
+        raise shapely.errors.GEOSException("TopologyException: refused for the test")
+
+    monkeypatch.setattr(shapely, "constrained_delaunay_triangles", refuse)
+    c = M.mesh(p, _params("cdt"))
+    assert c.info["faces_cdt"] == 0 and np.array_equal(c.triangles, g.triangles)
+
+
 def test_an_unknown_mortar_mesher_is_refused_by_name():
     with pytest.raises(ConfigError, match="mesh.mesher.mortar.*'gmsh' or 'cdt'"):
         MesherParams(mortar="triangle")
