@@ -889,7 +889,6 @@ def _read_triangles(gmsh, surf, faces=None, extra=None):
     return coords, lookup[np.concatenate(tri_list).astype(np.int64)], np.concatenate(face_list)
 
 
-
 def used_segments(refs) -> np.ndarray:
     """Sorted ids of the segments that bound at least one face (``refs``: :func:`face_segments`)."""
     return np.unique(np.concatenate([np.abs(np.asarray(r)) - 1 for rr in refs for r in rr]))

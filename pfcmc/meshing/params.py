@@ -213,8 +213,8 @@ class MesherParams:
         mortar of a pile is films and bridges one element thick, where gmsh adds few nodes
         (1,200 among 57,700 triangles of a full window's mortar face) and spends most of its 2D time:
         the face is bounded by every stone's outline. A face whose triangulation fails its checks
-        (every node used, the face's area) is meshed by gmsh. Needs the imported 1D mesh (not with
-        ``mesh.sizes.neck``).
+        (every node used, the face's area) is meshed by gmsh. Needs the imported 1D mesh: with
+        ``mesh.sizes.neck`` or a gmsh whose import is not verified, gmsh meshes the mortar.
     min_angle : float
         Quality bound: smallest element angle accepted, degree. A mesh below
         it raises MeshError (0 disables the check). Assumption: the

@@ -115,7 +115,9 @@ def test_grid_identical_and_mesh_unchanged():
 def test_full_window_standard_identical_to_gmsh_1d():
     from pfcmc.fem.presets import preset
 
-    params = preset("standard")[0].replaced(mesher={"min_angle": 0.0})
+    # gmsh's mortar: the comparison is of the two 1D routes, and only the imported one can hand the
+    # mortar to the constrained Delaunay triangulation (tests/meshing/test_mortar_cdt.py)
+    params = preset("standard")[0].replaced(mesher={"min_angle": 0.0, "mortar": "gmsh"})
     assert_same_mesh(_graph(deposit_pile(0), params), params)
 
 
