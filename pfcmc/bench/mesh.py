@@ -153,7 +153,7 @@ def run(config: dict) -> pd.DataFrame:
                 "cpu_geometry_s": m.info["cpu_geometry_s"],
                 "cpu_gmsh_setup_1d_s": m.info["cpu_gmsh_setup_s"] + m.info["cpu_gmsh_1d_s"],
                 "cpu_gmsh_2d_s": m.info["cpu_gmsh_2d_s"],
-                # part of cpu_gmsh_setup_1d_s: the sizes, 1D nodes and the mortar's triangulation (mortar "cdt")
+                # part of cpu_gmsh_setup_1d_s: the 1D nodes and the mortar's triangulation (mortar "cdt")
                 "cpu_mortar_cdt_s": m.info.get("cpu_mortar_cdt_s", np.nan),
                 "cpu_post_s": m.info["cpu_post_s"],
                 "us_per_element_2d": 1e6 * m.info["cpu_gmsh_2d_s"] / max(m.n_elements, 1),

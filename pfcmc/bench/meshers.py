@@ -151,7 +151,6 @@ def triangle_graph_mesher(min_angle: float | None = None, passes: int = 6):
         t0, c0 = time.perf_counter(), time.process_time()
         cs, pts, edges, inside, air, _ = _inputs(graph, params)
         groups = _size_groups(cs, edges, len(pts), params)
-        nodes = pts
         info = triangle.MeshInfo()
         info.set_points(pts)
         info.set_facets(edges)
@@ -173,7 +172,7 @@ def triangle_graph_mesher(min_angle: float | None = None, passes: int = 6):
             p = xy[tri]
             area = 0.5 * np.abs((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
                                 - (p[:, 2, 0] - p[:, 0, 0]) * (p[:, 1, 1] - p[:, 0, 1]))
-            amax = np.sqrt(3) / 4 * field_sizes(p.mean(axis=1), nodes, groups, h_stone) ** 2
+            amax = np.sqrt(3) / 4 * field_sizes(p.mean(axis=1), pts, groups, h_stone) ** 2
             if np.all(area <= amax):
                 break
             out.element_volumes.setup()

@@ -105,12 +105,13 @@ def route_warning(name: str, film: float) -> str | None:
     """The caveat of preset ``name`` on a pile dropped with a film of ``film`` mm, or None.
 
     ``draft`` and ``standard`` span every bridge with one element, chosen on bare stones (``film`` 0,
-    the model of record: worst 0.81 and 0.43 %); stones dropped with their film (the coated-contact
-    route) load the mortar through film-thick necks that these sizes resolve less well (worst 1.68 and
-    1.32 %: inside the 2 % budget, but past the half of it that the presets keep for the spread of other
+    the model of record: worst 0.81 and 0.47 %); stones dropped with their film (the coated-contact
+    route) load the mortar through film-thick necks that these sizes resolve less well (worst 1.74 and
+    1.43 %: inside the 2 % budget, but past the half of it that the presets keep for the spread of other
     piles), and ``fine`` is the preset measured within 1 % there."""
     if not film or name not in COATED_ROUTE_ERROR_PCT:
         return None
     return (f"fem.preset = {name!r} with deposition.film = {film:g} mm: its sizes are chosen on bare-stone "
             f"piles; on the coated-contact route its |E*| error reaches {COATED_ROUTE_ERROR_PCT[name]:g} % "
-            "(results/bench_fidelity_coated_lean.md); preset 'fine' stays within 1 % there")
+            "(results/bench_fidelity_mortar_coated.md); preset 'fine' stays within 1 % there "
+            "(results/bench_fidelity_coated_lean.md)")

@@ -633,11 +633,11 @@ def _write_curve_mesh(path, point_tags, point_xy, curve_tags, ends, n_el, inner_
                                  (np.concatenate([xyz0.ravel(), xyzu.ravel()]),
                                   np.concatenate([3 * ones, 4 * per_curve]))])
     # line k of curve i joins chain[k], chain[k + 1]: begin node, interior nodes, end node
-    first_inner = n0 + 1 + np.cumsum(cnt) - cnt
+    end_tags, first_inner = _node_tags(n0, ends, n_el)
     pos = np.arange(nl) - np.repeat(np.cumsum(n_el) - n_el, n_el)
     ci = np.repeat(np.arange(m), n_el)
-    lo = np.where(pos == 0, ends[ci, 0] + 1, first_inner[ci] + pos - 1)
-    hi = np.where(pos == n_el[ci] - 1, ends[ci, 1] + 1, first_inner[ci] + pos)
+    lo = np.where(pos == 0, end_tags[ci, 0], first_inner[ci] + pos - 1)
+    hi = np.where(pos == n_el[ci] - 1, end_tags[ci, 1], first_inner[ci] + pos)
     lines = np.stack([np.arange(n0 + 1, n0 + nl + 1), lo, hi], 1).astype(u8)
     head_e = np.concatenate([np.stack([np.zeros(n0, i8), point_tags, np.full(n0, _MSH_POINT), ones], 1),
                              np.stack([np.ones(m, i8), curve_tags, np.full(m, _MSH_LINE), n_el], 1)])
@@ -757,32 +757,34 @@ def _curve_nodes(gmsh, graph, used_pts, seg, n_el):
                               _speed_by_reciprocal(gmsh.__version__))
 
 
-def _node_tags(used_pts, seg, n_el):
-    """Node tags of the imported 1D mesh: ``(tag of each segment's begin and end, first interior tag per
-    segment)``, as :func:`_write_curve_mesh` numbers them (points 1..n0, then interior nodes by curve)."""
-    n0, cnt = len(used_pts), n_el - 1
-    return np.searchsorted(used_pts, seg) + 1, n0 + 1 + np.cumsum(cnt) - cnt
+def _node_tags(n0, ends, n_el):
+    """Node tags of the imported 1D mesh, the numbering of :func:`_write_curve_mesh`: ``(tag of each
+    curve's begin and end point, first interior tag of each curve)``. Points are 1..n0 (``ends``: each
+    curve's end points as indices into them), then each curve's interior nodes in curve order."""
+    cnt = n_el - 1
+    return ends + 1, n0 + 1 + np.cumsum(cnt) - cnt
 
 
-def mortar_cdt(graph, refs, faces, used_seg, used_pts, seg, n_el, nodes):
+def mortar_cdt(graph, refs, faces, cs, used_pts, nodes):
     """Constrained Delaunay triangulation (GEOS) of each face in ``faces`` on its 1D nodes, none added.
 
-    ``nodes``: :func:`_curve_nodes`. Returns ``{face: (k, 3) node tags}`` for the faces whose
+    ``cs``: :func:`curve_sizes`; ``used_pts``: the graph's points on a used segment; ``nodes``:
+    :func:`_curve_nodes`. Returns ``{face: (k, 3) node tags}`` for the faces whose
     triangulation passes its checks (every triangle corner one of the face's nodes, every node used,
     no zero-area triangle, the triangles' area equal to the face's to 1e-9); the others are left to
     gmsh. Exact: GEOS keeps the input coordinates, so each corner is found by equality.
     """
     import shapely
 
-    ends, first = _node_tags(used_pts, seg, n_el)
-    cnt = n_el - 1
+    ends, first = _node_tags(len(used_pts), np.searchsorted(used_pts, cs.seg), cs.n_el)
+    cnt = cs.n_el - 1
     xy_all = np.vstack([graph.points[used_pts], nodes[2]]) if len(nodes[2]) else graph.points[used_pts]
     out = {}
     for f in faces:
         rings = []
         for r in refs[f]:
             r = np.asarray(r)
-            i = np.searchsorted(used_seg, np.abs(r) - 1)
+            i = np.searchsorted(cs.used_seg, np.abs(r) - 1)
             fwd = r > 0
             k = 1 + cnt[i]
             q = np.arange(k.sum()) - np.repeat(np.cumsum(k) - k, k)  # position within its segment
@@ -956,12 +958,13 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
             log.info("gmsh %s: curve-mesh import not verified for it, gmsh meshes the curves", _gmsh.__version__)
         curve_mesh = "import" if verified and h_neck is None else "gmsh"
     refs = face_segments(graph)
-    used_seg = used_segments(refs)
-    used_pts = np.unique(graph.segments[used_seg])
     t0, c0 = time.perf_counter(), time.process_time()
     # 1D: our own uniform division of each segment (gmsh integrating the field
     # along tens of thousands of short lines is slow); 2D: background field
     cs = curve_sizes(graph, params, refs)
+    used_seg = cs.used_seg
+    used_pts = np.unique(graph.segments[used_seg])
+    c_sz = time.process_time()
     seg, on_stone, cls, levels, edge, length, n_el = (cs.seg, cs.on_stone, cs.cls, cs.levels, cs.edge,
                                                       cs.length, cs.n_el)
     with gmsh_session() as gmsh:
@@ -970,7 +973,7 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
         if params.mesher.mortar == "cdt" and curve_mesh == "import":
             nodes = _curve_nodes(gmsh, graph, used_pts, seg, n_el)
             mortar = np.flatnonzero(np.asarray(graph.phase) == PHASE_MORTAR)
-            extra = mortar_cdt(graph, refs, mortar.tolist(), used_seg, used_pts, seg, n_el, nodes)
+            extra = mortar_cdt(graph, refs, mortar.tolist(), cs, used_pts, nodes)
         c_cdt = time.process_time()
         gmsh_faces = [f for f in range(len(refs)) if f not in extra]
         surf = _add_geometry(gmsh, graph, [refs[f] for f in gmsh_faces], used_seg, used_pts)
@@ -1020,10 +1023,10 @@ def mesh_graph(graph, params: MeshParams, curve_mesh: str = "auto"):
                "cpu_gmsh_2d_s": c2 - c1b, "cpu_gmsh_read_s": c3 - c2,
                # parts of the setup: geometry entities, sizes, size fields (1d: computing, writing and
                # reading the curve mesh, or gmsh's transfinite settings and generate(1))
-               "cpu_gmsh_entities_s": c_ent - c_cdt, "cpu_gmsh_sizes_s": c_tf - c_ent, "cpu_gmsh_fields_s": c1 - c_tf,
-               # the mortar faces' constrained Delaunay triangulation (mesh.mesher.mortar = "cdt"), and
-               # with it the sizes and 1D nodes
-               "cpu_mortar_cdt_s": c_cdt - c0, "faces_cdt": len(extra)}
+               "cpu_gmsh_entities_s": c_ent - c_cdt, "cpu_gmsh_sizes_s": (c_sz - c0) + (c_tf - c_ent),
+               "cpu_gmsh_fields_s": c1 - c_tf,
+               # the mortar faces' 1D nodes and constrained Delaunay triangulation (mesh.mesher.mortar = "cdt")
+               "cpu_mortar_cdt_s": c_cdt - c_sz, "faces_cdt": len(extra)}
     return coords, tri, face, timings
 
 
